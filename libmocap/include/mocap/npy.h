@@ -1,0 +1,48 @@
+// NumPy .npy files (format version 1.0 and 2.0), readable by numpy.load with nothing else.
+//
+// Supported dtypes: little-endian float32 ('<f4'), float64 ('<f8'), int32 ('<i4'), int64
+// ('<i8'), C order. Writing is atomic (temporary file, then rename). Reading checks the header
+// against the file size, so a corrupt file throws mocap::ParseError, never over-allocates.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace mocap {
+
+enum class NpyType { Float32, Float64, Int32, Int64 };
+
+struct NpyArray {
+  NpyType type = NpyType::Float32;
+  std::vector<std::int64_t> shape;
+  std::vector<unsigned char> data;  // raw little-endian bytes, C order
+  std::int64_t size() const;        // product of shape
+  // Typed views; throw mocap::Error if the dtype differs.
+  const float* f32() const;
+  const std::int32_t* i32() const;
+  const double* f64() const;
+  const std::int64_t* i64() const;
+};
+
+void WriteNpy(const std::string& path, NpyType type, const std::vector<std::int64_t>& shape,
+              const void* data);
+NpyArray ReadNpy(const std::string& path);
+// Header only: dtype, shape and the byte offset of the data (for memory mapping).
+struct NpyHeader {
+  NpyType type = NpyType::Float32;
+  std::vector<std::int64_t> shape;
+  bool fortran_order = false;
+  std::size_t data_offset = 0;
+};
+NpyHeader ReadNpyHeader(const std::string& path);
+
+// Helper for tests and for memory.
+template <typename T>
+struct NpyTypeOf;
+template <> struct NpyTypeOf<float> { static constexpr NpyType value = NpyType::Float32; };
+template <> struct NpyTypeOf<double> { static constexpr NpyType value = NpyType::Float64; };
+template <> struct NpyTypeOf<std::int32_t> { static constexpr NpyType value = NpyType::Int32; };
+template <> struct NpyTypeOf<std::int64_t> { static constexpr NpyType value = NpyType::Int64; };
+
+}  // namespace mocap

@@ -1,0 +1,15 @@
+# libstyle: the sequence models (SVAE, SAAE, Model1, Model2, classifiers) on LibTorch, training,
+# checkpoints, transfer and evaluation. Torch stays inside this library's .cpp files.
+file(GLOB STYLE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+if(NOT STYLE_SOURCES)
+  return()
+endif()
+add_library(style STATIC ${STYLE_SOURCES})
+add_library(style::style ALIAS style)
+target_include_directories(style PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_include_directories(style SYSTEM PRIVATE ${STB_INCLUDE_DIR})
+# Torch's headers are not warning-clean under -Wshadow -Wpedantic: include them as SYSTEM.
+target_include_directories(style SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
+target_link_libraries(style PUBLIC mocap::mocap PRIVATE ${TORCH_LIBRARIES}
+                      nlohmann_json::nlohmann_json mocap_warnings)

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages the project builds and tests with, only those missing.
+# Usage: scripts/deps.sh [--oracles]   (--oracles adds the outside tools some tests compare with)
+set -euo pipefail
+pkgs=(build-essential cmake ninja-build pkg-config zstd python3 python3-numpy
+      libeigen3-dev libglm-dev libtinygltf-dev libcli11-dev libgtest-dev nlohmann-json3-dev
+      libfast-float-dev libstb-dev libtorch-dev
+      # sanitizer and fuzzing runtimes for the ASan/UBSan build and the fuzz target
+      clang-14 libclang-rt-14-dev
+      # peers the benchmarks and oracle tests compare against
+      libassimp-dev assimp-utils python3-torch nodejs npm)
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "deps: installing ${missing[*]}" >&2
+  SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+# The glTF validator (Khronos, npm) for the export tests; skipped quietly when npm is absent.
+here=$(cd "$(dirname "$0")/.." && pwd)
+if command -v npm >/dev/null && [ ! -d "$here/tools/node_modules/gltf-validator" ] && [ -f "$here/tools/package.json" ]; then
+  (cd "$here/tools" && npm install --no-audit --no-fund --silent >/dev/null 2>&1) || echo "deps: npm install in tools/ failed; validator tests will skip" >&2
+fi
