@@ -1,0 +1,147 @@
+// Feature layouts: 70 numbers a frame (spec section 2, docs/features.md), and the way back.
+//
+// positions70 (on mocap21, metres, Y up), frame f:
+//   Root frame: on the ground (y = 0) under the Hips, turned about Y by the heading h(f) so
+//   that the body faces +Z. Facing = horizontal part of cross(across, +Y), where across is
+//   (LeftUpperLeg - RightUpperLeg) + (LeftUpperArm - RightUpperArm), Gaussian-smoothed over
+//   time (FeatureOptions::facing_sigma_s); h = atan2(facing.x, facing.z).
+//   0..62  the 21 joint positions in that root frame, x y z per joint, mocap21 order.
+//   63, 64 root velocity along the root frame's x and z, m/s: R(h(f))^-1 (r(f+1) - r(f)) * fps,
+//          r = ground point under the Hips; the last frame repeats the one before.
+//   65     turning speed about +Y, rad/s: wrap(h(f+1) - h(f)) * fps (last frame repeats).
+//   66..69 contacts (0 or 1) of LeftFoot, LeftToes, RightFoot, RightToes (ContactOptions).
+// euler70 (on mvn23): 0 = Hips height (m), then 23 joints x 3 Euler angles in degrees, in
+//   mvn23 order and in FeatureOptions::euler_order (MVN writes YXZ): the BVH channels of an
+//   MVN file without the root's X and Z position. Angles are unwrapped over time (continuous).
+//   Beside the window, FeatureClip::root_extra (frames x 2) keeps the Hips' planar world
+//   velocity (x, z) in m/s (forward difference, last frame repeats) so that the trajectory can
+//   be rebuilt; positions70 has root_extra of 0 columns.
+// Min-max or mean/std normalization is not applied here (windows.h owns statistics).
+//
+// Decoding positions70: integrate heading and root from FeatureClip::start (origin facing +Z
+// by default), place the joints, fit mocap21 rotations with bone lengths fixed (ik.h), then
+// pin feet where the contact flags are set (optional). Decoding euler70: angles are the local
+// rotations; the root path is integrated from root_extra.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <string_view>
+
+#include "mocap/bvh.h"
+#include "mocap/motion.h"
+#include "mocap/retarget.h"
+#include "mocap/rotation.h"
+#include "mocap/skeleton.h"
+
+namespace mocap {
+
+enum class Layout { Positions70, Euler70 };
+constexpr int kFeatureDims = 70;
+std::string_view LayoutName(Layout layout);  // "positions70", "euler70"
+Layout ParseLayout(std::string_view name);   // throws UsageError listing the names
+int LayoutVersion(Layout layout);            // 1 for both
+RetargetTarget LayoutTarget(Layout layout);  // Mocap21 / Mvn23
+int RootExtraDims(Layout layout);            // 0 / 2
+
+namespace positions70 {
+constexpr int kJointsBegin = 0;  // 21 x 3
+constexpr int kRootVelX = 63;
+constexpr int kRootVelZ = 64;
+constexpr int kTurn = 65;
+constexpr int kContactsBegin = 66;  // LeftFoot, LeftToes, RightFoot, RightToes
+}  // namespace positions70
+
+// A joint is in contact when its world speed is below max_speed and its height above the
+// floor (y = 0) below the joint's threshold. Speed: |p(f+1) - p(f-1)| * fps / 2 (one-sided at
+// the ends). Defaults are for mocap21's rest heights (ankle 0.08 m, toes 0.03 m).
+struct ContactOptions {
+  double max_speed = 0.35;    // m/s
+  double foot_height = 0.13;  // LeftFoot / RightFoot (ankles), metres
+  double toes_height = 0.07;  // LeftToes / RightToes, metres
+};
+
+struct FeatureOptions {
+  Layout layout = Layout::Positions70;
+  ContactOptions contacts;
+  // Standard deviation of the Gaussian smoothing of the facing direction, seconds; 0 = none.
+  // Default 0.1 s.
+  double facing_sigma_s = 0.1;
+  // euler70 only: Euler order of the angles. Default YXZ (as Xsens MVN writes BVH).
+  EulerOrder euler_order = EulerOrder::Parse("YXZ");
+  // Decoding positions70: pin feet on contact frames. Default true.
+  bool pin_feet = true;
+  // Decoding: frames over which a pinned foot blends back to its free path. Default 4.
+  int pin_blend_frames = 4;
+};
+
+// World placement of the first frame: ground point of the root and heading about +Y
+// (radians, 0 = facing +Z).
+struct RootStart {
+  double x = 0.0;
+  double z = 0.0;
+  double heading = 0.0;
+};
+
+struct FeatureClip {
+  Layout layout = Layout::Positions70;
+  double fps = 30.0;
+  Eigen::MatrixXf frames;      // num_frames x 70
+  Eigen::MatrixXf root_extra;  // num_frames x RootExtraDims(layout)
+  RootStart start;             // where frame 0 was in the world
+  int num_frames() const { return static_cast<int>(frames.rows()); }
+};
+
+// Features of a motion already on the layout's canonical skeleton (Retarget first). Throws
+// mocap::Error when the skeleton is not the layout's (joint count or names differ).
+FeatureClip ExtractFeatureClip(const Skeleton& canonical, const Motion& canonical_motion,
+                               const FeatureOptions& options = {});
+Eigen::MatrixXf ExtractFeatures(const Skeleton& canonical, const Motion& canonical_motion,
+                                const FeatureOptions& options = {});
+
+struct DecodeReport {
+  int contact_frames = 0;        // joint-frames flagged in contact (4 joints)
+  double slide_before_cm = 0.0;  // mean horizontal motion of a contact joint per contact
+  double slide_after_cm = 0.0;   //   frame, in cm, before / after pinning
+  double ik_mean_cm = 0.0;       // fitted skeleton against the decoded positions (no pinning)
+  double ik_worst_cm = 0.0;
+};
+
+// Frames back to a Motion on the layout's canonical skeleton at `fps`. euler70 needs
+// root_extra (frames x 2; null = standing still). Throws mocap::Error on a column count
+// other than 70 or a non-finite value.
+Motion DecodeFeatures(const Eigen::MatrixXf& frames, double fps, const FeatureOptions& options,
+                      DecodeReport* report = nullptr, const Eigen::MatrixXf* root_extra = nullptr,
+                      const RootStart& start = {});
+Motion DecodeFeatureClip(const FeatureClip& clip, const FeatureOptions& options,
+                         DecodeReport* report = nullptr);
+
+// --- One-call pipeline: read, retarget, resample, features ---------------------------------
+
+struct PipelineOptions {
+  FeatureOptions features;
+  RetargetOptions retarget;  // target is overridden by the layout's
+  double fps = 0.0;          // target frame rate; 0 = keep the file's. Default 0.
+};
+
+// Source motion onto the layout's canonical skeleton, resampled (the "retargeted input" that
+// round trips are measured against).
+Motion ToCanonical(const Skeleton& source, const Motion& motion, const PipelineOptions& options,
+                   RetargetReport* report = nullptr);
+FeatureClip MotionToFeatures(const Skeleton& source, const Motion& motion,
+                             const PipelineOptions& options, RetargetReport* report = nullptr);
+FeatureClip DocumentToFeatures(const BvhDocument& doc, const PipelineOptions& options,
+                               RetargetReport* report = nullptr);
+FeatureClip BvhToFeatures(const std::string& path, const PipelineOptions& options,
+                          RetargetReport* report = nullptr);
+// The way back, on the layout's canonical skeleton.
+Motion FeaturesToMotion(const FeatureClip& clip, const FeatureOptions& options,
+                        DecodeReport* report = nullptr);
+
+// Mean horizontal distance (cm, if the motion is in metres) that each of mocap21's LeftFoot,
+// LeftToes, RightFoot, RightToes moves between consecutive frames where its contact flag
+// (column 0..3 of `contacts`) is set in both. 0 when there is no such pair.
+double FootSlidingCm(const Skeleton& mocap21_skeleton, const Motion& motion,
+                     const Eigen::MatrixXf& contacts);
+
+}  // namespace mocap

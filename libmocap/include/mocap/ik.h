@@ -1,0 +1,63 @@
+// Inverse kinematics: joint rotations from world positions, bone lengths fixed, and feet
+// pinned against sliding.
+//
+// Positions are world positions (the skeleton's units, Y up), one per joint, frame-major for
+// whole motions like Motion. A joint with two or more children gets the rotation that best
+// maps its children's rest offsets onto the observed directions (least squares over unit
+// vectors, which fixes the twist); a joint with one child gets the smallest swing that points
+// its bone at the child, starting from a twist reference (its parent's rotation carried over
+// by default); a leaf keeps its reference (identity local rotation by default). The root's
+// translation is the root's position. Only directions are used, so bones keep the skeleton's
+// lengths whatever the input lengths.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <vector>
+
+#include "mocap/motion.h"
+#include "mocap/skeleton.h"
+
+namespace mocap {
+
+// One frame. `positions`: num_joints world positions. `twist_reference`: num_joints world
+// rotations or null. Outputs: `local_rotations` (num_joints, required) and `world_rotations`
+// (num_joints, may be null). The root translation to use is positions[root].
+void FitPoseToPositions(const Skeleton& skeleton, const Eigen::Vector3d* positions,
+                        const Eigen::Quaterniond* twist_reference,
+                        Eigen::Quaterniond* local_rotations, Eigen::Quaterniond* world_rotations);
+
+// Whole motion from frame-major positions (num_frames * num_joints). Non-root translations are
+// the skeleton's offsets.
+Motion FitMotionToPositions(const Skeleton& skeleton, const std::vector<Eigen::Vector3d>& positions,
+                            int num_frames, double frame_time);
+
+// Two-bone IK: world positions of a chain a -> b -> c (hip, knee, ankle) and a goal for c.
+// Returns the world rotation deltas to apply (pre-multiply) to a's and b's world rotations
+// so that c reaches the goal (or points at it, fully stretched, when out of reach), keeping
+// the bend on the side given by the current knee position.
+void SolveTwoBone(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                  const Eigen::Vector3d& goal, Eigen::Quaterniond* delta_a,
+                  Eigen::Quaterniond* delta_b);
+
+struct FootPinOptions {
+  // Frames over which a pinned joint blends back to its free path before and after a contact
+  // run. Default 4.
+  int blend_frames = 4;
+};
+
+struct FootPinReport {
+  int contact_frames = 0;
+  double slide_before_cm = 0.0;  // FootSlidingCm before and after (features.h)
+  double slide_after_cm = 0.0;
+};
+
+// mocap21 only. `contacts`: num_frames x 4 (LeftFoot, LeftToes, RightFoot, RightToes, > 0.5 =
+// in contact). During each contact run of an ankle, the ankle is held at its mean position
+// over the run (height kept per frame) by two-bone IK on the leg; a toe contact turns the foot
+// so that the toe stays at its run's mean. Throws mocap::Error on a skeleton that is not
+// mocap21 or a size mismatch.
+void PinFeet(const Skeleton& mocap21_skeleton, Motion* motion, const Eigen::MatrixXf& contacts,
+             const FootPinOptions& options = {}, FootPinReport* report = nullptr);
+
+}  // namespace mocap
