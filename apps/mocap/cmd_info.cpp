@@ -1,0 +1,169 @@
+// mocap info FILE... : what a BVH file holds (joints, channels, frames, fps, extent).
+#include <Eigen/Core>
+#include <algorithm>
+#include <atomic>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "command.h"
+#include "mocap/bvh.h"
+#include "mocap/fk.h"
+
+namespace mocap_cli {
+namespace {
+
+struct InfoOptions {
+  std::vector<std::string> files;
+};
+
+struct FileInfo {
+  bool ok = false;
+  std::string error;
+  mocap::Warnings warnings;
+  nlohmann::ordered_json json;
+  std::string text;
+};
+
+FileInfo Inspect(const std::string& path, bool quiet) {
+  FileInfo out;
+  try {
+    mocap::BvhReadOptions ro;
+    ro.warnings = &out.warnings;
+    const mocap::BvhDocument doc = mocap::ReadBvhFile(path, ro);
+    mocap::Skeleton sk;
+    mocap::Motion m;
+    mocap::ToSkeletonMotion(doc, &sk, &m);
+    out.ok = true;
+    if (quiet) return out;
+    int joints = 0, end_sites = 0;
+    std::vector<std::string> orders;
+    for (const auto& j : doc.joints) {
+      if (j.is_end_site) {
+        ++end_sites;
+        continue;
+      }
+      ++joints;
+      std::string sig;
+      for (auto c : j.channels) {
+        const std::string_view n = mocap::ChannelName(c);
+        sig += mocap::IsRotation(c) ? n[0] : static_cast<char>(n[0] - 'A' + 'a');
+      }
+      if (std::find(orders.begin(), orders.end(), sig) == orders.end()) orders.push_back(sig);
+    }
+    // Bounding box over every joint (End Sites too) and frame, in file units.
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(0), hi = lo;
+    double height = 0;
+    if (m.num_frames > 0) {
+      std::vector<Eigen::Vector3d> pos(sk.num_joints());
+      std::vector<Eigen::Quaterniond> rot(sk.num_joints());
+      lo.setConstant(1e300);
+      hi.setConstant(-1e300);
+      for (int f = 0; f < m.num_frames; ++f) {
+        mocap::ForwardKinematicsFrame(sk, m, f, pos.data(), rot.data());
+        double ylo = 1e300, yhi = -1e300;
+        for (const auto& p : pos) {
+          lo = lo.cwiseMin(p);
+          hi = hi.cwiseMax(p);
+          ylo = std::min(ylo, p.y());
+          yhi = std::max(yhi, p.y());
+        }
+        if (f == 0) height = yhi - ylo;
+      }
+    }
+    const double fps = m.fps();
+    auto& js = out.json;
+    js["file"] = path;
+    js["joints"] = joints;
+    js["end_sites"] = end_sites;
+    js["channels"] = doc.num_channels;
+    js["channel_layouts"] = orders;
+    js["frames"] = m.num_frames;
+    js["frame_time"] = m.frame_time;
+    js["fps"] = fps;
+    js["duration"] = m.duration();
+    js["bbox_min"] = {lo.x(), lo.y(), lo.z()};
+    js["bbox_max"] = {hi.x(), hi.y(), hi.z()};
+    js["height"] = height;
+    std::ostringstream s;
+    s << path << "\n"
+      << "  joints     " << joints << " (+" << end_sites << " End Sites)\n"
+      << "  channels   " << doc.num_channels << " per frame; layouts";
+    for (const auto& o : orders) s << ' ' << o;
+    s << "\n  frames     " << m.num_frames << " at " << std::setprecision(6) << fps << " fps ("
+      << m.frame_time << " s), duration " << m.duration() << " s\n"
+      << "  bbox       (" << lo.x() << ", " << lo.y() << ", " << lo.z() << ") .. (" << hi.x()
+      << ", " << hi.y() << ", " << hi.z() << ")\n"
+      << "  height     " << height << " (Y extent at frame 1)\n";
+    out.text = s.str();
+  } catch (const mocap::Error& e) {
+    out.error = e.what();
+  } catch (const std::bad_alloc&) {
+    out.error = path + ": out of memory";
+  }
+  return out;
+}
+
+int RunInfo(const InfoOptions& o, const Common& common) {
+  std::vector<FileInfo> infos(o.files.size());
+  const int threads = std::max(
+      1, std::min<int>(common.threads > 0 ? common.threads : 1, static_cast<int>(o.files.size())));
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    for (std::size_t i; (i = next.fetch_add(1)) < o.files.size();)
+      infos[i] = Inspect(o.files[i], common.quiet);
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+
+  bool all_ok = true;
+  nlohmann::ordered_json arr = nlohmann::ordered_json::array();
+  for (const auto& info : infos) {
+    if (!info.ok) {
+      all_ok = false;
+      std::cerr << "mocap: " << info.error << "\n";
+      continue;
+    }
+    if (common.quiet) continue;
+    for (const auto& w : info.warnings) std::cerr << "mocap: " << w.ToString() << "\n";
+    if (common.json)
+      arr.push_back(info.json);
+    else
+      std::cout << info.text;
+  }
+  if (common.json && !common.quiet) {
+    if (o.files.size() == 1 && arr.size() == 1)
+      std::cout << arr[0].dump(2) << "\n";
+    else
+      std::cout << arr.dump(2) << "\n";
+  }
+  return all_ok ? kOk : kBadInput;
+}
+
+const Registrar reg(10, [](CLI::App& app, Common& common) {
+  auto opts = std::make_shared<InfoOptions>();
+  auto* sub = app.add_subcommand("info",
+                                 "Describe BVH files: joints, channels, frames, fps, "
+                                 "duration, bounding box, height");
+  sub->add_option("files", opts->files, "BVH files ('-' = standard input)")->required();
+  sub->add_flag("--json", common.json, "JSON: one object for one file, an array for several");
+  sub->add_flag("-q,--quiet", common.quiet,
+                "only read and check; print nothing but errors; exit 0 only if every file read");
+  sub->add_option("-j,--threads", common.threads, "files read in parallel (default 1)")
+      ->check(CLI::Range(1, 256));
+  sub->footer(
+      "Examples:\n  mocap info walk.bvh\n  mocap info --json walk.bvh\n"
+      "  mocap info --quiet data/*.bvh && echo all good\n"
+      "Height is the vertical (Y) extent of all joints at frame 1; the bounding box spans all\n"
+      "joints (End Sites too) over all frames, in the file's units.");
+  return Command{sub, [opts, &common] { return RunInfo(*opts, common); }};
+});
+
+}  // namespace
+}  // namespace mocap_cli

@@ -1,0 +1,541 @@
+// BVH reading: a hand-written scanner over the bytes, fast_float for numbers.
+//
+// The hierarchy is parsed iteratively (an explicit stack, depth bounded by kMaxDepth), so no
+// input can overflow the call stack. Motion rows are line-based: each row must hold exactly
+// num_channels values. The value buffer is sized from what the remaining bytes can hold
+// (every value takes at least two bytes), never from the header's frame count alone.
+#include <fast_float/fast_float.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <istream>
+#include <iterator>
+#include <limits>
+#include <string>
+#include <unordered_set>
+
+#include "detail/bvh_scanner.h"
+#include "mocap/bvh.h"
+#include "mocap/io.h"
+
+namespace mocap {
+
+namespace {
+
+using detail::BvhScanner;
+using detail::IsBlank;
+using detail::IsLineEnd;
+using detail::IsSpace;
+
+constexpr std::size_t kMaxDepth = 1024;  // far deeper than any real rig
+
+bool EqualsNoCase(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    char x = a[i], y = b[i];
+    if (x >= 'a' && x <= 'z') x = static_cast<char>(x - 'a' + 'A');
+    if (y >= 'a' && y <= 'z') y = static_cast<char>(y - 'a' + 'A');
+    if (x != y) return false;
+  }
+  return true;
+}
+
+bool ParseChannel(std::string_view w, Channel* c) {
+  static constexpr std::string_view kNames[] = {"Xposition", "Yposition", "Zposition",
+                                                "Xrotation", "Yrotation", "Zrotation"};
+  for (int i = 0; i < 6; ++i)
+    if (EqualsNoCase(w, kNames[i])) {
+      *c = static_cast<Channel>(i);
+      return true;
+    }
+  return false;
+}
+
+class Reader {
+ public:
+  Reader(std::string_view text, std::string_view source, const BvhReadOptions& options)
+      : s_(text, std::string(source)), options_(options) {}
+
+  BvhDocument Read() {
+    ReadHierarchy();
+    ReadMotionHeader();
+    ReadRows();
+    return std::move(doc_);
+  }
+
+ private:
+  void Warn(std::size_t line, std::string message) {
+    if (options_.warnings) options_.warnings->push_back({s_.source(), line, std::move(message)});
+  }
+
+  // A number in the hierarchy or header: fast_float, then a separator must follow.
+  double Number(const char* what) {
+    s_.SkipBlanks();
+    const char*& p = s_.pos();
+    if (p >= s_.end() || IsLineEnd(*p))
+      s_.Fail(std::string("expected ") + what + ", found " + s_.Excerpt(p));
+    const char* start = p;
+    const char* q = (*p == '+') ? p + 1 : p;
+    double v = 0;
+    const auto r = fast_float::from_chars(q, s_.end(), v);
+    if (r.ec != std::errc() || (r.ptr < s_.end() && !IsSpace(*r.ptr)))
+      s_.FailAt(start, std::string("expected ") + what + ", found " + s_.Excerpt(start));
+    if (!std::isfinite(v))
+      s_.FailAt(start, std::string("expected a finite number for ") + what + ", found " +
+                           s_.Excerpt(start));
+    p = r.ptr;
+    return v;
+  }
+
+  int AddJoint(std::string name, int parent, bool end_site, const char* name_at) {
+    if (end_site) {
+      // "<parent>_end", made unique if the file already uses that name.
+      const std::string base = name;
+      for (int k = 2; names_.count(name); ++k) name = base + std::to_string(k);
+    } else {
+      if (name.empty()) s_.FailAt(name_at, "expected a joint name");
+      if (names_.count(name)) s_.FailAt(name_at, "duplicate joint name '" + name + "'");
+    }
+    names_.insert(name);
+    BvhJoint j;
+    j.name = std::move(name);
+    j.parent = parent;
+    j.is_end_site = end_site;
+    j.first_channel = doc_.num_channels;
+    doc_.joints.push_back(std::move(j));
+    return static_cast<int>(doc_.joints.size()) - 1;
+  }
+
+  // After ROOT or JOINT: the name is the rest of the line (it may hold spaces and colons);
+  // a '{' at its end opens the body.
+  int JointHeader(int parent, const char* keyword) {
+    s_.SkipBlanks();
+    const char* at = s_.pos();
+    std::string_view name = s_.RestOfLine();
+    bool brace = false;
+    if (!name.empty() && name.back() == '{') {
+      brace = true;
+      name.remove_suffix(1);
+      while (!name.empty() && IsBlank(name.back())) name.remove_suffix(1);
+    }
+    if (name.empty()) s_.FailAt(at, std::string("expected a joint name after ") + keyword);
+    const int j = AddJoint(std::string(name), parent, false, at);
+    if (!brace) OpenBrace(j);
+    return j;
+  }
+
+  void OpenBrace(int j) {
+    const std::string_view w = s_.Word();
+    if (w != "{")
+      s_.FailAt(w.data(), "expected '{' to open joint '" + doc_.joints[j].name + "', found " +
+                              s_.Excerpt(w.data()));
+  }
+
+  void ReadHierarchy() {
+    std::string_view w = s_.Word();
+    if (!EqualsNoCase(w, "HIERARCHY"))
+      s_.FailAt(w.data(), "expected HIERARCHY, found " + s_.Excerpt(w.data()));
+    for (;;) {
+      w = s_.Word();
+      if (EqualsNoCase(w, "ROOT")) {
+        ReadJointTree();
+      } else if (EqualsNoCase(w, "MOTION")) {
+        if (doc_.joints.empty()) s_.FailAt(w.data(), "expected ROOT before MOTION");
+        return;
+      } else if (w.empty()) {
+        s_.Fail(doc_.joints.empty()
+                    ? "expected ROOT, found end of input"
+                    : "missing MOTION section: expected MOTION, found end of input");
+      } else {
+        s_.FailAt(w.data(), std::string("expected ") +
+                                (doc_.joints.empty() ? "ROOT" : "ROOT or MOTION") + ", found " +
+                                s_.Excerpt(w.data()));
+      }
+    }
+  }
+
+  struct Open {
+    int joint;
+    std::size_t line;  // where it was opened, for "missing '}'" messages
+    bool has_offset;
+  };
+
+  void ReadJointTree() {
+    std::vector<Open> stack;
+    const std::size_t root_line = s_.line();
+    stack.push_back({JointHeader(-1, "ROOT"), root_line, false});
+    while (!stack.empty()) {
+      Open& top = stack.back();
+      BvhJoint* joint = &doc_.joints[top.joint];
+      const std::string_view w = s_.Word();
+      const char* at = w.data();
+      if (EqualsNoCase(w, "OFFSET")) {
+        if (top.has_offset) s_.FailAt(at, "second OFFSET in joint '" + joint->name + "'");
+        for (int k = 0; k < 3; ++k) joint->offset[k] = Number("an OFFSET value");
+        top.has_offset = true;
+      } else if (EqualsNoCase(w, "CHANNELS")) {
+        if (joint->is_end_site)
+          s_.FailAt(at, "End Site of '" + ParentName(*joint) + "' cannot have CHANNELS");
+        if (!joint->channels.empty())
+          s_.FailAt(at, "second CHANNELS in joint '" + joint->name + "'");
+        s_.SkipBlanks();
+        const char* nat = s_.pos();
+        const double n = Number("a channel count (0 to 6)");
+        if (n != std::floor(n) || n < 0 || n > 6)
+          s_.FailAt(nat, "expected a channel count (0 to 6), found " + s_.Excerpt(nat));
+        bool seen[6] = {false, false, false, false, false, false};
+        for (int k = 0; k < static_cast<int>(n); ++k) {
+          s_.SkipBlanks();
+          const char* cat = s_.pos();
+          std::string_view cw;
+          if (cat < s_.end() && !IsLineEnd(*cat)) cw = s_.Word();
+          Channel c;
+          if (!ParseChannel(cw, &c))
+            s_.FailAt(cat,
+                      "expected a channel name (Xposition Yposition Zposition Xrotation "
+                      "Yrotation Zrotation), found " +
+                          s_.Excerpt(cat) + " (CHANNELS says " +
+                          std::to_string(static_cast<int>(n)) + ")");
+          if (seen[static_cast<int>(c)])
+            s_.FailAt(cat, "channel " + std::string(ChannelName(c)) + " listed twice in joint '" +
+                               joint->name + "'");
+          seen[static_cast<int>(c)] = true;
+          joint->channels.push_back(c);
+        }
+        doc_.num_channels += static_cast<int>(n);
+      } else if (EqualsNoCase(w, "JOINT")) {
+        if (joint->is_end_site)
+          s_.FailAt(at, "End Site of '" + ParentName(*joint) + "' cannot have a JOINT");
+        if (stack.size() >= kMaxDepth)
+          s_.FailAt(at, "joints nested deeper than " + std::to_string(kMaxDepth));
+        const std::size_t line = s_.line();
+        const int parent = top.joint;
+        const int j = JointHeader(parent, "JOINT");
+        stack.push_back({j, line, false});
+      } else if (EqualsNoCase(w, "End")) {
+        const std::string_view site = s_.Word();
+        if (!EqualsNoCase(site, "Site"))
+          s_.FailAt(site.data(), "expected 'Site' after 'End', found " + s_.Excerpt(site.data()));
+        if (joint->is_end_site) s_.FailAt(at, "End Site cannot hold another End Site");
+        if (stack.size() >= kMaxDepth)
+          s_.FailAt(at, "joints nested deeper than " + std::to_string(kMaxDepth));
+        const std::size_t line = s_.line();
+        const int parent = top.joint;
+        const int j = AddJoint(doc_.joints[parent].name + "_end", parent, true, at);
+        OpenBrace(j);
+        stack.push_back({j, line, false});
+      } else if (w == "}") {
+        if (!top.has_offset)
+          s_.FailAt(at, "expected OFFSET in " + Describe(*joint) + " before '}'");
+        stack.pop_back();
+      } else {
+        const std::string what = "expected OFFSET, CHANNELS, JOINT, End Site or '}' in " +
+                                 Describe(*joint) + " (opened at line " + std::to_string(top.line) +
+                                 ")";
+        if (w.empty() || EqualsNoCase(w, "MOTION") || EqualsNoCase(w, "ROOT"))
+          s_.FailAt(at, "missing '}': " + what + ", found " + s_.Excerpt(at));
+        s_.FailAt(at, what + ", found " + s_.Excerpt(at));
+      }
+    }
+  }
+
+  std::string ParentName(const BvhJoint& j) const {
+    return j.parent >= 0 ? doc_.joints[j.parent].name : std::string("?");
+  }
+  std::string Describe(const BvhJoint& j) const {
+    return j.is_end_site ? "End Site of '" + ParentName(j) + "'" : "joint '" + j.name + "'";
+  }
+
+  // `name:` with the colon attached, spaced off, or followed directly by the value.
+  void Label(std::string_view name, const std::string& label) {
+    const std::string_view w = s_.Word();
+    const char* at = w.data();
+    if (w.size() > name.size() && EqualsNoCase(w.substr(0, name.size()), name) &&
+        w[name.size()] == ':') {
+      s_.pos() = at + name.size() + 1;
+      return;
+    }
+    if (EqualsNoCase(w, name)) {
+      s_.SkipBlanks();
+      if (!s_.AtEnd() && *s_.pos() == ':') {
+        ++s_.pos();
+        return;
+      }
+    }
+    s_.FailAt(at, "expected '" + label + "', found " + s_.Excerpt(at));
+  }
+
+  void ReadMotionHeader() {
+    Label("Frames", "Frames:");
+    s_.SkipBlanks();
+    const char* at = s_.pos();
+    const double frames = Number("a frame count");
+    if (frames != std::floor(frames) || frames < 0)
+      s_.FailAt(at, "expected a frame count (a whole number >= 0), found " + s_.Excerpt(at));
+    if (frames > static_cast<double>(std::numeric_limits<int>::max()))
+      s_.FailAt(at, "absurd frame count " + s_.Excerpt(at));
+    declared_frames_ = static_cast<std::int64_t>(frames);
+    {
+      const std::string_view w = s_.Word();
+      if (!EqualsNoCase(w, "Frame"))
+        s_.FailAt(w.data(), "expected 'Frame Time:', found " + s_.Excerpt(w.data()));
+      Label("Time", "Frame Time:");
+    }
+    s_.SkipBlanks();
+    at = s_.pos();
+    const double ft = Number("a frame time in seconds");
+    if (ft < 0) s_.FailAt(at, "expected a frame time >= 0, found " + s_.Excerpt(at));
+    doc_.frame_time = ft;
+    if (ft == 0) Warn(s_.line(), "frame time is zero");
+    s_.SkipBlanks();
+    if (!s_.AtEnd() && !IsLineEnd(*s_.pos()))
+      s_.Fail("expected the end of the Frame Time line, found " + s_.Excerpt(s_.pos()));
+  }
+
+  [[noreturn]] void RowFail(const char* at, std::int64_t row, int got, const char* why) {
+    const int c = doc_.num_channels;
+    s_.FailAt(at, "motion row " + std::to_string(row + 1) + ": " + why + " (expected " +
+                      std::to_string(c) + " values, one per channel; found " + std::to_string(got) +
+                      ")");
+  }
+
+  void ReadRows() {
+    const int C = doc_.num_channels;
+    const std::int64_t N = declared_frames_;
+    if (C == 0) {
+      // No channels: rows are empty, nothing to read.
+      doc_.num_frames = static_cast<int>(N);
+      return;
+    }
+    // Each value takes at least 2 bytes (a digit and a separator), so the remaining input
+    // bounds the rows it can hold, whatever Frames: says.
+    const std::int64_t can_hold =
+        static_cast<std::int64_t>(s_.remaining() / (2 * static_cast<std::size_t>(C))) + 1;
+    std::int64_t capacity = std::min(N, can_hold);
+    doc_.values.resize(static_cast<std::size_t>(capacity) * C);
+    const char*& p = s_.pos();
+    const char* const end = s_.end();
+    std::int64_t row = 0;
+    for (; row < N; ++row) {
+      // Skip to the next non-blank line.
+      for (;;) {
+        while (p < end && IsBlank(*p)) ++p;
+        if (p < end && IsLineEnd(*p))
+          s_.NewLine();
+        else
+          break;
+      }
+      if (p >= end) break;
+      if (row == capacity) {
+        capacity = std::min(N, capacity * 2);
+        doc_.values.resize(static_cast<std::size_t>(capacity) * C);
+      }
+      double* out = doc_.values.data() + static_cast<std::size_t>(row) * C;
+      for (int c = 0; c < C; ++c) {
+        while (p < end && IsBlank(*p)) ++p;
+        if (p >= end) {
+          if (options_.allow_truncated) {
+            Warn(s_.line(), "last motion row " + std::to_string(row + 1) + " is incomplete (" +
+                                std::to_string(c) + " of " + std::to_string(C) +
+                                " values); dropped");
+            goto done;
+          }
+          RowFail(p, row, c, "the input ends inside the row");
+        }
+        if (IsLineEnd(*p)) RowFail(p, row, c, "too few values");
+        const char* start = p;
+        const char* q = (*p == '+') ? p + 1 : p;
+        const auto r = fast_float::from_chars(q, end, out[c]);
+        if (r.ec != std::errc() || (r.ptr < end && !IsSpace(*r.ptr))) {
+          if (r.ec == std::errc::result_out_of_range)
+            s_.FailAt(start, "motion row " + std::to_string(row + 1) + ": value " +
+                                 s_.Excerpt(start) + " is out of range");
+          s_.FailAt(start, "motion row " + std::to_string(row + 1) + ": expected a number, found " +
+                               s_.Excerpt(start));
+        }
+        if (!std::isfinite(out[c]))
+          s_.FailAt(start, "motion row " + std::to_string(row + 1) +
+                               ": expected a finite number, found " + s_.Excerpt(start));
+        p = r.ptr;
+      }
+      while (p < end && IsBlank(*p)) ++p;
+      if (p < end) {
+        if (!IsLineEnd(*p)) RowFail(p, row, C + 1, "too many values");
+        s_.NewLine();
+      }
+    }
+  done:
+    doc_.num_frames = static_cast<int>(row);
+    doc_.values.resize(static_cast<std::size_t>(row) * C);
+    if (row < N) {
+      const std::string msg = "motion has " + std::to_string(row) +
+                              " complete rows but Frames: says " + std::to_string(N);
+      if (!options_.allow_truncated) s_.Fail("truncated motion: " + msg);
+      Warn(s_.line(), "truncated motion accepted: " + msg);
+      return;
+    }
+    // Anything after the declared rows: count the extra non-blank lines and warn.
+    std::int64_t extra = 0;
+    const std::size_t first_extra_line = s_.line();
+    while (p < end) {
+      while (p < end && IsBlank(*p)) ++p;
+      if (p >= end) break;
+      if (IsLineEnd(*p)) {
+        s_.NewLine();
+        continue;
+      }
+      ++extra;
+      while (p < end && !IsLineEnd(*p)) ++p;
+    }
+    if (extra > 0)
+      Warn(first_extra_line, std::to_string(extra) + " line(s) after the " + std::to_string(N) +
+                                 " frames declared by Frames: were ignored");
+  }
+
+  BvhScanner s_;
+  const BvhReadOptions& options_;
+  BvhDocument doc_;
+  std::unordered_set<std::string> names_;
+  std::int64_t declared_frames_ = 0;
+};
+
+}  // namespace
+
+std::string_view ChannelName(Channel c) {
+  switch (c) {
+    case Channel::Xposition:
+      return "Xposition";
+    case Channel::Yposition:
+      return "Yposition";
+    case Channel::Zposition:
+      return "Zposition";
+    case Channel::Xrotation:
+      return "Xrotation";
+    case Channel::Yrotation:
+      return "Yrotation";
+    case Channel::Zrotation:
+      return "Zrotation";
+  }
+  return "?";
+}
+
+int BvhDocument::Find(std::string_view name) const {
+  for (std::size_t j = 0; j < joints.size(); ++j)
+    if (joints[j].name == name) return static_cast<int>(j);
+  return -1;
+}
+
+BvhDocument ReadBvhString(std::string_view text, std::string_view source_name,
+                          const BvhReadOptions& options) {
+  return Reader(text, source_name, options).Read();
+}
+
+BvhDocument ReadBvhFile(const std::string& path, const BvhReadOptions& options) {
+  const std::string text = ReadFileToString(path);
+  return ReadBvhString(text, path, options);
+}
+
+BvhDocument ReadBvhStream(std::istream& in, std::string_view source_name,
+                          const BvhReadOptions& options) {
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw IoError(std::string(source_name) + ": cannot read");
+  return ReadBvhString(text, source_name, options);
+}
+
+void ToSkeletonMotion(const BvhDocument& doc, Skeleton* skeleton, Motion* motion) {
+  const int J = static_cast<int>(doc.joints.size());
+  const int C = doc.num_channels;
+  const int F = doc.num_frames;
+  if (doc.values.size() != static_cast<std::size_t>(F) * static_cast<std::size_t>(C))
+    throw Error("BVH document holds " + std::to_string(doc.values.size()) + " values, expected " +
+                std::to_string(F) + " frames x " + std::to_string(C) + " channels");
+  Skeleton sk;
+  for (const BvhJoint& j : doc.joints) {
+    if (j.parent < -1 || j.parent >= static_cast<int>(&j - doc.joints.data()))
+      throw Error("BVH document joint '" + j.name + "' has its parent after it");
+    if (j.first_channel < 0 || j.first_channel + static_cast<int>(j.channels.size()) > C)
+      throw Error("BVH document joint '" + j.name + "' has channels outside a row");
+    sk.Add(j.name, j.parent, j.offset, j.is_end_site);
+  }
+  // Per joint: which row entries give translation components, and the rotation channels in
+  // the order listed (R = product left to right).
+  struct Plan {
+    int pos[3] = {-1, -1, -1};
+    int rot_axis[6];
+    int rot_index[6];
+    int num_rot = 0;
+  };
+  std::vector<Plan> plans(J);
+  for (int j = 0; j < J; ++j) {
+    const BvhJoint& bj = doc.joints[j];
+    for (std::size_t k = 0; k < bj.channels.size(); ++k) {
+      const int idx = bj.first_channel + static_cast<int>(k);
+      const int ch = static_cast<int>(bj.channels[k]);
+      Plan& pl = plans[j];
+      if (ch < 3) {
+        pl.pos[ch] = idx;
+      } else {
+        pl.rot_axis[pl.num_rot] = ch - 3;
+        pl.rot_index[pl.num_rot] = idx;
+        ++pl.num_rot;
+      }
+    }
+  }
+  Motion m;
+  m.frame_time = doc.frame_time;
+  m.num_frames = F;
+  m.num_joints = J;
+  const std::size_t total = static_cast<std::size_t>(F) * J;
+  m.rotations.resize(total);
+  m.translations.resize(total);
+  constexpr double kHalfDegToRad = kPi / 360.0;
+  for (int f = 0; f < F; ++f) {
+    const double* row = doc.values.data() + static_cast<std::size_t>(f) * C;
+    Eigen::Quaterniond* rot = &m.rotations[static_cast<std::size_t>(f) * J];
+    Eigen::Vector3d* tr = &m.translations[static_cast<std::size_t>(f) * J];
+    for (int j = 0; j < J; ++j) {
+      const Plan& pl = plans[j];
+      Eigen::Vector3d t = doc.joints[j].offset;
+      for (int k = 0; k < 3; ++k)
+        if (pl.pos[k] >= 0) t[k] = row[pl.pos[k]];
+      tr[j] = t;
+      // Quaternion product of elementary rotations, written out: q = q * (c, s * e_axis).
+      double w = 1, x = 0, y = 0, z = 0;
+      for (int r = 0; r < pl.num_rot; ++r) {
+        const double h = row[pl.rot_index[r]] * kHalfDegToRad;
+        const double c = std::cos(h), s = std::sin(h);
+        double nw, nx, ny, nz;
+        switch (pl.rot_axis[r]) {
+          case 0:  // X
+            nw = w * c - x * s;
+            nx = x * c + w * s;
+            ny = y * c + z * s;
+            nz = z * c - y * s;
+            break;
+          case 1:  // Y
+            nw = w * c - y * s;
+            nx = x * c - z * s;
+            ny = y * c + w * s;
+            nz = z * c + x * s;
+            break;
+          default:  // Z
+            nw = w * c - z * s;
+            nx = x * c + y * s;
+            ny = y * c - x * s;
+            nz = z * c + w * s;
+            break;
+        }
+        w = nw;
+        x = nx;
+        y = ny;
+        z = nz;
+      }
+      rot[j] = Eigen::Quaterniond(w, x, y, z);
+    }
+  }
+  *skeleton = std::move(sk);
+  *motion = std::move(m);
+}
+
+}  // namespace mocap

@@ -1,0 +1,198 @@
+// BVH writing: std::to_chars (shortest round-trip by default), one buffer, atomic file writes;
+// and the model-to-file conversion with continuous Euler angles.
+#include <charconv>
+#include <cmath>
+#include <string>
+#include <system_error>
+
+#include "mocap/bvh.h"
+#include "mocap/io.h"
+
+namespace mocap {
+
+namespace {
+
+void AppendNumber(std::string* out, double v, int precision) {
+  char buf[64];
+  std::to_chars_result r;
+  if (precision <= 0)
+    r = std::to_chars(buf, buf + sizeof buf, v);
+  else
+    r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, precision);
+  out->append(buf, r.ptr);
+}
+
+void Indent(std::string* out, const std::string& indent, std::size_t depth) {
+  for (std::size_t i = 0; i < depth; ++i) out->append(indent);
+}
+
+}  // namespace
+
+std::string WriteBvhString(const BvhDocument& doc, const BvhWriteOptions& options) {
+  const int J = static_cast<int>(doc.joints.size());
+  const int C = doc.num_channels;
+  if (options.precision < 0 || options.precision > 17)
+    throw UsageError("BVH precision must be 0 (shortest exact) to 17, got " +
+                     std::to_string(options.precision));
+  if (doc.values.size() != static_cast<std::size_t>(doc.num_frames) * static_cast<std::size_t>(C))
+    throw UsageError("BVH document holds " + std::to_string(doc.values.size()) +
+                     " values, expected " + std::to_string(doc.num_frames) + " x " +
+                     std::to_string(C));
+  std::vector<std::vector<int>> children(J);
+  std::vector<int> roots;
+  for (int j = 0; j < J; ++j) {
+    const BvhJoint& bj = doc.joints[j];
+    if (bj.parent < -1 || bj.parent >= j)
+      throw UsageError("BVH document joint '" + bj.name + "' is not after its parent");
+    if (bj.first_channel < 0 || bj.first_channel + static_cast<int>(bj.channels.size()) > C)
+      throw UsageError("BVH document joint '" + bj.name + "' has channels outside a row");
+    if (bj.is_end_site && !bj.channels.empty())
+      throw UsageError("BVH End Site '" + bj.name + "' cannot have channels");
+    if (bj.parent < 0 && bj.is_end_site)
+      throw UsageError("BVH End Site '" + bj.name + "' has no parent");
+    if (bj.name.empty() || bj.name.find_first_of("\r\n") != std::string::npos)
+      throw UsageError("BVH joint names must be non-empty single lines");
+    (bj.parent < 0 ? roots : children[bj.parent]).push_back(j);
+  }
+  if (roots.empty()) throw UsageError("BVH document has no joints");
+
+  std::string out;
+  out.reserve(static_cast<std::size_t>(J) * 96 + doc.values.size() * 12 + 64);
+  out.append("HIERARCHY\n");
+  // Depth-first, iteratively (no recursion on depth). The written order of channels in a row
+  // follows the written order of joints.
+  std::vector<int> order;  // joints in written order, for the rows
+  order.reserve(J);
+  struct Item {
+    int joint;
+    std::size_t next_child;
+  };
+  std::vector<Item> stack;
+  auto header = [&](int j, std::size_t depth) {
+    const BvhJoint& bj = doc.joints[j];
+    Indent(&out, options.indent, depth);
+    if (bj.is_end_site) {
+      out.append("End Site\n");
+    } else {
+      out.append(bj.parent < 0 ? "ROOT " : "JOINT ");
+      out.append(bj.name);
+      out.push_back('\n');
+    }
+    Indent(&out, options.indent, depth);
+    out.append("{\n");
+    Indent(&out, options.indent, depth + 1);
+    out.append("OFFSET");
+    for (int k = 0; k < 3; ++k) {
+      out.push_back(' ');
+      AppendNumber(&out, bj.offset[k], options.precision);
+    }
+    out.push_back('\n');
+    if (!bj.is_end_site) {
+      Indent(&out, options.indent, depth + 1);
+      out.append("CHANNELS ");
+      out.append(std::to_string(bj.channels.size()));
+      for (Channel c : bj.channels) {
+        out.push_back(' ');
+        out.append(ChannelName(c));
+      }
+      out.push_back('\n');
+    }
+    order.push_back(j);
+    stack.push_back({j, 0});
+  };
+  for (int root : roots) {
+    header(root, 0);
+    while (!stack.empty()) {
+      Item& it = stack.back();
+      if (it.next_child < children[it.joint].size()) {
+        const int child = children[it.joint][it.next_child++];
+        header(child, stack.size());
+      } else {
+        Indent(&out, options.indent, stack.size() - 1);
+        out.append("}\n");
+        stack.pop_back();
+      }
+    }
+  }
+  out.append("MOTION\nFrames: ");
+  out.append(std::to_string(doc.num_frames));
+  out.append("\nFrame Time: ");
+  AppendNumber(&out, doc.frame_time, 0);
+  out.push_back('\n');
+  for (int f = 0; f < doc.num_frames; ++f) {
+    const double* row = doc.values.data() + static_cast<std::size_t>(f) * C;
+    bool first = true;
+    for (int j : order) {
+      const BvhJoint& bj = doc.joints[j];
+      for (std::size_t k = 0; k < bj.channels.size(); ++k) {
+        if (!first) out.push_back(' ');
+        first = false;
+        AppendNumber(&out, row[bj.first_channel + static_cast<int>(k)], options.precision);
+      }
+    }
+    out.push_back('\n');
+  }
+  return out;
+}
+
+void WriteBvhFile(const BvhDocument& doc, const std::string& path, const BvhWriteOptions& options) {
+  WriteFileAtomic(path, WriteBvhString(doc, options));
+}
+
+BvhDocument FromSkeletonMotion(const Skeleton& skeleton, const Motion& motion,
+                               const BvhChannelLayout& layout) {
+  skeleton.Validate();
+  const int J = skeleton.num_joints();
+  if (motion.num_joints != J)
+    throw UsageError("motion has " + std::to_string(motion.num_joints) + " joints, skeleton " +
+                     std::to_string(J));
+  if (motion.rotations.size() != motion.Index(motion.num_frames, 0) ||
+      motion.translations.size() != motion.Index(motion.num_frames, 0))
+    throw UsageError("motion arrays do not match its frame and joint counts");
+  BvhDocument doc;
+  doc.frame_time = motion.frame_time;
+  doc.num_frames = motion.num_frames;
+  const auto& axes = layout.rotation_order.axes;
+  for (int j = 0; j < J; ++j) {
+    BvhJoint bj;
+    bj.name = skeleton.names[j];
+    bj.parent = skeleton.parents[j];
+    bj.offset = skeleton.offsets[j];
+    bj.is_end_site = skeleton.is_end_site[j] && bj.parent >= 0;
+    bj.first_channel = doc.num_channels;
+    if (!bj.is_end_site) {
+      if (layout.all_translation || (layout.root_translation && bj.parent < 0)) {
+        bj.channels.push_back(Channel::Xposition);
+        bj.channels.push_back(Channel::Yposition);
+        bj.channels.push_back(Channel::Zposition);
+      }
+      for (Axis a : axes)
+        bj.channels.push_back(
+            static_cast<Channel>(static_cast<int>(Channel::Xrotation) + static_cast<int>(a)));
+    }
+    doc.num_channels += static_cast<int>(bj.channels.size());
+    doc.joints.push_back(std::move(bj));
+  }
+  const int C = doc.num_channels;
+  doc.values.resize(static_cast<std::size_t>(doc.num_frames) * C);
+  std::vector<Eigen::Vector3d> previous(J, Eigen::Vector3d::Zero());
+  for (int f = 0; f < doc.num_frames; ++f) {
+    double* row = doc.values.data() + static_cast<std::size_t>(f) * C;
+    for (int j = 0; j < J; ++j) {
+      const BvhJoint& bj = doc.joints[j];
+      if (bj.channels.empty()) continue;
+      int k = bj.first_channel;
+      if (bj.channels.size() == 6) {
+        const Eigen::Vector3d& t = motion.translation(f, j);
+        for (int c = 0; c < 3; ++c) row[k++] = t[c];
+      }
+      const Eigen::Vector3d e =
+          QuatToEuler(motion.rotation(f, j), layout.rotation_order, previous[j]);
+      previous[j] = e;
+      for (int c = 0; c < 3; ++c) row[k++] = RadToDeg(e[c]);
+    }
+  }
+  return doc;
+}
+
+}  // namespace mocap
