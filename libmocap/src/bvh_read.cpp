@@ -341,7 +341,7 @@ class Reader {
                                 " values); dropped");
             goto done;
           }
-          RowFail(p, row, c, "the input ends inside the row");
+          RowFail(p, row, c, "truncated motion: the input ends inside the row");
         }
         if (IsLineEnd(*p)) RowFail(p, row, c, "too few values");
         const char* start = p;

@@ -1,0 +1,384 @@
+// BVH reading: one inline file per feature, one per bad input (with the line and column the
+// error must point at).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include "mocap/bvh.h"
+#include "support/test_support.h"
+
+namespace {
+
+using mocap::BvhDocument;
+using mocap::Channel;
+using mocap::ParseError;
+using mocap::ReadBvhString;
+
+// Root with 6 channels, a child with 3, an End Site; two frames.
+const char* kSmall =
+    "HIERARCHY\n"
+    "ROOT Hips\n"
+    "{\n"
+    "  OFFSET 1 2 3\n"
+    "  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+    "  JOINT Spine\n"
+    "  {\n"
+    "    OFFSET 0 10 0\n"
+    "    CHANNELS 3 Zrotation Xrotation Yrotation\n"
+    "    End Site\n"
+    "    {\n"
+    "      OFFSET 0 5 0\n"
+    "    }\n"
+    "  }\n"
+    "}\n"
+    "MOTION\n"
+    "Frames: 2\n"
+    "Frame Time: 0.0333333\n"
+    "1 2 3 0 0 0 0 0 0\n"
+    "4 5 6 10 20 30 40 50 60\n";
+
+// Expects `text` to fail with a ParseError at line:col whose message contains `what`.
+void ExpectError(const std::string& text, std::size_t line, std::size_t col,
+                 const std::string& what, const mocap::BvhReadOptions& options = {}) {
+  try {
+    ReadBvhString(text, "t.bvh", options);
+    ADD_FAILURE() << "no error; expected " << line << ":" << col << " " << what;
+  } catch (const ParseError& e) {
+    EXPECT_EQ(e.source(), "t.bvh");
+    EXPECT_EQ(e.line(), line) << e.what();
+    EXPECT_EQ(e.column(), col) << e.what();
+    EXPECT_NE(e.message().find(what), std::string::npos) << e.what();
+  }
+}
+
+// kSmall's hierarchy with a given motion section.
+std::string WithMotion(const std::string& motion) {
+  std::string s = kSmall;
+  return s.substr(0, s.find("MOTION")) + motion;
+}
+
+TEST(BvhRead, SmallFileStructure) {
+  const BvhDocument d = ReadBvhString(kSmall);
+  ASSERT_EQ(d.joints.size(), 3u);
+  EXPECT_EQ(d.joints[0].name, "Hips");
+  EXPECT_EQ(d.joints[0].parent, -1);
+  EXPECT_EQ(d.joints[1].name, "Spine");
+  EXPECT_EQ(d.joints[1].parent, 0);
+  EXPECT_EQ(d.joints[1].first_channel, 6);
+  EXPECT_EQ(d.joints[2].name, "Spine_end");
+  EXPECT_TRUE(d.joints[2].is_end_site);
+  EXPECT_EQ(d.joints[2].parent, 1);
+  EXPECT_EQ(d.joints[2].offset, Eigen::Vector3d(0, 5, 0));
+  EXPECT_EQ(d.num_channels, 9);
+  EXPECT_EQ(d.num_frames, 2);
+  EXPECT_DOUBLE_EQ(d.frame_time, 0.0333333);
+  ASSERT_EQ(d.values.size(), 18u);
+  EXPECT_EQ(d.value(1, 8), 60.0);
+  EXPECT_EQ(d.joints[0].channels[3], Channel::Zrotation);
+  EXPECT_EQ(d.Find("Spine"), 1);
+  EXPECT_EQ(d.Find("nope"), -1);
+}
+
+TEST(BvhRead, LineEndsCrLfCrOnlyMixedAndBom) {
+  std::string crlf, cr, mixed;
+  int n = 0;
+  for (char c : std::string(kSmall)) {
+    if (c == '\n') {
+      crlf += "\r\n";
+      cr += "\r";
+      mixed += (n++ % 2) ? "\r\n" : "\n";
+    } else {
+      crlf += c;
+      cr += c;
+      mixed += c;
+    }
+  }
+  const BvhDocument ref = ReadBvhString(kSmall);
+  for (const std::string& t : {crlf, cr, mixed, "\xEF\xBB\xBF" + std::string(kSmall)}) {
+    const BvhDocument d = ReadBvhString(t);
+    EXPECT_EQ(d.values, ref.values);
+    EXPECT_EQ(d.joints.size(), ref.joints.size());
+  }
+  // Line numbers count CR-only line ends too.
+  std::string bad = cr;
+  bad.replace(bad.find("40 50"), 2, "xx");
+  try {
+    ReadBvhString(bad);
+    ADD_FAILURE();
+  } catch (const ParseError& e) {
+    EXPECT_EQ(e.line(), 20u);
+    EXPECT_EQ(e.column(), 16u);
+  }
+}
+
+TEST(BvhRead, TabsBlankLinesTrailingBlanksAndSpacedLabels) {
+  const std::string t =
+      "\n\nHIERARCHY  \n\tROOT\tHips\t\n{\n\n\tOFFSET\t1\t2\t3  "
+      "\n\tCHANNELS\t3\tXposition\tYposition"
+      "\tZposition\t\n\tEnd site\n\t{\n\t\tOFFSET 0 1 0\n\t}\n}\n\nMOTION\nFrames:\t\t 2\n"
+      "Frame Time:    .0083333  \n\n1\t2\t3\t\n\n  4 5 6   \n\n";
+  const BvhDocument d = ReadBvhString(t);
+  EXPECT_EQ(d.num_frames, 2);
+  EXPECT_DOUBLE_EQ(d.frame_time, 0.0083333);
+  EXPECT_EQ(d.values, (std::vector<double>{1, 2, 3, 4, 5, 6}));
+  EXPECT_EQ(d.joints[1].name, "Hips_end");
+}
+
+TEST(BvhRead, NumberForms) {
+  const std::string t =
+      "HIERARCHY\nROOT a\n{\nOFFSET -0.000000 1e-05 8.3333E-03\nCHANNELS 6 Xposition Yposition "
+      "Zposition Xrotation Yrotation Zrotation\n}\nMOTION\nFrames: 1\nFrame Time: 8.3333E-03\n"
+      ".5 -.25 +3 1E2 -0 12345678901234567890\n";
+  const BvhDocument d = ReadBvhString(t);
+  EXPECT_TRUE(std::signbit(d.joints[0].offset.x()));
+  EXPECT_EQ(d.joints[0].offset.y(), 1e-05);
+  EXPECT_EQ(d.joints[0].offset.z(), 8.3333E-03);
+  EXPECT_EQ(d.frame_time, 8.3333e-03);
+  EXPECT_EQ(d.values, (std::vector<double>{0.5, -0.25, 3, 100, -0.0, 12345678901234567890.0}));
+}
+
+TEST(BvhRead, EndSiteInAnyCase) {
+  for (const char* kw : {"End Site", "end site", "END SITE", "End  Site", "End\tsite"}) {
+    const std::string t = std::string("HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 0\n") + kw +
+                          "\n{\nOFFSET 1 0 0\n}\n}\nMOTION\nFrames: 0\nFrame Time: 0.1\n";
+    const BvhDocument d = ReadBvhString(t);
+    ASSERT_EQ(d.joints.size(), 2u) << kw;
+    EXPECT_TRUE(d.joints[1].is_end_site);
+    EXPECT_EQ(d.joints[1].name, "a_end");
+  }
+}
+
+TEST(BvhRead, JointNamesWithColonsDotsSpacesAndUtf8) {
+  const std::string t =
+      "HIERARCHY\nROOT mixamorig:Hips\n{\nOFFSET 0 0 0\nCHANNELS 0\n"
+      "JOINT Left Up.Leg 001\n{\nOFFSET 0 0 0\nCHANNELS 0\n}\n"
+      "JOINT H\xC3\xBC"
+      "fte_\xE8\x85\xB0 {\nOFFSET 0 0 0\nCHANNELS 0\n}\n}\n"
+      "MOTION\nFrames: 0\nFrame Time: 0.1\n";
+  const BvhDocument d = ReadBvhString(t);
+  ASSERT_EQ(d.joints.size(), 3u);
+  EXPECT_EQ(d.joints[0].name, "mixamorig:Hips");
+  EXPECT_EQ(d.joints[1].name, "Left Up.Leg 001");
+  EXPECT_EQ(d.joints[2].name,
+            "H\xC3\xBC"
+            "fte_\xE8\x85\xB0");
+  EXPECT_EQ(d.joints[2].parent, 0);
+}
+
+TEST(BvhRead, SeveralRoots) {
+  const std::string t =
+      "HIERARCHY\nROOT a\n{\nOFFSET 1 0 0\nCHANNELS 1 Xposition\n}\n"
+      "ROOT b\n{\nOFFSET 0 1 0\nCHANNELS 1 Yrotation\nJOINT c\n{\nOFFSET 0 0 1\nCHANNELS 0\n}\n}\n"
+      "MOTION\nFrames: 1\nFrame Time: 0.1\n7 8\n";
+  const BvhDocument d = ReadBvhString(t);
+  ASSERT_EQ(d.joints.size(), 3u);
+  EXPECT_EQ(d.joints[1].parent, -1);
+  EXPECT_EQ(d.joints[2].parent, 1);
+  EXPECT_EQ(d.joints[1].first_channel, 1);
+  EXPECT_EQ(d.value(0, 1), 8.0);
+}
+
+TEST(BvhRead, ChannelsZeroToSixInAnyOrderPerJoint) {
+  const std::string t =
+      "HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\nCHANNELS 0\n"
+      "JOINT a\n{\nOFFSET 0 0 0\nCHANNELS 2 Yrotation Zposition\n"
+      "JOINT b\n{\nOFFSET 0 0 0\nCHANNELS 6 Zrotation Yposition Xrotation Xposition Yrotation "
+      "Zposition\n}\n}\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\n1 2 3 4 5 6 7 8\n";
+  const BvhDocument d = ReadBvhString(t);
+  EXPECT_EQ(d.joints[0].channels.size(), 0u);
+  EXPECT_EQ(d.joints[1].channels, (std::vector<Channel>{Channel::Yrotation, Channel::Zposition}));
+  EXPECT_EQ(d.joints[2].first_channel, 2);
+  EXPECT_EQ(d.joints[2].channels[1], Channel::Yposition);
+  EXPECT_EQ(d.num_channels, 8);
+}
+
+TEST(BvhRead, ZeroFrameTimeWarns) {
+  mocap::Warnings w;
+  mocap::BvhReadOptions o;
+  o.warnings = &w;
+  ReadBvhString(WithMotion("MOTION\nFrames: 0\nFrame Time: 0\n"), "t.bvh", o);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].message.find("zero"), std::string::npos);
+}
+
+TEST(BvhRead, FromStreamAndFile) {
+  std::istringstream in(kSmall);
+  EXPECT_EQ(mocap::ReadBvhStream(in).num_frames, 2);
+  const std::string dir = mocap_test::TempDir("bvh_read");
+  mocap::WriteBvhFile(ReadBvhString(kSmall), dir + "/a.bvh");
+  EXPECT_EQ(mocap::ReadBvhFile(dir + "/a.bvh").num_frames, 2);
+  EXPECT_THROW(mocap::ReadBvhFile(dir + "/missing.bvh"), mocap::IoError);
+}
+
+// ---- bad input, one test each ----
+
+const std::string kRows = "1 2 3 0 0 0 0 0 0\n4 5 6 10 20 30 40 50 60\n";
+
+TEST(BvhReadError, TruncatedMotion) {
+  // Declares 3 frames and holds 2: the error is at the end of input.
+  ExpectError(WithMotion("MOTION\nFrames: 3\nFrame Time: 0.1\n" + kRows), 21, 1,
+              "truncated motion");
+}
+
+TEST(BvhReadError, TruncatedMotionAcceptedWithWarning) {
+  mocap::Warnings w;
+  mocap::BvhReadOptions o;
+  o.allow_truncated = true;
+  o.warnings = &w;
+  const BvhDocument d =
+      ReadBvhString(WithMotion("MOTION\nFrames: 3\nFrame Time: 0.1\n" + kRows), "t.bvh", o);
+  EXPECT_EQ(d.num_frames, 2);
+  EXPECT_EQ(d.values.size(), 18u);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].message.find("truncated"), std::string::npos);
+}
+
+TEST(BvhReadError, TruncatedInsideARow) {
+  const std::string t = WithMotion("MOTION\nFrames: 3\nFrame Time: 0.1\n" + kRows + "7 8 9");
+  ExpectError(t, 21, 6, "truncated motion");
+  mocap::Warnings w;
+  mocap::BvhReadOptions o;
+  o.allow_truncated = true;
+  o.warnings = &w;
+  const BvhDocument d = ReadBvhString(t, "t.bvh", o);
+  EXPECT_EQ(d.num_frames, 2);  // the partial row is dropped
+  EXPECT_EQ(w.size(), 2u);
+}
+
+TEST(BvhReadError, ExtraRowsWarn) {
+  mocap::Warnings w;
+  mocap::BvhReadOptions o;
+  o.warnings = &w;
+  const BvhDocument d =
+      ReadBvhString(WithMotion("MOTION\nFrames: 1\nFrame Time: 0.1\n" + kRows), "t.bvh", o);
+  EXPECT_EQ(d.num_frames, 1);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_EQ(w[0].line, 20u);
+  EXPECT_NE(w[0].message.find("1 line(s) after the 1 frames"), std::string::npos);
+}
+
+TEST(BvhReadError, TooFewValuesOnARow) {
+  ExpectError(WithMotion("MOTION\nFrames: 2\nFrame Time: 0.1\n1 2 3\n4 5 6 7 8 9 1 2 3\n"), 19, 6,
+              "too few values");
+}
+
+TEST(BvhReadError, TooManyValuesOnARow) {
+  ExpectError(WithMotion("MOTION\nFrames: 1\nFrame Time: 0.1\n1 2 3 0 0 0 0 0 0 9\n"), 19, 19,
+              "too many values");
+}
+
+TEST(BvhReadError, NotANumber) {
+  ExpectError(WithMotion("MOTION\nFrames: 1\nFrame Time: 0.1\n1 2 abc 0 0 0 0 0 0\n"), 19, 5,
+              "expected a number, found 'abc'");
+  ExpectError(WithMotion("MOTION\nFrames: 1\nFrame Time: 0.1\n1 2 1.5x 0 0 0 0 0 0\n"), 19, 5,
+              "expected a number, found '1.5x'");
+  ExpectError(WithMotion("MOTION\nFrames: 1\nFrame Time: 0.1\n1 2 3 4 5 6 7,5 8 9\n"), 19, 13,
+              "expected a number");
+}
+
+TEST(BvhReadError, NanAndInfinity) {
+  ExpectError(WithMotion("MOTION\nFrames: 1\nFrame Time: 0.1\n1 2 nan 0 0 0 0 0 0\n"), 19, 5,
+              "finite");
+  ExpectError(WithMotion("MOTION\nFrames: 1\nFrame Time: 0.1\n1 2 3 -inf 0 0 0 0 0\n"), 19, 7,
+              "finite");
+  ExpectError(WithMotion("MOTION\nFrames: 1\nFrame Time: 0.1\n1 2 3 0 1e999 0 0 0 0\n"), 19, 9, "");
+  std::string t = kSmall;
+  t.replace(t.find("OFFSET 1 2 3"), 12, "OFFSET 1 nan 3");
+  ExpectError(t, 4, 12, "finite");
+}
+
+TEST(BvhReadError, MissingClosingBraceAtEnd) {
+  ExpectError("HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 0\n", 6, 1, "missing '}'");
+}
+
+TEST(BvhReadError, MissingClosingBraceBeforeMotion) {
+  ExpectError("HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 0\nMOTION\nFrames: 0\n", 6, 1,
+              "missing '}'");
+}
+
+TEST(BvhReadError, MissingOpeningBrace) {
+  ExpectError("HIERARCHY\nROOT a\nOFFSET 0 0 0\n", 3, 1, "expected '{'");
+}
+
+TEST(BvhReadError, MissingMotion) {
+  std::string t = kSmall;
+  ExpectError(t.substr(0, t.find("MOTION")), 16, 1, "missing MOTION");
+}
+
+TEST(BvhReadError, MissingFramesLabel) {
+  ExpectError(WithMotion("MOTION\nFrame Time: 0.1\n"), 17, 1, "expected 'Frames:'");
+}
+
+TEST(BvhReadError, DuplicateJointNames) {
+  std::string t = kSmall;
+  t.replace(t.find("JOINT Spine"), 11, "JOINT Hips");
+  ExpectError(t, 6, 9, "duplicate joint name 'Hips'");
+}
+
+TEST(BvhReadError, AbsurdFrameCountNeverAllocatesIt) {
+  // 2e9 frames of 9 channels would be 144 GB; the input holds two rows.
+  const std::string t = WithMotion("MOTION\nFrames: 2000000000\nFrame Time: 0.1\n" + kRows);
+  ExpectError(t, 21, 1, "truncated motion");
+  mocap::BvhReadOptions o;
+  o.allow_truncated = true;
+  EXPECT_EQ(ReadBvhString(t, "t.bvh", o).num_frames, 2);
+  ExpectError(WithMotion("MOTION\nFrames: 1e30\nFrame Time: 0.1\n"), 17, 9, "absurd frame count");
+  ExpectError(WithMotion("MOTION\nFrames: -1\nFrame Time: 0.1\n"), 17, 9, "frame count");
+  ExpectError(WithMotion("MOTION\nFrames: 2.5\nFrame Time: 0.1\n"), 17, 9, "frame count");
+}
+
+TEST(BvhReadError, NegativeFrameTime) {
+  ExpectError(WithMotion("MOTION\nFrames: 0\nFrame Time: -0.1\n"), 18, 13, "frame time");
+}
+
+TEST(BvhReadError, BadChannelCount) {
+  std::string t = kSmall;
+  t.replace(t.find("CHANNELS 6"), 10, "CHANNELS 7");
+  ExpectError(t, 5, 12, "channel count (0 to 6)");
+}
+
+TEST(BvhReadError, FewerChannelNamesThanCount) {
+  std::string t = kSmall;
+  t.replace(t.find("CHANNELS 3 Zrotation Xrotation Yrotation"), 40,
+            "CHANNELS 3 Zrotation Xrotation");
+  ExpectError(t, 9, 35, "expected a channel name");
+}
+
+TEST(BvhReadError, UnknownAndRepeatedChannel) {
+  std::string t = kSmall;
+  t.replace(t.find("Zrotation Xrotation Yrotation\n    End"), 9, "Wrotation");
+  ExpectError(t, 9, 16, "expected a channel name");
+  t = kSmall;
+  t.replace(t.find("Zrotation Xrotation Yrotation\n    End"), 9, "Xrotation");
+  ExpectError(t, 9, 26, "listed twice");
+}
+
+TEST(BvhReadError, NestingDepthIsBounded) {
+  std::string t = "HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\n";
+  for (int k = 1; k <= 5000; ++k) t += "JOINT j" + std::to_string(k) + "\n{\nOFFSET 0 0 0\n";
+  ExpectError(t, 2 + 3 * 1024, 1, "nested deeper than 1024");
+}
+
+TEST(BvhReadError, MissingHierarchyAndEmptyInput) {
+  ExpectError("ROOT a\n", 1, 1, "expected HIERARCHY");
+  ExpectError("", 1, 1, "expected HIERARCHY");
+  ExpectError("HIERARCHY\nMOTION\n", 2, 1, "expected ROOT");
+}
+
+TEST(BvhReadError, MissingOffset) {
+  ExpectError("HIERARCHY\nROOT a\n{\nCHANNELS 0\n}\n", 5, 1, "expected OFFSET");
+}
+
+TEST(BvhReadError, UnexpectedKeyword) {
+  ExpectError("HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANELS 0\n}\n", 5, 1,
+              "expected OFFSET, CHANNELS, JOINT, End Site or '}'");
+}
+
+TEST(BvhReadError, ChannelsInEndSite) {
+  ExpectError("HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nEnd Site\n{\nOFFSET 0 0 0\nCHANNELS 0\n}\n}\n",
+              8, 1, "cannot have CHANNELS");
+}
+
+}  // namespace
