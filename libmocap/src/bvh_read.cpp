@@ -88,16 +88,14 @@ class Reader {
     return v;
   }
 
+  // End Sites are named after the hierarchy is read (NameEndSites), so that a real joint
+  // called "<parent>_end" keeps its name.
   int AddJoint(std::string name, int parent, bool end_site, const char* name_at) {
-    if (end_site) {
-      // "<parent>_end", made unique if the file already uses that name.
-      const std::string base = name;
-      for (int k = 2; names_.count(name); ++k) name = base + std::to_string(k);
-    } else {
+    if (!end_site) {
       if (name.empty()) s_.FailAt(name_at, "expected a joint name");
-      if (names_.count(name)) s_.FailAt(name_at, "duplicate joint name '" + name + "'");
+      if (name.back() == '{') s_.FailAt(name_at, "a joint name cannot end with '{'");
+      if (!names_.insert(name).second) s_.FailAt(name_at, "duplicate joint name '" + name + "'");
     }
-    names_.insert(name);
     BvhJoint j;
     j.name = std::move(name);
     j.parent = parent;
@@ -128,7 +126,7 @@ class Reader {
   void OpenBrace(int j) {
     const std::string_view w = s_.Word();
     if (w != "{")
-      s_.FailAt(w.data(), "expected '{' to open joint '" + doc_.joints[j].name + "', found " +
+      s_.FailAt(w.data(), "expected '{' to open " + Describe(doc_.joints[j]) + ", found " +
                               s_.Excerpt(w.data()));
   }
 
@@ -142,6 +140,7 @@ class Reader {
         ReadJointTree();
       } else if (EqualsNoCase(w, "MOTION")) {
         if (doc_.joints.empty()) s_.FailAt(w.data(), "expected ROOT before MOTION");
+        NameEndSites();
         return;
       } else if (w.empty()) {
         s_.Fail(doc_.joints.empty()
@@ -222,7 +221,7 @@ class Reader {
           s_.FailAt(at, "joints nested deeper than " + std::to_string(kMaxDepth));
         const std::size_t line = s_.line();
         const int parent = top.joint;
-        const int j = AddJoint(doc_.joints[parent].name + "_end", parent, true, at);
+        const int j = AddJoint(std::string(), parent, true, at);
         OpenBrace(j);
         stack.push_back({j, line, false});
       } else if (w == "}") {
@@ -237,6 +236,17 @@ class Reader {
           s_.FailAt(at, "missing '}': " + what + ", found " + s_.Excerpt(at));
         s_.FailAt(at, what + ", found " + s_.Excerpt(at));
       }
+    }
+  }
+
+  // "<parent>_end", then "<parent>_end2", ... where a name is taken.
+  void NameEndSites() {
+    for (BvhJoint& j : doc_.joints) {
+      if (!j.is_end_site) continue;
+      const std::string base = doc_.joints[j.parent].name + "_end";
+      std::string name = base;
+      for (int k = 2; !names_.insert(name).second; ++k) name = base + std::to_string(k);
+      j.name = std::move(name);
     }
   }
 

@@ -167,6 +167,20 @@ TEST(BvhRead, JointNamesWithColonsDotsSpacesAndUtf8) {
   EXPECT_EQ(d.joints[2].parent, 0);
 }
 
+TEST(BvhRead, EndSiteNamesGiveWayToRealJoints) {
+  // A real joint "a_end" keeps its name; the End Site of a (read first) becomes "a_end2", and
+  // a second End Site of the same joint gets the next number.
+  const std::string t =
+      "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nEnd Site\n{\nOFFSET 0 1 0\n}\nEnd Site\n{\n"
+      "OFFSET 0 2 0\n}\nJOINT a_end\n{\nOFFSET 1 0 0\n}\n}\nMOTION\nFrames: 0\nFrame Time: 1\n";
+  const BvhDocument d = ReadBvhString(t);
+  ASSERT_EQ(d.joints.size(), 4u);
+  EXPECT_EQ(d.joints[1].name, "a_end2");
+  EXPECT_EQ(d.joints[2].name, "a_end3");
+  EXPECT_EQ(d.joints[3].name, "a_end");
+  EXPECT_FALSE(d.joints[3].is_end_site);
+}
+
 TEST(BvhRead, SeveralRoots) {
   const std::string t =
       "HIERARCHY\nROOT a\n{\nOFFSET 1 0 0\nCHANNELS 1 Xposition\n}\n"
