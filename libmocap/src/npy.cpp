@@ -1,8 +1,13 @@
 #include "mocap/npy.h"
 
+#include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <random>
 #include <string>
+
+#include <unistd.h>
 
 #include "mocap/error.h"
 #include "mocap/io.h"
@@ -13,17 +18,19 @@ namespace {
 
 const char* Descr(NpyType t) {
   switch (t) {
-    case NpyType::Float32: return "<f4";
-    case NpyType::Float64: return "<f8";
-    case NpyType::Int32: return "<i4";
-    case NpyType::Int64: return "<i8";
+    case NpyType::Float32:
+      return "<f4";
+    case NpyType::Float64:
+      return "<f8";
+    case NpyType::Int32:
+      return "<i4";
+    case NpyType::Int64:
+      return "<i8";
   }
   return "<f4";
 }
 
-std::size_t ItemSize(NpyType t) {
-  return (t == NpyType::Float64 || t == NpyType::Int64) ? 8 : 4;
-}
+std::size_t ItemSize(NpyType t) { return (t == NpyType::Float64 || t == NpyType::Int64) ? 8 : 4; }
 
 std::int64_t Product(const std::vector<std::int64_t>& shape) {
   std::int64_t n = 1;
@@ -55,7 +62,8 @@ NpyHeader ParseHeader(const std::string& path, const unsigned char* bytes, std::
   out.data_offset = prefix + header_len;
   auto value_of = [&](const char* key) -> std::size_t {
     const std::size_t k = h.find(key);
-    if (k == std::string::npos) throw ParseError(path, 0, 0, std::string("npy header lacks ") + key);
+    if (k == std::string::npos)
+      throw ParseError(path, 0, 0, std::string("npy header lacks ") + key);
     std::size_t c = h.find(':', k);
     if (c == std::string::npos) throw ParseError(path, 0, 0, "malformed npy header");
     ++c;
@@ -63,18 +71,25 @@ NpyHeader ParseHeader(const std::string& path, const unsigned char* bytes, std::
     return c;
   };
   std::size_t d = value_of("'descr'");
-  if (d >= h.size() || (h[d] != '\'' && h[d] != '"')) throw ParseError(path, 0, 0, "malformed descr");
+  if (d >= h.size() || (h[d] != '\'' && h[d] != '"'))
+    throw ParseError(path, 0, 0, "malformed descr");
   const std::size_t d_end = h.find(h[d], d + 1);
   if (d_end == std::string::npos) throw ParseError(path, 0, 0, "malformed descr");
   const std::string descr = h.substr(d + 1, d_end - d - 1);
-  if (descr == "<f4") out.type = NpyType::Float32;
-  else if (descr == "<f8") out.type = NpyType::Float64;
-  else if (descr == "<i4") out.type = NpyType::Int32;
-  else if (descr == "<i8") out.type = NpyType::Int64;
-  else throw ParseError(path, 0, 0, "unsupported npy dtype '" + descr + "' (want <f4, <f8, <i4, <i8)");
+  if (descr == "<f4")
+    out.type = NpyType::Float32;
+  else if (descr == "<f8")
+    out.type = NpyType::Float64;
+  else if (descr == "<i4")
+    out.type = NpyType::Int32;
+  else if (descr == "<i8")
+    out.type = NpyType::Int64;
+  else
+    throw ParseError(path, 0, 0, "unsupported npy dtype '" + descr + "' (want <f4, <f8, <i4, <i8)");
   std::size_t f = value_of("'fortran_order'");
   out.fortran_order = h.compare(f, 4, "True") == 0;
-  if (out.fortran_order) throw ParseError(path, 0, 0, "Fortran-order .npy arrays are not supported");
+  if (out.fortran_order)
+    throw ParseError(path, 0, 0, "Fortran-order .npy arrays are not supported");
   std::size_t s = value_of("'shape'");
   if (s >= h.size() || h[s] != '(') throw ParseError(path, 0, 0, "malformed shape");
   const std::size_t s_end = h.find(')', s);
@@ -111,10 +126,11 @@ const double* NpyArray::f64() const { return View<double>(*this, NpyType::Float6
 const std::int32_t* NpyArray::i32() const { return View<std::int32_t>(*this, NpyType::Int32); }
 const std::int64_t* NpyArray::i64() const { return View<std::int64_t>(*this, NpyType::Int64); }
 
-void WriteNpy(const std::string& path, NpyType type, const std::vector<std::int64_t>& shape,
-              const void* data) {
-  std::string dict = std::string("{'descr': '") + Descr(type) + "', 'fortran_order': False, 'shape': (";
+std::string NpyHeaderBytes(NpyType type, const std::vector<std::int64_t>& shape) {
+  std::string dict =
+      std::string("{'descr': '") + Descr(type) + "', 'fortran_order': False, 'shape': (";
   for (std::size_t i = 0; i < shape.size(); ++i) {
+    if (shape[i] < 0) throw UsageError("npy: negative dimension");
     dict += std::to_string(shape[i]);
     if (shape.size() == 1 || i + 1 < shape.size()) dict += ",";
     if (i + 1 < shape.size()) dict += " ";
@@ -128,8 +144,6 @@ void WriteNpy(const std::string& path, NpyType type, const std::vector<std::int6
   dict.append(padded - total, ' ');
   dict += '\n';
   std::string out;
-  const std::size_t bytes = static_cast<std::size_t>(Product(shape)) * ItemSize(type);
-  out.reserve(padded + bytes);
   out += "\x93NUMPY";
   out += static_cast<char>(v2 ? 2 : 1);
   out += '\0';
@@ -141,8 +155,63 @@ void WriteNpy(const std::string& path, NpyType type, const std::vector<std::int6
     out += static_cast<char>((len >> 24) & 0xff);
   }
   out += dict;
-  out.append(static_cast<const char*>(data), bytes);
-  WriteFileAtomic(path, out);
+  return out;
+}
+
+NpyStreamWriter::NpyStreamWriter(const std::string& path, NpyType type,
+                                 const std::vector<std::int64_t>& shape)
+    : path_(path) {
+  const std::string header = NpyHeaderBytes(type, shape);
+  expected_ = static_cast<std::size_t>(Product(shape)) * ItemSize(type);
+  std::random_device rd;
+  tmp_ = path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(rd());
+  FILE* f = std::fopen(tmp_.c_str(), "wbx");
+  if (!f) throw IoError(path + ": cannot create: " + std::strerror(errno));
+  file_ = f;
+  std::setvbuf(f, nullptr, _IOFBF, 1 << 20);
+  if (std::fwrite(header.data(), 1, header.size(), f) != header.size())
+    throw IoError(path + ": write failed: " + std::strerror(errno));
+}
+
+NpyStreamWriter::~NpyStreamWriter() {
+  if (file_) {
+    std::fclose(static_cast<FILE*>(file_));
+    std::remove(tmp_.c_str());
+  }
+}
+
+void NpyStreamWriter::Write(const void* data, std::size_t bytes) {
+  if (!file_) throw Error(path_ + ": npy writer already committed");
+  if (written_ + bytes > expected_) throw Error(path_ + ": more npy data than its shape holds");
+  if (bytes && std::fwrite(data, 1, bytes, static_cast<FILE*>(file_)) != bytes)
+    throw IoError(path_ + ": write failed: " + std::strerror(errno));
+  written_ += bytes;
+}
+
+void NpyStreamWriter::Commit() {
+  if (!file_) throw Error(path_ + ": npy writer already committed");
+  if (written_ != expected_)
+    throw Error(path_ + ": npy data is " + std::to_string(written_) + " bytes, shape needs " +
+                std::to_string(expected_));
+  FILE* f = static_cast<FILE*>(file_);
+  const bool ok = std::fflush(f) == 0;
+  file_ = nullptr;
+  if (std::fclose(f) != 0 || !ok) {
+    std::remove(tmp_.c_str());
+    throw IoError(path_ + ": write failed: " + std::strerror(errno));
+  }
+  if (std::rename(tmp_.c_str(), path_.c_str()) != 0) {
+    const int e = errno;
+    std::remove(tmp_.c_str());
+    throw IoError(path_ + ": cannot rename into place: " + std::strerror(e));
+  }
+}
+
+void WriteNpy(const std::string& path, NpyType type, const std::vector<std::int64_t>& shape,
+              const void* data) {
+  NpyStreamWriter w(path, type, shape);
+  w.Write(data, static_cast<std::size_t>(Product(shape)) * ItemSize(type));
+  w.Commit();
 }
 
 NpyHeader ReadNpyHeader(const std::string& path) {
@@ -164,8 +233,9 @@ NpyArray ReadNpy(const std::string& path) {
   const std::size_t available = bytes.size() - h.data_offset;
   const std::size_t need_items = static_cast<std::size_t>(Product(h.shape));
   if (need_items > available / ItemSize(h.type) || need_items * ItemSize(h.type) != available)
-    throw ParseError(path, 0, 0, "npy data size " + std::to_string(available) +
-                                     " bytes does not match its shape");
+    throw ParseError(
+        path, 0, 0,
+        "npy data size " + std::to_string(available) + " bytes does not match its shape");
   a.data.assign(b + h.data_offset, b + bytes.size());
   return a;
 }

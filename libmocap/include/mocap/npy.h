@@ -28,6 +28,27 @@ struct NpyArray {
 void WriteNpy(const std::string& path, NpyType type, const std::vector<std::int64_t>& shape,
               const void* data);
 NpyArray ReadNpy(const std::string& path);
+
+// The header bytes (magic, version, length, dict, padding to 64) of an array of this shape.
+std::string NpyHeaderBytes(NpyType type, const std::vector<std::int64_t>& shape);
+
+// Streaming writer for arrays too large to hold twice: the header first, then the data in
+// pieces (C order). Commit() checks that exactly the shape's bytes came, flushes and renames
+// the temporary file over PATH; without Commit() the destructor removes the temporary file.
+class NpyStreamWriter {
+ public:
+  NpyStreamWriter(const std::string& path, NpyType type, const std::vector<std::int64_t>& shape);
+  ~NpyStreamWriter();
+  NpyStreamWriter(const NpyStreamWriter&) = delete;
+  NpyStreamWriter& operator=(const NpyStreamWriter&) = delete;
+  void Write(const void* data, std::size_t bytes);
+  void Commit();
+
+ private:
+  std::string path_, tmp_;
+  void* file_ = nullptr;  // FILE*
+  std::size_t expected_ = 0, written_ = 0;
+};
 // Header only: dtype, shape and the byte offset of the data (for memory mapping).
 struct NpyHeader {
   NpyType type = NpyType::Float32;
@@ -40,9 +61,21 @@ NpyHeader ReadNpyHeader(const std::string& path);
 // Helper for tests and for memory.
 template <typename T>
 struct NpyTypeOf;
-template <> struct NpyTypeOf<float> { static constexpr NpyType value = NpyType::Float32; };
-template <> struct NpyTypeOf<double> { static constexpr NpyType value = NpyType::Float64; };
-template <> struct NpyTypeOf<std::int32_t> { static constexpr NpyType value = NpyType::Int32; };
-template <> struct NpyTypeOf<std::int64_t> { static constexpr NpyType value = NpyType::Int64; };
+template <>
+struct NpyTypeOf<float> {
+  static constexpr NpyType value = NpyType::Float32;
+};
+template <>
+struct NpyTypeOf<double> {
+  static constexpr NpyType value = NpyType::Float64;
+};
+template <>
+struct NpyTypeOf<std::int32_t> {
+  static constexpr NpyType value = NpyType::Int32;
+};
+template <>
+struct NpyTypeOf<std::int64_t> {
+  static constexpr NpyType value = NpyType::Int64;
+};
 
 }  // namespace mocap

@@ -1,0 +1,244 @@
+// mocap windows DIR_OR_FILES... -o OUT/ : BVH clips to labelled feature windows on disk.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "command.h"
+#include "mocap/windows.h"
+
+namespace mocap_cli {
+namespace {
+
+struct WindowsCli {
+  std::vector<std::string> inputs;
+  std::string out;
+  std::string layout = "positions70";
+  int window = 200;
+  int stride = 20;
+  double fps = 0;
+  std::uint64_t seed = 1;
+  std::string pattern;
+  bool no_json_labels = false;
+};
+
+// A one-line progress bar on stderr, redrawn when the shown percentage changes.
+class ProgressBar {
+ public:
+  explicit ProgressBar(bool enabled) : enabled_(enabled), tty_(::isatty(2) != 0) {}
+  void Update(int done, int total) {
+    if (!enabled_ || total <= 0) return;
+    const int pct = static_cast<int>(100LL * done / total);
+    if (pct == last_ && done != total) return;
+    if (!tty_ && pct / 25 == last_ / 25 && done != total) {
+      last_ = pct;
+      return;
+    }
+    last_ = pct;
+    const int width = 30;
+    const int fill = width * done / total;
+    std::fprintf(stderr, "%s[%s%s] %3d%% %d/%d files%s", tty_ ? "\r" : "",
+                 std::string(static_cast<std::size_t>(fill), '#').c_str(),
+                 std::string(static_cast<std::size_t>(width - fill), '.').c_str(), pct, done, total,
+                 tty_ ? "" : "\n");
+    if (done == total && tty_) std::fprintf(stderr, "\n");
+    std::fflush(stderr);
+  }
+
+ private:
+  bool enabled_, tty_;
+  int last_ = -1;
+};
+
+std::string Rate(double frames, double seconds) {
+  std::ostringstream s;
+  if (seconds <= 0) return "-";
+  s << std::fixed << std::setprecision(0) << frames / seconds;
+  return s.str();
+}
+
+int RunWindows(const WindowsCli& o, const Common& common) {
+  using namespace mocap;
+  DatasetOptions opts;
+  opts.pipeline.features.layout = ParseLayout(o.layout);
+  opts.windows.length = o.window;
+  opts.windows.stride = o.stride;
+  opts.windows.fps = o.fps;
+  opts.split.seed = o.seed;
+  opts.labels.pattern = o.pattern;
+  opts.labels.json_labels = !o.no_json_labels;
+  opts.threads = common.threads;
+  opts.windows.Validate();
+  ProgressBar bar(!common.quiet);
+  opts.progress = [&bar](int done, int total) { bar.Update(done, total); };
+  const auto t0 = std::chrono::steady_clock::now();
+  const Dataset ds = BuildDataset(o.inputs, opts);
+  const auto t1 = std::chrono::steady_clock::now();
+  const bool usable = ds.UsedClips() > 0;
+  if (usable) WriteWindows(ds, o.out);
+  const auto t2 = std::chrono::steady_clock::now();
+  const double build_s = std::chrono::duration<double>(t1 - t0).count();
+  const double write_s = std::chrono::duration<double>(t2 - t1).count();
+  const double wall_s = std::chrono::duration<double>(t2 - t0).count();
+
+  // Summary.
+  std::map<std::string, std::vector<std::string>> skipped;  // reason -> files
+  int unlabelled = 0;
+  for (const auto& c : ds.clips) {
+    if (!c.skipped.empty()) {
+      // Group by the reason without a leading file path.
+      std::string reason = c.skipped;
+      if (reason.rfind(c.path, 0) == 0) reason = reason.substr(c.path.size());
+      while (!reason.empty() && (reason[0] == ':' || reason[0] == ' ')) reason.erase(0, 1);
+      skipped[reason].push_back(c.file);
+    } else if (c.content < 0 || c.style < 0) {
+      ++unlabelled;
+    }
+  }
+  // Windows per split and label.
+  const int nc = static_cast<int>(ds.content_names.size());
+  const int ns = static_cast<int>(ds.style_names.size());
+  std::vector<std::array<int, 3>> by_content(static_cast<std::size_t>(nc + 1), {0, 0, 0});
+  std::vector<std::array<int, 3>> by_style(static_cast<std::size_t>(ns + 1), {0, 0, 0});
+  std::array<int, 3> clips_per_split{0, 0, 0};
+  for (const auto& c : ds.clips) {
+    if (!c.skipped.empty()) continue;
+    const int s = static_cast<int>(c.split);
+    const int n = static_cast<int>(c.starts.size());
+    clips_per_split[static_cast<std::size_t>(s)]++;
+    by_content[static_cast<std::size_t>(c.content < 0 ? nc : c.content)]
+              [static_cast<std::size_t>(s)] += n;
+    by_style[static_cast<std::size_t>(c.style < 0 ? ns : c.style)][static_cast<std::size_t>(s)] +=
+        n;
+  }
+  const auto& t = ds.times;
+  if (common.json) {
+    nlohmann::ordered_json j;
+    j["out"] = o.out;
+    j["files"] = ds.clips.size();
+    j["clips"] = ds.UsedClips();
+    j["unlabelled"] = unlabelled;
+    j["windows"] = {{"train", ds.Count(Split::Train)},
+                    {"val", ds.Count(Split::Val)},
+                    {"test", ds.Count(Split::Test)}};
+    j["clips_per_split"] = {
+        {"train", clips_per_split[0]}, {"val", clips_per_split[1]}, {"test", clips_per_split[2]}};
+    nlohmann::ordered_json lc, ls;
+    for (int i = 0; i <= nc; ++i) {
+      const auto& v = by_content[static_cast<std::size_t>(i)];
+      if (i == nc && v[0] + v[1] + v[2] == 0) continue;
+      lc[i == nc ? std::string("(unknown)") : ds.content_names[static_cast<std::size_t>(i)]] = v;
+    }
+    for (int i = 0; i <= ns; ++i) {
+      const auto& v = by_style[static_cast<std::size_t>(i)];
+      if (i == ns && v[0] + v[1] + v[2] == 0) continue;
+      ls[i == ns ? std::string("(unknown)") : ds.style_names[static_cast<std::size_t>(i)]] = v;
+    }
+    j["windows_per_content"] = lc;
+    j["windows_per_style"] = ls;
+    nlohmann::ordered_json sk = nlohmann::ordered_json::object();
+    for (const auto& [reason, files] : skipped) sk[reason] = files;
+    j["skipped"] = sk;
+    j["seconds"] = {{"read", t.read_s},      {"retarget", t.retarget_s}, {"features", t.features_s},
+                    {"build_wall", build_s}, {"write_wall", write_s},    {"wall", wall_s}};
+    j["frames"] = {{"source", t.source_frames}, {"output", t.frames}};
+    j["frames_per_s"] = {{"read", t.read_s > 0 ? t.source_frames / t.read_s : 0.0},
+                         {"retarget", t.retarget_s > 0 ? t.frames / t.retarget_s : 0.0},
+                         {"features", t.features_s > 0 ? t.frames / t.features_s : 0.0},
+                         {"overall_wall", wall_s > 0 ? t.source_frames / wall_s : 0.0}};
+    std::cout << j.dump(2) << "\n";
+  } else if (!common.quiet) {
+    std::ostream& os = std::cout;
+    os << "clips: " << ds.UsedClips() << " used of " << ds.clips.size() << " files";
+    if (unlabelled) os << " (" << unlabelled << " without labels)";
+    os << "\nwindows (" << o.window << " frames, stride " << o.stride << ", "
+       << (ds.fps > 0 ? std::to_string(static_cast<int>(ds.fps + 0.5)) + " fps" : "mixed fps")
+       << ", " << o.layout << "): train " << ds.Count(Split::Train) << " (" << clips_per_split[0]
+       << " clips), val " << ds.Count(Split::Val) << " (" << clips_per_split[1] << "), test "
+       << ds.Count(Split::Test) << " (" << clips_per_split[2] << ")\n";
+    auto table = [&](const char* title, const std::vector<std::string>& names,
+                     const std::vector<std::array<int, 3>>& rows) {
+      os << title << ":\n";
+      for (std::size_t i = 0; i < rows.size(); ++i) {
+        const auto& v = rows[i];
+        if (i == names.size() && v[0] + v[1] + v[2] == 0) continue;
+        os << "  " << std::left << std::setw(22) << (i < names.size() ? names[i] : "(unknown)")
+           << std::right << std::setw(7) << v[0] << std::setw(7) << v[1] << std::setw(7) << v[2]
+           << "\n";
+      }
+    };
+    os << "  " << std::left << std::setw(22) << "" << std::right << std::setw(7) << "train"
+       << std::setw(7) << "val" << std::setw(7) << "test"
+       << "\n";
+    table("windows per content", ds.content_names, by_content);
+    table("windows per style", ds.style_names, by_style);
+    if (!skipped.empty()) {
+      os << "skipped:\n";
+      for (const auto& [reason, files] : skipped) {
+        os << "  " << files.size() << " clip" << (files.size() == 1 ? "" : "s") << ", " << reason
+           << ": " << files[0];
+        for (std::size_t i = 1; i < files.size() && i < 3; ++i) os << ", " << files[i];
+        if (files.size() > 3) os << ", ...";
+        os << "\n";
+      }
+    }
+    os << std::fixed << std::setprecision(2) << "time: " << wall_s << " s wall (build " << build_s
+       << " s, write " << write_s << " s); per stage (CPU seconds, frames/s): read " << t.read_s
+       << " s " << Rate(t.source_frames, t.read_s) << ", retarget " << t.retarget_s << " s "
+       << Rate(t.frames, t.retarget_s) << ", features " << t.features_s << " s "
+       << Rate(t.frames, t.features_s) << "\n";
+    if (usable) os << "wrote " << o.out << "/manifest.json\n";
+  }
+  if (!usable) {
+    std::cerr << "mocap windows: no usable clips in the input\n";
+    return kBadInput;
+  }
+  return kOk;
+}
+
+const Registrar reg(40, [](CLI::App& app, Common& common) {
+  auto o = std::make_shared<WindowsCli>();
+  auto* sub = app.add_subcommand(
+      "windows", "BVH clips to labelled 70-number feature windows (NumPy .npy + manifest.json)");
+  sub->add_option("inputs", o->inputs, "BVH files and folders (searched recursively)")->required();
+  sub->add_option("-o,--out", o->out, "output folder")->required();
+  sub->add_option("--layout", o->layout, "feature layout: positions70 or euler70")
+      ->capture_default_str();
+  sub->add_option("--window", o->window, "frames per window")->capture_default_str();
+  sub->add_option("--stride", o->stride, "frames between window starts")->capture_default_str();
+  sub->add_option("--fps", o->fps, "resample to this rate first (0 = each file's own)")
+      ->capture_default_str();
+  sub->add_option("--seed", o->seed, "seed of the 60/20/20 split")->capture_default_str();
+  sub->add_option("--pattern", o->pattern,
+                  "label pattern instead of the built-in rules, e.g. '{content}_{style}_{take}' "
+                  "or '{content}/{style}/{actor}/{*}'");
+  sub->add_flag("--no-json-labels", o->no_json_labels,
+                "ignore Bandai-Namco label files (.json beside a clip)");
+  sub->add_option("-j,--threads", common.threads, "worker threads (default: all cores)")
+      ->check(CLI::Range(1, 1024));
+  sub->add_flag("--json", common.json, "print the summary as JSON on standard output");
+  sub->add_flag("-q,--quiet", common.quiet, "no progress bar and no summary");
+  sub->footer(
+      "Examples:\n"
+      "  mocap windows data/bandai/ -o windows/ --window 60 --stride 10 --fps 30\n"
+      "  mocap windows samples/generated/ -o win/ --window 30 --stride 5\n"
+      "  python3 -c \"import numpy as np, json; w = np.load('windows/train/windows.npy'); "
+      "print(w.shape)\"\n"
+      "Labels come from the file name (Bandai-Namco dataset-2_{content}_{style}_{take}, synth_*,\n"
+      "Xia {style}_{content}_{take}), Emilya folders {Activity}/{Emotion}/{Actor}/, a .json label\n"
+      "file beside the clip, or --pattern. Windows never cross clips; the split is by clip,\n"
+      "stratified by (content, style); statistics come from the training split only.\n"
+      "Exit status 1 when no clip is usable.");
+  return Command{sub, [o, &common] { return RunWindows(*o, common); }};
+});
+
+}  // namespace
+}  // namespace mocap_cli

@@ -1,0 +1,378 @@
+#include "mocap/render.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <string>
+
+#include "mocap/error.h"
+#include "mocap/fk.h"
+#include "mocap/io.h"
+
+#define STB_IMAGE_WRITE_IMPLEMENTATION
+#include <stb/stb_easy_font.h>
+#include <stb/stb_image_write.h>
+
+namespace mocap {
+
+namespace {
+
+struct Rgb {
+  double r, g, b;
+};
+
+const Rgb kBackground{250, 250, 247};
+const Rgb kLeft{40, 90, 200};
+const Rgb kRight{205, 50, 45};
+const Rgb kCentre{55, 55, 60};
+const Rgb kContact{20, 170, 60};
+const Rgb kFloor{150, 150, 150};
+const Rgb kText{30, 30, 30};
+
+// A canvas with coverage-blended drawing primitives.
+class Canvas {
+ public:
+  Canvas(int w, int h) {
+    img_.width = w;
+    img_.height = h;
+    img_.rgb.resize(static_cast<std::size_t>(w) * h * 3);
+    for (std::size_t i = 0; i < img_.rgb.size(); i += 3) {
+      img_.rgb[i] = static_cast<std::uint8_t>(kBackground.r);
+      img_.rgb[i + 1] = static_cast<std::uint8_t>(kBackground.g);
+      img_.rgb[i + 2] = static_cast<std::uint8_t>(kBackground.b);
+    }
+  }
+
+  void Blend(int x, int y, const Rgb& c, double a) {
+    if (x < clip_x0_ || y < clip_y0_ || x >= clip_x1_ || y >= clip_y1_ || a <= 0) return;
+    if (a > 1) a = 1;
+    std::uint8_t* p = &img_.rgb[(static_cast<std::size_t>(y) * img_.width + x) * 3];
+    p[0] = static_cast<std::uint8_t>(std::lround(p[0] + (c.r - p[0]) * a));
+    p[1] = static_cast<std::uint8_t>(std::lround(p[1] + (c.g - p[1]) * a));
+    p[2] = static_cast<std::uint8_t>(std::lround(p[2] + (c.b - p[2]) * a));
+  }
+
+  // A capsule of radius r from (x0, y0) to (x1, y1), anti-aliased by one pixel of coverage.
+  void Line(double x0, double y0, double x1, double y1, double r, const Rgb& c) {
+    const int bx0 = static_cast<int>(std::floor(std::min(x0, x1) - r - 1));
+    const int bx1 = static_cast<int>(std::ceil(std::max(x0, x1) + r + 1));
+    const int by0 = static_cast<int>(std::floor(std::min(y0, y1) - r - 1));
+    const int by1 = static_cast<int>(std::ceil(std::max(y0, y1) + r + 1));
+    const double dx = x1 - x0, dy = y1 - y0;
+    const double len2 = dx * dx + dy * dy;
+    for (int y = std::max(by0, clip_y0_); y <= std::min(by1, clip_y1_ - 1); ++y) {
+      for (int x = std::max(bx0, clip_x0_); x <= std::min(bx1, clip_x1_ - 1); ++x) {
+        const double px = x + 0.5 - x0, py = y + 0.5 - y0;
+        double t = len2 > 0 ? (px * dx + py * dy) / len2 : 0.0;
+        t = std::clamp(t, 0.0, 1.0);
+        const double ex = px - t * dx, ey = py - t * dy;
+        const double d = std::sqrt(ex * ex + ey * ey);
+        Blend(x, y, c, r + 0.5 - d);
+      }
+    }
+  }
+
+  void Disk(double x, double y, double r, const Rgb& c) { Line(x, y, x, y, r, c); }
+
+  void Rect(int x0, int y0, int x1, int y1, const Rgb& c, double a = 1.0) {
+    for (int y = std::max(y0, clip_y0_); y < std::min(y1, clip_y1_); ++y)
+      for (int x = std::max(x0, clip_x0_); x < std::min(x1, clip_x1_); ++x) Blend(x, y, c, a);
+  }
+
+  // Text with stb_easy_font (its glyphs are quads on a 1-pixel grid), scaled.
+  void Text(double x, double y, const std::string& text, double scale, const Rgb& c) {
+    if (text.empty()) return;
+    std::string s = text;
+    std::vector<char> buffer(s.size() * 300 + 1000);
+    const int quads =
+        stb_easy_font_print(0, 0, &s[0], nullptr, buffer.data(), static_cast<int>(buffer.size()));
+    const float* v = reinterpret_cast<const float*>(buffer.data());
+    for (int q = 0; q < quads; ++q) {
+      // Four vertices of 16 bytes (x, y, z, colour); corners 0 and 2 span the quad.
+      const float* a = v + q * 16;
+      const float* b = a + 8;
+      Rect(static_cast<int>(std::lround(x + a[0] * scale)),
+           static_cast<int>(std::lround(y + a[1] * scale)),
+           static_cast<int>(std::lround(x + b[0] * scale)),
+           static_cast<int>(std::lround(y + b[1] * scale)), c);
+    }
+  }
+
+  static double TextWidth(const std::string& text) {
+    std::string s = text;
+    return stb_easy_font_width(&s[0]);
+  }
+
+  void SetClip(int x0, int y0, int x1, int y1) {
+    clip_x0_ = std::max(0, x0);
+    clip_y0_ = std::max(0, y0);
+    clip_x1_ = std::min(img_.width, x1);
+    clip_y1_ = std::min(img_.height, y1);
+  }
+  void ResetClip() { SetClip(0, 0, img_.width, img_.height); }
+
+  Image Take() { return std::move(img_); }
+
+ private:
+  Image img_;
+  int clip_x0_ = 0, clip_y0_ = 0, clip_x1_ = 1 << 30, clip_y1_ = 1 << 30;
+};
+
+enum class Side { Left, Right, Centre };
+
+std::string Lower(const std::string& s) {
+  std::string out = s;
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+// Side of a joint from its name: "LeftArm", "Arm_L", "l_arm", "mixamorig:LeftArm", "lHand".
+Side SideOf(const std::string& name) {
+  std::string n = name;
+  const std::size_t colon = n.rfind(':');
+  if (colon != std::string::npos) n = n.substr(colon + 1);
+  const std::string low = Lower(n);
+  if (low.find("left") != std::string::npos) return Side::Left;
+  if (low.find("right") != std::string::npos) return Side::Right;
+  auto ends = [&](const char* suf) {
+    const std::size_t k = std::char_traits<char>::length(suf);
+    return low.size() > k && low.compare(low.size() - k, k, suf) == 0;
+  };
+  auto starts = [&](const char* pre) {
+    const std::size_t k = std::char_traits<char>::length(pre);
+    return low.size() > k && low.compare(0, k, pre) == 0;
+  };
+  if (ends("_l") || ends(".l") || starts("l_") || starts("l.")) return Side::Left;
+  if (ends("_r") || ends(".r") || starts("r_") || starts("r.")) return Side::Right;
+  // Camel case with a one-letter prefix: "lHand", "LHand" followed by an upper-case letter.
+  if (n.size() > 2 && (n[0] == 'l' || n[0] == 'L') &&
+      std::isupper(static_cast<unsigned char>(n[1])))
+    return Side::Left;
+  if (n.size() > 2 && (n[0] == 'r' || n[0] == 'R') &&
+      std::isupper(static_cast<unsigned char>(n[1])))
+    return Side::Right;
+  return Side::Centre;
+}
+
+// Everything needed to draw one row.
+struct RowGeometry {
+  WorldPose pose;
+  std::vector<Side> side;
+  std::vector<bool> foot_candidate;
+  Eigen::Vector3d facing = Eigen::Vector3d::UnitZ();
+  double height = 1.0;  // figure height (units of the motion)
+  double floor = 0.0;
+  double fps = 30.0;
+};
+
+RowGeometry Analyse(const Skeleton& sk, const Motion& m) {
+  RowGeometry g;
+  g.pose = ForwardKinematics(sk, m);
+  g.fps = m.frame_time > 0 ? 1.0 / m.frame_time : 30.0;
+  const int J = sk.num_joints();
+  g.side.resize(J);
+  for (int j = 0; j < J; ++j) {
+    g.side[j] = SideOf(sk.names[j]);
+    // End Sites take their parent's side.
+    if (sk.is_end_site[j] && sk.parents[j] >= 0) g.side[j] = g.side[sk.parents[j]];
+  }
+  const std::vector<Eigen::Vector3d> rest = RestPositions(sk);
+  double rmin = 1e300, rmax = -1e300;
+  for (const auto& p : rest) {
+    rmin = std::min(rmin, p.y());
+    rmax = std::max(rmax, p.y());
+  }
+  double mmin = 1e300, mmax = -1e300;
+  for (const auto& p : g.pose.positions) {
+    mmin = std::min(mmin, p.y());
+    mmax = std::max(mmax, p.y());
+  }
+  g.floor = g.pose.positions.empty() ? 0.0 : mmin;
+  g.height = rmax - rmin;
+  if (!(g.height > 1e-9)) g.height = mmax - mmin;
+  if (!(g.height > 1e-9)) g.height = 1.0;
+  g.foot_candidate.resize(J);
+  for (int j = 0; j < J; ++j) g.foot_candidate[j] = rest[j].y() - rmin < 0.15 * g.height;
+
+  // Facing: (left - right) x up, averaged over the clip; else the travel direction; else +Z.
+  Eigen::Vector3d acc = Eigen::Vector3d::Zero();
+  for (int f = 0; f < g.pose.num_frames; ++f) {
+    Eigen::Vector3d l = Eigen::Vector3d::Zero(), r = Eigen::Vector3d::Zero();
+    int nl = 0, nr = 0;
+    for (int j = 0; j < J; ++j) {
+      if (g.side[j] == Side::Left) l += g.pose.position(f, j), ++nl;
+      if (g.side[j] == Side::Right) r += g.pose.position(f, j), ++nr;
+    }
+    if (nl && nr) acc += (l / nl - r / nr).cross(Eigen::Vector3d::UnitY());
+  }
+  acc.y() = 0;
+  if (acc.norm() < 1e-9 && g.pose.num_frames > 1 && J > 0) {
+    acc = g.pose.position(g.pose.num_frames - 1, 0) - g.pose.position(0, 0);
+    acc.y() = 0;
+  }
+  if (acc.norm() > 1e-9) g.facing = acc.normalized();
+  return g;
+}
+
+struct View {
+  Eigen::Vector3d right;  // screen x
+  Eigen::Vector3d depth;  // larger = farther from the viewer
+};
+
+void DrawPanel(Canvas& cv, const Skeleton& sk, const RowGeometry& g, int frame, const View& v,
+               int px, int py, int pw, int ph, const RenderOptions& o) {
+  cv.SetClip(px, py, px + pw, py + ph);
+  const double scale = 0.80 * ph / g.height;
+  const double base = py + ph - 0.08 * ph;  // floor line
+  const int J = sk.num_joints();
+  const double cx = g.pose.position(frame, 0).dot(v.right);
+  auto sx = [&](const Eigen::Vector3d& p) { return px + pw * 0.5 + (p.dot(v.right) - cx) * scale; };
+  auto sy = [&](const Eigen::Vector3d& p) { return base - (p.y() - g.floor) * scale; };
+  cv.Line(px + 4, base + o.line_width, px + pw - 4, base + o.line_width, 1.0, kFloor);
+  // Bones, far ones first and paler.
+  std::vector<int> order;
+  for (int j = 0; j < J; ++j)
+    if (sk.parents[j] >= 0) order.push_back(j);
+  auto mid_depth = [&](int j) {
+    return (g.pose.position(frame, j) + g.pose.position(frame, sk.parents[j])).dot(v.depth);
+  };
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return mid_depth(a) > mid_depth(b); });
+  double dmin = 1e300, dmax = -1e300;
+  for (int j : order) {
+    dmin = std::min(dmin, mid_depth(j));
+    dmax = std::max(dmax, mid_depth(j));
+  }
+  for (int j : order) {
+    const Eigen::Vector3d& a = g.pose.position(frame, sk.parents[j]);
+    const Eigen::Vector3d& b = g.pose.position(frame, j);
+    const Side s = g.side[j] != Side::Centre ? g.side[j] : g.side[sk.parents[j]];
+    Rgb c = s == Side::Left ? kLeft : s == Side::Right ? kRight : kCentre;
+    const double far = dmax > dmin ? (mid_depth(j) - dmin) / (dmax - dmin) : 0.0;
+    const double fade = 0.35 * far;
+    c = {c.r + (255 - c.r) * fade, c.g + (255 - c.g) * fade, c.b + (255 - c.b) * fade};
+    cv.Line(sx(a), sy(a), sx(b), sy(b), o.line_width * 0.5, c);
+  }
+  // Head: a disk on the highest centre-line leaf, if any.
+  int head = -1;
+  for (int j = 0; j < J; ++j)
+    if (g.side[j] == Side::Centre && sk.Children(j).empty() &&
+        (head < 0 || g.pose.position(frame, j).y() > g.pose.position(frame, head).y()))
+      head = j;
+  if (head >= 0) {
+    const Eigen::Vector3d& h = g.pose.position(frame, head);
+    cv.Disk(sx(h), sy(h), std::max(3.0, 0.045 * g.height * scale), kCentre);
+  }
+  // Contacts.
+  const int last = g.pose.num_frames - 1;
+  for (int j = 0; j < J; ++j) {
+    if (!g.foot_candidate[j]) continue;
+    const Eigen::Vector3d& p = g.pose.position(frame, j);
+    if (p.y() - g.floor > o.contact_height * g.height) continue;
+    const int f0 = std::max(0, frame - 1), f1 = std::min(last, frame + 1);
+    double speed = 0;
+    if (f1 > f0)
+      speed = (g.pose.position(f1, j) - g.pose.position(f0, j)).norm() * g.fps / (f1 - f0);
+    if (speed > o.contact_speed * g.height) continue;
+    cv.Disk(sx(p), sy(p), o.line_width * 0.5 + 2.5, kContact);
+  }
+  cv.ResetClip();
+}
+
+}  // namespace
+
+void RenderOptions::Validate() const {
+  if (frames < 1 || frames > 200) throw UsageError("render: frames must be 1..200");
+  if (panel_height < 40 || panel_height > 4000)
+    throw UsageError("render: panel height must be 40..4000 pixels");
+  if (!side_view && !front_view) throw UsageError("render: no view selected");
+  if (!(line_width > 0 && line_width < 50)) throw UsageError("render: line width must be 0..50");
+  if (!(contact_height >= 0) || !(contact_speed >= 0))
+    throw UsageError("render: contact thresholds must be >= 0");
+  for (int f : frame_indices)
+    if (f < 0) throw UsageError("render: frame indices must be >= 0");
+}
+
+Image RenderFilmstrip(const std::vector<RenderRow>& rows, const RenderOptions& o) {
+  o.Validate();
+  if (rows.empty()) throw UsageError("render: nothing to draw");
+  for (const auto& r : rows) {
+    if (!r.skeleton || !r.motion) throw UsageError("render: a row lacks its skeleton or motion");
+    if (r.motion->num_joints != r.skeleton->num_joints())
+      throw UsageError("render: motion has " + std::to_string(r.motion->num_joints) +
+                       " joints, skeleton " + std::to_string(r.skeleton->num_joints()));
+    if (r.motion->num_frames < 1) throw UsageError("render: a motion has no frames");
+    r.motion->Validate();
+  }
+  const int ph = o.panel_height;
+  const int pw = static_cast<int>(std::lround(ph * 0.6));
+  const int views = (o.side_view ? 1 : 0) + (o.front_view ? 1 : 0);
+  const int columns = o.frame_indices.empty() ? o.frames : static_cast<int>(o.frame_indices.size());
+  const double text_scale = std::max(1.0, ph / 110.0);
+  double label_w = 0;
+  for (const auto& r : rows)
+    label_w =
+        std::max(label_w, Canvas::TextWidth(r.label) * text_scale + (r.label.empty() ? 0 : 16));
+  const int lw = static_cast<int>(std::ceil(label_w));
+  const int caption = static_cast<int>(std::ceil(12 * text_scale));
+  const int row_h = views * ph + caption;
+  Canvas cv(lw + columns * pw, static_cast<int>(rows.size()) * row_h);
+  for (std::size_t ri = 0; ri < rows.size(); ++ri) {
+    const Skeleton& sk = *rows[ri].skeleton;
+    const Motion& m = *rows[ri].motion;
+    const RowGeometry g = Analyse(sk, m);
+    const int y0 = static_cast<int>(ri) * row_h;
+    if (ri > 0) cv.Rect(0, y0, lw + columns * pw, y0 + 1, kFloor);
+    cv.Text(8, y0 + ph * views * 0.5 - 4 * text_scale, rows[ri].label, text_scale, kText);
+    const Eigen::Vector3d up = Eigen::Vector3d::UnitY();
+    // Side view: facing points to screen right; the viewer stands at the figure's right.
+    const View side{g.facing, up.cross(g.facing)};
+    // Front view: the viewer faces the figure; its left appears on screen right.
+    const View front{up.cross(g.facing), -g.facing};
+    for (int c = 0; c < columns; ++c) {
+      int f;
+      if (!o.frame_indices.empty())
+        f = std::min(o.frame_indices[c], m.num_frames - 1);
+      else
+        f = columns == 1 ? 0
+                         : static_cast<int>(std::lround(static_cast<double>(c) *
+                                                        (m.num_frames - 1) / (columns - 1)));
+      const int x0 = lw + c * pw;
+      int y = y0;
+      if (o.side_view) {
+        DrawPanel(cv, sk, g, f, side, x0, y, pw, ph, o);
+        y += ph;
+      }
+      if (o.front_view) DrawPanel(cv, sk, g, f, front, x0, y, pw, ph, o);
+      const std::string cap = "frame " + std::to_string(f);
+      cv.Text(x0 + pw * 0.5 - Canvas::TextWidth(cap) * text_scale * 0.5, y0 + views * ph + 1, cap,
+              text_scale, kFloor);
+    }
+  }
+  return cv.Take();
+}
+
+Image RenderFilmstrip(const Skeleton& skeleton, const Motion& motion, const RenderOptions& o) {
+  return RenderFilmstrip(std::vector<RenderRow>{{&skeleton, &motion, ""}}, o);
+}
+
+std::string EncodePng(const Image& image) {
+  if (image.width <= 0 || image.height <= 0 ||
+      image.rgb.size() != static_cast<std::size_t>(image.width) * image.height * 3)
+    throw UsageError("png: image size does not match its pixels");
+  std::string out;
+  auto sink = [](void* ctx, void* data, int size) {
+    static_cast<std::string*>(ctx)->append(static_cast<const char*>(data),
+                                           static_cast<std::size_t>(size));
+  };
+  if (!stbi_write_png_to_func(sink, &out, image.width, image.height, 3, image.rgb.data(),
+                              image.width * 3))
+    throw IoError("png: encoding failed");
+  return out;
+}
+
+void WritePng(const std::string& path, const Image& image) {
+  WriteFileAtomic(path, EncodePng(image));
+}
+
+}  // namespace mocap
