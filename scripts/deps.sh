@@ -8,7 +8,9 @@ pkgs=(build-essential cmake ninja-build pkg-config zstd python3 python3-numpy
       # sanitizer and fuzzing runtimes for the ASan/UBSan build and the fuzz target
       clang-14 libclang-rt-14-dev
       # peers the benchmarks and oracle tests compare against
-      libassimp-dev assimp-utils python3-torch nodejs npm)
+      libassimp-dev assimp-utils python3-torch nodejs npm
+      # headless browser for the glTF viewer check (three.js in Chromium)
+      chromium)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -19,8 +21,13 @@ if ((${#missing[@]})); then
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
-# The glTF validator (Khronos, npm) for the export tests; skipped quietly when npm is absent.
+# The glTF oracles from npm (Khronos gltf-validator, three, playwright-core; tools/package.json)
+# for the export tests; skipped quietly when npm is absent.
 here=$(cd "$(dirname "$0")/.." && pwd)
-if command -v npm >/dev/null && [ ! -d "$here/tools/node_modules/gltf-validator" ] && [ -f "$here/tools/package.json" ]; then
+npm_missing=0
+for m in gltf-validator three playwright-core; do
+  [ -d "$here/tools/node_modules/$m" ] || npm_missing=1
+done
+if command -v npm >/dev/null && [ "$npm_missing" = 1 ] && [ -f "$here/tools/package.json" ]; then
   (cd "$here/tools" && npm install --no-audit --no-fund --silent >/dev/null 2>&1) || echo "deps: npm install in tools/ failed; validator tests will skip" >&2
 fi

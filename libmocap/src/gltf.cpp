@@ -1,0 +1,481 @@
+// glTF 2.0 export: builds a tinygltf::Model (nodes, skin, body mesh, animations) and lets
+// tinygltf serialize it. The tinygltf library comes from Debian's libtinygltf-dev as a shared
+// library (its implementation and the stb image code it needs live there), so no
+// TINYGLTF_IMPLEMENTATION here and no stb definitions that could meet another file's.
+#include "mocap/gltf.h"
+
+#include <tiny_gltf.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <glm/glm.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/gtc/type_ptr.hpp>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "detail/gltf_mesh.h"
+#include "mocap/error.h"
+#include "mocap/io.h"
+
+namespace mocap {
+namespace {
+
+using Eigen::Quaterniond;
+using Eigen::Vector3d;
+
+// Appends typed data to the single buffer, one bufferView per accessor (4-byte aligned), and
+// records the accessor. Keeping a view per accessor means no byteStride is ever needed.
+class BufferBuilder {
+ public:
+  explicit BufferBuilder(tinygltf::Model* model) : model_(model) { model_->buffers.emplace_back(); }
+
+  int Add(const void* data, std::size_t bytes, int component_type, int type, std::size_t count,
+          int target, std::vector<double> min = {}, std::vector<double> max = {}) {
+    auto& buf = model_->buffers[0].data;
+    const std::size_t offset = buf.size();
+    buf.resize(offset + ((bytes + 3) & ~std::size_t{3}), 0);
+    std::memcpy(buf.data() + offset, data, bytes);
+    tinygltf::BufferView view;
+    view.buffer = 0;
+    view.byteOffset = offset;
+    view.byteLength = bytes;
+    view.target = target;
+    model_->bufferViews.push_back(std::move(view));
+    tinygltf::Accessor acc;
+    acc.bufferView = static_cast<int>(model_->bufferViews.size()) - 1;
+    acc.componentType = component_type;
+    acc.type = type;
+    acc.count = count;
+    acc.minValues = std::move(min);
+    acc.maxValues = std::move(max);
+    model_->accessors.push_back(std::move(acc));
+    return static_cast<int>(model_->accessors.size()) - 1;
+  }
+
+  void Reserve(std::size_t bytes) { model_->buffers[0].data.reserve(bytes); }
+
+ private:
+  tinygltf::Model* model_;
+};
+
+// Per-component min and max of float vectors (as the floats themselves, so the declared
+// bounds equal the stored data exactly, which the validator checks).
+template <int N>
+void MinMax(const float* v, std::size_t count, std::vector<double>* mn, std::vector<double>* mx) {
+  mn->assign(N, std::numeric_limits<double>::infinity());
+  mx->assign(N, -std::numeric_limits<double>::infinity());
+  for (std::size_t i = 0; i < count; ++i)
+    for (int c = 0; c < N; ++c) {
+      const double x = v[i * N + c];
+      (*mn)[c] = std::min((*mn)[c], x);
+      (*mx)[c] = std::max((*mx)[c], x);
+    }
+}
+
+std::string ClipName(const GltfClip& clip, std::size_t i) {
+  return clip.name.empty() ? "clip" + std::to_string(i) : clip.name;
+}
+
+void CheckInput(const Skeleton& skeleton, const std::vector<GltfClip>& clips,
+                const GltfOptions& options) {
+  skeleton.Validate();
+  if (skeleton.num_joints() == 0) throw UsageError("glTF export: the skeleton has no joints");
+  if (clips.empty()) throw UsageError("glTF export: no clips given");
+  if (!(options.units_to_metres > 0) || !std::isfinite(options.units_to_metres))
+    throw UsageError("glTF export: units_to_metres must be positive and finite");
+  if (!options.orientation.coeffs().allFinite() ||
+      std::abs(options.orientation.norm() - 1.0) > 1e-6)
+    throw UsageError("glTF export: orientation must be a unit quaternion");
+  if (!(options.bone_width_ratio > 0) || !(options.max_bone_width_m > 0) ||
+      !std::isfinite(options.bone_width_ratio) || !std::isfinite(options.max_bone_width_m))
+    throw UsageError("glTF export: bone widths must be positive");
+  for (std::size_t i = 0; i < clips.size(); ++i) {
+    const Motion& m = clips[i].motion;
+    const std::string name = "glTF export: clip '" + ClipName(clips[i], i) + "'";
+    if (m.num_frames <= 0) throw UsageError(name + " has no frames");
+    if (m.num_joints != skeleton.num_joints())
+      throw UsageError(name + " has " + std::to_string(m.num_joints) + " joints, the skeleton " +
+                       std::to_string(skeleton.num_joints()));
+    const std::size_t n = m.Index(m.num_frames, 0);
+    if (m.rotations.size() != n || m.translations.size() != n)
+      throw UsageError(name + ": motion arrays do not match its frame and joint counts");
+    if (!(m.frame_time > 0) || !std::isfinite(m.frame_time))
+      throw UsageError(name + ": frame time must be positive and finite");
+    if (!(m.frame_time * (m.num_frames - 1) < 1e7))
+      throw UsageError(name + ": clip longer than float key times can hold");
+    for (std::size_t k = 0; k < n; ++k) {
+      if (!m.rotations[k].coeffs().allFinite() || !m.translations[k].allFinite() ||
+          m.rotations[k].squaredNorm() < 1e-12)
+        throw Error(name + " has a non-finite or zero value at frame " +
+                    std::to_string(k / m.num_joints + 1) + ", joint '" +
+                    skeleton.names[k % m.num_joints] + "'");
+    }
+  }
+}
+
+std::vector<double> Vec(const Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+std::vector<double> Vec(const Quaterniond& q) { return {q.x(), q.y(), q.z(), q.w()}; }
+
+// Column-major inverse of the rest world transform (rotation C, position p), built from the
+// transposed rotation so the last row is exactly (0, 0, 0, 1).
+void InverseBind(const Quaterniond& c, const Vector3d& p, float* out16) {
+  const glm::dmat3 r = glm::mat3_cast(glm::dquat(c.w(), c.x(), c.y(), c.z()));
+  const glm::dmat3 rt = glm::transpose(r);
+  const glm::dvec3 t = -(rt * glm::dvec3(p.x(), p.y(), p.z()));
+  glm::dmat4 m(rt);
+  m[3] = glm::dvec4(t, 1.0);  // glm indexes columns: m[3] is the translation column
+  const double* src = glm::value_ptr(m);
+  for (int i = 0; i < 16; ++i) out16[i] = static_cast<float>(src[i]);
+}
+
+void AddAnimation(const Skeleton& skeleton, const GltfClip& clip, std::size_t clip_index,
+                  const GltfOptions& options, const std::vector<Vector3d>& rest_local,
+                  BufferBuilder* bufs, tinygltf::Model* model) {
+  const Motion& m = clip.motion;
+  const int nj = skeleton.num_joints();
+  const std::size_t nf = static_cast<std::size_t>(m.num_frames);
+  const double s = options.units_to_metres;
+  const Quaterniond& c = options.orientation;
+  const std::string interp = options.interpolation == GltfInterpolation::kStep ? "STEP" : "LINEAR";
+
+  tinygltf::Animation anim;
+  anim.name = ClipName(clip, clip_index);
+
+  std::vector<float> times(nf);
+  for (std::size_t f = 0; f < nf; ++f) times[f] = static_cast<float>(f * m.frame_time);
+  for (std::size_t f = 1; f < nf; ++f)
+    if (!(times[f] > times[f - 1]))
+      throw UsageError("glTF export: clip '" + anim.name +
+                       "': frame time too small for distinct float key times");
+  const int input = bufs->Add(times.data(), nf * sizeof(float), TINYGLTF_COMPONENT_TYPE_FLOAT,
+                              TINYGLTF_TYPE_SCALAR, nf, 0, {times.front()}, {times.back()});
+
+  auto add_channel = [&](int output, int node, const char* path) {
+    tinygltf::AnimationSampler sampler;
+    sampler.input = input;
+    sampler.output = output;
+    sampler.interpolation = interp;
+    anim.samplers.push_back(std::move(sampler));
+    tinygltf::AnimationChannel channel;
+    channel.sampler = static_cast<int>(anim.samplers.size()) - 1;
+    channel.target_node = node;
+    channel.target_path = path;
+    anim.channels.push_back(std::move(channel));
+  };
+
+  std::vector<float> rot(nf * 4), tr(nf * 3);
+  for (int j = 0; j < nj; ++j) {
+    const bool root = skeleton.parents[j] < 0;
+    // Rotations: normalized, sign flipped where needed so consecutive keys have a
+    // non-negative dot product (slerp then takes the short way, no spinning between keys).
+    Quaterniond prev = root ? c : Quaterniond::Identity();
+    bool constant_rest = true;
+    for (std::size_t f = 0; f < nf; ++f) {
+      Quaterniond q = m.rotation(static_cast<int>(f), j).normalized();
+      if (root) q = c * q;
+      if (q.coeffs().dot(prev.coeffs()) < 0) q.coeffs() = -q.coeffs();
+      prev = q;
+      float* o = &rot[f * 4];
+      o[0] = static_cast<float>(q.x());
+      o[1] = static_cast<float>(q.y());
+      o[2] = static_cast<float>(q.z());
+      o[3] = static_cast<float>(q.w());
+      if (!root && (o[0] != 0 || o[1] != 0 || o[2] != 0)) constant_rest = false;
+    }
+    // End Sites carry no rotation channels; skip them when they stay at identity.
+    if (!(skeleton.is_end_site[j] && constant_rest)) {
+      const int out = bufs->Add(rot.data(), rot.size() * sizeof(float),
+                                TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, nf, 0);
+      add_channel(out, j, "rotation");
+    }
+    // Translations: a sampler only where they differ (as stored floats) from the node's rest.
+    const Eigen::Vector3f rest = rest_local[j].cast<float>();
+    bool moves = false;
+    for (std::size_t f = 0; f < nf; ++f) {
+      Vector3d t = s * m.translation(static_cast<int>(f), j);
+      if (root) t = c * t;
+      float* o = &tr[f * 3];
+      for (int k = 0; k < 3; ++k) {
+        o[k] = static_cast<float>(t[k]);
+        if (o[k] != rest[k]) moves = true;
+      }
+    }
+    if (moves) {
+      const int out = bufs->Add(tr.data(), tr.size() * sizeof(float), TINYGLTF_COMPONENT_TYPE_FLOAT,
+                                TINYGLTF_TYPE_VEC3, nf, 0);
+      add_channel(out, j, "translation");
+    }
+  }
+  model->animations.push_back(std::move(anim));
+}
+
+void AddMesh(const Skeleton& skeleton, const GltfOptions& options,
+             const std::vector<Vector3d>& rest_world, BufferBuilder* bufs, tinygltf::Model* model,
+             tinygltf::Scene* scene) {
+  const detail::BodyMesh body = detail::MakeBodyMesh(skeleton, rest_world, options.bone_width_ratio,
+                                                     options.max_bone_width_m);
+  const std::size_t nv = body.positions.size() / 3;
+
+  tinygltf::Primitive prim;
+  prim.mode = TINYGLTF_MODE_TRIANGLES;
+  std::vector<double> mn, mx;
+  MinMax<3>(body.positions.data(), nv, &mn, &mx);
+  prim.attributes["POSITION"] = bufs->Add(
+      body.positions.data(), body.positions.size() * sizeof(float), TINYGLTF_COMPONENT_TYPE_FLOAT,
+      TINYGLTF_TYPE_VEC3, nv, TINYGLTF_TARGET_ARRAY_BUFFER, mn, mx);
+  prim.attributes["NORMAL"] = bufs->Add(body.normals.data(), body.normals.size() * sizeof(float),
+                                        TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, nv,
+                                        TINYGLTF_TARGET_ARRAY_BUFFER);
+  if (skeleton.num_joints() <= 256) {
+    std::vector<std::uint8_t> joints(nv * 4, 0);
+    for (std::size_t v = 0; v < nv; ++v) joints[v * 4] = static_cast<std::uint8_t>(body.joint[v]);
+    prim.attributes["JOINTS_0"] =
+        bufs->Add(joints.data(), joints.size(), TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+                  TINYGLTF_TYPE_VEC4, nv, TINYGLTF_TARGET_ARRAY_BUFFER);
+  } else {
+    std::vector<std::uint16_t> joints(nv * 4, 0);
+    for (std::size_t v = 0; v < nv; ++v) joints[v * 4] = static_cast<std::uint16_t>(body.joint[v]);
+    prim.attributes["JOINTS_0"] =
+        bufs->Add(joints.data(), joints.size() * 2, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
+                  TINYGLTF_TYPE_VEC4, nv, TINYGLTF_TARGET_ARRAY_BUFFER);
+  }
+  std::vector<float> weights(nv * 4, 0.0f);
+  for (std::size_t v = 0; v < nv; ++v) weights[v * 4] = 1.0f;
+  prim.attributes["WEIGHTS_0"] =
+      bufs->Add(weights.data(), weights.size() * sizeof(float), TINYGLTF_COMPONENT_TYPE_FLOAT,
+                TINYGLTF_TYPE_VEC4, nv, TINYGLTF_TARGET_ARRAY_BUFFER);
+  if (nv <= 65535) {
+    std::vector<std::uint16_t> idx(body.indices.begin(), body.indices.end());
+    prim.indices =
+        bufs->Add(idx.data(), idx.size() * 2, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
+                  TINYGLTF_TYPE_SCALAR, idx.size(), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+  } else {
+    prim.indices = bufs->Add(body.indices.data(), body.indices.size() * 4,
+                             TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR,
+                             body.indices.size(), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+  }
+
+  tinygltf::Material mat;
+  mat.name = "Body";
+  mat.pbrMetallicRoughness.baseColorFactor = {0.8, 0.55, 0.3, 1.0};
+  mat.pbrMetallicRoughness.metallicFactor = 0.0;
+  mat.pbrMetallicRoughness.roughnessFactor = 0.7;
+  model->materials.push_back(std::move(mat));
+  prim.material = 0;
+
+  tinygltf::Mesh mesh;
+  mesh.name = "Body";
+  mesh.primitives.push_back(std::move(prim));
+  model->meshes.push_back(std::move(mesh));
+
+  // A skinned mesh node sits at the scene root without a transform (the skin places it).
+  tinygltf::Node node;
+  node.name = "Body";
+  node.mesh = 0;
+  node.skin = 0;
+  model->nodes.push_back(std::move(node));
+  scene->nodes.push_back(static_cast<int>(model->nodes.size()) - 1);
+}
+
+tinygltf::Model BuildModel(const Skeleton& skeleton, const std::vector<GltfClip>& clips,
+                           const GltfOptions& options) {
+  CheckInput(skeleton, clips, options);
+  const int nj = skeleton.num_joints();
+  const double s = options.units_to_metres;
+  const Quaterniond& c = options.orientation;
+
+  tinygltf::Model model;
+  model.asset.version = "2.0";
+  model.asset.generator = options.generator;
+  BufferBuilder bufs(&model);
+  std::size_t frames = 0;
+  for (const auto& clip : clips) frames += static_cast<std::size_t>(clip.motion.num_frames);
+  bufs.Reserve(frames * static_cast<std::size_t>(nj) * 20 + 4096 +
+               static_cast<std::size_t>(nj) * (64 + 24 * 44 + 72));
+
+  // Rest pose in glTF space: local translation s * offset (rotated by C at the roots), local
+  // rotation identity (C at the roots); every joint's rest world rotation is then C.
+  std::vector<Vector3d> rest_local(nj), rest_world(nj);
+  std::vector<int> roots;
+  for (int j = 0; j < nj; ++j) {
+    const int p = skeleton.parents[j];
+    rest_local[j] = p < 0 ? Vector3d(c * (s * skeleton.offsets[j])) : s * skeleton.offsets[j];
+    rest_world[j] = p < 0 ? rest_local[j] : Vector3d(rest_world[p] + c * rest_local[j]);
+    if (p < 0) roots.push_back(j);
+  }
+
+  model.nodes.resize(nj);
+  for (int j = 0; j < nj; ++j) {
+    tinygltf::Node& node = model.nodes[j];
+    node.name = skeleton.names[j];
+    node.translation = Vec(rest_local[j]);
+    if (skeleton.parents[j] < 0) {
+      if (!c.isApprox(Quaterniond::Identity(), 0)) node.rotation = Vec(c);
+    } else {
+      model.nodes[skeleton.parents[j]].children.push_back(j);
+    }
+  }
+
+  tinygltf::Scene scene;
+  scene.name = "Scene";
+  int skeleton_root = roots.front();
+  if (roots.size() > 1) {
+    tinygltf::Node armature;
+    armature.name = "Armature";
+    armature.children = roots;
+    model.nodes.push_back(std::move(armature));
+    skeleton_root = static_cast<int>(model.nodes.size()) - 1;
+  }
+  scene.nodes.push_back(skeleton_root);
+
+  // The skin: every joint, inverse bind matrices of the rest pose.
+  tinygltf::Skin skin;
+  skin.name = "Skeleton";
+  skin.skeleton = skeleton_root;
+  skin.joints.resize(nj);
+  std::vector<float> ibm(static_cast<std::size_t>(nj) * 16);
+  for (int j = 0; j < nj; ++j) {
+    skin.joints[j] = j;
+    InverseBind(c, rest_world[j], &ibm[static_cast<std::size_t>(j) * 16]);
+  }
+  if (options.mesh) {
+    skin.inverseBindMatrices =
+        bufs.Add(ibm.data(), ibm.size() * sizeof(float), TINYGLTF_COMPONENT_TYPE_FLOAT,
+                 TINYGLTF_TYPE_MAT4, static_cast<std::size_t>(nj), 0);
+    model.skins.push_back(std::move(skin));
+    AddMesh(skeleton, options, rest_world, &bufs, &model, &scene);
+  }
+
+  for (std::size_t i = 0; i < clips.size(); ++i)
+    AddAnimation(skeleton, clips[i], i, options, rest_local, &bufs, &model);
+
+  model.scenes.push_back(std::move(scene));
+  model.defaultScene = 0;
+  model.buffers[0].name = "data";
+  return model;
+}
+
+// The GLB bytes tinygltf writes: header, JSON chunk, BIN chunk.
+std::string ToGlb(const tinygltf::Model& model) {
+  std::ostringstream out(std::ios::binary);
+  tinygltf::TinyGLTF writer;
+  if (!writer.WriteGltfSceneToStream(&model, out, false, true))
+    throw Error("glTF export: tinygltf could not serialize the model");
+  return std::move(out).str();
+}
+
+std::uint32_t ReadU32(const std::string& s, std::size_t at) {
+  std::uint32_t v = 0;
+  std::memcpy(&v, s.data() + at, 4);
+  return v;  // glTF is little-endian, as is every platform this builds on
+}
+
+// Percent-encodes what a relative URI reference may not hold literally.
+std::string UriEncode(const std::string& name) {
+  static const char* hex = "0123456789ABCDEF";
+  std::string out;
+  for (unsigned char ch : name) {
+    if (std::isalnum(ch) || ch == '-' || ch == '_' || ch == '.' || ch == '~') {
+      out += static_cast<char>(ch);
+    } else {
+      out += '%';
+      out += hex[ch >> 4];
+      out += hex[ch & 15];
+    }
+  }
+  return out;
+}
+
+std::string LowerExtension(const std::string& path) {
+  const std::size_t slash = path.find_last_of('/');
+  const std::size_t dot = path.find_last_of('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
+  std::string ext = path.substr(dot);
+  for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return ext;
+}
+
+}  // namespace
+
+double GuessUnitsToMetres(const Skeleton& skeleton) {
+  if (skeleton.num_joints() == 0) return 1.0;
+  std::vector<Vector3d> rest(skeleton.num_joints());
+  Vector3d lo = Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Vector3d hi = -lo;
+  for (int j = 0; j < skeleton.num_joints(); ++j) {
+    const int p = skeleton.parents[j];
+    // Roots' own offsets place the character in the world; the body's size is what counts.
+    rest[j] = p < 0 ? Vector3d::Zero() : Vector3d(rest[p] + skeleton.offsets[j]);
+    lo = lo.cwiseMin(rest[j]);
+    hi = hi.cwiseMax(rest[j]);
+  }
+  return (hi - lo).maxCoeff() > 4.0 ? 0.01 : 1.0;
+}
+
+Eigen::Quaterniond GltfZUpToYUp() {
+  return Eigen::Quaterniond(Eigen::AngleAxisd(-0.5 * 3.14159265358979323846, Vector3d::UnitX()));
+}
+
+std::string ExportGltfString(const Skeleton& skeleton, const std::vector<GltfClip>& clips,
+                             const GltfOptions& options, bool binary, const std::string& bin_uri,
+                             std::string* bin) {
+  const tinygltf::Model model = BuildModel(skeleton, clips, options);
+  if (binary) return ToGlb(model);
+  if (bin == nullptr) {
+    // Self-contained .gltf: the buffer as a base64 data URI.
+    std::ostringstream out;
+    tinygltf::TinyGLTF writer;
+    if (!writer.WriteGltfSceneToStream(&model, out, true, false))
+      throw Error("glTF export: tinygltf could not serialize the model");
+    return std::move(out).str();
+  }
+  if (bin_uri.empty()) throw UsageError("glTF export: an external buffer needs a URI");
+  // tinygltf streams only embedded or GLB buffers; take its GLB and point the JSON at a file.
+  const std::string glb = ToGlb(model);
+  const std::uint32_t json_len = ReadU32(glb, 12);
+  nlohmann::json doc = nlohmann::json::parse(glb.begin() + 20, glb.begin() + 20 + json_len);
+  doc["buffers"][0]["uri"] = bin_uri;
+  const std::size_t bin_at = 20 + json_len;
+  const std::uint32_t bin_len = glb.size() > bin_at + 8 ? ReadU32(glb, bin_at) : 0;
+  bin->assign(glb, bin_at + 8, bin_len);
+  bin->resize(model.buffers[0].data.size());
+  return doc.dump(1) + "\n";
+}
+
+void ExportGltfFile(const std::string& path, const Skeleton& skeleton,
+                    const std::vector<GltfClip>& clips, const GltfOptions& options) {
+  const std::string ext = LowerExtension(path);
+  if (ext == ".glb") {
+    WriteFileAtomic(path, ExportGltfString(skeleton, clips, options, true));
+  } else if (ext == ".gltf") {
+    const std::string bin_path = path.substr(0, path.size() - ext.size()) + ".bin";
+    const std::size_t slash = bin_path.find_last_of('/');
+    const std::string bin_name = slash == std::string::npos ? bin_path : bin_path.substr(slash + 1);
+    std::string bin;
+    const std::string json =
+        ExportGltfString(skeleton, clips, options, false, UriEncode(bin_name), &bin);
+    WriteFileAtomic(bin_path, bin);  // first, so the .gltf never names a missing buffer
+    WriteFileAtomic(path, json);
+  } else {
+    throw UsageError(path + ": glTF output needs a .glb or .gltf extension");
+  }
+}
+
+void ExportGltf(const std::string& path, const Skeleton& skeleton,
+                const std::vector<GltfClip>& clips, const GltfOptions& options) {
+  ExportGltfFile(path, skeleton, clips, options);
+}
+
+void ExportGltf(const std::string& path, const Skeleton& skeleton, const Motion& motion,
+                const GltfOptions& options) {
+  ExportGltfFile(path, skeleton, {GltfClip{"clip", motion}}, options);
+}
+
+}  // namespace mocap

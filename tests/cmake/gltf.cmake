@@ -1,0 +1,34 @@
+# glTF export oracles: the Khronos glTF-Validator and three.js in headless Chromium judge files
+# written by gltf_export_tool (a test-only program over the public API). Both need Node.js and
+# `npm install` in tools/ (scripts/deps.sh --oracles); the viewer check also needs Chromium.
+# Missing tools make the tests skip (exit code 77) with a message, never fail.
+add_executable(gltf_export_tool ${CMAKE_CURRENT_SOURCE_DIR}/gltf_export_tool.cpp)
+target_link_libraries(gltf_export_tool PRIVATE mocap::mocap mocap_warnings)
+set_target_properties(gltf_export_tool PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+find_program(MOCAP_NODE node)
+set(MOCAP_TOOLS_DIR ${CMAKE_SOURCE_DIR}/tools)
+set(MOCAP_GLTF_OUT ${CMAKE_BINARY_DIR}/test-tmp/gltf-oracle)
+if(MOCAP_NODE)
+  set(_gltf_node ${MOCAP_NODE})
+else()
+  # No node: a stand-in that says why and reports "skipped".
+  set(_gltf_node sh -c "echo 'node not found: glTF oracle skipped'; exit 77" --)
+endif()
+
+add_test(NAME gltf_validator
+         COMMAND ${_gltf_node} ${MOCAP_TOOLS_DIR}/validate.mjs
+                 --exporter $<TARGET_FILE:gltf_export_tool> --out ${MOCAP_GLTF_OUT}/validator
+                 --bandai-sample 24 --bandai ${MOCAP_BANDAI_DIR} ${MOCAP_SHARED_DATA_DIR}/corpus)
+set_tests_properties(gltf_validator PROPERTIES LABELS oracle SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+add_test(NAME gltf_viewer
+         COMMAND ${_gltf_node} ${MOCAP_TOOLS_DIR}/viewer_check.mjs
+                 --exporter $<TARGET_FILE:gltf_export_tool> --out ${MOCAP_GLTF_OUT}/viewer
+                 ${MOCAP_SHARED_DATA_DIR}/corpus/zzzark_semi_mst/content__walk.bvh
+                 ${MOCAP_SHARED_DATA_DIR}/corpus/assimp/01_01.bvh)
+set_tests_properties(gltf_viewer PROPERTIES LABELS oracle SKIP_RETURN_CODE 77 TIMEOUT 300
+                     RUN_SERIAL TRUE)
+
+# gltf_test.cpp reads the exports back with tinygltf.
+target_link_libraries(mocap_tests PRIVATE TinyGLTF::TinyGLTF)
