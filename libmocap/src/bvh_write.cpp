@@ -139,6 +139,37 @@ void WriteBvhFile(const BvhDocument& doc, const std::string& path, const BvhWrit
   WriteFileAtomic(path, WriteBvhString(doc, options));
 }
 
+void ScaleBvh(BvhDocument* doc, double factor) {
+  if (!(factor > 0) || !std::isfinite(factor))
+    throw UsageError("scale factor must be a finite number > 0");
+  const int C = doc->num_channels;
+  std::vector<int> positions;
+  for (BvhJoint& j : doc->joints) {
+    j.offset *= factor;
+    for (std::size_t k = 0; k < j.channels.size(); ++k)
+      if (!IsRotation(j.channels[k])) positions.push_back(j.first_channel + static_cast<int>(k));
+  }
+  for (int f = 0; f < doc->num_frames; ++f) {
+    double* row = doc->values.data() + static_cast<std::size_t>(f) * C;
+    for (int c : positions) row[c] *= factor;
+  }
+}
+
+BvhDocument BvhFrameRange(const BvhDocument& doc, int begin, int end) {
+  if (begin < 0 || end > doc.num_frames || begin > end)
+    throw UsageError("frame range " + std::to_string(begin + 1) + ":" + std::to_string(end) +
+                     " is outside the document's 1:" + std::to_string(doc.num_frames));
+  BvhDocument out;
+  out.joints = doc.joints;
+  out.frame_time = doc.frame_time;
+  out.num_channels = doc.num_channels;
+  out.num_frames = end - begin;
+  const std::size_t C = static_cast<std::size_t>(doc.num_channels);
+  out.values.assign(doc.values.begin() + static_cast<std::ptrdiff_t>(begin * C),
+                    doc.values.begin() + static_cast<std::ptrdiff_t>(end * C));
+  return out;
+}
+
 BvhDocument FromSkeletonMotion(const Skeleton& skeleton, const Motion& motion,
                                const BvhChannelLayout& layout) {
   skeleton.Validate();

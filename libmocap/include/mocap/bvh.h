@@ -30,17 +30,24 @@
 
 namespace mocap {
 
-enum class Channel : std::uint8_t { Xposition, Yposition, Zposition, Xrotation, Yrotation, Zrotation };
+enum class Channel : std::uint8_t {
+  Xposition,
+  Yposition,
+  Zposition,
+  Xrotation,
+  Yrotation,
+  Zrotation
+};
 std::string_view ChannelName(Channel c);
 inline bool IsRotation(Channel c) { return c >= Channel::Xrotation; }
 
 struct BvhJoint {
-  std::string name;          // as written (End Sites: "<parent>_end")
-  int parent = -1;           // index into BvhDocument::joints, -1 for a ROOT
+  std::string name;  // as written (End Sites: "<parent>_end")
+  int parent = -1;   // index into BvhDocument::joints, -1 for a ROOT
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();
   std::vector<Channel> channels;  // in file order
   bool is_end_site = false;
-  int first_channel = 0;     // index of this joint's first channel in a frame row
+  int first_channel = 0;  // index of this joint's first channel in a frame row
 };
 
 struct BvhDocument {
@@ -84,14 +91,20 @@ std::string WriteBvhString(const BvhDocument& doc, const BvhWriteOptions& option
 void WriteBvhFile(const BvhDocument& doc, const std::string& path,
                   const BvhWriteOptions& options = {});
 
+// Document edits used by `mocap convert` (file form in, file form out).
+// Multiplies every OFFSET and every translation channel value by `factor` (> 0, finite).
+void ScaleBvh(BvhDocument* doc, double factor);
+// Frames [begin, end) (0-based) of a document; throws mocap::UsageError if out of range.
+BvhDocument BvhFrameRange(const BvhDocument& doc, int begin, int end);
+
 // File form to model. Rotations to quaternions, angles from degrees.
 void ToSkeletonMotion(const BvhDocument& doc, Skeleton* skeleton, Motion* motion);
 
 // How to lay out channels when writing a Motion as BVH.
 struct BvhChannelLayout {
-  EulerOrder rotation_order;           // default ZXY (the order most exporters use)
-  bool root_translation = true;        // Xposition Yposition Zposition on roots
-  bool all_translation = false;        // translation channels on every joint (Bandai-Namco style)
+  EulerOrder rotation_order;     // default ZXY (the order most exporters use)
+  bool root_translation = true;  // Xposition Yposition Zposition on roots
+  bool all_translation = false;  // translation channels on every joint (Bandai-Namco style)
 };
 
 // Model to file form: Euler angles recomputed per joint and frame, continuous between frames

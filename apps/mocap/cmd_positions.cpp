@@ -1,0 +1,118 @@
+// mocap positions FILE : world positions of every joint (End Sites too) at chosen frames.
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "command.h"
+#include "mocap/bvh.h"
+#include "mocap/error.h"
+#include "mocap/fk.h"
+#include "mocap/io.h"
+
+namespace mocap_cli {
+namespace {
+
+struct PositionsOptions {
+  std::string file;
+  std::string frames;  // "1,50,100"; empty = all
+  std::string output = "-";
+};
+
+// "1,50,100" (1-based) to 0-based indices; throws UsageError.
+std::vector<int> ParseFrames(const std::string& list, int num_frames) {
+  std::vector<int> out;
+  if (list.empty()) {
+    for (int f = 0; f < num_frames; ++f) out.push_back(f);
+    return out;
+  }
+  std::stringstream ss(list);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    std::size_t used = 0;
+    long v = 0;
+    try {
+      v = std::stol(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size())
+      throw mocap::UsageError("--frames: '" + item + "' is not a frame number");
+    if (v < 1 || v > num_frames)
+      throw mocap::UsageError("--frames: frame " + item + " is outside 1.." +
+                              std::to_string(num_frames));
+    out.push_back(static_cast<int>(v - 1));
+  }
+  return out;
+}
+
+int RunPositions(const PositionsOptions& o, const Common& common) {
+  mocap::Warnings warnings;
+  mocap::BvhReadOptions ro;
+  ro.warnings = &warnings;
+  const mocap::BvhDocument doc = mocap::ReadBvhFile(o.file, ro);
+  if (!common.quiet)
+    for (const auto& w : warnings) std::cerr << "mocap: " << w.ToString() << "\n";
+  mocap::Skeleton sk;
+  mocap::Motion m;
+  mocap::ToSkeletonMotion(doc, &sk, &m);
+  const std::vector<int> frames = ParseFrames(o.frames, m.num_frames);
+  const int J = sk.num_joints();
+  std::vector<Eigen::Vector3d> pos(static_cast<std::size_t>(J) * frames.size());
+  std::vector<Eigen::Quaterniond> rot(J);
+  for (std::size_t i = 0; i < frames.size(); ++i)
+    mocap::ForwardKinematicsFrame(sk, m, frames[i], &pos[i * J], rot.data());
+  std::string out;
+  if (common.json) {
+    nlohmann::ordered_json js;
+    std::vector<int> one_based;
+    for (int f : frames) one_based.push_back(f + 1);
+    js["frames"] = one_based;
+    nlohmann::ordered_json joints = nlohmann::ordered_json::object();
+    for (int j = 0; j < J; ++j) {
+      nlohmann::ordered_json list = nlohmann::ordered_json::array();
+      for (std::size_t i = 0; i < frames.size(); ++i) {
+        const Eigen::Vector3d& p = pos[i * J + j];
+        list.push_back({p.x(), p.y(), p.z()});
+      }
+      joints[sk.names[j]] = std::move(list);
+    }
+    js["joints"] = std::move(joints);
+    out = js.dump() + "\n";
+  } else {
+    std::ostringstream s;
+    s.precision(9);
+    s << "# frame joint x y z (file units)\n";
+    for (std::size_t i = 0; i < frames.size(); ++i)
+      for (int j = 0; j < J; ++j) {
+        const Eigen::Vector3d& p = pos[i * J + j];
+        s << frames[i] + 1 << ' ' << sk.names[j] << ' ' << p.x() << ' ' << p.y() << ' ' << p.z()
+          << '\n';
+      }
+    out = s.str();
+  }
+  mocap::WriteFileAtomic(o.output, out);
+  return kOk;
+}
+
+const Registrar reg(11, [](CLI::App& app, Common& common) {
+  auto opts = std::make_shared<PositionsOptions>();
+  auto* sub = app.add_subcommand(
+      "positions", "World position of every joint (End Sites too, named <parent>_end)");
+  sub->add_option("file", opts->file, "BVH file ('-' = standard input)")->required();
+  sub->add_option("--frames", opts->frames, "1-based frames, comma-separated (default: all)");
+  sub->add_option("-o,--output", opts->output, "output file ('-' = standard output, default)");
+  sub->add_flag("--json", common.json,
+                "JSON: {\"frames\": [1, 50], \"joints\": {\"Hips\": [[x, y, z], ...], ...}}");
+  sub->add_flag("-q,--quiet", common.quiet, "no warnings");
+  sub->footer(
+      "Examples:\n  mocap positions walk.bvh --frames 1,50,100 --json\n"
+      "  cat walk.bvh | mocap positions - --frames 1\n"
+      "Positions are in the file's units and axes; text lines read 'frame joint x y z'.");
+  return Command{sub, [opts, &common] { return RunPositions(*opts, common); }};
+});
+
+}  // namespace
+}  // namespace mocap_cli
