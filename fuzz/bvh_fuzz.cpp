@@ -23,10 +23,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } catch (const mocap::Error&) {
     return 0;
   }
+  if (doc.num_frames > 100000) return 0;  // keep each run fast
   mocap::Skeleton skeleton;
   mocap::Motion motion;
   mocap::ToSkeletonMotion(doc, &skeleton, &motion);
-  if (doc.num_frames > 100000) return 0;  // keep each run fast
   const std::string written = mocap::WriteBvhString(doc);
   const mocap::BvhDocument back = mocap::ReadBvhString(written, "<fuzz-written>");
   bool same = back.joints.size() == doc.joints.size() && back.num_frames == doc.num_frames &&

@@ -314,7 +314,18 @@ class Reader {
     const int C = doc_.num_channels;
     const std::int64_t N = declared_frames_;
     if (C == 0) {
-      // No channels: rows are empty, nothing to read.
+      // No channels: each frame is an empty line. Frames: may not claim more lines than follow.
+      std::int64_t lines = 1;
+      for (const char* q = s_.pos(); q < s_.end(); ++q)
+        if (*q == '\n' || (*q == '\r' && (q + 1 == s_.end() || q[1] != '\n'))) ++lines;
+      if (N > lines) {
+        const std::string msg = "Frames: says " + std::to_string(N) + " but only " +
+                                std::to_string(lines) + " lines follow (no channels)";
+        if (!options_.allow_truncated) s_.Fail("truncated motion: " + msg);
+        Warn(s_.line(), "truncated motion accepted: " + msg);
+        doc_.num_frames = static_cast<int>(lines);
+        return;
+      }
       doc_.num_frames = static_cast<int>(N);
       return;
     }

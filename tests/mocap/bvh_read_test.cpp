@@ -343,6 +343,13 @@ TEST(BvhReadError, AbsurdFrameCountNeverAllocatesIt) {
   ExpectError(WithMotion("MOTION\nFrames: 2.5\nFrame Time: 0.1\n"), 17, 9, "frame count");
 }
 
+TEST(BvhReadError, AbsurdFrameCountWithoutChannels) {
+  // No channels: rows are empty lines, and Frames: cannot claim more lines than follow.
+  const std::string h = "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 0\n}\nMOTION\n";
+  ExpectError(h + "Frames: 2000000000\nFrame Time: 0.1\n\n", 9, 16, "truncated motion");
+  EXPECT_EQ(ReadBvhString(h + "Frames: 2\nFrame Time: 0.1\n\n\n").num_frames, 2);
+}
+
 TEST(BvhReadError, NegativeFrameTime) {
   ExpectError(WithMotion("MOTION\nFrames: 0\nFrame Time: -0.1\n"), 18, 13, "frame time");
 }
