@@ -86,7 +86,7 @@ struct RootStart {
 struct FeatureClip {
   Layout layout = Layout::Positions70;
   double fps = 30.0;
-  Eigen::MatrixXf frames;      // num_frames x 70
+  Eigen::MatrixXf frames;      // num_frames x 70 (Eigen's default column-major storage)
   Eigen::MatrixXf root_extra;  // num_frames x RootExtraDims(layout)
   RootStart start;             // where frame 0 was in the world
   int num_frames() const { return static_cast<int>(frames.rows()); }
@@ -137,6 +137,28 @@ FeatureClip BvhToFeatures(const std::string& path, const PipelineOptions& option
 // The way back, on the layout's canonical skeleton.
 Motion FeaturesToMotion(const FeatureClip& clip, const FeatureOptions& options,
                         DecodeReport* report = nullptr);
+
+// BVH to features to Motion to world positions, against the retargeted input (ToCanonical):
+// per joint and frame position error of the decoded motion with the options' pinning, and
+// without pinning, plus foot sliding before / after pinning. Joint positions compared are
+// those of the layout's canonical skeleton (mocap21 / mvn23).
+struct RoundTripReport {
+  Layout layout = Layout::Positions70;
+  int frames = 0;
+  double fps = 0.0;
+  double mean_cm = 0.0;  // with pinning as in FeatureOptions::pin_feet
+  double worst_cm = 0.0;
+  std::string worst_joint;
+  int worst_frame = 0;
+  double mean_unpinned_cm = 0.0;  // decoded positions before pinning
+  double worst_unpinned_cm = 0.0;
+  double slide_input_cm = 0.0;   // retargeted input, same contact flags
+  double slide_before_cm = 0.0;  // decoded, before pinning
+  double slide_after_cm = 0.0;   // decoded, after pinning
+  int contact_frames = 0;
+};
+RoundTripReport RoundTrip(const Skeleton& source, const Motion& motion,
+                          const PipelineOptions& options, RetargetReport* retarget = nullptr);
 
 // Mean horizontal distance (cm, if the motion is in metres) that each of mocap21's LeftFoot,
 // LeftToes, RightFoot, RightToes moves between consecutive frames where its contact flag

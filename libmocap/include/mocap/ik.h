@@ -34,8 +34,9 @@ Motion FitMotionToPositions(const Skeleton& skeleton, const std::vector<Eigen::V
 
 // Two-bone IK: world positions of a chain a -> b -> c (hip, knee, ankle) and a goal for c.
 // Returns the world rotation deltas to apply (pre-multiply) to a's and b's world rotations
-// so that c reaches the goal (or points at it, fully stretched, when out of reach), keeping
-// the bend on the side given by the current knee position.
+// so that c reaches the goal, keeping the bend on the side given by the current knee position.
+// The chain is never stretched beyond its current extension: a goal farther away is only
+// pointed at.
 void SolveTwoBone(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
                   const Eigen::Vector3d& goal, Eigen::Quaterniond* delta_a,
                   Eigen::Quaterniond* delta_b);
@@ -44,6 +45,9 @@ struct FootPinOptions {
   // Frames over which a pinned joint blends back to its free path before and after a contact
   // run. Default 4.
   int blend_frames = 4;
+  // Largest horizontal distance (skeleton units) a joint is moved towards its pin; a contact
+  // run whose joint drifts further is only partly pinned. Default 0.005 (5 mm on mocap21).
+  double max_correction = 0.005;
 };
 
 struct FootPinReport {
@@ -54,9 +58,9 @@ struct FootPinReport {
 
 // mocap21 only. `contacts`: num_frames x 4 (LeftFoot, LeftToes, RightFoot, RightToes, > 0.5 =
 // in contact). During each contact run of an ankle, the ankle is held at its mean position
-// over the run (height kept per frame) by two-bone IK on the leg; a toe contact turns the foot
-// so that the toe stays at its run's mean. Throws mocap::Error on a skeleton that is not
-// mocap21 or a size mismatch.
+// over the run (height kept per frame, moved at most max_correction) by two-bone IK on the leg; a
+// toe contact turns the foot so that the toe stays at its run's mean. Throws mocap::Error on a
+// skeleton that is not mocap21 or a size mismatch.
 void PinFeet(const Skeleton& mocap21_skeleton, Motion* motion, const Eigen::MatrixXf& contacts,
              const FootPinOptions& options = {}, FootPinReport* report = nullptr);
 

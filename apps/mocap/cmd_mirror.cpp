@@ -1,0 +1,49 @@
+// mocap mirror IN.bvh -o OUT.bvh : left/right mirror (names and geometry).
+#include <iostream>
+#include <string>
+
+#include "bvh_layout_of.h"
+#include "command.h"
+#include "mocap/bvh.h"
+#include "mocap/ops.h"
+
+namespace mocap_cli {
+namespace {
+
+struct MirrorOptions {
+  std::string input, output;
+};
+
+int RunMirror(const MirrorOptions& o, const Common& common) {
+  if (o.output.empty()) throw mocap::UsageError("mirror: no output file (-o)");
+  const mocap::BvhDocument doc = mocap::ReadBvhFile(o.input);
+  mocap::Skeleton s, ms;
+  mocap::Motion m, mm;
+  mocap::ToSkeletonMotion(doc, &s, &m);
+  mocap::Mirror(s, m, &ms, &mm);
+  mocap::WriteBvhFile(mocap::FromSkeletonMotion(ms, mm, LayoutOf(doc)), o.output);
+  if (!common.quiet && o.output != "-") {
+    const auto partners = mocap::MirrorPartners(s);
+    int pairs = 0;
+    for (int j = 0; j < s.num_joints(); ++j) pairs += partners[j] > j;
+    std::cout << o.input << " -> " << o.output << ": " << m.num_frames << " frames, " << pairs
+              << " left/right joint pairs swapped, mirrored across X = 0\n";
+  }
+  return kOk;
+}
+
+const Registrar reg(50, [](CLI::App& app, Common& common) {
+  auto opts = std::make_shared<MirrorOptions>();
+  auto* sub = app.add_subcommand("mirror", "Mirror a BVH left/right (joint names and geometry)");
+  sub->add_option("input", opts->input, "BVH file")->required();
+  sub->add_option("-o,--output", opts->output, "mirrored BVH ('-' = standard output)");
+  sub->add_flag("-q,--quiet", common.quiet, "print nothing but errors");
+  sub->footer(
+      "Example:\n  mocap mirror walk-turn-left.bvh -o walk-turn-right.bvh\n"
+      "Joints pair up by name (Left/Right, _L/_R, L/R prefixes); each takes its partner's\n"
+      "motion reflected across the X = 0 plane. Mirroring twice gives the input back.");
+  return Command{sub, [opts, &common] { return RunMirror(*opts, common); }};
+});
+
+}  // namespace
+}  // namespace mocap_cli

@@ -1,0 +1,398 @@
+#include "mocap/features.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "mocap/canonical.h"
+#include "mocap/error.h"
+#include "mocap/fk.h"
+#include "mocap/ik.h"
+#include "mocap/ops.h"
+
+namespace mocap {
+namespace {
+
+using Eigen::Vector3d;
+
+double Wrap(double a) {
+  while (a > kPi) a -= 2 * kPi;
+  while (a < -kPi) a += 2 * kPi;
+  return a;
+}
+
+// Rotation about +Y by h applied to (x, z): R(h) = [cos h, sin h; -sin h, cos h] on (x, z)
+// such that R(h) (0, 0, 1) = (sin h, 0, cos h).
+inline Vector3d TurnY(double c, double s, const Vector3d& p) {
+  return Vector3d(c * p.x() + s * p.z(), p.y(), -s * p.x() + c * p.z());
+}
+
+void CheckSkeleton(const Skeleton& s, Layout layout) {
+  const bool pos = layout == Layout::Positions70;
+  const int n = pos ? mocap21::kCount : mvn23::kCount;
+  bool ok = s.num_joints() == n;
+  for (int j = 0; ok && j < n; ++j)
+    ok = s.names[j] == (pos ? mocap21::kNames[j] : mvn23::kNames[j]) &&
+         s.parents[j] == (pos ? mocap21::kParents[j] : mvn23::kParents[j]);
+  if (!ok)
+    throw Error(std::string("features: the skeleton is not ") + (pos ? "mocap21" : "mvn23") +
+                " (retarget first)");
+}
+
+void ExtractPositions(const Skeleton& skel, const Motion& m, const FeatureOptions& o,
+                      FeatureClip* clip) {
+  using namespace mocap21;
+  const int nf = m.num_frames;
+  const double fps = m.fps();
+  const WorldPose w = ForwardKinematics(skel, m);
+  // Facing per frame, smoothed.
+  std::vector<Vector3d> facing(nf), smooth(nf);
+  for (int f = 0; f < nf; ++f) {
+    const Vector3d across = (w.position(f, LeftUpperLeg) - w.position(f, RightUpperLeg)) +
+                            (w.position(f, LeftUpperArm) - w.position(f, RightUpperArm));
+    Vector3d d(-across.z(), 0, across.x());
+    const double len = d.norm();
+    facing[f] = len > 1e-12 ? Vector3d(d / len) : Vector3d::UnitZ();
+  }
+  const double sigma = o.facing_sigma_s * fps;
+  if (sigma > 1e-6 && nf > 1) {
+    const int radius = std::max(1, static_cast<int>(std::ceil(3 * sigma)));
+    std::vector<double> kernel(2 * radius + 1);
+    for (int k = -radius; k <= radius; ++k)
+      kernel[k + radius] = std::exp(-0.5 * k * k / (sigma * sigma));
+    for (int f = 0; f < nf; ++f) {
+      Vector3d s = Vector3d::Zero();
+      for (int k = -radius; k <= radius; ++k) {
+        const int g = std::clamp(f + k, 0, nf - 1);
+        s += kernel[k + radius] * facing[g];
+      }
+      smooth[f] = s.norm() > 1e-12 ? Vector3d(s.normalized()) : facing[f];
+    }
+  } else {
+    smooth = facing;
+  }
+  std::vector<double> heading(nf);
+  for (int f = 0; f < nf; ++f) heading[f] = std::atan2(smooth[f].x(), smooth[f].z());
+
+  clip->frames.resize(nf, kFeatureDims);
+  clip->root_extra.resize(nf, 0);
+  const int contact_joints[4] = {LeftFoot, LeftToes, RightFoot, RightToes};
+  const double thresholds[4] = {o.contacts.foot_height, o.contacts.toes_height,
+                                o.contacts.foot_height, o.contacts.toes_height};
+  for (int f = 0; f < nf; ++f) {
+    const Vector3d& hips = w.position(f, Hips);
+    const Vector3d r(hips.x(), 0, hips.z());
+    const double c = std::cos(heading[f]), s = std::sin(heading[f]);
+    // Inverse turn: R(-h).
+    float* row = clip->frames.data();  // column-major: index row f, column k at k * nf + f
+    auto put = [&](int k, double value) {
+      row[static_cast<std::size_t>(k) * nf + f] = static_cast<float>(value);
+    };
+    for (int j = 0; j < kCount; ++j) {
+      const Vector3d p = TurnY(c, -s, w.position(f, j) - r);
+      put(3 * j, p.x());
+      put(3 * j + 1, p.y());
+      put(3 * j + 2, p.z());
+    }
+    const int g = f + 1 < nf ? f : std::max(0, f - 1);
+    if (nf > 1) {
+      const Vector3d& h0 = w.position(g, Hips);
+      const Vector3d& h1 = w.position(g + 1, Hips);
+      const double cg = std::cos(heading[g]), sg = std::sin(heading[g]);
+      const Vector3d v = TurnY(cg, -sg, Vector3d(h1.x() - h0.x(), 0, h1.z() - h0.z())) * fps;
+      put(positions70::kRootVelX, v.x());
+      put(positions70::kRootVelZ, v.z());
+      put(positions70::kTurn, Wrap(heading[g + 1] - heading[g]) * fps);
+    } else {
+      put(positions70::kRootVelX, 0);
+      put(positions70::kRootVelZ, 0);
+      put(positions70::kTurn, 0);
+    }
+    for (int k = 0; k < 4; ++k) {
+      const int j = contact_joints[k];
+      const int a = std::max(0, f - 1), b = std::min(nf - 1, f + 1);
+      const double speed =
+          b > a ? (w.position(b, j) - w.position(a, j)).norm() * fps / (b - a) : 0.0;
+      const bool contact = speed < o.contacts.max_speed && w.position(f, j).y() < thresholds[k];
+      put(positions70::kContactsBegin + k, contact ? 1.0 : 0.0);
+    }
+  }
+  clip->start.x = w.position(0, Hips).x();
+  clip->start.z = w.position(0, Hips).z();
+  clip->start.heading = heading[0];
+}
+
+void ExtractEuler(const Skeleton& skel, const Motion& m, const FeatureOptions& o,
+                  FeatureClip* clip) {
+  (void)skel;
+  const int nf = m.num_frames;
+  const double fps = m.fps();
+  clip->frames.resize(nf, kFeatureDims);
+  clip->root_extra.resize(nf, 2);
+  std::vector<Vector3d> prev(mvn23::kCount, Vector3d::Zero());
+  for (int f = 0; f < nf; ++f) {
+    clip->frames(f, 0) = static_cast<float>(m.translation(f, 0).y());
+    for (int j = 0; j < mvn23::kCount; ++j) {
+      const Vector3d e = f == 0 ? QuatToEuler(m.rotation(f, j), o.euler_order)
+                                : QuatToEuler(m.rotation(f, j), o.euler_order, prev[j]);
+      prev[j] = e;
+      for (int k = 0; k < 3; ++k)
+        clip->frames(f, 1 + 3 * j + k) = static_cast<float>(RadToDeg(e[k]));
+    }
+    const int g = f + 1 < nf ? f : std::max(0, f - 1);
+    if (nf > 1) {
+      const Vector3d d = (m.translation(g + 1, 0) - m.translation(g, 0)) * fps;
+      clip->root_extra(f, 0) = static_cast<float>(d.x());
+      clip->root_extra(f, 1) = static_cast<float>(d.z());
+    } else {
+      clip->root_extra.row(f).setZero();
+    }
+  }
+  clip->start.x = m.translation(0, 0).x();
+  clip->start.z = m.translation(0, 0).z();
+  clip->start.heading = 0;
+}
+
+void CheckFrames(const Eigen::MatrixXf& frames, double fps) {
+  if (frames.cols() != kFeatureDims)
+    throw Error("decode: frames have " + std::to_string(frames.cols()) + " columns, not 70");
+  if (frames.rows() == 0) throw Error("decode: no frames");
+  if (!frames.allFinite()) throw Error("decode: frames hold a non-finite value");
+  if (!(fps > 0)) throw UsageError("decode: fps must be positive");
+}
+
+}  // namespace
+
+std::string_view LayoutName(Layout layout) {
+  return layout == Layout::Positions70 ? "positions70" : "euler70";
+}
+
+Layout ParseLayout(std::string_view name) {
+  if (name == "positions70") return Layout::Positions70;
+  if (name == "euler70") return Layout::Euler70;
+  throw UsageError("unknown layout '" + std::string(name) + "' (positions70, euler70)");
+}
+
+int LayoutVersion(Layout) { return 1; }
+RetargetTarget LayoutTarget(Layout layout) {
+  return layout == Layout::Positions70 ? RetargetTarget::Mocap21 : RetargetTarget::Mvn23;
+}
+int RootExtraDims(Layout layout) { return layout == Layout::Positions70 ? 0 : 2; }
+
+FeatureClip ExtractFeatureClip(const Skeleton& canonical, const Motion& motion,
+                               const FeatureOptions& options) {
+  CheckSkeleton(canonical, options.layout);
+  if (motion.num_joints != canonical.num_joints()) throw Error("features: joint counts differ");
+  if (motion.num_frames <= 0) throw Error("features: the motion has no frames");
+  FeatureClip clip;
+  clip.layout = options.layout;
+  clip.fps = motion.fps();
+  if (options.layout == Layout::Positions70)
+    ExtractPositions(canonical, motion, options, &clip);
+  else
+    ExtractEuler(canonical, motion, options, &clip);
+  return clip;
+}
+
+Eigen::MatrixXf ExtractFeatures(const Skeleton& canonical, const Motion& motion,
+                                const FeatureOptions& options) {
+  return ExtractFeatureClip(canonical, motion, options).frames;
+}
+
+Motion DecodeFeatures(const Eigen::MatrixXf& frames, double fps, const FeatureOptions& options,
+                      DecodeReport* report, const Eigen::MatrixXf* root_extra,
+                      const RootStart& start) {
+  CheckFrames(frames, fps);
+  const int nf = static_cast<int>(frames.rows());
+  const double dt = 1.0 / fps;
+  if (report) *report = DecodeReport{};
+  if (options.layout == Layout::Euler70) {
+    if (root_extra && (root_extra->rows() != nf || root_extra->cols() != 2))
+      throw Error("decode: euler70 root_extra must be frames x 2");
+    const Skeleton skel = Mvn23Skeleton();
+    Motion m = Motion::Zero(nf, mvn23::kCount, dt);
+    double x = start.x, z = start.z;
+    for (int f = 0; f < nf; ++f) {
+      for (int j = 0; j < mvn23::kCount; ++j) {
+        const Vector3d e(DegToRad(frames(f, 1 + 3 * j)), DegToRad(frames(f, 2 + 3 * j)),
+                         DegToRad(frames(f, 3 + 3 * j)));
+        m.rotation(f, j) = EulerToQuat(e, options.euler_order);
+        m.translation(f, j) = skel.offsets[j];
+      }
+      m.translation(f, 0) = Vector3d(x, frames(f, 0), z);
+      if (root_extra) {
+        x += (*root_extra)(f, 0) * dt;
+        z += (*root_extra)(f, 1) * dt;
+      }
+    }
+    return m;
+  }
+  using namespace mocap21;
+  const Skeleton skel = Mocap21Skeleton();
+  std::vector<Vector3d> pos(static_cast<std::size_t>(nf) * kCount);
+  double h = start.heading, rx = start.x, rz = start.z;
+  for (int f = 0; f < nf; ++f) {
+    const double c = std::cos(h), s = std::sin(h);
+    for (int j = 0; j < kCount; ++j) {
+      const Vector3d local(frames(f, 3 * j), frames(f, 3 * j + 1), frames(f, 3 * j + 2));
+      pos[static_cast<std::size_t>(f) * kCount + j] = TurnY(c, s, local) + Vector3d(rx, 0, rz);
+    }
+    const Vector3d v = TurnY(
+        c, s, Vector3d(frames(f, positions70::kRootVelX), 0, frames(f, positions70::kRootVelZ)));
+    rx += v.x() * dt;
+    rz += v.z() * dt;
+    h += frames(f, positions70::kTurn) * dt;
+  }
+  Motion m = FitMotionToPositions(skel, pos, nf, dt);
+  if (report) {
+    const WorldPose w = ForwardKinematics(skel, m);
+    double sum = 0, worst = 0;
+    for (std::size_t i = 0; i < pos.size(); ++i) {
+      const double e = (w.positions[i] - pos[i]).norm();
+      sum += e;
+      worst = std::max(worst, e);
+    }
+    report->ik_mean_cm = 100 * sum / pos.size();
+    report->ik_worst_cm = 100 * worst;
+  }
+  const Eigen::MatrixXf contacts = frames.middleCols(positions70::kContactsBegin, 4);
+  if (report) {
+    report->contact_frames = static_cast<int>((contacts.array() > 0.5f).count());
+    report->slide_before_cm = FootSlidingCm(skel, m, contacts);
+    report->slide_after_cm = report->slide_before_cm;
+  }
+  if (options.pin_feet) {
+    FootPinOptions po;
+    po.blend_frames = options.pin_blend_frames;
+    FootPinReport pr;
+    PinFeet(skel, &m, contacts, po, &pr);
+    if (report) report->slide_after_cm = pr.slide_after_cm;
+  }
+  return m;
+}
+
+Motion DecodeFeatureClip(const FeatureClip& clip, const FeatureOptions& options,
+                         DecodeReport* report) {
+  if (clip.layout != options.layout) throw UsageError("decode: clip and options layouts differ");
+  return DecodeFeatures(clip.frames, clip.fps, options, report,
+                        clip.layout == Layout::Euler70 ? &clip.root_extra : nullptr, clip.start);
+}
+
+Motion ToCanonical(const Skeleton& source, const Motion& motion, const PipelineOptions& options,
+                   RetargetReport* report) {
+  RetargetOptions ro = options.retarget;
+  ro.target = LayoutTarget(options.features.layout);
+  if (!ro.map.source.empty() && ro.map.target != ro.target)
+    throw UsageError("the joint map is for " + std::string(RetargetTargetName(ro.map.target)) +
+                     ", layout " + std::string(LayoutName(options.features.layout)) + " needs " +
+                     std::string(RetargetTargetName(ro.target)));
+  Motion m = Retarget(source, motion, ro, report);
+  if (options.fps > 0 && std::abs(options.fps - m.fps()) > 1e-6 * options.fps)
+    m = Resample(m, options.fps);
+  return m;
+}
+
+FeatureClip MotionToFeatures(const Skeleton& source, const Motion& motion,
+                             const PipelineOptions& options, RetargetReport* report) {
+  const Motion m = ToCanonical(source, motion, options, report);
+  return ExtractFeatureClip(TargetSkeleton(LayoutTarget(options.features.layout)), m,
+                            options.features);
+}
+
+FeatureClip DocumentToFeatures(const BvhDocument& doc, const PipelineOptions& options,
+                               RetargetReport* report) {
+  Skeleton s;
+  Motion m;
+  ToSkeletonMotion(doc, &s, &m);
+  return MotionToFeatures(s, m, options, report);
+}
+
+FeatureClip BvhToFeatures(const std::string& path, const PipelineOptions& options,
+                          RetargetReport* report) {
+  return DocumentToFeatures(ReadBvhFile(path), options, report);
+}
+
+Motion FeaturesToMotion(const FeatureClip& clip, const FeatureOptions& options,
+                        DecodeReport* report) {
+  return DecodeFeatureClip(clip, options, report);
+}
+
+double FootSlidingCm(const Skeleton& skel, const Motion& m, const Eigen::MatrixXf& contacts) {
+  using namespace mocap21;
+  if (contacts.rows() != m.num_frames || contacts.cols() != 4)
+    throw Error("foot sliding: contacts must be frames x 4");
+  const int joints[4] = {LeftFoot, LeftToes, RightFoot, RightToes};
+  std::vector<Vector3d> a(skel.num_joints()), b(skel.num_joints());
+  std::vector<Eigen::Quaterniond> ra(skel.num_joints()), rb(skel.num_joints());
+  double sum = 0;
+  int count = 0;
+  for (int f = 0; f + 1 < m.num_frames; ++f) {
+    bool any = false;
+    for (int k = 0; k < 4; ++k) any = any || (contacts(f, k) > 0.5f && contacts(f + 1, k) > 0.5f);
+    if (!any) continue;
+    ForwardKinematicsFrame(skel, m, f, a.data(), ra.data());
+    ForwardKinematicsFrame(skel, m, f + 1, b.data(), rb.data());
+    for (int k = 0; k < 4; ++k)
+      if (contacts(f, k) > 0.5f && contacts(f + 1, k) > 0.5f) {
+        const Vector3d d = b[joints[k]] - a[joints[k]];
+        sum += std::hypot(d.x(), d.z());
+        ++count;
+      }
+  }
+  return count ? 100 * sum / count : 0.0;
+}
+
+}  // namespace mocap
+
+namespace mocap {
+
+RoundTripReport RoundTrip(const Skeleton& source, const Motion& motion,
+                          const PipelineOptions& options, RetargetReport* retarget) {
+  const Layout layout = options.features.layout;
+  const Skeleton skel = TargetSkeleton(LayoutTarget(layout));
+  const Motion input = ToCanonical(source, motion, options, retarget);
+  const FeatureClip clip = ExtractFeatureClip(skel, input, options.features);
+  FeatureOptions unpinned = options.features;
+  unpinned.pin_feet = false;
+  DecodeReport dr;
+  const Motion free = DecodeFeatureClip(clip, unpinned, &dr);
+  const Motion decoded = options.features.pin_feet && layout == Layout::Positions70
+                             ? DecodeFeatureClip(clip, options.features, &dr)
+                             : free;
+  const WorldPose a = ForwardKinematics(skel, input);
+  const WorldPose b = ForwardKinematics(skel, decoded);
+  const WorldPose c = ForwardKinematics(skel, free);
+  RoundTripReport r;
+  r.layout = layout;
+  r.frames = input.num_frames;
+  r.fps = input.fps();
+  double sum = 0, sum_free = 0;
+  r.worst_cm = -1;
+  for (int f = 0; f < input.num_frames; ++f)
+    for (int j = 0; j < skel.num_joints(); ++j) {
+      const double e = 100 * (a.position(f, j) - b.position(f, j)).norm();
+      const double e_free = 100 * (a.position(f, j) - c.position(f, j)).norm();
+      sum += e;
+      sum_free += e_free;
+      r.worst_unpinned_cm = std::max(r.worst_unpinned_cm, e_free);
+      if (e > r.worst_cm) {
+        r.worst_cm = e;
+        r.worst_joint = skel.names[j];
+        r.worst_frame = f;
+      }
+    }
+  const double n = static_cast<double>(input.num_frames) * skel.num_joints();
+  r.mean_cm = sum / n;
+  r.mean_unpinned_cm = sum_free / n;
+  if (layout == Layout::Positions70) {
+    const Eigen::MatrixXf contacts = clip.frames.middleCols(positions70::kContactsBegin, 4);
+    r.slide_input_cm = FootSlidingCm(skel, input, contacts);
+    r.slide_before_cm = dr.slide_before_cm;
+    r.slide_after_cm = dr.slide_after_cm;
+    r.contact_frames = dr.contact_frames;
+  }
+  return r;
+}
+
+}  // namespace mocap

@@ -1,0 +1,103 @@
+// Inverse kinematics: positions back to rotations, two-bone reach, foot pinning.
+#include "mocap/ik.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "mocap/canonical.h"
+#include "mocap/features.h"
+#include "mocap/fk.h"
+#include "mocap/rotation.h"
+#include "support/test_support.h"
+
+namespace {
+
+using Eigen::Quaterniond;
+using Eigen::Vector3d;
+
+mocap::Motion RandomPoses(const mocap::Skeleton& s, int frames, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.2, 1.2);
+  auto m = mocap::Motion::Zero(frames, s.num_joints(), 1.0 / 30);
+  for (int f = 0; f < frames; ++f)
+    for (int j = 0; j < s.num_joints(); ++j) {
+      m.rotation(f, j) =
+          mocap::EulerToQuat(Vector3d(u(rng), u(rng), u(rng)), mocap::EulerOrder::Parse("ZXY"));
+      m.translation(f, j) = s.offsets[j];
+    }
+  for (int f = 0; f < frames; ++f) m.translation(f, 0) = Vector3d(u(rng), 0.9, u(rng));
+  return m;
+}
+
+TEST(Ik, FitReproducesPositionsOfRandomPoses) {
+  const auto s = mocap::Mocap21Skeleton();
+  const auto m = RandomPoses(s, 20, 7);
+  const auto w = mocap::ForwardKinematics(s, m);
+  const auto fitted = mocap::FitMotionToPositions(s, w.positions, m.num_frames, m.frame_time);
+  const auto w2 = mocap::ForwardKinematics(s, fitted);
+  for (std::size_t i = 0; i < w.positions.size(); ++i)
+    EXPECT_VEC_NEAR(w2.positions[i], w.positions[i], 1e-9);
+  // Joints with several children are fully determined: their world rotations come back.
+  for (int f = 0; f < m.num_frames; ++f)
+    for (int j : {0, 2})
+      EXPECT_QUAT_NEAR(w2.rotations[m.Index(f, j)], w.rotations[m.Index(f, j)], 1e-7);
+}
+
+TEST(Ik, FitKeepsSkeletonBoneLengthsWhateverTheInput) {
+  const auto s = mocap::Mocap21Skeleton();
+  auto w = mocap::ForwardKinematics(s, RandomPoses(s, 1, 3));
+  // Stretch the input: lengths must stay the skeleton's, directions follow the input.
+  for (auto& p : w.positions) p *= 1.7;
+  const auto fitted = mocap::FitMotionToPositions(s, w.positions, 1, 1.0 / 30);
+  const auto w2 = mocap::ForwardKinematics(s, fitted);
+  for (int j = 1; j < s.num_joints(); ++j) {
+    const int p = s.parents[j];
+    EXPECT_NEAR((w2.positions[j] - w2.positions[p]).norm(), s.offsets[j].norm(), 1e-9);
+    if (s.parents[j] != 0 && s.parents[j] != 2) {  // single-child parents: direction exact
+      EXPECT_NEAR((w2.positions[j] - w2.positions[p])
+                      .normalized()
+                      .dot((w.positions[j] - w.positions[p]).normalized()),
+                  1.0, 1e-9);
+    }
+  }
+}
+
+TEST(Ik, TwoBoneReachesAReachableGoal) {
+  const Vector3d a(0, 1, 0), b(0, 0.5, 0.05), c(0, 0, 0);
+  const Vector3d goal(0.1, 0.1, 0.1);
+  Quaterniond da, db;
+  mocap::SolveTwoBone(a, b, c, goal, &da, &db);
+  // Apply: b rotates with a's delta, c with b's total world delta about b.
+  const Vector3d b1 = a + da * (b - a);
+  const Vector3d c1 = b1 + db * (c - b);
+  EXPECT_VEC_NEAR(c1, goal, 1e-9);
+  EXPECT_NEAR((b1 - a).norm(), (b - a).norm(), 1e-12);
+  EXPECT_NEAR((c1 - b1).norm(), (c - b).norm(), 1e-12);
+}
+
+TEST(Ik, PinFeetStopsASlidingStance) {
+  // Standing still but the whole body drifts 0.5 mm a frame along +X: the feet slide.
+  const auto s = mocap::Mocap21Skeleton();
+  const int n = 20;
+  auto m = mocap::Motion::Zero(n, s.num_joints(), 1.0 / 30);
+  for (int f = 0; f < n; ++f) {
+    for (int j = 0; j < s.num_joints(); ++j) m.translation(f, j) = s.offsets[j];
+    m.translation(f, 0).x() += 0.0005 * f;
+    // Bend the knees a little so that two-bone IK has room.
+    for (int k : {13, 17})
+      m.rotation(f, k) = Quaterniond(Eigen::AngleAxisd(-0.3, Vector3d::UnitX()));
+    for (int k : {14, 18})
+      m.rotation(f, k) = Quaterniond(Eigen::AngleAxisd(0.6, Vector3d::UnitX()));
+  }
+  Eigen::MatrixXf contacts = Eigen::MatrixXf::Ones(n, 4);
+  mocap::FootPinReport r;
+  mocap::PinFeet(s, &m, contacts, {}, &r);
+  EXPECT_NEAR(r.slide_before_cm, 0.05, 1e-9);
+  EXPECT_LT(r.slide_after_cm, 0.01);
+  const auto w = mocap::ForwardKinematics(s, m);
+  for (int j = 1; j < s.num_joints(); ++j)
+    EXPECT_NEAR((w.position(5, j) - w.position(5, s.parents[j])).norm(), s.offsets[j].norm(), 1e-9);
+}
+
+}  // namespace

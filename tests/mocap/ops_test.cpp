@@ -1,0 +1,116 @@
+// Motion operations: mirror, resample, cut, root to origin, floor.
+#include "mocap/ops.h"
+
+#include <gtest/gtest.h>
+
+#include "mocap/bvh.h"
+#include "mocap/canonical.h"
+#include "mocap/fk.h"
+#include "mocap/retarget.h"
+#include "support/test_support.h"
+
+namespace {
+
+using Eigen::Quaterniond;
+using Eigen::Vector3d;
+
+std::string BandaiClip(const char* name) {
+  const auto dir = mocap_test::BandaiDir();
+  return dir.empty() ? "" : dir + "/" + name;
+}
+
+void Load(const std::string& path, mocap::Skeleton* s, mocap::Motion* m) {
+  mocap::ToSkeletonMotion(mocap::ReadBvhFile(path), s, m);
+}
+
+TEST(Ops, MirrorPartnersByName) {
+  mocap::Skeleton s;
+  s.Add("Hips", -1, Vector3d::Zero());
+  s.Add("Shoulder_L", 0, Vector3d(1, 0, 0));
+  s.Add("Shoulder_R", 0, Vector3d(-1, 0, 0));
+  s.Add("LHipJoint", 0, Vector3d(1, 0, 0));
+  s.Add("RHipJoint", 0, Vector3d(-1, 0, 0));
+  s.Add("mixamorig2:LeftArm", 0, Vector3d(1, 0, 0));
+  s.Add("mixamorig2:RightArm", 0, Vector3d(-1, 0, 0));
+  s.Add("lhand", 0, Vector3d(1, 0, 0));
+  s.Add("rhand", 0, Vector3d(-1, 0, 0));
+  s.Add("lowerback", 0, Vector3d(0, 1, 0));
+  const auto p = mocap::MirrorPartners(s);
+  const std::vector<int> expected = {0, 2, 1, 4, 3, 6, 5, 8, 7, 9};
+  EXPECT_EQ(p, expected);
+}
+
+TEST(Ops, MirrorTwiceIsIdentityOnARealClip) {
+  const auto path = BandaiClip("dataset-2_walk_normal_001.bvh");
+  MOCAP_REQUIRE_DATA(mocap_test::BandaiDir(), "Bandai-Namco clips");
+  mocap::Skeleton s, s1, s2;
+  mocap::Motion m, m1, m2;
+  Load(path, &s, &m);
+  mocap::Mirror(s, m, &s1, &m1);
+  mocap::Mirror(s1, m1, &s2, &m2);
+  for (int j = 0; j < s.num_joints(); ++j) EXPECT_EQ(s2.offsets[j], s.offsets[j]);
+  for (std::size_t i = 0; i < m.rotations.size(); ++i) {
+    EXPECT_EQ(m2.rotations[i].coeffs(), m.rotations[i].coeffs());
+    EXPECT_EQ(m2.translations[i], m.translations[i]);
+  }
+  // Geometry: the mirrored left hand is where the right hand was, reflected across X = 0.
+  const auto w = mocap::ForwardKinematics(s, m);
+  const auto w1 = mocap::ForwardKinematics(s1, m1);
+  const int l = s.Find("Hand_L"), r = s.Find("Hand_R");
+  for (int f = 0; f < m.num_frames; f += 17) {
+    const Vector3d p = w.position(f, r);
+    EXPECT_VEC_NEAR(w1.position(f, l), Vector3d(-p.x(), p.y(), p.z()), 1e-9);
+  }
+}
+
+TEST(Ops, ResampleThereAndBackIsClose) {
+  MOCAP_REQUIRE_DATA(mocap_test::BandaiDir(), "Bandai-Namco clips");
+  mocap::Skeleton s;
+  mocap::Motion m;
+  Load(BandaiClip("dataset-2_run_normal_001.bvh"), &s, &m);
+  const auto c = mocap::Retarget(s, m);
+  const auto sk = mocap::Mocap21Skeleton();
+  // 30 -> 60 -> 30: the original samples come back (the file's frame time is 0.0333333, so
+  // sample times are off by a millionth of a frame).
+  const auto up = mocap::Resample(c, 60);
+  EXPECT_EQ(up.num_frames, 2 * c.num_frames);
+  const auto back = mocap::Resample(up, 30);
+  ASSERT_EQ(back.num_frames, c.num_frames);
+  for (std::size_t i = 0; i < c.rotations.size(); ++i)
+    EXPECT_QUAT_NEAR(back.rotations[i], c.rotations[i], 1e-4);
+  // 30 -> 24 -> 30 (no common samples): joints within a few centimetres on a run.
+  const auto odd = mocap::Resample(mocap::Resample(c, 24), 30);
+  const auto a = mocap::ForwardKinematics(sk, c);
+  const auto b = mocap::ForwardKinematics(sk, odd);
+  double sum = 0;
+  int n = 0;
+  for (int f = 0; f + 2 < odd.num_frames; ++f)
+    for (int j = 0; j < sk.num_joints(); ++j, ++n)
+      sum += (a.position(f, j) - b.position(f, j)).norm();
+  EXPECT_LT(sum / n, 0.01);
+  // Midpoints are slerps: frame 1 of the 60 fps motion is halfway between frames 0 and 1.
+  EXPECT_QUAT_NEAR(up.rotation(1, 5), c.rotation(0, 5).slerp(0.5, c.rotation(1, 5)), 1e-4);
+}
+
+TEST(Ops, CutRootToOriginAndFloorByHand) {
+  const auto s = mocap::Mocap21Skeleton();
+  auto m = mocap::Motion::Zero(10, s.num_joints(), 1.0 / 30);
+  for (int f = 0; f < 10; ++f) {
+    for (int j = 0; j < s.num_joints(); ++j) m.translation(f, j) = s.offsets[j];
+    m.translation(f, 0) = Vector3d(3 + f, 1.0, -2);  // 5 cm above the rest height
+    m.rotation(f, 0) = Quaterniond(Eigen::AngleAxisd(mocap::kPi / 2, Vector3d::UnitY()));
+  }
+  const auto cut = mocap::Cut(m, 2, 5);
+  ASSERT_EQ(cut.num_frames, 5);
+  EXPECT_EQ(cut.translation(0, 0), m.translation(2, 0));
+  EXPECT_THROW(mocap::Cut(m, 8, 5), mocap::UsageError);
+  const auto o = mocap::RootToOrigin(s, m, 0);
+  EXPECT_VEC_NEAR(o.translation(0, 0), Vector3d(0, 1.0, 0), 1e-12);
+  EXPECT_QUAT_NEAR(o.rotation(0, 0), Quaterniond::Identity(), 1e-12);
+  // Facing +X moved along +X: after turning to +Z, frame 1 is 1 m ahead along +Z.
+  EXPECT_VEC_NEAR(o.translation(1, 0), Vector3d(0, 1.0, 1), 1e-12);
+  // Lowest joints are the toes, 3 cm above the sole in the rest pose: 8 cm here.
+  EXPECT_NEAR(mocap::FloorHeight(s, m), 0.08, 1e-12);
+}
+
+}  // namespace
