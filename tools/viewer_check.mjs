@@ -1,7 +1,8 @@
 // A real viewer as oracle: three.js's GLTFLoader in headless Chromium loads each exported
-// .glb, plays its first animation, renders it at 25% and 75% of its duration, saves both
-// screenshots, and checks the character is on screen (enough body pixels, inside the frame)
-// and moved (the body's pixels differ between the two times).
+// .glb, plays its first animation, renders it at 25% and 75% of its duration (the camera
+// centred on the body each time, at one distance), saves both screenshots, and checks the
+// character is on screen (at least 0.3% of the pixels are body, not the whole frame) and moved
+// (at least 5% of its pixels differ between the two times).
 //
 //   node tools/viewer_check.mjs [--exporter TOOL --out DIR] FILE.bvh|FILE.glb ...
 //
@@ -107,12 +108,15 @@ try {
         if (x0 <= 0 && y0 <= 0 && x1 >= 639 && y1 >= 479) problems.push(`t=${t.toFixed(2)}s: body fills the whole frame`);
       }
       const moved = report.shots[1].changedFromPrevious;
+      const [a, b] = report.shots.map((s) => s.bodyCentre);
+      report.bodyTravel = Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
       if (!(moved > 0.05 * Math.min(report.shots[0].covered, report.shots[1].covered)))
         problems.push(`only ${moved} body pixels changed between the two times`);
     }
     const summary = report.shots.map((s) => `t=${s.t.toFixed(2)}s ${(100 * s.fraction).toFixed(1)}% bbox ${s.bbox.join(',')}`).join('; ');
     console.log(`${problems.length ? 'FAIL' : 'ok  '} ${f}: ${info ? `${info.bones} bones, ${info.animations.length} animations, ` : ''}` +
-                `${summary}${report.shots[1] ? `; changed ${report.shots[1].changedFromPrevious} px` : ''}`);
+                `${summary}${report.shots[1] ? `; changed ${report.shots[1].changedFromPrevious} px, ` +
+                `body centre moved ${report.bodyTravel.toFixed(2)} m` : ''}`);
     for (const p of problems) console.log('       ' + p);
     if (problems.length) failed++;
     fs.writeFileSync(`${stem}_viewer.json`, JSON.stringify({ ...report, problems }, null, 1));

@@ -26,7 +26,8 @@ add_test(NAME gltf_viewer
          COMMAND ${_gltf_node} ${MOCAP_TOOLS_DIR}/viewer_check.mjs
                  --exporter $<TARGET_FILE:gltf_export_tool> --out ${MOCAP_GLTF_OUT}/viewer
                  ${MOCAP_SHARED_DATA_DIR}/corpus/zzzark_semi_mst/content__walk.bvh
-                 ${MOCAP_SHARED_DATA_DIR}/corpus/assimp/01_01.bvh)
+                 ${MOCAP_SHARED_DATA_DIR}/corpus/assimp/01_01.bvh
+                 ${MOCAP_BANDAI_DIR}/dataset-2_walk_normal_001.bvh)
 set_tests_properties(gltf_viewer PROPERTIES LABELS oracle SKIP_RETURN_CODE 77 TIMEOUT 300
                      RUN_SERIAL TRUE)
 

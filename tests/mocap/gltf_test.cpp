@@ -478,8 +478,8 @@ TEST(GltfExport, BodyMeshIsClosedOutwardAndNormalized) {
     EXPECT_EQ(pa.minValues[c], lo);
     EXPECT_EQ(pa.maxValues[c], hi);
   }
-  // 10 bones: 12 joints less the 2 roots (Hips, Prop).
-  EXPECT_EQ(idx.size(), 10u * 36u);
+  // 9 bones: 12 joints less the 2 roots (Hips, Prop), less Prop_end (a single-child root's).
+  EXPECT_EQ(idx.size(), 9u * 36u);
   for (std::size_t t = 0; t < idx.size(); t += 3) {
     Vector3d v[3];
     for (int k = 0; k < 3; ++k)

@@ -7,9 +7,11 @@
 // lists every joint in skeleton order with column-major inverse bind matrices of the rest pose
 // (identity local rotations, skeleton offsets). Optionally one mesh, made here: a tapered box
 // per bone from a joint to each child, skinned with weight 1 to the joint the bone hangs from,
-// on a node of its own at the scene root. Each clip becomes one animation: one rotation sampler
-// per joint (unit quaternions, sign-continuous from key to key), one translation sampler per
-// joint whose translation moves or differs from its rest offset, key times f * frame_time.
+// on a node of its own at the scene root (no box leaves a root with a single child: such a
+// root is a placement joint, like Bandai-Namco's joint_Root on the floor). Each clip becomes one
+// animation: one rotation sampler per joint (unit quaternions, sign-continuous from key to key),
+// one translation sampler per joint whose translation moves or differs from its rest offset, key
+// times f * frame_time.
 //
 // Units and axes: glTF is metres, Y up, the character facing +Z. Translations are multiplied by
 // units_to_metres (0.01 for centimetre BVH files; the caller decides), and `orientation` is

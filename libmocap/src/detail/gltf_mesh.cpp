@@ -64,9 +64,15 @@ BodyMesh MakeBodyMesh(const Skeleton& skeleton, const std::vector<Eigen::Vector3
   mesh.normals.reserve(static_cast<std::size_t>(n) * 72);
   mesh.joint.reserve(static_cast<std::size_t>(n) * 24);
   mesh.indices.reserve(static_cast<std::size_t>(n) * 36);
+  std::vector<int> children(n, 0);
+  for (int j = 0; j < n; ++j)
+    if (skeleton.parents[j] >= 0) ++children[skeleton.parents[j]];
   for (int j = 0; j < n; ++j) {
     const int p = skeleton.parents[j];
     if (p < 0) continue;
+    // A root with a single child is a placement joint (Bandai-Namco's joint_Root on the
+    // floor, a game rig's "root"): a box from it to the pelvis would be a pole, not a body.
+    if (skeleton.parents[p] < 0 && children[p] == 1) continue;
     const double len = (rest_world[j] - rest_world[p]).norm();
     if (!(len >= 1e-3)) continue;
     const double half = 0.5 * std::min(width_ratio * len, max_width);

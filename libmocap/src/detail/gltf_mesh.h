@@ -19,7 +19,8 @@ struct BodyMesh {
 };
 
 // One box per (parent, child) pair whose rest distance is at least 1 mm, from the parent's
-// rest position to the child's, skinned to the parent. The box's cross-section is a square
+// rest position to the child's, skinned to the parent; none out of a root that has a single
+// child (a placement joint on the floor rather than a pelvis). The box's cross-section is a square
 // of side min(width_ratio * length, max_width) at the parent, shrinking to 40% at the child.
 // A skeleton without such a bone gets a 10 cm cube on each root so it still shows.
 BodyMesh MakeBodyMesh(const Skeleton& skeleton, const std::vector<Eigen::Vector3d>& rest_world,
