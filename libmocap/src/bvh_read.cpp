@@ -15,6 +15,7 @@
 #include <string>
 #include <unordered_set>
 
+#include "detail/bvh_fast.h"
 #include "detail/bvh_scanner.h"
 #include "mocap/bvh.h"
 #include "mocap/io.h"
@@ -310,6 +311,24 @@ class Reader {
                       ")");
   }
 
+  // A motion value the fast path declined: exponents, long mantissas, or an error.
+  const char* SlowNumber(const char* start, std::int64_t row, double* out) {
+    const char* const end = s_.end();
+    const char* q = (*start == '+') ? start + 1 : start;
+    const auto r = fast_float::from_chars(q, end, *out);
+    if (r.ec != std::errc() || (r.ptr < end && !IsSpace(*r.ptr))) {
+      if (r.ec == std::errc::result_out_of_range)
+        s_.FailAt(start, "motion row " + std::to_string(row + 1) + ": value " + s_.Excerpt(start) +
+                             " is out of range");
+      s_.FailAt(start, "motion row " + std::to_string(row + 1) + ": expected a number, found " +
+                           s_.Excerpt(start));
+    }
+    if (!std::isfinite(*out))
+      s_.FailAt(start, "motion row " + std::to_string(row + 1) +
+                           ": expected a finite number, found " + s_.Excerpt(start));
+    return r.ptr;
+  }
+
   void ReadRows() {
     const int C = doc_.num_channels;
     const std::int64_t N = declared_frames_;
@@ -365,20 +384,13 @@ class Reader {
           RowFail(p, row, c, "truncated motion: the input ends inside the row");
         }
         if (IsLineEnd(*p)) RowFail(p, row, c, "too few values");
-        const char* start = p;
-        const char* q = (*p == '+') ? p + 1 : p;
-        const auto r = fast_float::from_chars(q, end, out[c]);
-        if (r.ec != std::errc() || (r.ptr < end && !IsSpace(*r.ptr))) {
-          if (r.ec == std::errc::result_out_of_range)
-            s_.FailAt(start, "motion row " + std::to_string(row + 1) + ": value " +
-                                 s_.Excerpt(start) + " is out of range");
-          s_.FailAt(start, "motion row " + std::to_string(row + 1) + ": expected a number, found " +
-                               s_.Excerpt(start));
+        // Fast path for plain decimals (bit-identical to fast_float), else fast_float.
+        const char* fast = detail::ParseSimpleDecimal(p, end, &out[c]);
+        if (fast && (fast >= end || IsSpace(*fast))) {
+          p = fast;
+          continue;
         }
-        if (!std::isfinite(out[c]))
-          s_.FailAt(start, "motion row " + std::to_string(row + 1) +
-                               ": expected a finite number, found " + s_.Excerpt(start));
-        p = r.ptr;
+        p = SlowNumber(p, row, &out[c]);
       }
       while (p < end && IsBlank(*p)) ++p;
       if (p < end) {
@@ -510,7 +522,6 @@ void ToSkeletonMotion(const BvhDocument& doc, Skeleton* skeleton, Motion* motion
   const std::size_t total = static_cast<std::size_t>(F) * J;
   m.rotations.resize(total);
   m.translations.resize(total);
-  constexpr double kHalfDegToRad = kPi / 360.0;
   for (int f = 0; f < F; ++f) {
     const double* row = doc.values.data() + static_cast<std::size_t>(f) * C;
     Eigen::Quaterniond* rot = &m.rotations[static_cast<std::size_t>(f) * J];
@@ -524,8 +535,8 @@ void ToSkeletonMotion(const BvhDocument& doc, Skeleton* skeleton, Motion* motion
       // Quaternion product of elementary rotations, written out: q = q * (c, s * e_axis).
       double w = 1, x = 0, y = 0, z = 0;
       for (int r = 0; r < pl.num_rot; ++r) {
-        const double h = row[pl.rot_index[r]] * kHalfDegToRad;
-        const double c = std::cos(h), s = std::sin(h);
+        double c, s;
+        detail::SinCosHalfDeg(row[pl.rot_index[r]], &s, &c);
         double nw, nx, ny, nz;
         switch (pl.rot_axis[r]) {
           case 0:  // X

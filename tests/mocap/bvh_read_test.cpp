@@ -1,12 +1,16 @@
 // BVH reading: one inline file per feature, one per bad input (with the line and column the
 // error must point at).
+#include <fast_float/fast_float.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <random>
 #include <sstream>
 #include <string>
 
 #include "mocap/bvh.h"
+#include "mocap/fk.h"
 #include "support/test_support.h"
 
 namespace {
@@ -137,6 +141,94 @@ TEST(BvhRead, NumberForms) {
   EXPECT_EQ(d.joints[0].offset.z(), 8.3333E-03);
   EXPECT_EQ(d.frame_time, 8.3333e-03);
   EXPECT_EQ(d.values, (std::vector<double>{0.5, -0.25, 3, 100, -0.0, 12345678901234567890.0}));
+}
+
+TEST(BvhRead, ValuesAreBitIdenticalToFastFloat) {
+  // The reader's decimal fast path must give exactly what fast_float gives, for every form.
+  std::mt19937_64 rng(11);
+  std::string row;
+  std::vector<std::string> tokens;
+  const char* fixed[] = {"0",
+                         "-0",
+                         "0.000000",
+                         "-0.000000",
+                         ".5",
+                         "-.5",
+                         "5.",
+                         "9007199254740993",
+                         "9007199254740992.5",
+                         "0.1234567890123456789",
+                         "1234567890123456789",
+                         "12345678901234567890",
+                         "1.7976931348623157e308",
+                         "4.9e-324",
+                         "0.30000000000000004",
+                         "123.4560000000000000000001",
+                         "1e22",
+                         "1e23",
+                         "0.0000000000000000000001",
+                         "00000000000000000000001.5"};
+  for (const char* f : fixed) tokens.push_back(f);
+  for (int i = 0; i < 20000; ++i) {
+    const int digits = 1 + static_cast<int>(rng() % 20);
+    std::string t = (rng() & 1) ? "-" : "";
+    const int dot = static_cast<int>(rng() % (digits + 1));
+    for (int d = 0; d < digits; ++d) {
+      if (d == dot) t += '.';
+      t += static_cast<char>('0' + rng() % 10);
+    }
+    tokens.push_back(t);
+  }
+  for (const auto& t : tokens) row += t + " ";
+  const std::string text =
+      "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xposition\n}\nMOTION\n"
+      "Frames: " +
+      std::to_string(tokens.size()) + "\nFrame Time: 1\n" + [&] {
+        std::string rows;
+        for (const auto& t : tokens) rows += t + "\n";
+        return rows;
+      }();
+  const BvhDocument d = ReadBvhString(text);
+  ASSERT_EQ(d.values.size(), tokens.size());
+  for (std::size_t i = 0; i < tokens.size(); ++i) {
+    double expect = 0;
+    fast_float::from_chars(tokens[i].data(), tokens[i].data() + tokens[i].size(), expect);
+    ASSERT_EQ(std::memcmp(&expect, &d.values[i], sizeof(double)), 0) << tokens[i];
+  }
+}
+
+TEST(BvhRead, RotationsMatchEulerToQuatForAnyAngle) {
+  // ToSkeletonMotion's own sine/cosine against Eigen's AngleAxis product, angles up to 1e15.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::string rows;
+  std::vector<Eigen::Vector3d> angles;
+  for (int i = 0; i < 3000; ++i) {
+    const double scale = i < 1000 ? 180 : i < 2000 ? 1e5 : 1e15;
+    Eigen::Vector3d a(u(rng) * scale, u(rng) * scale, u(rng) * scale);
+    if (i < 24) a = Eigen::Vector3d(90.0 * i, -45.0 * i, 180.0 * i);  // exact quarter turns
+    angles.push_back(a);
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "%.17g %.17g %.17g\n", a[0], a[1], a[2]);
+    rows += buf;
+  }
+  const std::string text =
+      "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 3 Yrotation Xrotation "
+      "Zrotation\n}\nMOTION\nFrames: 3000\nFrame Time: 1\n" +
+      rows;
+  mocap::Skeleton s;
+  mocap::Motion m;
+  mocap::ToSkeletonMotion(ReadBvhString(text), &s, &m);
+  const auto order = mocap::EulerOrder::Parse("YXZ");
+  for (int i = 0; i < 3000; ++i) {
+    const Eigen::Vector3d rad = angles[i] * (mocap::kPi / 180.0);
+    // Beyond 1e5 degrees, the radian conversion of the reference itself loses digits.
+    const double tol = i < 2000 ? 1e-12 : 1e-3;
+    const Eigen::Vector4d a = m.rotation(i, 0).coeffs(),
+                          b = mocap::EulerToQuat(rad, order).coeffs();
+    EXPECT_LT(std::min((a - b).cwiseAbs().maxCoeff(), (a + b).cwiseAbs().maxCoeff()), tol) << i;
+    EXPECT_NEAR(m.rotation(i, 0).norm(), 1.0, 1e-14);
+  }
 }
 
 TEST(BvhRead, EndSiteInAnyCase) {
