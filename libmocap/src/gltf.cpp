@@ -87,6 +87,8 @@ void CheckInput(const Skeleton& skeleton, const std::vector<GltfClip>& clips,
                 const GltfOptions& options) {
   skeleton.Validate();
   if (skeleton.num_joints() == 0) throw UsageError("glTF export: the skeleton has no joints");
+  if (skeleton.num_joints() > 65535)
+    throw UsageError("glTF export: more than 65,535 joints do not fit JOINTS_0");
   if (clips.empty()) throw UsageError("glTF export: no clips given");
   if (!(options.units_to_metres > 0) || !std::isfinite(options.units_to_metres))
     throw UsageError("glTF export: units_to_metres must be positive and finite");
@@ -356,6 +358,9 @@ tinygltf::Model BuildModel(const Skeleton& skeleton, const std::vector<GltfClip>
   for (std::size_t i = 0; i < clips.size(); ++i)
     AddAnimation(skeleton, clips[i], i, options, rest_local, &bufs, &model);
 
+  // GLB chunk lengths and glTF byte lengths are 32-bit.
+  if (model.buffers[0].data.size() > 0xFFFF0000u)
+    throw UsageError("glTF export: the clips need more than 4 GB, the most one buffer holds");
   model.scenes.push_back(std::move(scene));
   model.defaultScene = 0;
   model.buffers[0].name = "data";
