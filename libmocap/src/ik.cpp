@@ -32,17 +32,35 @@ void FitPoseToPositions(const Skeleton& skeleton, const Eigen::Vector3d* positio
                         const Eigen::Quaterniond* twist_reference,
                         Eigen::Quaterniond* local_rotations, Eigen::Quaterniond* world_rotations) {
   const int n = skeleton.num_joints();
-  // World rotations are needed for parents; keep them on the stack when the caller has no room.
-  Eigen::Quaterniond stack_world[64];
+  // World rotations are needed for parents, and child lists for every joint: on the stack for
+  // skeletons of up to 64 joints, so that a frame allocates nothing.
+  constexpr int kStack = 64;
+  Eigen::Quaterniond stack_world[kStack];
+  int stack_links[2 * kStack];
   std::vector<Eigen::Quaterniond> heap_world;
+  std::vector<int> heap_links;
   Eigen::Quaterniond* world = world_rotations;
+  int* links = stack_links;
+  if (n > kStack) {
+    heap_links.resize(2 * static_cast<std::size_t>(n));
+    links = heap_links.data();
+  }
   if (!world) {
-    if (n <= 64) {
+    if (n <= kStack) {
       world = stack_world;
     } else {
       heap_world.resize(n);
       world = heap_world.data();
     }
+  }
+  int* first_child = links;
+  int* next_sibling = links + n;
+  for (int j = 0; j < n; ++j) first_child[j] = next_sibling[j] = -1;
+  for (int k = n - 1; k >= 0; --k) {
+    const int p = skeleton.parents[k];
+    if (p < 0) continue;
+    next_sibling[k] = first_child[p];
+    first_child[p] = k;
   }
   int children[kMaxChildren];
   for (int j = 0; j < n; ++j) {
@@ -50,8 +68,8 @@ void FitPoseToPositions(const Skeleton& skeleton, const Eigen::Vector3d* positio
     const Eigen::Quaterniond parent = p < 0 ? Eigen::Quaterniond::Identity() : world[p];
     const Eigen::Quaterniond ref = twist_reference ? twist_reference[j] : parent;
     int nc = 0;
-    for (int k = j + 1; k < n && nc < kMaxChildren; ++k)
-      if (skeleton.parents[k] == j && skeleton.offsets[k].squaredNorm() > kTiny &&
+    for (int k = first_child[j]; k >= 0 && nc < kMaxChildren; k = next_sibling[k])
+      if (skeleton.offsets[k].squaredNorm() > kTiny &&
           (positions[k] - positions[j]).squaredNorm() > kTiny)
         children[nc++] = k;
     Eigen::Quaterniond w = ref;

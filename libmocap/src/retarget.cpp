@@ -294,7 +294,8 @@ void CheckJointMap(const JointMap& map, const Skeleton& source) {
 
 std::string GuessUnits(double h) {
   if (h >= 0.5 && h < 3) return "m";
-  if (h >= 30 && h < 100) return "in";
+  if (h >= 15 && h < 40) return "cmu";  // CMU's ASF length unit, 1 / 0.45 inch = 5.64 cm
+  if (h >= 40 && h < 100) return "in";
   if (h >= 100 && h < 300) return "cm";
   if (h >= 500 && h < 3000) return "mm";
   return "unknown";

@@ -14,8 +14,9 @@
 namespace mocap {
 
 // Resamples to `fps` frames per second: translations linearly, rotations by quaternion slerp
-// (shortest arc). The output covers the same duration: floor(duration * fps * (1 + 1e-5)) frames (rounded frame times such as 0.0333333 allowed for)
-// (at least 1), frame i at time i / fps. Throws UsageError if fps <= 0.
+// (shortest arc). The output covers the same duration: floor(duration * fps * (1 + 1e-5))
+// frames, at least 1 (rounded frame times such as 0.0333333 allowed for), frame i at time
+// i / fps. Throws UsageError if fps <= 0.
 Motion Resample(const Motion& motion, double fps);
 
 // Frames [first, first + count); count < 0 means "to the end". Throws UsageError when the
