@@ -13,3 +13,14 @@ target_include_directories(style SYSTEM PRIVATE ${STB_INCLUDE_DIR})
 target_include_directories(style SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
 target_link_libraries(style PUBLIC mocap::mocap PRIVATE ${TORCH_LIBRARIES}
                       nlohmann_json::nlohmann_json mocap_warnings)
+
+# The Model2 training-step benchmark (bench/model2_step.sh runs it beside the PyTorch peer).
+# It lives here, not in bench/CMakeLists.txt, because it needs torch and libstyle's internals.
+set(STYLE_BENCH ${CMAKE_SOURCE_DIR}/bench/style/bench_model2_step.cpp)
+if(EXISTS ${STYLE_BENCH})
+  add_executable(bench_model2_step ${STYLE_BENCH})
+  target_include_directories(bench_model2_step PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_include_directories(bench_model2_step SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
+  target_link_libraries(bench_model2_step PRIVATE style ${TORCH_LIBRARIES} mocap_warnings)
+  set_target_properties(bench_model2_step PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+endif()

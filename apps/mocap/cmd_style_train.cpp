@@ -1,0 +1,180 @@
+// mocap train --model KIND --data WINDOWS_DIR -o RUN_DIR : train a sequence model (libstyle).
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "command.h"
+#include "mocap/error.h"
+#include "style/options.h"
+#include "style/trainer.h"
+
+namespace mocap_cli {
+namespace {
+
+struct TrainCli {
+  std::string model, target = "style", data, out, resume, cell = "lstm";
+  style::ModelOptions m;
+  style::TrainOptions t;
+  bool first_layer_only = false;
+  int epochs = 0;
+  double budget = -1;
+  std::int64_t max_steps = -1;
+};
+
+std::atomic<bool> g_stop{false};
+
+extern "C" void OnInterrupt(int) {
+  g_stop = true;
+  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process at once
+}
+
+std::string Clock(double s) {
+  if (!(s >= 0) || s > 1e7) return "--:--";
+  const long v = static_cast<long>(s + 0.5);
+  char buf[32];
+  if (v >= 3600)
+    std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", v / 3600, v / 60 % 60, v % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%ld:%02ld", v / 60, v % 60);
+  return buf;
+}
+
+class Bar {
+ public:
+  explicit Bar(bool quiet) : quiet_(quiet) {}
+  void operator()(const style::Progress& p) {
+    if (quiet_) return;
+    const auto now = std::chrono::steady_clock::now();
+    std::ostringstream s;
+    s.precision(4);
+    if (p.validation) {
+      s << "\repoch " << p.epoch + 1 << "/" << p.epochs << " validation:";
+      for (const auto& [k, v] : p.losses) s << " " << k << " " << v;
+      std::cerr << s.str() << "\033[K\n";
+      return;
+    }
+    if (p.step_in_epoch != p.steps_per_epoch && now - last_ < std::chrono::milliseconds(200))
+      return;
+    last_ = now;
+    const int width = 20;
+    const int fill =
+        static_cast<int>(width * p.step_in_epoch / std::max<std::int64_t>(1, p.steps_per_epoch));
+    s << "\repoch " << p.epoch + 1 << "/" << p.epochs << " [" << std::string(fill, '#')
+      << std::string(width - fill, '.') << "] step " << p.step_in_epoch << "/" << p.steps_per_epoch;
+    for (const auto& [k, v] : p.losses) s << " " << k << " " << v;
+    s.precision(3);
+    s << " | " << p.steps_per_second << " step/s, ETA " << Clock(p.eta_seconds);
+    std::cerr << s.str() << "\033[K" << std::flush;
+  }
+
+ private:
+  bool quiet_;
+  std::chrono::steady_clock::time_point last_{};
+};
+
+int RunTrain(TrainCli& o, const Common& common) {
+  Bar bar(common.quiet || common.json);
+  style::TrainHooks hooks;
+  hooks.progress = [&bar](const style::Progress& p) { bar(p); };
+  hooks.stop = &g_stop;
+  std::signal(SIGINT, OnInterrupt);
+  style::TrainResult r;
+  std::string run = o.out;
+  if (!o.resume.empty()) {
+    run = o.resume;
+    style::ResumeOptions ro;
+    ro.epochs = o.epochs;
+    ro.time_budget_min = o.budget;
+    ro.max_steps = o.max_steps;
+    ro.threads = common.threads;
+    ro.data_dir = o.data;
+    r = style::Resume(run, ro, hooks);
+  } else {
+    if (o.model.empty()) throw mocap::UsageError("--model is required (or --resume RUN_DIR)");
+    if (o.data.empty() || o.out.empty()) throw mocap::UsageError("--data and -o are required");
+    o.m.kind = style::ParseModelKind(o.model);
+    o.m.cell = style::ParseCellType(o.cell);
+    o.m.target = o.target;
+    o.m.condition_every_layer = !o.first_layer_only;
+    if (o.epochs > 0) o.t.epochs = o.epochs;
+    if (o.budget >= 0) o.t.time_budget_min = o.budget;
+    if (o.max_steps >= 0) o.t.max_steps = o.max_steps;
+    o.t.threads = common.threads > 0 ? common.threads : 1;
+    r = style::Train(o.data, run, o.m, o.t, hooks);
+  }
+  std::signal(SIGINT, SIG_DFL);
+  if (common.json) {
+    nlohmann::ordered_json j;
+    j["run"] = run;
+    j["epochs"] = r.epochs_done;
+    j["steps"] = r.steps;
+    j["best_val"] = r.best_val;
+    j["best_epoch"] = r.best_epoch;
+    j["stop"] = r.stop_reason;
+    j["seconds"] = r.seconds;
+    std::cout << j.dump(2) << "\n";
+  } else if (!common.quiet) {
+    std::cerr << "\r\033[K" << run << ": " << r.epochs_done << " epochs, " << r.steps
+              << " steps in " << Clock(r.seconds) << " (" << r.stop_reason << "); best validation "
+              << r.best_val << " at epoch " << r.best_epoch << "\n";
+  }
+  return kOk;
+}
+
+const Registrar reg(60, [](CLI::App& app, Common& common) {
+  auto o = std::make_shared<TrainCli>();
+  auto* sub =
+      app.add_subcommand("train", "Train SVAE, SAAE, Model1, Model2 or a classifier on windows");
+  sub->add_option("--model", o->model, "svae, saae, model1, model2 or classifier");
+  sub->add_option("--target", o->target, "classifier: style or content")->capture_default_str();
+  sub->add_option("--data", o->data, "windows folder (mocap windows -o)");
+  sub->add_option("-o,--out", o->out, "run folder to create");
+  sub->add_option("--resume", o->resume, "continue the run in this folder exactly");
+  sub->add_option("--epochs", o->epochs, "epochs (default 100)");
+  sub->add_option("--time-budget", o->budget, "stop after this many minutes (with a checkpoint)");
+  sub->add_option("--max-steps", o->max_steps, "stop after this many steps in all");
+  sub->add_option("--patience", o->t.patience,
+                  "early stop after N epochs without a better validation reconstruction (0 = off)")
+      ->capture_default_str();
+  sub->add_option("--batch", o->t.batch, "windows per step")->capture_default_str();
+  sub->add_option("--lr", o->t.lr, "Adam learning rate")->capture_default_str();
+  sub->add_option("--seed", o->t.seed, "random seed")->capture_default_str();
+  sub->add_option("--threads", common.threads,
+                  "torch intra-op threads (default 1, the fastest here)");
+  sub->add_option("--cell", o->cell, "lstm or gru")->capture_default_str();
+  sub->add_option("--layers", o->m.layers, "recurrent layers")->capture_default_str();
+  sub->add_option("--hidden", o->m.hidden, "units per recurrent layer")->capture_default_str();
+  sub->add_option("--code", o->m.code, "content code size")->capture_default_str();
+  sub->add_option("--style-dim", o->m.style_code, "Model2 style code size (2, 3, 5)")
+      ->capture_default_str();
+  sub->add_flag("--first-layer-only", o->first_layer_only,
+                "feed the code to the first decoder layer only");
+  sub->add_option("--w-rec", o->m.w_rec, "reconstruction weight")->capture_default_str();
+  sub->add_option("--w-vel", o->m.w_velocity, "velocity term weight")->capture_default_str();
+  sub->add_option("--w-prior", o->m.w_prior, "prior adversary (SVAE: KL) weight")
+      ->capture_default_str();
+  sub->add_option("--w-style-adv", o->m.w_style_adv, "reversed style discriminator weight")
+      ->capture_default_str();
+  sub->add_option("--w-style-cls", o->m.w_style_cls, "Model2 style classifier weight")
+      ->capture_default_str();
+  sub->add_flag("--json", common.json, "print a JSON summary on stdout (no progress bar)");
+  sub->add_flag("-q,--quiet", common.quiet, "no progress bar");
+  sub->footer(
+      "Examples:\n"
+      "  mocap train --model model2 --data windows/ -o runs/m2 --epochs 50 --time-budget 30\n"
+      "  mocap train --model classifier --target content --data windows/ -o runs/cls\n"
+      "  mocap train --resume runs/m2 --epochs 80\n"
+      "RUN_DIR gets checkpoint.pt (latest, resumable), model.pt (best validation), log.csv\n"
+      "(every loss term per step, validation per epoch) and loss.png. Ctrl-C stops after the\n"
+      "current step with a checkpoint. Same seed and --threads: same losses.");
+  return Command{sub, [o, &common] { return RunTrain(*o, common); }};
+});
+
+}  // namespace
+}  // namespace mocap_cli

@@ -1,0 +1,156 @@
+// mocap transfer RUN_DIR --content A.bvh --style B.bvh|NAME -o OUT.bvh|.glb|.npy : put the
+// style of one clip (Model2) or a named style (Model1, Model2) on another clip.
+#include <Eigen/Core>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "command.h"
+#include "mocap/bvh.h"
+#include "mocap/error.h"
+#include "mocap/features.h"
+#include "mocap/gltf.h"
+#include "mocap/npy.h"
+#include "mocap/retarget.h"
+#include "style/model.h"
+
+namespace mocap_cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct TransferCli {
+  std::string run, content, style, out;
+  int hop = 0;
+  bool no_pin = false;
+};
+
+bool EndsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+// A clip as frames x D row-major values, from a BVH (through the model's feature layout) or
+// from an .npy of T x D physical feature values.
+struct Clip {
+  std::vector<float> values;
+  int frames = 0;
+  mocap::FeatureClip features;  // BVH input only (root path and start for the way back)
+};
+
+Clip ReadClip(const std::string& path, const style::ModelInfo& info) {
+  Clip c;
+  if (EndsWith(path, ".npy")) {
+    const auto a = mocap::ReadNpy(path);
+    if (a.type != mocap::NpyType::Float32 || a.shape.size() != 2 || a.shape[1] != info.dims)
+      throw mocap::Error(path + ": want float32 frames x " + std::to_string(info.dims));
+    c.frames = static_cast<int>(a.shape[0]);
+    c.values.assign(a.f32(), a.f32() + a.size());
+    return c;
+  }
+  mocap::PipelineOptions po;
+  po.features.layout = mocap::ParseLayout(info.layout);
+  po.fps = info.fps;
+  c.features = mocap::BvhToFeatures(path, po);
+  c.frames = c.features.num_frames();
+  c.values.resize(static_cast<std::size_t>(c.frames) * info.dims);
+  for (int f = 0; f < c.frames; ++f)
+    for (int d = 0; d < info.dims; ++d)
+      c.values[static_cast<std::size_t>(f) * info.dims + d] = c.features.frames(f, d);
+  return c;
+}
+
+int RunTransfer(const TransferCli& o, const Common& common) {
+  const auto model = style::Model::Load(o.run);
+  const auto& info = model.info();
+  const auto kind = info.options.kind;
+  if (kind != style::ModelKind::kModel1 && kind != style::ModelKind::kModel2)
+    throw mocap::UsageError("transfer needs a model1 or model2 run (this one is " +
+                            style::ToString(kind) + ")");
+  const int hop = o.hop > 0 ? o.hop : std::max(1, info.window / 2);
+  const Clip content = ReadClip(o.content, info);
+  Clip style_clip;
+  int style = -1;
+  const bool style_is_file = fs::is_regular_file(o.style);
+  if (kind == style::ModelKind::kModel2 && style_is_file) {
+    style_clip = ReadClip(o.style, info);
+  } else {
+    if (style_is_file)
+      throw mocap::UsageError("Model1 takes a style name (--style NAME), not a clip");
+    style = model.StyleIndex(o.style);
+  }
+  const auto out = style::TransferClip(model, content.values, content.frames, style_clip.values,
+                                       style_clip.frames, style, hop);
+  if (EndsWith(o.out, ".npy")) {
+    mocap::WriteNpy(o.out, mocap::NpyType::Float32, {content.frames, info.dims}, out.data());
+  } else {
+    mocap::FeatureClip fc;
+    fc.layout = mocap::ParseLayout(info.layout);
+    fc.fps = info.fps;
+    fc.frames.resize(content.frames, info.dims);
+    for (int f = 0; f < content.frames; ++f)
+      for (int d = 0; d < info.dims; ++d)
+        fc.frames(f, d) = out[static_cast<std::size_t>(f) * info.dims + d];
+    // The root path of the content clip (euler70 keeps it beside the features).
+    fc.root_extra = content.features.root_extra;
+    if (fc.root_extra.rows() != content.frames)
+      fc.root_extra = Eigen::MatrixXf::Zero(content.frames, mocap::RootExtraDims(fc.layout));
+    fc.start = content.features.start;
+    mocap::FeatureOptions fo;
+    fo.layout = fc.layout;
+    fo.pin_feet = !o.no_pin;
+    const auto motion = mocap::FeaturesToMotion(fc, fo);
+    const auto sk = mocap::TargetSkeleton(mocap::LayoutTarget(fc.layout));
+    if (EndsWith(o.out, ".glb") || EndsWith(o.out, ".gltf")) {
+      mocap::ExportGltf(o.out, sk, motion);
+    } else {
+      mocap::BvhChannelLayout bl;
+      if (fc.layout == mocap::Layout::Euler70) bl.rotation_order = fo.euler_order;
+      mocap::WriteBvhFile(mocap::FromSkeletonMotion(sk, motion, bl), o.out);
+    }
+  }
+  if (common.json) {
+    nlohmann::ordered_json j;
+    j["out"] = o.out;
+    j["frames"] = content.frames;
+    j["style"] = style >= 0 ? info.style_names[style] : o.style;
+    j["hop"] = hop;
+    std::cout << j.dump(2) << "\n";
+  } else if (!common.quiet) {
+    std::cerr << "wrote " << o.out << ": " << content.frames << " frames, style "
+              << (style >= 0 ? info.style_names[style] : o.style) << " (windows of " << info.window
+              << " every " << hop << " frames, blended)\n";
+  }
+  return kOk;
+}
+
+const Registrar reg(62, [](CLI::App& app, Common& common) {
+  auto o = std::make_shared<TransferCli>();
+  auto* sub =
+      app.add_subcommand("transfer", "Put the style of one clip (or a named style) on another");
+  sub->add_option("run", o->run, "Model1 or Model2 run folder or checkpoint")->required();
+  sub->add_option("--content", o->content, "clip whose content is kept (.bvh or T x D .npy)")
+      ->required();
+  sub->add_option(
+         "--style", o->style,
+         "Model2: clip whose style is used (.bvh/.npy) or a style name; Model1: a style name")
+      ->required();
+  sub->add_option("-o,--out", o->out, "output .bvh, .glb, .gltf or .npy (feature frames)")
+      ->required();
+  sub->add_option("--hop", o->hop, "frames between window starts (default half a window)");
+  sub->add_flag("--no-pin", o->no_pin, "do not pin feet on contact frames");
+  sub->add_flag("--json", common.json, "print a JSON report");
+  sub->add_flag("-q,--quiet", common.quiet, "print nothing");
+  sub->footer(
+      "Examples:\n"
+      "  mocap transfer runs/m2 --content walk.bvh --style angry_run.bvh -o out.bvh\n"
+      "  mocap transfer runs/m1 --content walk.bvh --style happy -o out.glb\n"
+      "Clips longer than a window are cut into overlapping windows and blended back.");
+  return Command{sub, [o, &common] { return RunTransfer(*o, common); }};
+});
+
+}  // namespace
+}  // namespace mocap_cli

@@ -1,0 +1,82 @@
+// A trained model loaded from a run folder: generation, reconstruction, style transfer and
+// classification on windows, and the stitching of windows over clips longer than one window.
+//
+// Every window buffer is n x T x D float32, row-major, in physical units (the windows folder's
+// units): the model normalizes with the statistics stored in its checkpoint and maps back.
+// Nothing here needs torch; the implementation lives in libstyle.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "style/data.h"
+#include "style/options.h"
+
+namespace style {
+
+struct ModelInfo {
+  ModelOptions options;
+  std::string layout;
+  int layout_version = 1;
+  double fps = 30;
+  int window = 0;  // T
+  int dims = 0;    // D
+  std::vector<std::string> content_names, style_names;
+  Normalizer normalizer;
+  int epoch = 0;  // epochs trained
+  std::int64_t steps = 0;
+};
+
+class Model {
+ public:
+  // PATH is a run folder (its model.pt, else checkpoint.pt) or a checkpoint file.
+  // Throws mocap::Error for a missing, corrupt or foreign checkpoint.
+  static Model Load(const std::string& path);
+  Model(Model&&) noexcept;
+  Model& operator=(Model&&) noexcept;
+  ~Model();
+
+  const ModelInfo& info() const;
+  // Index of a style name (or a number); throws mocap::UsageError listing the names.
+  int StyleIndex(const std::string& name) const;
+
+  // n windows from the prior: SVAE samples a Gaussian fitted to the training codes, the others
+  // N(0, I); Model1 decodes with the one-hot `style`, Model2 with the mean style code of the
+  // training windows of `style`. style -1: a random style per window. Deterministic in seed.
+  std::vector<float> Generate(int n, int style, std::uint64_t seed) const;
+  std::vector<float> Reconstruct(const std::vector<float>& windows) const;
+  // Model2: the style codes of n windows (n x style_code).
+  std::vector<float> StyleCodes(const std::vector<float>& windows) const;
+  // Model2: decodes each window's content code with the given style code (style_code values).
+  std::vector<float> TransferToCode(const std::vector<float>& windows,
+                                    const std::vector<float>& style_code) const;
+  // Model1 (or Model2, with the training mean style code of that style).
+  std::vector<float> TransferToStyle(const std::vector<float>& windows, int style) const;
+  // Classifier: the predicted class of each window (n x classes probabilities if probs).
+  std::vector<int> Classify(const std::vector<float>& windows,
+                            std::vector<float>* probs = nullptr) const;
+
+ private:
+  struct Impl;
+  explicit Model(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// Windows of `window` frames every `hop` frames over a clip of `frames` x dims values; the last
+// window ends at the last frame; a clip shorter than a window is padded with its last frame.
+std::vector<float> CutWindows(const std::vector<float>& clip, int frames, int dims, int window,
+                              int hop, int* count);
+// The inverse of CutWindows: overlapping windows blended with triangular weights (largest in a
+// window's middle), back to `frames` x dims.
+std::vector<float> BlendWindows(const std::vector<float>& windows, int count, int frames, int dims,
+                                int window, int hop);
+
+// Whole-clip transfer (clips are frames x D, physical units). Model2: the style code is the
+// mean over the style clip's windows; Model1: `style` is the label (style_clip unused).
+std::vector<float> TransferClip(const Model& model, const std::vector<float>& content_clip,
+                                int content_frames, const std::vector<float>& style_clip,
+                                int style_frames, int style, int hop);
+
+}  // namespace style

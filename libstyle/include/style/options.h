@@ -1,0 +1,61 @@
+// Options of the sequence models and of their training: plain structs, defaults in comments.
+//
+// The defaults follow the authors' code (docs/spec.md section 4): a 2-layer LSTM of 100 units
+// encodes a window (T frames x D features, normalized with the windows' statistics) into a
+// 50-dimensional code; the decoder, a 2-layer LSTM of 100 units, is fed the code (and the
+// condition: Model1's one-hot style, Model2's style code) at every step and every layer, and a
+// linear layer maps its states back to D features. Loss weights: reconstruction 1, prior 0.001,
+// style adversary 0.0005, velocity term 100; Adam at 1e-3, batch 200.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace style {
+
+enum class ModelKind { kSvae, kSaae, kModel1, kModel2, kClassifier };
+enum class CellType { kLstm, kGru };
+
+// "svae", "saae", "model1", "model2", "classifier"; Parse* throws mocap::UsageError.
+std::string ToString(ModelKind k);
+ModelKind ParseModelKind(const std::string& s);
+std::string ToString(CellType c);
+CellType ParseCellType(const std::string& s);
+
+struct ModelOptions {
+  ModelKind kind = ModelKind::kModel2;
+  CellType cell = CellType::kLstm;  // lstm | gru
+  int layers = 2;                   // recurrent layers in the encoder and in the decoder
+  int hidden = 100;                 // units per recurrent layer
+  int code = 50;                    // content code size (the whole code for SVAE/SAAE/Model1)
+  int style_code = 5;               // Model2's style code size (the paper: 2, 3 or 5)
+  bool condition_every_layer =
+      true;  // feed code + condition to every decoder layer, not only the first
+  std::vector<int> prior_hidden = {100, 40};  // D_a, the prior discriminator's hidden layers
+  std::vector<int> style_hidden = {100};      // the style discriminator/classifier hidden layers
+  // Loss weights. The adversarial weights scale the reversed gradient that reaches the encoder
+  // (gradient reversal layer); the discriminators themselves learn at full rate.
+  double w_rec = 1.0;            // reconstruction (mean squared error)
+  double w_velocity = 100;       // velocity (frame-to-frame difference) error, times w_rec
+  double w_prior = 0.001;        // prior adversary (SAAE, Model1, Model2) or KL term (SVAE)
+  double w_style_adv = 0.0005;   // style discriminator on the content code, reversed
+  double w_style_cls = 1.0;      // Model2's style classifier on the style code (normal gradient)
+  std::string target = "style";  // classifier only: "style" or "content"
+  void Validate() const;         // throws mocap::UsageError
+};
+
+struct TrainOptions {
+  int epochs = 100;            // upper bound on epochs
+  int batch = 200;             // windows per step
+  double lr = 1e-3;            // Adam learning rate
+  std::uint64_t seed = 1;      // weights, batch order, noise: same seed + threads = same run
+  int threads = 1;             // torch intra-op threads (1 is fastest here, see docs)
+  double time_budget_min = 0;  // stop (with a checkpoint) after this many minutes; 0 = none
+  int patience = 10;           // early stop after this many epochs without a better
+                               // validation reconstruction (classifier: validation loss); 0 = off
+  std::int64_t max_steps = 0;  // stop after this many steps in all (0 = none); for tests
+  void Validate() const;       // throws mocap::UsageError
+};
+
+}  // namespace style

@@ -1,0 +1,41 @@
+// Checkpoint files (private to libstyle): a torch archive holding "meta" (RunMeta as JSON),
+// "model" and "optimizer" (sub-archives), "rng" (the training generator's state) and
+// "codebook" (what generation samples from: SVAE code mean and Cholesky factor, Model2 mean
+// style code per style).
+#pragma once
+
+#include <torch/torch.h>
+
+#include <memory>
+#include <string>
+
+#include "meta.h"
+#include "nn.h"
+
+namespace style {
+
+struct Codebook {
+  torch::Tensor code_mean;    // SVAE: C
+  torch::Tensor code_chol;    // SVAE: C x C
+  torch::Tensor style_means;  // Model2: styles x style_code
+  torch::Tensor style_seen;   // Model2: styles (1 where the style had training windows)
+};
+
+struct Checkpoint {
+  RunMeta meta;
+  nn::SequenceModel model{nullptr};
+  std::unique_ptr<torch::optim::Adam> optimizer;  // only when loaded with_optimizer
+  torch::Tensor rng_state;
+  Codebook codebook;
+};
+
+std::unique_ptr<torch::optim::Adam> MakeOptimizer(nn::SequenceModel& model, double lr);
+// Writes atomically.
+void SaveCheckpoint(const std::string& path, const RunMeta& meta, nn::SequenceModel& model,
+                    torch::optim::Adam* optimizer, const at::Generator* gen,
+                    const Codebook& codebook);
+// Throws mocap::Error: missing file, not a torch archive, truncated, foreign metadata, or
+// tensors that do not match the metadata.
+Checkpoint LoadCheckpoint(const std::string& path, bool with_optimizer);
+
+}  // namespace style

@@ -1,0 +1,129 @@
+// Checkpoint metadata as JSON.
+#include "meta.h"
+
+#include <nlohmann/json.hpp>
+
+#include "mocap/error.h"
+
+namespace style {
+
+std::string ToJson(const RunMeta& m) {
+  nlohmann::json j;
+  j["format"] = kCheckpointFormat;
+  j["version"] = kCheckpointVersion;
+  const auto& o = m.model;
+  j["model"] = {{"kind", ToString(o.kind)},
+                {"cell", ToString(o.cell)},
+                {"layers", o.layers},
+                {"hidden", o.hidden},
+                {"code", o.code},
+                {"style_code", o.style_code},
+                {"condition_every_layer", o.condition_every_layer},
+                {"prior_hidden", o.prior_hidden},
+                {"style_hidden", o.style_hidden},
+                {"w_rec", o.w_rec},
+                {"w_velocity", o.w_velocity},
+                {"w_prior", o.w_prior},
+                {"w_style_adv", o.w_style_adv},
+                {"w_style_cls", o.w_style_cls},
+                {"target", o.target}};
+  const auto& t = m.train;
+  j["train"] = {
+      {"epochs", t.epochs},     {"batch", t.batch},        {"lr", t.lr},
+      {"seed", t.seed},         {"threads", t.threads},    {"time_budget_min", t.time_budget_min},
+      {"patience", t.patience}, {"max_steps", t.max_steps}};
+  j["shape"] = {{"dims", m.shape.dims},
+                {"window", m.shape.window},
+                {"styles", m.shape.styles},
+                {"contents", m.shape.contents}};
+  j["data_dir"] = m.data_dir;
+  j["layout"] = m.layout;
+  j["layout_version"] = m.layout_version;
+  j["fps"] = m.fps;
+  j["stride"] = m.stride;
+  j["labels"] = {{"content", m.content_names}, {"style", m.style_names}};
+  j["stats"] = {{"kind", m.normalizer.kind}, {"a", m.normalizer.a}, {"b", m.normalizer.b}};
+  j["position"] = {{"epoch", m.epoch},
+                   {"step_in_epoch", m.step_in_epoch},
+                   {"global_step", m.global_step},
+                   {"best_val", m.best_val == std::numeric_limits<double>::infinity()
+                                    ? nlohmann::json(nullptr)
+                                    : nlohmann::json(m.best_val)},
+                   {"best_epoch", m.best_epoch},
+                   {"bad_epochs", m.bad_epochs},
+                   {"elapsed_s", m.elapsed_s},
+                   {"stop_reason", m.stop_reason}};
+  return j.dump(1);
+}
+
+RunMeta RunMetaFromJson(const std::string& text, const std::string& source) {
+  RunMeta m;
+  try {
+    const auto j = nlohmann::json::parse(text);
+    if (j.value("format", std::string()) != kCheckpointFormat)
+      throw mocap::Error(source + ": not a mocap-style checkpoint");
+    if (j.value("version", 0) != kCheckpointVersion)
+      throw mocap::Error(source + ": checkpoint version " + std::to_string(j.value("version", 0)) +
+                         " is not supported (expected " + std::to_string(kCheckpointVersion) + ")");
+    const auto& o = j.at("model");
+    m.model.kind = ParseModelKind(o.at("kind").get<std::string>());
+    m.model.cell = ParseCellType(o.at("cell").get<std::string>());
+    m.model.layers = o.at("layers").get<int>();
+    m.model.hidden = o.at("hidden").get<int>();
+    m.model.code = o.at("code").get<int>();
+    m.model.style_code = o.at("style_code").get<int>();
+    m.model.condition_every_layer = o.at("condition_every_layer").get<bool>();
+    m.model.prior_hidden = o.at("prior_hidden").get<std::vector<int>>();
+    m.model.style_hidden = o.at("style_hidden").get<std::vector<int>>();
+    m.model.w_rec = o.at("w_rec").get<double>();
+    m.model.w_velocity = o.at("w_velocity").get<double>();
+    m.model.w_prior = o.at("w_prior").get<double>();
+    m.model.w_style_adv = o.at("w_style_adv").get<double>();
+    m.model.w_style_cls = o.at("w_style_cls").get<double>();
+    m.model.target = o.at("target").get<std::string>();
+    const auto& t = j.at("train");
+    m.train.epochs = t.at("epochs").get<int>();
+    m.train.batch = t.at("batch").get<int>();
+    m.train.lr = t.at("lr").get<double>();
+    m.train.seed = t.at("seed").get<std::uint64_t>();
+    m.train.threads = t.at("threads").get<int>();
+    m.train.time_budget_min = t.at("time_budget_min").get<double>();
+    m.train.patience = t.at("patience").get<int>();
+    m.train.max_steps = t.at("max_steps").get<std::int64_t>();
+    const auto& s = j.at("shape");
+    m.shape.dims = s.at("dims").get<int>();
+    m.shape.window = s.at("window").get<int>();
+    m.shape.styles = s.at("styles").get<int>();
+    m.shape.contents = s.at("contents").get<int>();
+    m.data_dir = j.at("data_dir").get<std::string>();
+    m.layout = j.at("layout").get<std::string>();
+    m.layout_version = j.at("layout_version").get<int>();
+    m.fps = j.at("fps").get<double>();
+    m.stride = j.at("stride").get<int>();
+    m.content_names = j.at("labels").at("content").get<std::vector<std::string>>();
+    m.style_names = j.at("labels").at("style").get<std::vector<std::string>>();
+    m.normalizer.kind = j.at("stats").at("kind").get<std::string>();
+    m.normalizer.a = j.at("stats").at("a").get<std::vector<float>>();
+    m.normalizer.b = j.at("stats").at("b").get<std::vector<float>>();
+    if (static_cast<int>(m.normalizer.a.size()) != m.shape.dims ||
+        static_cast<int>(m.normalizer.b.size()) != m.shape.dims)
+      throw mocap::Error(source + ": normalization statistics do not match dims");
+    const auto& p = j.at("position");
+    m.epoch = p.at("epoch").get<int>();
+    m.step_in_epoch = p.at("step_in_epoch").get<std::int64_t>();
+    m.global_step = p.at("global_step").get<std::int64_t>();
+    if (!p.at("best_val").is_null()) m.best_val = p.at("best_val").get<double>();
+    m.best_epoch = p.at("best_epoch").get<int>();
+    m.bad_epochs = p.at("bad_epochs").get<int>();
+    m.elapsed_s = p.at("elapsed_s").get<double>();
+    m.stop_reason = p.at("stop_reason").get<std::string>();
+    m.model.Validate();
+  } catch (const nlohmann::json::exception& e) {
+    throw mocap::Error(source + ": checkpoint metadata is damaged: " + e.what());
+  } catch (const mocap::UsageError& e) {
+    throw mocap::Error(source + ": checkpoint metadata is damaged: " + e.what());
+  }
+  return m;
+}
+
+}  // namespace style

@@ -1,0 +1,303 @@
+// Checkpoint files and inference with a trained model (generation, transfer, classification).
+#include <ATen/CPUGeneratorImpl.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <sstream>
+
+#include "checkpoint.h"
+#include "mocap/error.h"
+#include "mocap/io.h"
+#include "style/model.h"
+
+namespace style {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The first line of a torch error (the rest is a C++ backtrace).
+std::string FirstLine(const std::string& s) { return s.substr(0, s.find('\n')); }
+
+}  // namespace
+
+std::unique_ptr<torch::optim::Adam> MakeOptimizer(nn::SequenceModel& model, double lr) {
+  return std::make_unique<torch::optim::Adam>(model->parameters(), torch::optim::AdamOptions(lr));
+}
+
+void SaveCheckpoint(const std::string& path, const RunMeta& meta, nn::SequenceModel& model,
+                    torch::optim::Adam* optimizer, const at::Generator* gen,
+                    const Codebook& codebook) {
+  torch::serialize::OutputArchive root;
+  root.write("meta", c10::IValue(ToJson(meta)));
+  torch::serialize::OutputArchive m;
+  model->save(m);
+  root.write("model", m);
+  if (optimizer) {
+    torch::serialize::OutputArchive o;
+    optimizer->save(o);
+    root.write("optimizer", o);
+  }
+  if (gen) root.write("rng", gen->get_state());
+  torch::serialize::OutputArchive book;
+  if (codebook.code_mean.defined()) book.write("code_mean", codebook.code_mean);
+  if (codebook.code_chol.defined()) book.write("code_chol", codebook.code_chol);
+  if (codebook.style_means.defined()) book.write("style_means", codebook.style_means);
+  if (codebook.style_seen.defined()) book.write("style_seen", codebook.style_seen);
+  root.write("codebook", book);
+  std::ostringstream os;
+  root.save_to(os);
+  mocap::WriteFileAtomic(path, os.str());
+}
+
+Checkpoint LoadCheckpoint(const std::string& path, bool with_optimizer) {
+  if (!fs::is_regular_file(path)) throw mocap::IoError(path + ": no such checkpoint");
+  Checkpoint ck;
+  torch::serialize::InputArchive root;
+  try {
+    std::istringstream is(mocap::ReadFileToString(path));
+    root.load_from(is);
+  } catch (const c10::Error& e) {
+    throw mocap::Error(path + ": not a readable checkpoint (corrupt, truncated or not a torch " +
+                       "archive): " + FirstLine(e.what()));
+  }
+  c10::IValue meta;
+  bool has_meta = false;
+  try {
+    has_meta = root.try_read("meta", meta) && meta.isString();
+  } catch (const c10::Error&) {
+    has_meta = false;
+  }
+  if (!has_meta) throw mocap::Error(path + ": not a mocap-style checkpoint (no metadata)");
+  ck.meta = RunMetaFromJson(meta.toStringRef(), path);
+  try {
+    ck.model = nn::SequenceModel(ck.meta.model, ck.meta.shape);
+    torch::serialize::InputArchive m;
+    root.read("model", m);
+    ck.model->load(m);
+    if (with_optimizer) {
+      ck.optimizer = MakeOptimizer(ck.model, ck.meta.train.lr);
+      torch::serialize::InputArchive o;
+      root.read("optimizer", o);
+      ck.optimizer->load(o);
+      root.read("rng", ck.rng_state);
+    }
+    torch::serialize::InputArchive book;
+    if (root.try_read("codebook", book)) {
+      torch::Tensor t;
+      if (book.try_read("code_mean", t)) ck.codebook.code_mean = t.clone();
+      if (book.try_read("code_chol", t)) ck.codebook.code_chol = t.clone();
+      if (book.try_read("style_means", t)) ck.codebook.style_means = t.clone();
+      if (book.try_read("style_seen", t)) ck.codebook.style_seen = t.clone();
+    }
+  } catch (const c10::Error& e) {
+    throw mocap::Error(path + ": checkpoint tensors do not match its metadata (damaged file?): " +
+                       FirstLine(e.what()));
+  }
+  return ck;
+}
+
+struct Model::Impl {
+  Checkpoint ck;
+  ModelInfo info;
+
+  torch::Tensor ToTensor(const std::vector<float>& windows) const {
+    const std::int64_t per = static_cast<std::int64_t>(info.window) * info.dims;
+    if (windows.empty() || static_cast<std::int64_t>(windows.size()) % per != 0)
+      throw mocap::UsageError("windows must be n x " + std::to_string(info.window) + " x " +
+                              std::to_string(info.dims) + " values");
+    std::vector<float> norm = windows;
+    info.normalizer.Normalize(norm.data(), static_cast<std::int64_t>(norm.size()) / info.dims);
+    const std::int64_t n = static_cast<std::int64_t>(windows.size()) / per;
+    return torch::from_blob(norm.data(), {n, info.window, info.dims}).clone();
+  }
+  std::vector<float> FromTensor(const torch::Tensor& t) const {
+    const auto c = t.contiguous();
+    std::vector<float> out(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
+    info.normalizer.Denormalize(out.data(), static_cast<std::int64_t>(out.size()) / info.dims);
+    return out;
+  }
+  void Require(bool ok, const char* what) const {
+    if (!ok)
+      throw mocap::UsageError(std::string(what) + " needs a different model (this one is " +
+                              ToString(info.options.kind) + ")");
+  }
+  torch::Tensor StyleMean(int style) const {
+    const auto& b = ck.codebook;
+    if (!b.style_means.defined())
+      throw mocap::Error("this checkpoint has no style codes (trained for no full epoch?)");
+    if (b.style_seen[style].item<float>() == 0.0f)
+      throw mocap::UsageError("style '" + info.style_names[style] +
+                              "' had no training windows; no style code to use");
+    return b.style_means[style];
+  }
+  // Runs the encoder in batches of 256 windows.
+  template <typename F>
+  torch::Tensor Batched(const torch::Tensor& x, F f) const {
+    std::vector<torch::Tensor> parts;
+    for (std::int64_t i = 0; i < x.size(0); i += 256)
+      parts.push_back(f(x.slice(0, i, std::min<std::int64_t>(x.size(0), i + 256))));
+    return torch::cat(parts, 0);
+  }
+};
+
+Model::Model(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Model::Model(Model&&) noexcept = default;
+Model& Model::operator=(Model&&) noexcept = default;
+Model::~Model() = default;
+
+Model Model::Load(const std::string& path) {
+  std::string file = path;
+  if (fs::is_directory(path)) {
+    file = (fs::path(path) / "model.pt").string();
+    if (!fs::exists(file)) file = (fs::path(path) / "checkpoint.pt").string();
+  }
+  auto impl = std::make_unique<Impl>();
+  impl->ck = LoadCheckpoint(file, false);
+  impl->ck.model->eval();
+  const auto& m = impl->ck.meta;
+  auto& i = impl->info;
+  i.options = m.model;
+  i.layout = m.layout;
+  i.layout_version = m.layout_version;
+  i.fps = m.fps;
+  i.window = m.shape.window;
+  i.dims = m.shape.dims;
+  i.content_names = m.content_names;
+  i.style_names = m.style_names;
+  i.normalizer = m.normalizer;
+  i.epoch = m.epoch;
+  i.steps = m.global_step;
+  return Model(std::move(impl));
+}
+
+const ModelInfo& Model::info() const { return impl_->info; }
+
+int Model::StyleIndex(const std::string& name) const {
+  const auto& names = impl_->info.style_names;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return static_cast<int>(i);
+  if (!name.empty() && std::all_of(name.begin(), name.end(), ::isdigit)) {
+    const int k = std::stoi(name);
+    if (k < static_cast<int>(names.size())) return k;
+  }
+  std::string list;
+  for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+  throw mocap::UsageError("unknown style '" + name + "' (this model knows: " + list + ")");
+}
+
+std::vector<float> Model::Generate(int n, int style, std::uint64_t seed) const {
+  const auto& o = impl_->info.options;
+  impl_->Require(o.kind != ModelKind::kClassifier, "generation");
+  if (n < 1) throw mocap::UsageError("-n must be >= 1");
+  const int styles = static_cast<int>(impl_->info.style_names.size());
+  if (style >= styles) throw mocap::UsageError("style index out of range");
+  torch::NoGradGuard guard;
+  auto gen = at::make_generator<at::CPUGeneratorImpl>(seed);
+  torch::Tensor code = torch::randn({n, o.code}, gen);
+  if (o.kind == ModelKind::kSvae && impl_->ck.codebook.code_mean.defined())
+    code = impl_->ck.codebook.code_mean + torch::matmul(code, impl_->ck.codebook.code_chol.t());
+  torch::Tensor cond;
+  if (o.kind == ModelKind::kModel1 || o.kind == ModelKind::kModel2) {
+    if (styles == 0) throw mocap::Error("this model has no style labels");
+    torch::Tensor labels;
+    if (style >= 0) {
+      labels = torch::full({n}, style, torch::kLong);
+    } else if (o.kind == ModelKind::kModel2) {
+      // Random among the styles that have a code.
+      const auto seen = impl_->ck.codebook.style_seen.nonzero().flatten();
+      labels = seen.index_select(0, torch::randint(seen.size(0), {n}, gen));
+    } else {
+      labels = torch::randint(styles, {n}, gen);
+    }
+    if (o.kind == ModelKind::kModel1) {
+      cond = impl_->ck.model->OneHot(labels);
+    } else {
+      std::vector<torch::Tensor> rows;
+      for (std::int64_t i = 0; i < n; ++i)
+        rows.push_back(impl_->StyleMean(static_cast<int>(labels[i].item<std::int64_t>())));
+      cond = torch::stack(rows);
+    }
+  }
+  return impl_->FromTensor(impl_->ck.model->Decode(code, cond, impl_->info.window));
+}
+
+std::vector<float> Model::Reconstruct(const std::vector<float>& windows) const {
+  impl_->Require(impl_->info.options.kind != ModelKind::kClassifier, "reconstruction");
+  torch::NoGradGuard guard;
+  auto& model = impl_->ck.model;
+  const auto x = impl_->ToTensor(windows);
+  const auto r = impl_->Batched(x, [&](const torch::Tensor& b) {
+    const auto c = model->Encode(b, false, nullptr);
+    torch::Tensor cond;
+    // Model1 reconstructs without its label (zero one-hot) unless transferred.
+    if (model->options.kind == ModelKind::kModel1)
+      cond = torch::zeros({b.size(0), model->shape.styles});
+    if (model->options.kind == ModelKind::kModel2) cond = c.style;
+    return model->Decode(c.code, cond, b.size(1));
+  });
+  return impl_->FromTensor(r);
+}
+
+std::vector<float> Model::StyleCodes(const std::vector<float>& windows) const {
+  impl_->Require(impl_->info.options.kind == ModelKind::kModel2, "style codes");
+  torch::NoGradGuard guard;
+  auto& model = impl_->ck.model;
+  const auto s = impl_->Batched(impl_->ToTensor(windows), [&](const torch::Tensor& b) {
+    return model->Encode(b, false, nullptr).style;
+  });
+  return std::vector<float>(s.data_ptr<float>(), s.data_ptr<float>() + s.numel());
+}
+
+std::vector<float> Model::TransferToCode(const std::vector<float>& windows,
+                                         const std::vector<float>& style_code) const {
+  impl_->Require(impl_->info.options.kind == ModelKind::kModel2, "transfer with a style code");
+  if (static_cast<int>(style_code.size()) != impl_->info.options.style_code)
+    throw mocap::UsageError("style code must have " +
+                            std::to_string(impl_->info.options.style_code) + " values");
+  torch::NoGradGuard guard;
+  auto& model = impl_->ck.model;
+  const auto s = torch::tensor(style_code);
+  const auto r = impl_->Batched(impl_->ToTensor(windows), [&](const torch::Tensor& b) {
+    const auto c = model->Encode(b, false, nullptr);
+    return model->Decode(c.code, s.unsqueeze(0).expand({b.size(0), s.size(0)}), b.size(1));
+  });
+  return impl_->FromTensor(r);
+}
+
+std::vector<float> Model::TransferToStyle(const std::vector<float>& windows, int style) const {
+  const auto kind = impl_->info.options.kind;
+  impl_->Require(kind == ModelKind::kModel1 || kind == ModelKind::kModel2, "transfer");
+  if (style < 0 || style >= static_cast<int>(impl_->info.style_names.size()))
+    throw mocap::UsageError("style index out of range");
+  if (kind == ModelKind::kModel2) {
+    const auto m = impl_->StyleMean(style).contiguous();
+    return TransferToCode(windows,
+                          std::vector<float>(m.data_ptr<float>(), m.data_ptr<float>() + m.numel()));
+  }
+  torch::NoGradGuard guard;
+  auto& model = impl_->ck.model;
+  const auto r = impl_->Batched(impl_->ToTensor(windows), [&](const torch::Tensor& b) {
+    const auto c = model->Encode(b, false, nullptr);
+    return model->Decode(c.code, model->OneHot(torch::full({b.size(0)}, style, torch::kLong)),
+                         b.size(1));
+  });
+  return impl_->FromTensor(r);
+}
+
+std::vector<int> Model::Classify(const std::vector<float>& windows,
+                                 std::vector<float>* probs) const {
+  impl_->Require(impl_->info.options.kind == ModelKind::kClassifier, "classification");
+  torch::NoGradGuard guard;
+  auto& model = impl_->ck.model;
+  const auto logits = impl_->Batched(impl_->ToTensor(windows), [&](const torch::Tensor& b) {
+    return model->Encode(b, false, nullptr).logits;
+  });
+  const auto arg = logits.argmax(1).to(torch::kInt);
+  if (probs) {
+    const auto p = torch::softmax(logits, 1).contiguous();
+    probs->assign(p.data_ptr<float>(), p.data_ptr<float>() + p.numel());
+  }
+  return std::vector<int>(arg.data_ptr<int>(), arg.data_ptr<int>() + arg.numel());
+}
+
+}  // namespace style

@@ -1,0 +1,64 @@
+// Names and checks of the model and training options.
+#include "style/options.h"
+
+#include "mocap/error.h"
+
+namespace style {
+
+std::string ToString(ModelKind k) {
+  switch (k) {
+    case ModelKind::kSvae:
+      return "svae";
+    case ModelKind::kSaae:
+      return "saae";
+    case ModelKind::kModel1:
+      return "model1";
+    case ModelKind::kModel2:
+      return "model2";
+    case ModelKind::kClassifier:
+      return "classifier";
+  }
+  return "?";
+}
+
+ModelKind ParseModelKind(const std::string& s) {
+  for (auto k : {ModelKind::kSvae, ModelKind::kSaae, ModelKind::kModel1, ModelKind::kModel2,
+                 ModelKind::kClassifier})
+    if (ToString(k) == s) return k;
+  throw mocap::UsageError("unknown model '" + s +
+                          "' (expected svae, saae, model1, model2 or classifier)");
+}
+
+std::string ToString(CellType c) { return c == CellType::kGru ? "gru" : "lstm"; }
+
+CellType ParseCellType(const std::string& s) {
+  if (s == "lstm") return CellType::kLstm;
+  if (s == "gru") return CellType::kGru;
+  throw mocap::UsageError("unknown cell '" + s + "' (expected lstm or gru)");
+}
+
+void ModelOptions::Validate() const {
+  if (layers < 1 || hidden < 1 || code < 1)
+    throw mocap::UsageError("layers, hidden and code must be >= 1");
+  if (kind == ModelKind::kModel2 && style_code < 1)
+    throw mocap::UsageError("style code must be >= 1");
+  if (target != "style" && target != "content")
+    throw mocap::UsageError("classifier target must be 'style' or 'content'");
+  for (int h : prior_hidden)
+    if (h < 1) throw mocap::UsageError("discriminator layer sizes must be >= 1");
+  for (int h : style_hidden)
+    if (h < 1) throw mocap::UsageError("discriminator layer sizes must be >= 1");
+  if (w_rec < 0 || w_velocity < 0 || w_prior < 0 || w_style_adv < 0 || w_style_cls < 0)
+    throw mocap::UsageError("loss weights must be >= 0");
+}
+
+void TrainOptions::Validate() const {
+  if (epochs < 1) throw mocap::UsageError("--epochs must be >= 1");
+  if (batch < 1) throw mocap::UsageError("--batch must be >= 1");
+  if (!(lr > 0)) throw mocap::UsageError("--lr must be > 0");
+  if (threads < 1) throw mocap::UsageError("--threads must be >= 1");
+  if (time_budget_min < 0) throw mocap::UsageError("--time-budget must be >= 0");
+  if (patience < 0) throw mocap::UsageError("--patience must be >= 0");
+}
+
+}  // namespace style

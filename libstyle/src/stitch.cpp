@@ -1,0 +1,84 @@
+// Cutting long clips into windows and blending them back.
+#include <algorithm>
+
+#include "mocap/error.h"
+#include "style/model.h"
+
+namespace style {
+namespace {
+
+std::vector<int> Starts(int frames, int window, int hop) {
+  std::vector<int> s;
+  const int last = std::max(0, frames - window);
+  for (int t = 0; t < last; t += hop) s.push_back(t);
+  s.push_back(last);
+  return s;
+}
+
+}  // namespace
+
+std::vector<float> CutWindows(const std::vector<float>& clip, int frames, int dims, int window,
+                              int hop, int* count) {
+  if (frames < 1 || dims < 1 || window < 1 || hop < 1)
+    throw mocap::UsageError("CutWindows: frames, dims, window and hop must be >= 1");
+  if (static_cast<std::int64_t>(clip.size()) != static_cast<std::int64_t>(frames) * dims)
+    throw mocap::UsageError("CutWindows: clip size is not frames x dims");
+  const auto starts = Starts(frames, window, hop);
+  std::vector<float> out(starts.size() * window * dims);
+  for (std::size_t w = 0; w < starts.size(); ++w)
+    for (int t = 0; t < window; ++t) {
+      const int src = std::min(starts[w] + t, frames - 1);
+      std::copy_n(clip.begin() + static_cast<std::ptrdiff_t>(src) * dims, dims,
+                  out.begin() + (static_cast<std::ptrdiff_t>(w) * window + t) * dims);
+    }
+  *count = static_cast<int>(starts.size());
+  return out;
+}
+
+std::vector<float> BlendWindows(const std::vector<float>& windows, int count, int frames, int dims,
+                                int window, int hop) {
+  const auto starts = Starts(frames, window, hop);
+  if (static_cast<int>(starts.size()) != count ||
+      static_cast<std::int64_t>(windows.size()) != static_cast<std::int64_t>(count) * window * dims)
+    throw mocap::UsageError("BlendWindows: window count does not match frames and hop");
+  std::vector<double> acc(static_cast<std::size_t>(frames) * dims, 0.0), weight(frames, 0.0);
+  for (int w = 0; w < count; ++w)
+    for (int t = 0; t < window && starts[w] + t < frames; ++t) {
+      const double k = std::min(t + 1, window - t);
+      const int f = starts[w] + t;
+      weight[f] += k;
+      for (int j = 0; j < dims; ++j)
+        acc[static_cast<std::size_t>(f) * dims + j] +=
+            k * windows[(static_cast<std::size_t>(w) * window + t) * dims + j];
+    }
+  std::vector<float> out(acc.size());
+  for (int f = 0; f < frames; ++f)
+    for (int j = 0; j < dims; ++j)
+      out[static_cast<std::size_t>(f) * dims + j] =
+          static_cast<float>(acc[static_cast<std::size_t>(f) * dims + j] / weight[f]);
+  return out;
+}
+
+std::vector<float> TransferClip(const Model& model, const std::vector<float>& content_clip,
+                                int content_frames, const std::vector<float>& style_clip,
+                                int style_frames, int style, int hop) {
+  const auto& info = model.info();
+  int n = 0;
+  const auto content = CutWindows(content_clip, content_frames, info.dims, info.window, hop, &n);
+  std::vector<float> out;
+  if (info.options.kind == ModelKind::kModel2 && style < 0) {
+    int m = 0;
+    const auto sw = CutWindows(style_clip, style_frames, info.dims, info.window, hop, &m);
+    const auto codes = model.StyleCodes(sw);
+    const int k = info.options.style_code;
+    std::vector<float> mean(k, 0.0f);
+    for (int i = 0; i < m; ++i)
+      for (int j = 0; j < k; ++j) mean[j] += codes[static_cast<std::size_t>(i) * k + j] / m;
+    out = model.TransferToCode(content, mean);
+  } else {
+    out = model.TransferToStyle(content, style);
+  }
+  return BlendWindows(out, n, content_frames, info.dims, info.window, hop);
+}
+
+}  // namespace style

@@ -1,0 +1,440 @@
+// The training loop: batches, Adam, validation, early stopping, checkpoints, CSV log, plot.
+#include "style/trainer.h"
+
+#include <ATen/CPUGeneratorImpl.h>
+#include <ATen/Parallel.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <numeric>
+#include <random>
+#include <sstream>
+
+#include "checkpoint.h"
+#include "mocap/error.h"
+#include "mocap/io.h"
+#include "plot.h"
+#include "style/data.h"
+
+namespace style {
+
+void SetThreads(int threads) {
+  torch::set_num_threads(std::max(1, threads));
+  // One inter-op thread: the models run no parallel graph branches, and a second pool would
+  // only compete for the cores. Torch allows setting it once, before first use.
+  static std::once_flag once;
+  std::call_once(once, [] {
+    try {
+      at::set_num_interop_threads(1);
+    } catch (const c10::Error&) {
+    }
+  });
+}
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+struct Tensors {
+  torch::Tensor x, style, content;  // N x T x D normalized, N int64, N int64
+  std::int64_t n() const { return x.defined() ? x.size(0) : 0; }
+};
+
+Tensors ToTensors(const WindowSplit& s, const Normalizer& norm, int window, int dims) {
+  Tensors t;
+  if (s.count == 0) return t;
+  std::vector<float> v = s.windows;
+  norm.Normalize(v.data(), s.count * window);
+  t.x = torch::from_blob(v.data(), {s.count, window, dims}).clone();
+  t.style = torch::tensor(std::vector<std::int64_t>(s.style.begin(), s.style.end()));
+  t.content = torch::tensor(std::vector<std::int64_t>(s.content.begin(), s.content.end()));
+  return t;
+}
+
+// The batch order of an epoch depends only on the seed and the epoch number, so that a
+// resumed run sees the batches an unbroken one would.
+std::vector<std::int64_t> EpochOrder(std::uint64_t seed, int epoch, std::int64_t n) {
+  std::vector<std::int64_t> p(n);
+  std::iota(p.begin(), p.end(), 0);
+  std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(epoch) + 1);
+  for (std::int64_t i = n - 1; i > 0; --i) {
+    std::uniform_int_distribution<std::int64_t> d(0, i);
+    std::swap(p[i], p[d(rng)]);
+  }
+  return p;
+}
+
+Codebook ComputeCodebook(nn::SequenceModel& model, const Tensors& train) {
+  Codebook b;
+  const auto kind = model->options.kind;
+  if (kind != ModelKind::kSvae && kind != ModelKind::kModel2) return b;
+  torch::NoGradGuard guard;
+  std::vector<torch::Tensor> codes, styles;
+  for (std::int64_t i = 0; i < train.n(); i += 256) {
+    const auto c = model->Encode(train.x.slice(0, i, std::min(train.n(), i + 256)), false, nullptr);
+    codes.push_back(c.code);
+    if (c.style.defined()) styles.push_back(c.style);
+  }
+  if (kind == ModelKind::kSvae) {
+    const auto z = torch::cat(codes, 0);
+    b.code_mean = z.mean(0);
+    const auto d = z - b.code_mean;
+    const auto cov = torch::matmul(d.t(), d) / std::max<std::int64_t>(1, z.size(0) - 1) +
+                     1e-5 * torch::eye(z.size(1));
+    b.code_chol = torch::linalg_cholesky(cov);
+  } else {
+    const auto s = torch::cat(styles, 0);
+    const int k = model->shape.styles;
+    b.style_means = torch::zeros({k, s.size(1)});
+    b.style_seen = torch::zeros({k});
+    for (int j = 0; j < k; ++j) {
+      const auto idx = train.style.eq(j).nonzero().flatten();
+      if (idx.numel() == 0) continue;
+      b.style_means[j] = s.index_select(0, idx).mean(0);
+      b.style_seen[j] = 1;
+    }
+  }
+  return b;
+}
+
+class CsvLog {
+ public:
+  CsvLog(const std::string& path, const std::vector<std::string>& names, bool resume,
+         std::int64_t keep_step, int keep_epoch)
+      : path_(path) {
+    std::string header = "phase,epoch,step,total";
+    for (const auto& n : names) header += "," + n;
+    std::string kept = header + "\n";
+    if (resume && fs::exists(path)) {
+      // Drop what was logged after the checkpoint: those steps are trained again.
+      std::istringstream in(mocap::ReadFileToString(path));
+      std::string line;
+      std::getline(in, line);
+      while (std::getline(in, line)) {
+        std::istringstream f(line);
+        std::string phase, epoch, step;
+        std::getline(f, phase, ',');
+        std::getline(f, epoch, ',');
+        std::getline(f, step, ',');
+        const bool keep =
+            phase == "train" ? std::stoll(step) <= keep_step : std::stoi(epoch) < keep_epoch;
+        if (keep) kept += line + "\n";
+        Remember(line);
+      }
+    }
+    mocap::WriteFileAtomic(path, kept);
+    out_.open(path, std::ios::app);
+    if (!out_) throw mocap::IoError(path + ": cannot append");
+    if (resume) {
+      // Rebuild the curves from the rows kept.
+      curves_.clear();
+      std::istringstream in(kept);
+      std::string line;
+      std::getline(in, line);
+      while (std::getline(in, line)) Remember(line);
+    }
+  }
+  void Row(const std::string& phase, int epoch, std::int64_t step, double total,
+           const std::vector<double>& values) {
+    std::ostringstream s;
+    s.precision(9);
+    s << phase << ',' << epoch << ',' << step << ',' << total;
+    for (double v : values) s << ',' << v;
+    out_ << s.str() << '\n';
+    out_.flush();
+    Remember(s.str());
+  }
+  void Plot(const std::string& png) const {
+    std::vector<Curve> c(3);
+    c[0] = curves_.count("train_total") ? curves_.at("train_total") : Curve{};
+    c[1] = curves_.count("train_rec") ? curves_.at("train_rec") : Curve{};
+    c[2] = curves_.count("val_rec") ? curves_.at("val_rec") : Curve{};
+    c[0].r = 40, c[0].g = 90, c[0].b = 200;
+    c[1].r = 240, c[1].g = 140, c[1].b = 20;
+    c[2].r = 200, c[2].g = 30, c[2].b = 30;
+    WriteLossPng(png, c);
+  }
+
+ private:
+  void Remember(const std::string& line) {
+    std::istringstream f(line);
+    std::string phase, epoch, step, total, first;
+    std::getline(f, phase, ',');
+    std::getline(f, epoch, ',');
+    std::getline(f, step, ',');
+    std::getline(f, total, ',');
+    std::getline(f, first, ',');
+    if (phase.empty() || step.empty()) return;
+    const double x = std::stod(step);
+    curves_[phase + "_total"].x.push_back(x);
+    curves_[phase + "_total"].y.push_back(std::stod(total));
+    if (!first.empty()) {
+      curves_[phase + "_rec"].x.push_back(x);
+      curves_[phase + "_rec"].y.push_back(std::stod(first));
+    }
+  }
+  std::string path_;
+  std::ofstream out_;
+  std::map<std::string, Curve> curves_;
+};
+
+// Mean of every term over a split, in batches, without gradients. The noise of the prior
+// discriminator comes from its own generator so validation never moves the training stream.
+std::vector<double> Evaluate(nn::SequenceModel& model, const Tensors& data, int batch,
+                             std::uint64_t seed, double* total) {
+  torch::NoGradGuard guard;
+  auto gen = at::make_generator<at::CPUGeneratorImpl>(seed);
+  std::vector<double> sums;
+  double tsum = 0;
+  for (std::int64_t i = 0; i < data.n(); i += batch) {
+    const auto end = std::min(data.n(), i + batch);
+    auto l = nn::ComputeLosses(model, data.x.slice(0, i, end), data.style.slice(0, i, end),
+                               data.content.slice(0, i, end), &gen, false);
+    sums.resize(l.terms.size(), 0.0);
+    const double w = static_cast<double>(end - i) / data.n();
+    for (std::size_t k = 0; k < l.terms.size(); ++k)
+      sums[k] += w * l.terms[k].second.item<double>();
+    tsum += w * l.total.item<double>();
+  }
+  *total = tsum;
+  return sums;
+}
+
+struct Session {
+  RunMeta meta;
+  nn::SequenceModel model{nullptr};
+  std::unique_ptr<torch::optim::Adam> optimizer;
+  at::Generator gen;
+  Tensors train, val;
+  Codebook codebook;
+};
+
+TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const TrainHooks& hooks) {
+  RunMeta& m = s.meta;
+  const auto& to = m.train;
+  SetThreads(to.threads);
+  const auto start = Clock::now();
+  const std::string ckpt = (fs::path(run_dir) / "checkpoint.pt").string();
+  const std::string best = (fs::path(run_dir) / "model.pt").string();
+  const auto names = nn::LossNames(m.model);
+  CsvLog log((fs::path(run_dir) / "log.csv").string(), names, resumed, m.global_step, m.epoch);
+  const std::string png = (fs::path(run_dir) / "loss.png").string();
+  const std::int64_t n = s.train.n();
+  const std::int64_t spe = (n + to.batch - 1) / to.batch;
+  const std::int64_t planned = static_cast<std::int64_t>(to.epochs) * spe;
+  std::int64_t run_steps = 0;
+  TrainResult r;
+  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
+  auto save = [&](const std::string& path, bool full) {
+    SaveCheckpoint(path, m, s.model, full ? s.optimizer.get() : nullptr, full ? &s.gen : nullptr,
+                   s.codebook);
+  };
+  const double t0_elapsed = m.elapsed_s;
+  auto finish = [&](const std::string& reason) {
+    m.stop_reason = reason;
+    m.elapsed_s = t0_elapsed + elapsed();
+    save(ckpt, true);
+    log.Plot(png);
+    r.epochs_done = m.epoch;
+    r.steps = m.global_step;
+    r.best_val = m.best_val;
+    r.best_epoch = m.best_epoch;
+    r.stop_reason = reason;
+    r.seconds = elapsed();
+    return r;
+  };
+  s.model->train();
+  while (m.epoch < to.epochs) {
+    const auto order = EpochOrder(to.seed, m.epoch, n);
+    const auto index = torch::tensor(order);
+    for (; m.step_in_epoch < spe; ++m.step_in_epoch) {
+      const std::int64_t b0 = m.step_in_epoch * to.batch;
+      const auto idx = index.slice(0, b0, std::min(n, b0 + to.batch));
+      const auto x = s.train.x.index_select(0, idx);
+      auto l = nn::ComputeLosses(s.model, x, s.train.style.index_select(0, idx),
+                                 s.train.content.index_select(0, idx), &s.gen, true);
+      s.optimizer->zero_grad();
+      l.total.backward();
+      s.optimizer->step();
+      ++m.global_step;
+      ++run_steps;
+      std::vector<double> values;
+      for (const auto& t : l.terms) values.push_back(t.second.item<double>());
+      const double total = l.total.item<double>();
+      if (!std::isfinite(total))
+        throw mocap::Error("training diverged (loss is " + std::to_string(total) + " at step " +
+                           std::to_string(m.global_step) + "); try a lower --lr");
+      log.Row("train", m.epoch, m.global_step, total, values);
+      if (hooks.progress) {
+        Progress p;
+        p.epoch = m.epoch;
+        p.epochs = to.epochs;
+        p.step_in_epoch = m.step_in_epoch + 1;
+        p.steps_per_epoch = spe;
+        p.global_step = m.global_step;
+        for (std::size_t k = 0; k < names.size(); ++k) p.losses.emplace_back(names[k], values[k]);
+        p.steps_per_second = run_steps / std::max(1e-9, elapsed());
+        p.eta_seconds = (planned - m.global_step) / std::max(1e-9, p.steps_per_second);
+        hooks.progress(p);
+      }
+      const bool last_of_epoch = m.step_in_epoch + 1 == spe;
+      std::string reason;
+      if (to.max_steps > 0 && m.global_step >= to.max_steps) reason = "max steps";
+      if (to.time_budget_min > 0 && elapsed() > to.time_budget_min * 60) reason = "time budget";
+      if (hooks.stop && hooks.stop->load()) reason = "stopped";
+      if (!reason.empty() && !last_of_epoch) {
+        ++m.step_in_epoch;
+        s.codebook = ComputeCodebook(s.model, s.train);
+        s.model->train();
+        return finish(reason);
+      }
+      if (!reason.empty()) {
+        // Let the epoch end normally (validation, checkpoint), then stop.
+        m.stop_reason = reason;
+      }
+    }
+    // End of epoch: validation, codebook, best model, checkpoint, plot.
+    s.model->eval();
+    double metric = 0;
+    if (s.val.n() > 0) {
+      double vtotal = 0;
+      const auto v = Evaluate(s.model, s.val, to.batch, to.seed + 7919 * (m.epoch + 1), &vtotal);
+      log.Row("val", m.epoch, m.global_step, vtotal, v);
+      metric = v[0];
+      if (hooks.progress) {
+        Progress p;
+        p.validation = true;
+        p.epoch = m.epoch;
+        p.epochs = to.epochs;
+        p.step_in_epoch = spe;
+        p.steps_per_epoch = spe;
+        p.global_step = m.global_step;
+        for (std::size_t k = 0; k < names.size(); ++k) p.losses.emplace_back(names[k], v[k]);
+        p.steps_per_second = run_steps / std::max(1e-9, elapsed());
+        p.eta_seconds = (planned - m.global_step) / std::max(1e-9, p.steps_per_second);
+        hooks.progress(p);
+      }
+    } else {
+      double ttotal = 0;
+      metric = Evaluate(s.model, s.train, to.batch, to.seed + 7919 * (m.epoch + 1), &ttotal)[0];
+    }
+    s.codebook = ComputeCodebook(s.model, s.train);
+    s.model->train();
+    ++m.epoch;
+    m.step_in_epoch = 0;
+    if (metric < m.best_val) {
+      m.best_val = metric;
+      m.best_epoch = m.epoch;
+      m.bad_epochs = 0;
+      save(best, false);
+    } else {
+      ++m.bad_epochs;
+    }
+    std::string reason = m.stop_reason;
+    m.stop_reason.clear();
+    if (reason.empty() && to.patience > 0 && m.bad_epochs >= to.patience) reason = "early stop";
+    if (!reason.empty()) return finish(reason);
+    m.elapsed_s = t0_elapsed + elapsed();
+    save(ckpt, true);
+    log.Plot(png);
+  }
+  return finish("epochs");
+}
+
+void CheckData(const WindowsData& d, const RunMeta& m, const std::string& dir) {
+  if (d.dims != m.shape.dims || d.window != m.shape.window || d.layout != m.layout ||
+      d.style_names != m.style_names || d.content_names != m.content_names)
+    throw mocap::Error(dir + ": windows do not match the checkpoint (layout " + d.layout + ", " +
+                       std::to_string(d.window) + " x " + std::to_string(d.dims) +
+                       "; the run has " + m.layout + ", " + std::to_string(m.shape.window) + " x " +
+                       std::to_string(m.shape.dims) + " and its own label lists)");
+}
+
+}  // namespace
+
+TrainResult Train(const std::string& data_dir, const std::string& run_dir,
+                  const ModelOptions& model, const TrainOptions& train, const TrainHooks& hooks) {
+  model.Validate();
+  train.Validate();
+  if (fs::exists(fs::path(run_dir) / "checkpoint.pt"))
+    throw mocap::UsageError(run_dir + " already holds a run (use --resume, or another -o)");
+  const WindowsData d = LoadWindows(data_dir);
+  Session s;
+  auto& m = s.meta;
+  m.model = model;
+  m.train = train;
+  m.shape.dims = d.dims;
+  m.shape.window = d.window;
+  m.shape.styles = static_cast<int>(d.style_names.size());
+  m.shape.contents = static_cast<int>(d.content_names.size());
+  m.data_dir = fs::absolute(data_dir).string();
+  m.layout = d.layout;
+  m.layout_version = d.layout_version;
+  m.fps = d.fps;
+  m.stride = d.stride;
+  m.content_names = d.content_names;
+  m.style_names = d.style_names;
+  m.normalizer = d.normalizer;
+  const bool needs_style = model.kind == ModelKind::kModel1 || model.kind == ModelKind::kModel2 ||
+                           (model.kind == ModelKind::kClassifier && model.target == "style");
+  const bool needs_content = model.kind == ModelKind::kClassifier && model.target == "content";
+  const auto& labels = needs_content ? d.train.content : d.train.style;
+  if ((needs_style || needs_content) &&
+      (std::none_of(labels.begin(), labels.end(), [](int v) { return v >= 0; }) ||
+       (needs_content ? m.shape.contents : m.shape.styles) < 2))
+    throw mocap::UsageError(ToString(model.kind) + " needs " +
+                            (needs_content ? "content" : "style") +
+                            " labels (at least two) in the training windows");
+  SetThreads(train.threads);
+  torch::manual_seed(train.seed);
+  s.model = nn::SequenceModel(model, m.shape);
+  s.optimizer = MakeOptimizer(s.model, train.lr);
+  s.gen = at::make_generator<at::CPUGeneratorImpl>(train.seed + 1);
+  s.train = ToTensors(d.train, m.normalizer, d.window, d.dims);
+  s.val = ToTensors(d.val, m.normalizer, d.window, d.dims);
+  fs::create_directories(run_dir);
+  return Loop(s, run_dir, false, hooks);
+}
+
+TrainResult Resume(const std::string& run_dir, const ResumeOptions& ro, const TrainHooks& hooks) {
+  const std::string ckpt = (fs::path(run_dir) / "checkpoint.pt").string();
+  Checkpoint ck = LoadCheckpoint(ckpt, true);
+  Session s;
+  s.meta = ck.meta;
+  auto& m = s.meta;
+  if (ro.epochs > 0) m.train.epochs = ro.epochs;
+  if (ro.time_budget_min >= 0) m.train.time_budget_min = ro.time_budget_min;
+  if (ro.max_steps >= 0) m.train.max_steps = ro.max_steps;
+  if (ro.threads > 0) m.train.threads = ro.threads;
+  m.train.Validate();
+  const std::string dir = ro.data_dir.empty() ? m.data_dir : ro.data_dir;
+  const WindowsData d = LoadWindows(dir);
+  CheckData(d, m, dir);
+  s.model = ck.model;
+  s.optimizer = std::move(ck.optimizer);
+  s.gen = at::make_generator<at::CPUGeneratorImpl>(m.train.seed + 1);
+  s.gen.set_state(ck.rng_state);
+  s.codebook = ck.codebook;
+  // The checkpoint's statistics, not the folder's: the model was trained on them.
+  s.train = ToTensors(d.train, m.normalizer, d.window, d.dims);
+  s.val = ToTensors(d.val, m.normalizer, d.window, d.dims);
+  m.stop_reason.clear();
+  if (m.epoch >= m.train.epochs) {
+    TrainResult r;
+    r.epochs_done = m.epoch;
+    r.steps = m.global_step;
+    r.best_val = m.best_val;
+    r.best_epoch = m.best_epoch;
+    r.stop_reason = "epochs";
+    return r;
+  }
+  return Loop(s, run_dir, true, hooks);
+}
+
+}  // namespace style

@@ -1,0 +1,288 @@
+// Training through the public API on a tiny synthetic windows folder: reproducibility, resume
+// equals an unbroken run, early stopping, the run folder's files, loading errors, generation,
+// transfer and the stitching of long clips. No torch in this file.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "mocap/error.h"
+#include "mocap/io.h"
+#include "mocap/npy.h"
+#include "style/data.h"
+#include "style/model.h"
+#include "style/trainer.h"
+#include "support/test_support.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using style::ModelKind;
+
+constexpr int kT = 10, kD = 6;
+
+// Sinusoids: the style sets the frequency, the content the phase; physical units around 5.
+void WriteSplit(const std::string& dir, const std::string& split, int n, int seed) {
+  fs::create_directories(dir + "/" + split);
+  std::vector<float> w(static_cast<std::size_t>(n) * kT * kD);
+  std::vector<std::int32_t> labels(2 * n), prov(2 * n, 0);
+  for (int i = 0; i < n; ++i) {
+    const int s = (i + seed) % 3, c = (i / 3 + seed) % 2;
+    labels[2 * i] = c;
+    labels[2 * i + 1] = s;
+    for (int t = 0; t < kT; ++t)
+      for (int j = 0; j < kD; ++j)
+        w[(static_cast<std::size_t>(i) * kT + t) * kD + j] =
+            5.0f +
+            2.0f * static_cast<float>(std::sin(0.25 * (1 + s) * t + 0.5 * j + 1.3 * c + 0.1 * i));
+  }
+  mocap::WriteNpy(dir + "/" + split + "/windows.npy", mocap::NpyType::Float32, {n, kT, kD},
+                  w.data());
+  mocap::WriteNpy(dir + "/" + split + "/labels.npy", mocap::NpyType::Int32, {n, 2}, labels.data());
+  mocap::WriteNpy(dir + "/" + split + "/provenance.npy", mocap::NpyType::Int32, {n, 2},
+                  prov.data());
+}
+
+std::string MakeWindows(const std::string& name) {
+  const auto dir = mocap_test::TempDir(name);
+  WriteSplit(dir, "train", 24, 0);
+  WriteSplit(dir, "val", 9, 1);
+  nlohmann::json m = {{"format", "mocap-windows"},
+                      {"version", 1},
+                      {"layout", "synthetic"},
+                      {"layout_version", 1},
+                      {"fps", 30.0},
+                      {"window", kT},
+                      {"stride", 5},
+                      {"dims", kD},
+                      {"seed", 1}};
+  m["labels"] = {{"content", {"walk", "run"}}, {"style", {"calm", "happy", "angry"}}};
+  m["clips"] = nlohmann::json::array();
+  m["counts"] = {{"train", 24}, {"val", 9}, {"test", 0}};
+  m["stats"] = {{"kind", "standard"},
+                {"mean", std::vector<float>(kD, 5.0f)},
+                {"std", std::vector<float>(kD, 1.4f)}};
+  mocap::WriteFileAtomic(dir + "/manifest.json", m.dump());
+  return dir;
+}
+
+style::ModelOptions Tiny(ModelKind kind) {
+  style::ModelOptions o;
+  o.kind = kind;
+  o.hidden = 16;
+  o.code = 4;
+  o.style_code = 2;
+  o.prior_hidden = {8};
+  o.style_hidden = {8};
+  return o;
+}
+
+style::TrainOptions Quick(int epochs) {
+  style::TrainOptions t;
+  t.epochs = epochs;
+  t.batch = 5;  // 5 steps an epoch, the last one short
+  t.lr = 5e-3;
+  t.seed = 7;
+  t.patience = 0;
+  return t;
+}
+
+std::vector<std::string> TrainRows(const std::string& run) {
+  std::ifstream in(run + "/log.csv");
+  std::vector<std::string> rows;
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("train,", 0) == 0) rows.push_back(line);
+  return rows;
+}
+
+TEST(Train, SameSeedSameLossesAndRunFolderFiles) {
+  const auto data = MakeWindows("style_data_seed");
+  const auto a = mocap_test::TempDir("style_run_seed_a"),
+             b = mocap_test::TempDir("style_run_seed_b");
+  const auto r = style::Train(data, a, Tiny(ModelKind::kModel2), Quick(2));
+  style::Train(data, b, Tiny(ModelKind::kModel2), Quick(2));
+  EXPECT_EQ(r.epochs_done, 2);
+  EXPECT_EQ(r.steps, 10);
+  EXPECT_EQ(r.stop_reason, "epochs");
+  EXPECT_EQ(TrainRows(a).size(), 10u);
+  EXPECT_EQ(TrainRows(a), TrainRows(b));
+  for (const char* f : {"checkpoint.pt", "model.pt", "log.csv", "loss.png"})
+    EXPECT_TRUE(fs::exists(fs::path(a) / f)) << f;
+  // A second train into the same folder is refused.
+  EXPECT_THROW(style::Train(data, a, Tiny(ModelKind::kModel2), Quick(2)), mocap::UsageError);
+}
+
+std::vector<float> Probe(const std::string& run) {
+  const auto m = style::Model::Load(run + "/checkpoint.pt");
+  std::vector<float> w(2 * kT * kD);
+  for (std::size_t i = 0; i < w.size(); ++i) w[i] = 5.0f + std::sin(0.1f * static_cast<float>(i));
+  return m.Reconstruct(w);
+}
+
+TEST(Train, ResumeAfterAStopMidEpochEqualsAnUnbrokenRun) {
+  const auto data = MakeWindows("style_data_resume");
+  const auto full = mocap_test::TempDir("style_run_full");
+  style::Train(data, full, Tiny(ModelKind::kModel2), Quick(3));
+  // Stopped after 7 steps (mid second epoch), with its checkpoint; then resumed.
+  const auto part = mocap_test::TempDir("style_run_part");
+  auto t = Quick(3);
+  t.max_steps = 7;
+  const auto r1 = style::Train(data, part, Tiny(ModelKind::kModel2), t);
+  EXPECT_EQ(r1.stop_reason, "max steps");
+  EXPECT_EQ(r1.steps, 7);
+  style::ResumeOptions ro;
+  ro.max_steps = 0;
+  const auto r2 = style::Resume(part, ro);
+  EXPECT_EQ(r2.steps, 15);
+  EXPECT_EQ(TrainRows(part), TrainRows(full));
+  const auto a = Probe(full), b = Probe(part);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) ASSERT_NEAR(a[i], b[i], 1e-6) << i;
+}
+
+TEST(Train, ResumeAfterAKillLosesOnlyThePartialEpoch) {
+  // A run killed mid-epoch keeps its last end-of-epoch checkpoint (and log rows past it):
+  // emulate with a one-epoch run whose log has extra rows, then resume to three epochs.
+  const auto data = MakeWindows("style_data_kill");
+  const auto full = mocap_test::TempDir("style_run_kill_full");
+  style::Train(data, full, Tiny(ModelKind::kSaae), Quick(3));
+  const auto part = mocap_test::TempDir("style_run_kill_part");
+  style::Train(data, part, Tiny(ModelKind::kSaae), Quick(1));
+  {
+    std::ofstream log(part + "/log.csv", std::ios::app);
+    log << "train,1,6,999,1,1,1\ntrain,1,7,999,1,1,1\n";
+  }
+  style::ResumeOptions ro;
+  ro.epochs = 3;
+  style::Resume(part, ro);
+  EXPECT_EQ(TrainRows(part), TrainRows(full));
+  const auto a = Probe(full), b = Probe(part);
+  for (std::size_t i = 0; i < a.size(); ++i) ASSERT_NEAR(a[i], b[i], 1e-6) << i;
+}
+
+TEST(Train, EarlyStoppingAndTimeBudget) {
+  const auto data = MakeWindows("style_data_early");
+  auto t = Quick(50);
+  t.patience = 1;
+  t.lr = 0.5;  // far too high: validation stops improving at once
+  const auto r =
+      style::Train(data, mocap_test::TempDir("style_run_early"), Tiny(ModelKind::kSvae), t);
+  EXPECT_EQ(r.stop_reason, "early stop");
+  EXPECT_LT(r.epochs_done, 50);
+  auto b = Quick(1000);
+  b.time_budget_min = 0.5 / 60;  // half a second
+  const auto r2 =
+      style::Train(data, mocap_test::TempDir("style_run_budget"), Tiny(ModelKind::kSaae), b);
+  EXPECT_EQ(r2.stop_reason, "time budget");
+  EXPECT_LT(r2.epochs_done, 1000);
+}
+
+TEST(Train, BadInputsGiveClearErrors) {
+  EXPECT_THROW(style::LoadWindows(mocap_test::TempDir("style_empty")), mocap::Error);
+  const auto data = MakeWindows("style_data_bad");
+  auto bad = Tiny(ModelKind::kClassifier);
+  bad.target = "mood";
+  EXPECT_THROW(style::Train(data, mocap_test::TempDir("style_run_bad"), bad, Quick(1)),
+               mocap::UsageError);
+  // Corrupt checkpoint: truncated.
+  const auto run = mocap_test::TempDir("style_run_trunc");
+  style::Train(data, run, Tiny(ModelKind::kSaae), Quick(1));
+  const auto bytes = mocap::ReadFileToString(run + "/checkpoint.pt");
+  mocap::WriteFileAtomic(run + "/checkpoint.pt", bytes.substr(0, bytes.size() / 2));
+  try {
+    style::Resume(run);
+    FAIL();
+  } catch (const mocap::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("checkpoint.pt"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Model, GenerateTransferClassify) {
+  const auto data = MakeWindows("style_data_use");
+  const auto run2 = mocap_test::TempDir("style_run_use2");
+  style::Train(data, run2, Tiny(ModelKind::kModel2), Quick(2));
+  const auto m2 = style::Model::Load(run2);
+  EXPECT_EQ(m2.info().window, kT);
+  EXPECT_EQ(m2.StyleIndex("happy"), 1);
+  EXPECT_THROW(m2.StyleIndex("sad"), mocap::UsageError);
+  const auto g = m2.Generate(3, 1, 42);
+  EXPECT_EQ(g.size(), static_cast<std::size_t>(3 * kT * kD));
+  EXPECT_EQ(g, m2.Generate(3, 1, 42));
+  EXPECT_NE(g, m2.Generate(3, 1, 43));
+  // Whole-clip transfer over a clip of 27 frames (three overlapping windows).
+  std::vector<float> clip(27 * kD, 5.0f), sclip(15 * kD, 6.0f);
+  const auto out = style::TransferClip(m2, clip, 27, sclip, 15, -1, 5);
+  EXPECT_EQ(out.size(), clip.size());
+  for (float v : out) EXPECT_TRUE(std::isfinite(v));
+
+  const auto run1 = mocap_test::TempDir("style_run_use1");
+  style::Train(data, run1, Tiny(ModelKind::kModel1), Quick(1));
+  const auto m1 = style::Model::Load(run1);
+  EXPECT_EQ(style::TransferClip(m1, clip, 27, {}, 0, 2, 5).size(), clip.size());
+  EXPECT_THROW(m1.StyleCodes(clip), mocap::UsageError);
+
+  const auto runc = mocap_test::TempDir("style_run_usec");
+  auto c = Tiny(ModelKind::kClassifier);
+  c.target = "content";
+  style::Train(data, runc, c, Quick(1));
+  const auto mc = style::Model::Load(runc);
+  std::vector<float> probs;
+  const auto cls = mc.Classify(std::vector<float>(2 * kT * kD, 5.0f), &probs);
+  EXPECT_EQ(cls.size(), 2u);
+  EXPECT_EQ(probs.size(), 4u);
+}
+
+TEST(Stitch, CutThenBlendGivesTheClipBack) {
+  const int frames = 23, dims = 2, window = 8, hop = 3;
+  std::vector<float> clip(frames * dims);
+  for (std::size_t i = 0; i < clip.size(); ++i) clip[i] = static_cast<float>(i) * 0.5f;
+  int n = 0;
+  const auto w = style::CutWindows(clip, frames, dims, window, hop, &n);
+  EXPECT_EQ(n, 6);  // starts 0 3 6 9 12 and the last aligned to the end at 15
+  EXPECT_EQ(w[((n - 1) * window + window - 1) * dims], clip[(frames - 1) * dims]);
+  const auto back = style::BlendWindows(w, n, frames, dims, window, hop);
+  for (std::size_t i = 0; i < clip.size(); ++i) EXPECT_NEAR(back[i], clip[i], 1e-5);
+  // A clip shorter than a window is padded, then cut back.
+  const auto s = style::CutWindows(std::vector<float>(3 * dims, 1.0f), 3, dims, window, hop, &n);
+  EXPECT_EQ(n, 1);
+  EXPECT_EQ(style::BlendWindows(s, n, 3, dims, window, hop).size(), 6u);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Cli, TrainResumeGenerateAndErrors) {
+  const auto bin = mocap_test::MocapBinary();
+  if (!fs::exists(bin)) GTEST_SKIP() << bin << " not built";
+  const auto data = MakeWindows("style_data_cli");
+  const auto run = mocap_test::TempDir("style_run_cli") + "/run";
+  const std::string tiny = " --hidden 8 --code 4 --style-dim 2 --batch 8 -q";
+  std::string out;
+  ASSERT_EQ(mocap_test::Run(bin + " train --model model2 --data " + data + " -o " + run +
+                                " --epochs 1 --json" + tiny,
+                            &out, false),
+            0)
+      << out;
+  EXPECT_EQ(nlohmann::json::parse(out).at("epochs"), 1);
+  ASSERT_EQ(mocap_test::Run(bin + " train --resume " + run + " --epochs 2 -q", &out), 0) << out;
+  const auto gen = mocap_test::TempDir("style_gen_cli");
+  ASSERT_EQ(
+      mocap_test::Run(bin + " generate " + run + " -n 4 --style angry --no-bvh -q -o " + gen, &out),
+      0)
+      << out;
+  EXPECT_EQ(mocap::ReadNpy(gen + "/windows.npy").shape, (std::vector<std::int64_t>{4, kT, kD}));
+  // Errors: unknown style (usage, 2), a damaged checkpoint (bad input, 1), one line each.
+  EXPECT_EQ(mocap_test::Run(bin + " generate " + run + " --style sad -o " + gen, &out), 2);
+  EXPECT_NE(out.find("unknown style 'sad'"), std::string::npos) << out;
+  mocap::WriteFileAtomic(run + "/model.pt", "garbage");
+  EXPECT_EQ(mocap_test::Run(bin + " generate " + run + " -o " + gen, &out), 1);
+  EXPECT_NE(out.find("not a readable checkpoint"), std::string::npos) << out;
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+}
+
+}  // namespace
