@@ -160,7 +160,11 @@ struct RowGeometry {
   std::vector<Side> side;
   std::vector<bool> foot_candidate;
   Eigen::Vector3d facing = Eigen::Vector3d::UnitZ();
-  double height = 1.0;  // figure height (units of the motion)
+  double height = 1.0;  // what a panel must fit: the clip's vertical extent (motion units)
+  double body = 1.0;    // the standing figure's height (rest pose), for contact thresholds
+  // Roots with a single child (Bandai-Namco's joint_Root on the floor): a reference point, not
+  // a bone to draw.
+  std::vector<bool> reference_root;
   double floor = 0.0;
   double fps = 30.0;
 };
@@ -176,23 +180,33 @@ RowGeometry Analyse(const Skeleton& sk, const Motion& m) {
     // End Sites take their parent's side.
     if (sk.is_end_site[j] && sk.parents[j] >= 0) g.side[j] = g.side[sk.parents[j]];
   }
-  const std::vector<Eigen::Vector3d> rest = RestPositions(sk);
-  double rmin = 1e300, rmax = -1e300;
-  for (const auto& p : rest) {
-    rmin = std::min(rmin, p.y());
-    rmax = std::max(rmax, p.y());
+  g.reference_root.assign(J, false);
+  for (int j = 0; j < J; ++j)
+    g.reference_root[j] = sk.parents[j] < 0 && sk.Children(j).size() == 1 && J > 2;
+  // Rest poses differ (T-pose, or Bandai-Namco's bones along X), so sizes come from the clip:
+  // the body is the mean vertical extent of a frame, the panel fits the whole clip's extent.
+  double mmin = 1e300, mmax = -1e300, extent = 0;
+  const int F = g.pose.num_frames;
+  std::vector<double> mean_y(static_cast<std::size_t>(J), 0.0);
+  for (int f = 0; f < F; ++f) {
+    double lo = 1e300, hi = -1e300;
+    for (int j = 0; j < J; ++j) {
+      if (g.reference_root[j]) continue;
+      const double y = g.pose.position(f, j).y();
+      lo = std::min(lo, y);
+      hi = std::max(hi, y);
+      mean_y[j] += y / F;
+    }
+    if (hi >= lo) extent += (hi - lo) / F;
+    mmin = std::min(mmin, lo);
+    mmax = std::max(mmax, hi);
   }
-  double mmin = 1e300, mmax = -1e300;
-  for (const auto& p : g.pose.positions) {
-    mmin = std::min(mmin, p.y());
-    mmax = std::max(mmax, p.y());
-  }
-  g.floor = g.pose.positions.empty() ? 0.0 : mmin;
-  g.height = rmax - rmin;
-  if (!(g.height > 1e-9)) g.height = mmax - mmin;
-  if (!(g.height > 1e-9)) g.height = 1.0;
+  g.floor = mmin < 1e299 ? mmin : 0.0;
+  g.height = mmax > mmin ? mmax - mmin : 1.0;
+  g.body = extent > 1e-9 ? extent : g.height;
   g.foot_candidate.resize(J);
-  for (int j = 0; j < J; ++j) g.foot_candidate[j] = rest[j].y() - rmin < 0.15 * g.height;
+  for (int j = 0; j < J; ++j)
+    g.foot_candidate[j] = !g.reference_root[j] && mean_y[j] - g.floor < 0.15 * g.body;
 
   // Facing: (left - right) x up, averaged over the clip; else the travel direction; else +Z.
   Eigen::Vector3d acc = Eigen::Vector3d::Zero();
@@ -225,14 +239,19 @@ void DrawPanel(Canvas& cv, const Skeleton& sk, const RowGeometry& g, int frame, 
   const double scale = 0.80 * ph / g.height;
   const double base = py + ph - 0.08 * ph;  // floor line
   const int J = sk.num_joints();
-  const double cx = g.pose.position(frame, 0).dot(v.right);
+  // Centre on the mean of the joints drawn (a reference root on the floor may be far away).
+  double cx = 0;
+  int nc = 0;
+  for (int j = 0; j < J; ++j)
+    if (!g.reference_root[j]) cx += g.pose.position(frame, j).dot(v.right), ++nc;
+  if (nc) cx /= nc;
   auto sx = [&](const Eigen::Vector3d& p) { return px + pw * 0.5 + (p.dot(v.right) - cx) * scale; };
   auto sy = [&](const Eigen::Vector3d& p) { return base - (p.y() - g.floor) * scale; };
   cv.Line(px + 4, base + o.line_width, px + pw - 4, base + o.line_width, 1.0, kFloor);
   // Bones, far ones first and paler.
   std::vector<int> order;
   for (int j = 0; j < J; ++j)
-    if (sk.parents[j] >= 0) order.push_back(j);
+    if (sk.parents[j] >= 0 && !g.reference_root[sk.parents[j]]) order.push_back(j);
   auto mid_depth = [&](int j) {
     return (g.pose.position(frame, j) + g.pose.position(frame, sk.parents[j])).dot(v.depth);
   };
@@ -261,19 +280,19 @@ void DrawPanel(Canvas& cv, const Skeleton& sk, const RowGeometry& g, int frame, 
       head = j;
   if (head >= 0) {
     const Eigen::Vector3d& h = g.pose.position(frame, head);
-    cv.Disk(sx(h), sy(h), std::max(3.0, 0.045 * g.height * scale), kCentre);
+    cv.Disk(sx(h), sy(h), std::max(3.0, 0.045 * g.body * scale), kCentre);
   }
   // Contacts.
   const int last = g.pose.num_frames - 1;
   for (int j = 0; j < J; ++j) {
     if (!g.foot_candidate[j]) continue;
     const Eigen::Vector3d& p = g.pose.position(frame, j);
-    if (p.y() - g.floor > o.contact_height * g.height) continue;
+    if (p.y() - g.floor > o.contact_height * g.body) continue;
     const int f0 = std::max(0, frame - 1), f1 = std::min(last, frame + 1);
     double speed = 0;
     if (f1 > f0)
       speed = (g.pose.position(f1, j) - g.pose.position(f0, j)).norm() * g.fps / (f1 - f0);
-    if (speed > o.contact_speed * g.height) continue;
+    if (speed > o.contact_speed * g.body) continue;
     cv.Disk(sx(p), sy(p), o.line_width * 0.5 + 2.5, kContact);
   }
   cv.ResetClip();

@@ -74,15 +74,13 @@ struct StyleParams {
 };
 
 StyleParams ParamsOf(const std::string& style) {
-  //                  tempo stride knee swing lean spine chest neck head shfwd shup elbow eswing
-  //                  sway out  stance raise wamp
-  if (style == "proud")
-    return {1.00, 1.15, 1.00, 30, -3, -6, -8, -4, -10, -10, 0, 15, 12, 2, 12, 2, 50, 30};
-  if (style == "sad")
-    return {0.78, 0.60, 0.55, 7, 2, 12, 14, 18, 22, 16, -5, 6, 2, 2, 5, 1, -25, 10};
-  if (style == "tired") return {0.66, 0.55, 0.40, 5, 16, 8, 4, 6, 8, 8, -6, 10, 3, 7, 9, 3, -5, 12};
-  if (style == "angry")
-    return {1.28, 1.10, 1.45, 42, 7, 3, 4, 14, -14, 6, 8, 85, 25, 2, 20, 5, 45, 38};
+  // clang-format off
+  //          tempo stride knee swing lean spine chest neck head shfwd shup elbow eswing sway out stance raise wamp
+  if (style == "proud") return {1.00, 1.15, 1.00, 30, -2, -4, -7, -2, -10, -10,  0, 15, 12, 2, 12, 2,  50, 30};
+  if (style == "sad")   return {0.78, 0.60, 0.55,  7,  2, 12, 14, 18,  22,  16, -5,  6,  2, 2,  5, 1, -25, 10};
+  if (style == "tired") return {0.66, 0.55, 0.40,  5, 16,  8,  4,  6,   8,   8, -6, 10,  3, 7,  9, 3,  -5, 12};
+  if (style == "angry") return {1.28, 1.10, 1.45, 42,  7,  3,  4, 14, -14,   6,  8, 85, 25, 2, 20, 5,  45, 38};
+  // clang-format on
   throw UsageError("synth: unknown style '" + style + "' (want proud, sad, tired, angry)");
 }
 
@@ -208,11 +206,17 @@ SynthClip SynthesizeClip(const std::string& content, const std::string& style, i
       } else {
         const double hip_amp = Rad(ct.hip_amp * st.stride * amp);
         flex = hip_amp * std::sin(ph) + Rad(ct.lean * 0.5);
-        const double swing = Bump(ph, -0.1 * kPi, 0.42 * kPi);
-        knee = Rad(ct.knee_stance + ct.knee_amp * st.knee * amp * swing);
+        // Swing from toe-off (hip most extended, ph = -pi/2) to heel strike (ph = pi/2): the
+        // knee flexes and straightens exactly at heel strike; in stance it yields a little at
+        // mid-stance only. So the swing leg is the shorter one all through the swing and the
+        // foot clears the floor until it lands.
+        const double w = Wrap(ph);
+        const double swing = std::fabs(w) < kPi / 2 ? std::cos(w) : 0.0;
+        const double yield = Bump(ph, kPi, kPi / 2);
+        knee = Rad(ct.knee_stance * yield + ct.knee_amp * st.knee * amp * swing * swing);
         const double push = Bump(ph, -0.6 * kPi, 0.35 * kPi);
         const double heel = Bump(ph, 0.5 * kPi, 0.3 * kPi);
-        ankle = flex - knee + Rad(18 * st.knee * push - 6 * heel);
+        ankle = flex - knee + Rad(20 * push - 6 * heel);
       }
       set(up, Rx(-lean) * Rz(abd) * Rx(-flex));
       set(up + 1, Rx(knee));
@@ -278,6 +282,8 @@ SynthClip SynthesizeClip(const std::string& content, const std::string& style, i
       root.x() += d.x();
       root.z() += d.z();
     }
+    // The supporting foot carries the body; the other lifts it only where it would otherwise go
+    // through the floor.
     root.y() = -std::min(low[0], low[1]);
     m.translation(f, 0) = root;
   }

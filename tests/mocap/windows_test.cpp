@@ -1,0 +1,498 @@
+// Windows and data sets: labels, split, windows within clips, statistics, the folder on disk.
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "mocap/bvh.h"
+#include "mocap/canonical.h"
+#include "mocap/error.h"
+#include "mocap/npy.h"
+#include "mocap/synth.h"
+#include "mocap/windows.h"
+#include "support/test_support.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using mocap::Split;
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// Synthetic clips written as BVH: 2 contents x 2 styles x `takes`, `frames` frames each.
+std::string SynthDir(const std::string& name, int takes, int frames) {
+  const std::string dir = mocap_test::TempDir(name);
+  mocap::SynthOptions o;
+  o.takes = takes;
+  o.frames = frames;
+  o.contents = {"walk", "wave"};
+  o.styles = {"sad", "proud"};
+  const mocap::Skeleton sk = mocap::Mocap21Skeleton();
+  for (const auto& c : mocap::Synthesize(o))
+    mocap::WriteBvhFile(mocap::FromSkeletonMotion(sk, c.motion), dir + "/" + c.name);
+  return dir;
+}
+
+// ---- Labels ----------------------------------------------------------------------------
+
+TEST(WindowsLabels, BuiltInRules) {
+  auto l = mocap::ParseLabels("/data/dataset-2_walk-turn-left_exhausted_012.bvh");
+  EXPECT_EQ(l.source, "bandai-namco");
+  EXPECT_EQ(l.content, "walk-turn-left");
+  EXPECT_EQ(l.style, "exhausted");
+  EXPECT_EQ(l.take, "012");
+
+  l = mocap::ParseLabels("samples/generated/synth_run_angry_003.bvh");
+  EXPECT_EQ(l.source, "synth");
+  EXPECT_EQ(l.content, "run");
+  EXPECT_EQ(l.style, "angry");
+  EXPECT_EQ(l.take, "003");
+
+  l = mocap::ParseLabels("emilya/Simple Walk/Pride/Brian/SW_Pride_Brian_3.bvh");
+  EXPECT_EQ(l.source, "emilya");
+  EXPECT_EQ(l.content, "Simple Walk");
+  EXPECT_EQ(l.style, "Pride");
+  EXPECT_EQ(l.actor, "Brian");
+  l = mocap::ParseLabels("e/Knocking on the Door/Panic Fear/Amelie/take.BVH");
+  EXPECT_EQ(l.style, "Panic Fear");
+  EXPECT_EQ(l.content, "Knocking on the Door");
+  EXPECT_TRUE(mocap::IsSkippedDuplicate("e/Lift/Joy/Tom/Lift_Joy_Tom_1zyx.bvh"));
+  EXPECT_FALSE(mocap::IsSkippedDuplicate("e/Lift/Joy/Tom/Lift_Joy_Tom_1.bvh"));
+
+  l = mocap::ParseLabels("corpus/deep_motion_editing/data__xia_test__angry_13_000.bvh");
+  EXPECT_EQ(l.source, "xia");
+  EXPECT_EQ(l.style, "angry");
+  EXPECT_EQ(l.content, "13");
+  EXPECT_EQ(l.take, "000");
+
+  l = mocap::ParseLabels("misc/01_01.bvh");
+  EXPECT_FALSE(l.labelled());
+  EXPECT_EQ(l.source, "");
+}
+
+TEST(WindowsLabels, UserPatterns) {
+  mocap::LabelOptions o;
+  o.pattern = "{content}_{style}_{take}";
+  auto l = mocap::ParseLabels("x/walk_sad_3.bvh", o);
+  EXPECT_EQ(l.source, "pattern");
+  EXPECT_EQ(l.content, "walk");
+  EXPECT_EQ(l.style, "sad");
+  EXPECT_EQ(l.take, "3");
+  // Fields take as little as they can; the last takes the rest.
+  l = mocap::ParseLabels("x/a_b_c_d.bvh", o);
+  EXPECT_EQ(l.content, "a");
+  EXPECT_EQ(l.style, "b");
+  EXPECT_EQ(l.take, "c_d");
+  EXPECT_FALSE(mocap::ParseLabels("x/nounderscores.bvh", o).labelled());
+  // Folders.
+  o.pattern = "{content}/{style}/{actor}/{*}";
+  l = mocap::ParseLabels("/root/Throw/Anger/Tom/take1.bvh", o);
+  EXPECT_EQ(l.content, "Throw");
+  EXPECT_EQ(l.style, "Anger");
+  EXPECT_EQ(l.actor, "Tom");
+  o.pattern = "style-{style}_{content}";
+  l = mocap::ParseLabels("style-old_walk.bvh", o);
+  EXPECT_EQ(l.style, "old");
+  EXPECT_EQ(l.content, "walk");
+  for (const char* bad :
+       {"{content", "{colour}_{style}", "{take}", "{content}{style}", "a}b{style}"}) {
+    o.pattern = bad;
+    EXPECT_THROW(mocap::ParseLabels("a_b.bvh", o), mocap::UsageError) << bad;
+  }
+}
+
+TEST(WindowsLabels, BandaiJsonLabelFileBesideTheClip) {
+  const std::string root = mocap_test::TempDir("labels-json");
+  fs::create_directories(root + "/cfg");
+  fs::create_directories(root + "/data");
+  std::ofstream(root + "/cfg/content_label.txt") << "dataset-2_walk\ndataset-2_run\ndataset-2_wave";
+  std::ofstream(root + "/cfg/style_label.txt") << "dataset-2_active\ndataset-2_elderly\n";
+  std::ofstream(root + "/data/clip7.json") << R"({"content": 1, "style": 1})";
+  std::ofstream(root + "/data/clip8.json") << R"({"content": 9, "style": "proud"})";
+  auto l = mocap::ParseLabels(root + "/data/clip7.bvh");
+  EXPECT_EQ(l.source, "json");
+  EXPECT_EQ(l.content, "run");
+  EXPECT_EQ(l.style, "elderly");
+  l = mocap::ParseLabels(root + "/data/clip8.bvh");
+  EXPECT_EQ(l.content, "content9");  // index past the names
+  EXPECT_EQ(l.style, "proud");
+  mocap::LabelOptions no_json;
+  no_json.json_labels = false;
+  EXPECT_FALSE(mocap::ParseLabels(root + "/data/clip7.bvh", no_json).labelled());
+}
+
+TEST(WindowsLabels, RealBandaiJsonAgreesWithTheName) {
+  const std::string dir = mocap_test::BandaiDir();
+  MOCAP_REQUIRE_DATA(dir, "Bandai-Namco clips");
+  const fs::path cfg = fs::path(dir).parent_path() / "cfg";
+  std::error_code ec;
+  if (!fs::is_directory(cfg, ec)) GTEST_SKIP() << "no cfg/ beside the Bandai data";
+  // A renamed clip has only its JSON (indices into cfg/*.txt) to go by; the labels must be
+  // those the file name gives.
+  const std::string tmp = mocap_test::TempDir("bandai-json");
+  fs::create_directories(tmp + "/cfg");
+  fs::create_directories(tmp + "/data");
+  for (const char* f : {"content_label.txt", "style_label.txt"})
+    fs::copy_file(cfg / f, fs::path(tmp) / "cfg" / f);
+  int k = 0;
+  for (const char* name :
+       {"dataset-2_walk_active_001", "dataset-2_raise-up-left-hand_youthful_010",
+        "dataset-2_wave-both-hands_exhausted_005", "dataset-2_run_masculine_003"}) {
+    const std::string renamed = tmp + "/data/clip" + std::to_string(k++);
+    fs::copy_file(dir + "/" + name + ".json", renamed + ".json");
+    const mocap::ClipLabels by_name = mocap::ParseLabels(dir + "/" + name + ".bvh");
+    const mocap::ClipLabels by_json = mocap::ParseLabels(renamed + ".bvh");
+    EXPECT_EQ(by_name.source, "bandai-namco");
+    EXPECT_EQ(by_json.source, "json");
+    EXPECT_EQ(by_json.content, by_name.content) << name;
+    EXPECT_EQ(by_json.style, by_name.style) << name;
+  }
+}
+
+// ---- Split -----------------------------------------------------------------------------
+
+TEST(WindowsSplit, StratifiedDeterministicAndDisjoint) {
+  // Strata of 5, 12, 3 and 30 clips.
+  std::vector<std::pair<int, int>> keys;
+  std::vector<std::string> names;
+  const int sizes[4] = {5, 12, 3, 30};
+  for (int s = 0; s < 4; ++s)
+    for (int i = 0; i < sizes[s]; ++i) {
+      keys.emplace_back(s, s % 2);
+      names.push_back("clip_" + std::to_string(s) + "_" + std::to_string(i));
+    }
+  mocap::SplitOptions o;
+  const auto a = mocap::SplitClips(keys, names, o);
+  const auto b = mocap::SplitClips(keys, names, o);
+  EXPECT_EQ(a, b);
+  std::map<std::pair<int, int>, std::array<int, 3>> count;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_NE(a[i], Split::None);
+    count[keys[i]][static_cast<int>(a[i])]++;
+  }
+  for (int s = 0; s < 4; ++s) {
+    const auto& c = count[{s, s % 2}];
+    EXPECT_EQ(c[0] + c[1] + c[2], sizes[s]);
+    if (sizes[s] >= 5) {
+      for (int k = 0; k < 3; ++k) EXPECT_GE(c[k], 1) << "stratum " << s << " split " << k;
+    }
+  }
+  EXPECT_EQ(count[std::make_pair(3, 1)][0], 18);  // 60 / 20 / 20 of 30
+  EXPECT_EQ(count[std::make_pair(3, 1)][1], 6);
+  EXPECT_EQ(count[std::make_pair(0, 0)][0], 3);  // 5 -> 3 / 1 / 1
+  // Another seed gives another split of the same sizes.
+  mocap::SplitOptions o2;
+  o2.seed = 99;
+  const auto c2 = mocap::SplitClips(keys, names, o2);
+  EXPECT_NE(a, c2);
+  // The input order does not matter: the same clip gets the same split.
+  std::vector<std::size_t> perm(keys.size());
+  for (std::size_t i = 0; i < perm.size(); ++i) perm[i] = perm.size() - 1 - i;
+  std::vector<std::pair<int, int>> pk;
+  std::vector<std::string> pn;
+  for (auto i : perm) pk.push_back(keys[i]), pn.push_back(names[i]);
+  const auto p = mocap::SplitClips(pk, pn, o);
+  for (std::size_t i = 0; i < perm.size(); ++i) EXPECT_EQ(p[i], a[perm[i]]);
+}
+
+TEST(WindowsSplit, OptionsValidate) {
+  mocap::WindowOptions w;
+  EXPECT_EQ(w.length, 200);
+  EXPECT_EQ(w.stride, 20);
+  EXPECT_EQ(w.fps, 0.0);
+  w.length = 0;
+  EXPECT_THROW(w.Validate(), mocap::UsageError);
+  w = {};
+  w.stride = -1;
+  EXPECT_THROW(w.Validate(), mocap::UsageError);
+  w = {};
+  w.fps = -30;
+  EXPECT_THROW(w.Validate(), mocap::UsageError);
+  mocap::SplitOptions s;
+  s.train = 0.9;
+  s.val = 0.2;
+  EXPECT_THROW(s.Validate(), mocap::UsageError);
+  EXPECT_THROW(mocap::ParseSplit("training"), mocap::UsageError);
+  EXPECT_EQ(mocap::ParseSplit("val"), Split::Val);
+}
+
+TEST(WindowsSplit, WindowStarts) {
+  mocap::WindowOptions w;
+  w.length = 60;
+  w.stride = 10;
+  EXPECT_EQ(mocap::WindowStarts(100, w), (std::vector<int>{0, 10, 20, 30, 40}));
+  EXPECT_EQ(mocap::WindowStarts(60, w), (std::vector<int>{0}));
+  EXPECT_TRUE(mocap::WindowStarts(59, w).empty());
+}
+
+TEST(WindowsStats, StandardAndMinMaxByHand) {
+  // Two windows of 2 frames over one clip of 3 frames: frames 0,1 and 1,2 (frame 1 twice).
+  std::vector<float> clip(3 * 70, 0.0f);
+  for (int f = 0; f < 3; ++f) {
+    clip[f * 70 + 0] = static_cast<float>(f);  // 0 1 1 2 -> mean 1, std sqrt(0.5)
+    clip[f * 70 + 1] = 5.0f;                   // constant -> std 1
+    clip[f * 70 + 66] = f == 1 ? 1.0f : 0.0f;  // contact flag -> mean 0, std 1
+  }
+  const std::vector<mocap::WindowRef> w = {{clip.data(), 0}, {clip.data(), 1}};
+  const mocap::NormStats s = mocap::ComputeStats(mocap::Layout::Positions70, w, 2);
+  EXPECT_EQ(s.kind, "standard");
+  EXPECT_NEAR(s.a[0], 1.0, 1e-12);
+  EXPECT_NEAR(s.b[0], std::sqrt(0.5), 1e-12);
+  EXPECT_NEAR(s.a[1], 5.0, 1e-12);
+  EXPECT_EQ(s.b[1], 1.0);
+  EXPECT_EQ(s.a[66], 0.0);
+  EXPECT_EQ(s.b[66], 1.0);
+  const mocap::NormStats e = mocap::ComputeStats(mocap::Layout::Euler70, w, 2);
+  EXPECT_EQ(e.kind, "minmax");
+  EXPECT_EQ(e.a[0], 0.0);
+  EXPECT_EQ(e.b[0], 2.0);
+  EXPECT_EQ(e.a[1], 5.0);
+  EXPECT_EQ(e.b[1], 6.0);  // equal min and max -> max = min + 1
+}
+
+// ---- Data set on disk ------------------------------------------------------------------
+
+class WindowsDataset : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new std::string(SynthDir("windows-synth", 5, 75));
+    // One clip too short for a window, one file that does not parse, one unlabelled clip.
+    const mocap::Skeleton sk = mocap::Mocap21Skeleton();
+    mocap::SynthOptions o;
+    o.frames = 20;
+    mocap::WriteBvhFile(
+        mocap::FromSkeletonMotion(sk, mocap::SynthesizeClip("walk", "sad", 9, o).motion),
+        *dir_ + "/synth_walk_sad_009.bvh");
+    std::ofstream(*dir_ + "/broken.bvh") << "HIERARCHY\nROOT Hips\n{\n";
+    o.frames = 75;
+    mocap::WriteBvhFile(
+        mocap::FromSkeletonMotion(sk, mocap::SynthesizeClip("run", "tired", 1, o).motion),
+        *dir_ + "/mystery.bvh");
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static mocap::DatasetOptions Options(int threads) {
+    mocap::DatasetOptions o;
+    o.windows.length = 30;
+    o.windows.stride = 10;
+    o.windows.fps = 30;
+    o.threads = threads;
+    return o;
+  }
+  static std::string* dir_;
+};
+std::string* WindowsDataset::dir_ = nullptr;
+
+TEST_F(WindowsDataset, ClipsSplitsAndSkips) {
+  const mocap::Dataset ds = mocap::BuildDataset({*dir_}, Options(2));
+  ASSERT_EQ(ds.clips.size(), 20u + 3u);
+  EXPECT_EQ(ds.UsedClips(), 21);  // 20 + mystery
+  EXPECT_EQ(ds.content_names, (std::vector<std::string>{"walk", "wave"}));
+  EXPECT_EQ(ds.style_names, (std::vector<std::string>{"proud", "sad"}));
+  std::map<std::string, std::string> skipped;
+  for (const auto& c : ds.clips)
+    if (!c.skipped.empty()) skipped[c.file] = c.skipped;
+  ASSERT_EQ(skipped.size(), 2u);
+  EXPECT_NE(skipped["synth_walk_sad_009.bvh"].find("shorter than a window"), std::string::npos);
+  EXPECT_NE(skipped["broken.bvh"].find("broken.bvh"), std::string::npos);
+  std::map<std::pair<int, int>, std::array<int, 3>> per;
+  for (const auto& c : ds.clips) {
+    if (!c.skipped.empty()) continue;
+    EXPECT_EQ(c.frames, 75);
+    EXPECT_EQ(c.starts, (std::vector<int>{0, 10, 20, 30, 40}));
+    per[{c.content, c.style}][static_cast<int>(c.split)]++;
+    if (c.file == "mystery.bvh") {
+      EXPECT_EQ(c.content, -1);
+      EXPECT_EQ(c.style, -1);
+    }
+  }
+  for (const auto& [key, n] : per) {
+    if (key.first < 0) continue;
+    EXPECT_EQ(n[0], 3);
+    EXPECT_EQ(n[1], 1);
+    EXPECT_EQ(n[2], 1);
+  }
+  EXPECT_EQ(ds.fps, 30.0);
+}
+
+TEST_F(WindowsDataset, FolderOnDiskWindowsWithinClipsStatsFromTrain) {
+  const mocap::Dataset ds = mocap::BuildDataset({*dir_}, Options(2));
+  const std::string out = mocap_test::TempDir("windows-out");
+  mocap::WriteWindows(ds, out);
+  const auto manifest = nlohmann::json::parse(ReadAll(out + "/manifest.json"));
+  EXPECT_EQ(manifest["format"], "mocap-windows");
+  EXPECT_EQ(manifest["version"], 1);
+  EXPECT_EQ(manifest["layout"], "positions70");
+  EXPECT_EQ(manifest["window"], 30);
+  EXPECT_EQ(manifest["stride"], 10);
+  EXPECT_EQ(manifest["dims"], 70);
+  EXPECT_EQ(manifest["fps"], 30.0);
+  EXPECT_EQ(manifest["clips"].size(), 21u);
+  EXPECT_EQ(manifest["skipped"].size(), 2u);
+  // Clip index -> the clip's features (manifest order = used clips in file order).
+  std::vector<const mocap::DatasetClip*> used;
+  for (const auto& c : ds.clips)
+    if (c.skipped.empty()) used.push_back(&c);
+  std::map<int, Split> clip_split;
+  std::vector<double> mean_train(70, 0.0), mean_all(70, 0.0);
+  double n_train = 0, n_all = 0;
+  for (Split s : mocap::kSplits) {
+    const mocap::WindowSet w = mocap::LoadWindows(out, s);
+    EXPECT_EQ(w.count, ds.Count(s));
+    EXPECT_EQ(manifest["counts"][mocap::SplitName(s)], w.count);
+    EXPECT_EQ(w.length, 30);
+    for (int i = 0; i < w.count; ++i) {
+      const int clip = w.provenance[i * 2], start = w.provenance[i * 2 + 1];
+      ASSERT_GE(clip, 0);
+      ASSERT_LT(clip, static_cast<int>(used.size()));
+      // No clip in two splits.
+      auto [it, fresh] = clip_split.emplace(clip, s);
+      EXPECT_EQ(it->second, s) << "clip " << clip << " in two splits";
+      (void)fresh;
+      const mocap::DatasetClip& c = *used[static_cast<std::size_t>(clip)];
+      EXPECT_EQ(manifest["clips"][clip]["file"], c.file);
+      EXPECT_EQ(manifest["clips"][clip]["split"], mocap::SplitName(s));
+      // The window lies inside its clip and holds exactly its frames.
+      ASSERT_LE(start + 30, c.frames);
+      ASSERT_TRUE(std::equal(w.window(i), w.window(i) + 30 * 70,
+                             c.features.begin() + static_cast<std::ptrdiff_t>(start) * 70));
+      EXPECT_EQ(w.labels[i * 2], c.content);
+      EXPECT_EQ(w.labels[i * 2 + 1], c.style);
+      for (int t = 0; t < 30; ++t)
+        for (int d = 0; d < 70; ++d) {
+          const double v = w.window(i)[t * 70 + d];
+          if (s == Split::Train) mean_train[d] += v;
+          mean_all[d] += v;
+        }
+      if (s == Split::Train) n_train += 30;
+      n_all += 30;
+    }
+  }
+  // Statistics are the training windows' own, not all windows'.
+  const auto mean = manifest["stats"]["mean"].get<std::vector<double>>();
+  const auto sd = manifest["stats"]["std"].get<std::vector<double>>();
+  ASSERT_EQ(mean.size(), 70u);
+  ASSERT_EQ(sd.size(), 70u);
+  double differs = 0;
+  for (int d = 0; d < 66; ++d) {
+    EXPECT_NEAR(mean[d], mean_train[d] / n_train, 1e-5 * (1 + std::fabs(mean[d]))) << d;
+    differs = std::max(differs, std::fabs(mean[d] - mean_all[d] / n_all));
+    EXPECT_GE(sd[d], 1e-4);
+  }
+  EXPECT_GT(differs, 1e-4);
+  for (int d = 66; d < 70; ++d) EXPECT_EQ(sd[d], 1.0);
+}
+
+TEST_F(WindowsDataset, SameBytesForAnyThreadCount) {
+  const std::string a = mocap_test::TempDir("windows-t1"), b = mocap_test::TempDir("windows-t3");
+  mocap::WriteWindows(mocap::BuildDataset({*dir_}, Options(1)), a);
+  mocap::WriteWindows(mocap::BuildDataset({*dir_}, Options(3)), b);
+  for (const char* f :
+       {"manifest.json", "train/windows.npy", "train/labels.npy", "train/provenance.npy",
+        "val/windows.npy", "test/windows.npy", "test/provenance.npy"}) {
+    const std::string x = ReadAll(a + "/" + f), y = ReadAll(b + "/" + f);
+    EXPECT_FALSE(x.empty()) << f;
+    EXPECT_TRUE(x == y) << f << " differs between 1 and 3 threads";
+  }
+}
+
+TEST_F(WindowsDataset, NumpyLoadsTheFolder) {
+  std::string py;
+  for (const char* p : {"/usr/bin/python3", "python3"})
+    if (mocap_test::Run(std::string(p) + " -c 'import numpy' >/dev/null 2>&1") == 0) {
+      py = p;
+      break;
+    }
+  if (py.empty()) GTEST_SKIP() << "python3 with numpy not installed";
+  const mocap::Dataset ds = mocap::BuildDataset({*dir_}, Options(2));
+  const std::string out = mocap_test::TempDir("windows-np");
+  mocap::WriteWindows(ds, out);
+  const mocap::WindowSet w = mocap::LoadWindows(out, Split::Val);
+  double sum = 0;
+  for (float v : w.windows) sum += v;
+  std::string got;
+  ASSERT_EQ(mocap_test::Run(py + " -c \"import numpy as np, json; d = '" + out +
+                                "'; x = np.load(d + '/val/windows.npy'); l = np.load(d + "
+                                "'/val/labels.npy'); p = np.load(d + '/val/provenance.npy'); "
+                                "m = json.load(open(d + '/manifest.json')); "
+                                "print(x.dtype, x.shape, l.dtype, l.shape, p.shape, "
+                                "'%.3f' % x.astype('f8').sum(), m['counts']['val'])\"",
+                            &got),
+            0)
+      << got;
+  char want[256];
+  std::snprintf(want, sizeof(want), "float32 (%d, 30, 70) int32 (%d, 2) (%d, 2) %.3f %d\n", w.count,
+                w.count, w.count, sum, w.count);
+  EXPECT_EQ(got, want);
+}
+
+TEST_F(WindowsDataset, CliSummaryDecodeAndNothingUsable) {
+  const std::string bin = mocap_test::MocapBinary();
+  const std::string out = mocap_test::TempDir("windows-cli");
+  std::string text;
+  ASSERT_EQ(mocap_test::Run(bin + " windows " + *dir_ + " -o " + out +
+                                " --window 30 --stride 10 --fps 30 -j 2 --json 2>/dev/null",
+                            &text, false),
+            0)
+      << text;
+  const auto j = nlohmann::json::parse(text);
+  EXPECT_EQ(j["clips"], 21);
+  EXPECT_EQ(j["unlabelled"], 1);
+  EXPECT_EQ(j["windows"]["train"].get<int>() + j["windows"]["val"].get<int>() +
+                j["windows"]["test"].get<int>(),
+            21 * 5);
+  EXPECT_EQ(j["skipped"].size(), 2u);
+  EXPECT_EQ(j["windows_per_style"]["sad"][0], 30);  // 2 contents x 3 train clips x 5
+  // Decode a test window back to BVH; it reads and has the window's length.
+  const std::string bvh = out + "/w0.bvh";
+  ASSERT_EQ(mocap_test::Run(bin + " decode " + out + " --split test --index 0 -o " + bvh, &text), 0)
+      << text;
+  mocap::Skeleton sk;
+  mocap::Motion m;
+  mocap::ToSkeletonMotion(mocap::ReadBvhFile(bvh), &sk, &m);
+  EXPECT_EQ(m.num_frames, 30);
+  EXPECT_EQ(sk.Find("LeftToes") >= 0, true);
+  EXPECT_EQ(mocap_test::Run(bin + " decode " + out + " --index 100000 -o " + bvh, &text), 2);
+  // Nothing usable: exit 1 with a one-line reason.
+  const std::string empty = mocap_test::TempDir("windows-empty");
+  std::ofstream(empty + "/broken.bvh") << "nonsense";
+  EXPECT_EQ(mocap_test::Run(bin + " windows " + empty + " -o " + out + "/none -q", &text), 1);
+  EXPECT_NE(text.find("no usable clips"), std::string::npos) << text;
+  EXPECT_EQ(mocap_test::Run(bin + " windows /no/such/dir -o " + out + "/none -q", &text), 1);
+  EXPECT_EQ(mocap_test::Run(bin + " windows " + empty + " -o x --window 0", &text), 2);
+}
+
+TEST(WindowsBandai, SmallSubsetWithTheRecipe) {
+  const auto files = mocap_test::BandaiFiles();
+  MOCAP_REQUIRE_DATA(files.empty() ? std::string() : files[0], "Bandai-Namco clips");
+  // Every 60th clip: ~48 clips, all contents and styles.
+  std::vector<std::string> pick;
+  for (std::size_t i = 0; i < files.size(); i += 60) pick.push_back(files[i]);
+  mocap::DatasetOptions o;
+  o.windows.length = 60;
+  o.windows.stride = 10;
+  o.windows.fps = 30;
+  o.threads = 2;
+  const mocap::Dataset ds = mocap::BuildDataset(pick, o);
+  EXPECT_GT(ds.UsedClips(), static_cast<int>(pick.size()) * 2 / 3);
+  for (const auto& c : ds.clips) {
+    if (c.skipped.empty()) {
+      EXPECT_EQ(c.labels.source, "bandai-namco");
+      EXPECT_GE(c.content, 0);
+      EXPECT_GE(c.style, 0);
+    } else {
+      EXPECT_NE(c.skipped.find("shorter than a window"), std::string::npos) << c.skipped;
+    }
+  }
+  EXPECT_EQ(ds.style_names.size(), 7u);
+  EXPECT_EQ(ds.fps, 30.0);
+}
+
+}  // namespace
