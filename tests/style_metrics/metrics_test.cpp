@@ -265,28 +265,35 @@ TEST(MetricsNearest, MatchesBruteForceBothWays) {
 }
 
 TEST(MetricsNearest, IndependentOfThreadsAndTiesGoLow) {
-  // Duplicated rows make exact ties: the lowest index must win whatever the thread count.
-  RowMatrixXf b = RandomSamples(40, 8, 11);
-  RowMatrixXf a(80, 8);
-  a << b, b;  // rows i and 40 + i are the same
+  // Duplicated rows make exact ties: rows i and 1500 + i of A are row i of B, so B's row i has
+  // two nearest rows in A at distance 0, in different query blocks (60 rows, 50 blocks of a few
+  // milliseconds each, so that several workers find them). The lowest index must win whatever
+  // the thread count.
+  const int n = 1500;
+  const RowMatrixXf b = RandomSamples(n, 48, 11);
+  RowMatrixXf a(2 * n, 48);
+  a << b, b;
   style::ComputeOptions one;
   one.threads = 1;
-  one.block_rows = 8;
+  one.block_rows = 60;
+  one.block_cols = 500;
   const style::NearestNeighbours base = style::NearestBothWays(a, b, one);
-  for (int i = 0; i < 40; ++i) {
-    EXPECT_EQ(base.b_nearest[i], i);
-    EXPECT_EQ(base.a_nearest[i], i);
-    EXPECT_EQ(base.a_nearest[40 + i], i);
-    EXPECT_EQ(base.a_to_b(i), 0.0);
+  for (int i = 0; i < n; ++i) {
+    ASSERT_EQ(base.b_nearest[i], i);
+    ASSERT_EQ(base.a_nearest[i], i);
+    ASSERT_EQ(base.a_nearest[n + i], i);
+    ASSERT_EQ(base.a_to_b(i), 0.0);
   }
   for (int threads : {2, 4, 7}) {
-    style::ComputeOptions c = one;
-    c.threads = threads;
-    const style::NearestNeighbours nn = style::NearestBothWays(a, b, c);
-    EXPECT_EQ(nn.a_nearest, base.a_nearest);
-    EXPECT_EQ(nn.b_nearest, base.b_nearest);
-    EXPECT_TRUE((nn.a_to_b.array() == base.a_to_b.array()).all());
-    EXPECT_TRUE((nn.b_to_a.array() == base.b_to_a.array()).all());
+    for (int repeat = 0; repeat < 3; ++repeat) {
+      style::ComputeOptions c = one;
+      c.threads = threads;
+      const style::NearestNeighbours nn = style::NearestBothWays(a, b, c);
+      ASSERT_EQ(nn.a_nearest, base.a_nearest) << threads << " threads";
+      ASSERT_EQ(nn.b_nearest, base.b_nearest) << threads << " threads";
+      ASSERT_TRUE((nn.a_to_b.array() == base.a_to_b.array()).all());
+      ASSERT_TRUE((nn.b_to_a.array() == base.b_to_a.array()).all());
+    }
   }
 }
 
