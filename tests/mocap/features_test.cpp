@@ -120,3 +120,55 @@ TEST(Features, Euler70RoundTripIsFloatPrecision) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(FeaturesCli, RoundTripRetargetMirrorResample) {
+  const auto d = mocap_test::BandaiDir();
+  MOCAP_REQUIRE_DATA(d, "Bandai-Namco clips");
+  const std::string bin = mocap_test::MocapBinary();
+  const std::string dir = mocap_test::TempDir("features-cli");
+  const std::string clip = d + "/dataset-2_walk_normal_001.bvh";
+  std::string out;
+  ASSERT_EQ(mocap_test::Run(bin + " roundtrip --json " + clip, &out, false), 0) << out;
+  for (const char* key : {"\"mean_cm\"", "\"worst_cm\"", "\"worst_joint\"", "\"worst_frame\"",
+                          "\"slide_before_cm\"", "\"slide_after_cm\""})
+    EXPECT_NE(out.find(key), std::string::npos) << key << " in " << out;
+  // Retarget, then retarget the result again: mocap21 onto itself changes nothing.
+  ASSERT_EQ(mocap_test::Run(bin + " retarget " + clip + " " + dir + "/w21.bvh -q", &out), 0) << out;
+  ASSERT_EQ(mocap_test::Run(bin + " retarget --json " + dir + "/w21.bvh " + dir + "/w21b.bvh", &out,
+                            false),
+            0)
+      << out;
+  EXPECT_NE(out.find("\"preset\":\"mocap21\""), std::string::npos) << out;
+  mocap::Skeleton s1, s2;
+  mocap::Motion m1, m2;
+  mocap::ToSkeletonMotion(mocap::ReadBvhFile(dir + "/w21.bvh"), &s1, &m1);
+  mocap::ToSkeletonMotion(mocap::ReadBvhFile(dir + "/w21b.bvh"), &s2, &m2);
+  ASSERT_EQ(m1.num_frames, m2.num_frames);
+  const auto w1 = mocap::ForwardKinematics(s1, m1);
+  const auto w2 = mocap::ForwardKinematics(s2, m2);
+  for (std::size_t i = 0; i < w1.positions.size(); i += 7)
+    EXPECT_VEC_NEAR(w1.positions[i], w2.positions[i], 1e-5);
+  // Mirror twice through files, resample.
+  ASSERT_EQ(mocap_test::Run(bin + " mirror " + clip + " -o " + dir + "/m.bvh -q", &out), 0);
+  ASSERT_EQ(mocap_test::Run(bin + " mirror " + dir + "/m.bvh -o " + dir + "/mm.bvh -q", &out), 0);
+  mocap::Skeleton s0, s3;
+  mocap::Motion m0, m3;
+  mocap::ToSkeletonMotion(mocap::ReadBvhFile(clip), &s0, &m0);
+  mocap::ToSkeletonMotion(mocap::ReadBvhFile(dir + "/mm.bvh"), &s3, &m3);
+  const auto w0 = mocap::ForwardKinematics(s0, m0);
+  const auto w3 = mocap::ForwardKinematics(s3, m3);
+  for (std::size_t i = 0; i < w0.positions.size(); i += 11)
+    EXPECT_VEC_NEAR(w0.positions[i], w3.positions[i], 1e-6);
+  ASSERT_EQ(mocap_test::Run(bin + " resample " + clip + " -o " + dir + "/r.bvh --fps 60 -q", &out),
+            0);
+  mocap::Skeleton s4;
+  mocap::Motion m4;
+  mocap::ToSkeletonMotion(mocap::ReadBvhFile(dir + "/r.bvh"), &s4, &m4);
+  EXPECT_EQ(m4.num_frames, 2 * m0.num_frames);
+  EXPECT_EQ(mocap_test::Run(bin + " roundtrip /no/such.bvh", &out), 1);
+  EXPECT_EQ(mocap_test::Run(bin + " roundtrip " + clip + " --layout positions73", &out), 2);
+}
+
+}  // namespace

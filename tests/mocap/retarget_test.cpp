@@ -188,3 +188,30 @@ TEST(Retarget, BandaiOntoMvn23SharesTheSpine) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Retarget, ZUpSourceComesOutStanding) {
+  // mocap21 posed lying in a Z-up world (the whole body turned +90 degrees about X).
+  const auto s = mocap::Mocap21Skeleton();
+  auto m = mocap::Motion::Zero(3, s.num_joints(), 1.0 / 30);
+  for (int f = 0; f < 3; ++f) {
+    for (int j = 0; j < s.num_joints(); ++j) m.translation(f, j) = s.offsets[j];
+    m.translation(f, 0) = Vector3d(0.1 * f, 0, 0.95);
+    m.rotation(f, 0) = Eigen::Quaterniond(Eigen::AngleAxisd(mocap::kPi / 2, Vector3d::UnitX()));
+  }
+  mocap::RetargetReport r;
+  const auto out = mocap::Retarget(s, m, {}, &r);
+  EXPECT_EQ(r.source_up, "+Z");
+  const auto w = mocap::ForwardKinematics(s, out);
+  using namespace mocap::mocap21;
+  for (int f = 0; f < 3; ++f) {
+    EXPECT_NEAR(w.position(f, Hips).y(), 0.95, 1e-9);
+    EXPECT_NEAR(w.position(f, Head).y(), 1.50, 1e-9);
+    EXPECT_NEAR(w.position(f, LeftToes).y(), 0.03, 1e-9);
+    EXPECT_NEAR(w.position(f, Hips).x(), 0.1 * f, 1e-9);
+  }
+  EXPECT_LT(r.worst_deg, 1e-6);
+}
+
+}  // namespace
