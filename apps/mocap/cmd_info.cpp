@@ -1,4 +1,5 @@
 // mocap info FILE... : what a BVH file holds (joints, channels, frames, fps, extent).
+#include <malloc.h>
 #include <Eigen/Core>
 #include <algorithm>
 #include <atomic>
@@ -109,6 +110,12 @@ FileInfo Inspect(const std::string& path, bool quiet) {
 }
 
 int RunInfo(const InfoOptions& o, const Common& common) {
+  // Many files in a row allocate and free the same large arrays: keep freed memory in the
+  // heap instead of returning it to the system and faulting it in again (glibc).
+  if (o.files.size() > 1) {
+    mallopt(M_MMAP_THRESHOLD, 512 << 20);
+    mallopt(M_TRIM_THRESHOLD, 1024 << 20);
+  }
   std::vector<FileInfo> infos(o.files.size());
   const int threads = std::max(
       1, std::min<int>(common.threads > 0 ? common.threads : 1, static_cast<int>(o.files.size())));

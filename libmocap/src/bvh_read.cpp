@@ -5,13 +5,19 @@
 // num_channels values. The value buffer is sized from what the remaining bytes can hold
 // (every value takes at least two bytes), never from the header's frame count alone.
 #include <fast_float/fast_float.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <istream>
 #include <iterator>
 #include <limits>
+#include <memory>
 #include <string>
 #include <unordered_set>
 
@@ -465,6 +471,52 @@ BvhDocument ReadBvhString(std::string_view text, std::string_view source_name,
 }
 
 BvhDocument ReadBvhFile(const std::string& path, const BvhReadOptions& options) {
+  // A regular file is read with one read() into a per-thread buffer that is kept for the next
+  // file (no zero-fill, no page faults, no unmapping when reading many files in a row: mapping
+  // each file cost more in munmap than the copy). Files over 64 MB get a buffer of their own.
+  // Pipes and standard input go through ReadFileToString.
+  if (path != "-") {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) throw IoError(path + ": cannot open: " + std::strerror(errno));
+    struct stat st {};
+    if (::fstat(fd, &st) != 0 || S_ISDIR(st.st_mode)) {
+      ::close(fd);
+      throw IoError(path + ": not a readable file");
+    }
+    if (S_ISREG(st.st_mode)) {
+      struct Buffer {
+        std::unique_ptr<char[]> data;
+        std::size_t capacity = 0;
+      };
+      constexpr std::size_t kKeep = std::size_t{64} << 20;
+      thread_local Buffer kept;
+      Buffer own;
+      const std::size_t size = static_cast<std::size_t>(st.st_size);
+      Buffer& buf = size <= kKeep ? kept : own;
+      if (buf.capacity < size) {
+        buf.data.reset(new char[size]);
+        buf.capacity = size;
+      }
+      std::size_t got = 0;
+      while (got < size) {
+        const ssize_t n = ::read(fd, buf.data.get() + got, size - got);
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0) {
+          const int e = errno;
+          ::close(fd);
+          throw IoError(path + ": read failed: " + std::strerror(e));
+        }
+        if (n == 0) break;  // the file shrank
+        got += static_cast<std::size_t>(n);
+      }
+      char probe;
+      const bool grew = got == size && ::read(fd, &probe, 1) > 0;
+      ::close(fd);
+      if (!grew) return ReadBvhString(std::string_view(buf.data.get(), got), path, options);
+    } else {
+      ::close(fd);
+    }
+  }
   const std::string text = ReadFileToString(path);
   return ReadBvhString(text, path, options);
 }
