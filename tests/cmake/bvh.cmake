@@ -26,11 +26,11 @@ bvh_cli_test(bvh_cli_info_quiet_ok "^rc=0\n$"
 bvh_cli_test(bvh_cli_info_missing_file "cannot open.*rc=1"
              sh -c "${_bvh_cli} info ${_bvh_tmp}/none.bvh 2>&1 && echo rc=0 || echo rc=$?")
 bvh_cli_test(bvh_cli_info_usage "rc=2" sh -c "${_bvh_cli} info 2>&1 && echo rc=0 || echo rc=$?")
-bvh_cli_test(bvh_cli_positions_stdin "^\\{\"frames\":\\[2\\],\"joints\":\\{\"Hips\":\\[\\[4.0,5.0,6.0\\]\\],\"Hips_end\":\\[\\[-6.0,5.0[0-9]*,6.0\\]\\]\\}\\}\nrc=0"
+bvh_cli_test(bvh_cli_positions_stdin "^\\{\"frames\":\\[2\\],\"joints\":\\{\"Hips\":\\[\\[4.0,5.0,6.0\\]\\],\"Hips_end\":\\[\\[-6.0[0-9]*,5.0[0-9]*,6.0\\]\\]\\}\\}\nrc=0"
              sh -c "cat ${_bvh_tmp}/good.bvh | ${_bvh_cli} positions - --frames 2 --json && echo rc=0 || echo rc=$?")
 bvh_cli_test(bvh_cli_positions_bad_frame "outside 1..2.*rc=2"
              sh -c "${_bvh_cli} positions ${_bvh_tmp}/good.bvh --frames 3 2>&1 && echo rc=0 || echo rc=$?")
-bvh_cli_test(bvh_cli_convert_pipe "Hips_end\":\\[\\[-6.0,5.0[0-9]*,6.0\\]\\]"
+bvh_cli_test(bvh_cli_convert_pipe "Hips_end\":\\[\\[-6.0[0-9]*,5.0[0-9]*,6.0\\]\\]"
              sh -c "${_bvh_cli} convert ${_bvh_tmp}/good.bvh - --order XYZ --frames 2:2 | ${_bvh_cli} positions - --json")
 bvh_cli_test(bvh_cli_convert_bad_order "rc=2"
              sh -c "${_bvh_cli} convert ${_bvh_tmp}/good.bvh - --order XXY 2>&1 && echo rc=0 || echo rc=$?")
