@@ -47,7 +47,7 @@ TEST(Synth, DeterministicPerSeedAndTakesDiffer) {
   EXPECT_FALSE(SameMotion(a[0].motion, a[1].motion));  // take 1 vs take 2
 }
 
-TEST(Synth, DefaultSetIsLabelledAndAboutAFewMinutes) {
+TEST(Synth, DefaultSetIsLabelledAndAboutTwoMinutes) {
   mocap::SynthOptions o;
   const auto clips = mocap::Synthesize(o);
   EXPECT_EQ(clips.size(), 80u);  // 4 contents x 4 styles x 5 takes
@@ -60,7 +60,7 @@ TEST(Synth, DefaultSetIsLabelledAndAboutAFewMinutes) {
     EXPECT_EQ(l.style, c.style);
     EXPECT_EQ(std::stoi(l.take), c.take);
   }
-  EXPECT_NEAR(seconds, 240.0, 1.0);
+  EXPECT_NEAR(seconds, 160.0, 1.0);
   EXPECT_EQ(clips[0].name, "synth_walk_proud_001.bvh");
 }
 

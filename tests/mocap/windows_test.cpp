@@ -460,6 +460,12 @@ TEST_F(WindowsDataset, CliSummaryDecodeAndNothingUsable) {
   EXPECT_EQ(m.num_frames, 30);
   EXPECT_EQ(sk.Find("LeftToes") >= 0, true);
   EXPECT_EQ(mocap_test::Run(bin + " decode " + out + " --index 100000 -o " + bvh, &text), 2);
+  // A bare .npy: the manifest one folder up gives layout and rate.
+  ASSERT_EQ(mocap_test::Run(bin + " decode " + out + "/val/windows.npy --index 1 -o " + bvh, &text),
+            0)
+      << text;
+  mocap::ToSkeletonMotion(mocap::ReadBvhFile(bvh), &sk, &m);
+  EXPECT_EQ(m.num_frames, 30);
   // Nothing usable: exit 1 with a one-line reason.
   const std::string empty = mocap_test::TempDir("windows-empty");
   std::ofstream(empty + "/broken.bvh") << "nonsense";

@@ -11,6 +11,9 @@
 // differ but stay in their style. Motion is on Mocap21Skeleton() (metres, Y up, facing +Z at
 // the start), 30 fps; the root is moved so that the supporting foot stays planted (no foot
 // sliding on the stance foot) and the lowest point of the feet is on the floor y = 0.
+// The default set is 4 x 4 x 5 clips of 2 s, 160 s in all: five takes so that a stratified
+// 60/20/20 split puts a take of every (content, style) in every split, two seconds so that each
+// clip holds a whole gait cycle (use `mocap windows --window 30 --stride 5` on it).
 // Everything is deterministic for a given seed (own generator, no std::random distributions
 // whose output differs between standard libraries).
 #pragma once
@@ -27,8 +30,8 @@ namespace mocap {
 struct SynthOptions {
   std::uint64_t seed = 1;  // default 1
   int takes = 5;           // takes per (content, style); default 5 (a 60/20/20 split needs 5)
-  int frames = 90;         // frames per clip; default 90 (3 s at 30 fps)
-  double fps = 30.0;       // default 30
+  int frames = 60;    // frames per clip; default 60 (2 s: a full gait cycle of the slowest style)
+  double fps = 30.0;  // default 30
   // Subsets to make; empty = all (walk, run, wave, turn / proud, sad, tired, angry).
   std::vector<std::string> contents;
   std::vector<std::string> styles;
