@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "detail/pose_cache.h"
 #include "mocap/canonical.h"
 #include "mocap/error.h"
 #include "mocap/fk.h"
@@ -45,7 +46,7 @@ void ExtractPositions(const Skeleton& skel, const Motion& m, const FeatureOption
   using namespace mocap21;
   const int nf = m.num_frames;
   const double fps = m.fps();
-  const WorldPose w = ForwardKinematics(skel, m);
+  const WorldPose& w = detail::ThreadWorldPose(detail::kFeatureCanonical, skel, m);
   // Facing per frame, smoothed.
   std::vector<Vector3d> facing(nf), smooth(nf);
   for (int f = 0; f < nf; ++f) {

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "detail/pose_cache.h"
 #include "mocap/canonical.h"
 #include "mocap/error.h"
 #include "mocap/fk.h"
@@ -346,7 +347,7 @@ Motion Retarget(const Skeleton& source, const Motion& motion, const RetargetOpti
   }
 
   // Source world pose of every frame.
-  const WorldPose sw = ForwardKinematics(source, motion);
+  const WorldPose& sw = detail::ThreadWorldPose(detail::kRetargetSource, source, motion);
   auto sp = [&](int f, int t) -> const Eigen::Vector3d& { return sw.position(f, src[t]); };
 
   // Up axis: hips to head, averaged over the clip, snapped to the nearest axis.
