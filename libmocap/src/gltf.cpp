@@ -41,7 +41,7 @@ class BufferBuilder {
     auto& buf = model_->buffers[0].data;
     const std::size_t offset = buf.size();
     buf.resize(offset + ((bytes + 3) & ~std::size_t{3}), 0);
-    std::memcpy(buf.data() + offset, data, bytes);
+    if (bytes > 0) std::memcpy(buf.data() + offset, data, bytes);
     tinygltf::BufferView view;
     view.buffer = 0;
     view.byteOffset = offset;
