@@ -1,6 +1,7 @@
 // Reading BVH from memory: into the document (channel values as numbers), and on into
 // Skeleton + Motion, on 1 and 2 threads. Usage: bench_bvh_read FILE... (REPS=n, default 3).
 // Prints MB/s over the in-memory bytes and frames/s; bench/bvh_read.sh runs the peers beside it.
+#include <malloc.h>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -73,6 +74,13 @@ int main(int argc, char** argv) {
   if (argc < 2) {
     std::fprintf(stderr, "usage: bench_bvh_read FILE...  (REPS=n, default 3)\n");
     return 2;
+  }
+  // As `mocap info` does for many files: freed arrays stay in the heap for the next file
+  // (glibc), so the figures measure parsing, not page faults. KEEP_HEAP=0 turns it off.
+  const char* keep = std::getenv("KEEP_HEAP");
+  if (!keep || std::atoi(keep) != 0) {
+    mallopt(M_MMAP_THRESHOLD, 512 << 20);
+    mallopt(M_TRIM_THRESHOLD, 1024 << 20);
   }
   const char* reps_env = std::getenv("REPS");
   const int reps = reps_env ? std::max(1, std::atoi(reps_env)) : 3;

@@ -13,8 +13,11 @@
 // Reading accepts tabs and spaces, CRLF / CR / LF and mixed line ends, a UTF-8 BOM, blank lines,
 // `End Site` in any case, numbers such as `.0083333` or `8.3333E-03`, joint names with colons,
 // dots, spaces and non-ASCII letters, and several ROOTs. Bad input throws mocap::ParseError with
-// source, line and column. Sizes declared in the header never cause an allocation larger than
-// the input can hold; nesting depth is bounded.
+// source, line and column (1-based; columns count UTF-8 characters). Sizes declared in the
+// header never cause an allocation larger than the input can hold; nesting depth is bounded
+// (1024). End Sites become leaf joints named "<parent>_end" ("<parent>_end2", ... when that
+// name is taken by a joint of the file or another End Site). Full conventions:
+// docs/conventions.md.
 #pragma once
 
 #include <cstdint>
