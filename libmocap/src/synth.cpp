@@ -264,6 +264,7 @@ SynthClip SynthesizeClip(const std::string& content, const std::string& style, i
   const double ankle_h = RestPositions(sk)[J::LeftFoot].y();
   const double toe_h = RestPositions(sk)[J::LeftToes].y();
   Vector3d root = Vector3d::Zero();
+  int planted = -1;  // the joint planted at the previous frame
   for (int f = 0; f < o.frames; ++f) {
     double low[2];
     int anchor[2];
@@ -276,12 +277,14 @@ SynthClip SynthesizeClip(const std::string& content, const std::string& style, i
     }
     const int given = support[static_cast<std::size_t>(f)];
     const int stance = given >= 0 ? given : (low[0] <= low[1] ? 0 : 1);
+    // Between two frames the foot that was planted at the first stays put (a new support foot
+    // is still finishing its swing during that step; anchoring it would jerk the body back).
     if (f > 0) {
-      const int a = anchor[stance];
-      const Vector3d d = rel.position(f - 1, a) - rel.position(f, a);
+      const Vector3d d = rel.position(f - 1, planted) - rel.position(f, planted);
       root.x() += d.x();
       root.z() += d.z();
     }
+    planted = anchor[stance];
     // The supporting foot carries the body; the other lifts it only where it would otherwise go
     // through the floor.
     root.y() = -std::min(low[0], low[1]);
