@@ -98,10 +98,11 @@ TEST(Synth, GaitsTravelAndThePlantedFootStays) {
       const Eigen::Vector3d d = w.position(89, 0) - w.position(0, 0);
       const double travel = std::hypot(d.x(), d.z());
       // Regression: the root once jerked back when the support foot changed at a fast tempo.
-      if (content == "walk" || content == "run")
+      if (content == "walk" || content == "run") {
         for (int f = 1; f < w.num_frames; ++f)
           ASSERT_GT(w.position(f, 0).z() - w.position(f - 1, 0).z(), -0.005)
               << c.name << " frame " << f;
+      }
       if (content == "wave")
         EXPECT_LT(travel, 0.05) << c.name;
       else
