@@ -475,6 +475,36 @@ TEST_F(WindowsDataset, CliSummaryDecodeAndNothingUsable) {
   EXPECT_EQ(mocap_test::Run(bin + " windows " + empty + " -o x --window 0", &text), 2);
 }
 
+TEST(WindowsDatasetEmilya, FoldersGiveLabelsAndZyxCopiesAreSkipped) {
+  const std::string root = mocap_test::TempDir("windows-emilya");
+  const mocap::Skeleton sk = mocap::Mocap21Skeleton();
+  mocap::SynthOptions o;
+  o.frames = 40;
+  const std::string a = root + "/Simple Walk/Pride/Brian", b = root + "/Lift/Sadness/Amelie";
+  fs::create_directories(a);
+  fs::create_directories(b);
+  const auto doc =
+      mocap::FromSkeletonMotion(sk, mocap::SynthesizeClip("walk", "proud", 1, o).motion);
+  mocap::WriteBvhFile(doc, a + "/SW_1.bvh");
+  mocap::WriteBvhFile(doc, a + "/SW_1zyx.bvh");
+  mocap::WriteBvhFile(doc, b + "/L_2.bvh");
+  mocap::DatasetOptions opts;
+  opts.windows.length = 30;
+  const mocap::Dataset ds = mocap::BuildDataset({root}, opts);
+  ASSERT_EQ(ds.clips.size(), 3u);
+  EXPECT_EQ(ds.UsedClips(), 2);
+  EXPECT_EQ(ds.content_names, (std::vector<std::string>{"Lift", "Simple Walk"}));
+  EXPECT_EQ(ds.style_names, (std::vector<std::string>{"Pride", "Sadness"}));
+  for (const auto& c : ds.clips) {
+    if (c.file == "Simple Walk/Pride/Brian/SW_1zyx.bvh") {
+      EXPECT_NE(c.skipped.find("zyx"), std::string::npos);
+    } else {
+      EXPECT_EQ(c.skipped, "");
+      EXPECT_EQ(c.labels.source, "emilya");
+    }
+  }
+}
+
 TEST(WindowsBandai, SmallSubsetWithTheRecipe) {
   const auto files = mocap_test::BandaiFiles();
   MOCAP_REQUIRE_DATA(files.empty() ? std::string() : files[0], "Bandai-Namco clips");
