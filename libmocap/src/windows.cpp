@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -810,14 +811,27 @@ WindowSet LoadWindows(const std::string& dir, Split split) {
   }
   if (w.length < 1) throw ParseError(manifest_path, 0, 0, "manifest: window must be >= 1");
   const std::string sdir = (fs::path(dir) / SplitName(split)).string();
-  const NpyArray win = ReadNpy(sdir + "/windows.npy");
-  if (win.type != NpyType::Float32 || win.shape.size() != 3 || win.shape[1] != w.length ||
-      win.shape[2] != kFeatureDims)
-    throw ParseError(sdir + "/windows.npy", 0, 0,
-                     "want float32 N x " + std::to_string(w.length) + " x 70");
-  w.count = static_cast<int>(win.shape[0]);
-  w.windows.resize(static_cast<std::size_t>(win.size()));
-  std::copy(win.f32(), win.f32() + win.size(), w.windows.begin());
+  // The windows go straight from the file into place (no whole-file copy: a training set can be
+  // hundreds of megabytes).
+  const std::string wpath = sdir + "/windows.npy";
+  const NpyHeader wh = ReadNpyHeader(wpath);
+  if (wh.type != NpyType::Float32 || wh.shape.size() != 3 || wh.shape[1] != w.length ||
+      wh.shape[2] != kFeatureDims)
+    throw ParseError(wpath, 0, 0, "want float32 N x " + std::to_string(w.length) + " x 70");
+  w.count = static_cast<int>(wh.shape[0]);
+  const std::size_t values = static_cast<std::size_t>(wh.shape[0]) * w.length * kFeatureDims;
+  {
+    std::error_code size_ec;
+    const auto bytes = fs::file_size(wpath, size_ec);
+    if (size_ec || bytes != wh.data_offset + values * sizeof(float))
+      throw ParseError(wpath, 0, 0, "npy data size does not match its shape");
+    std::ifstream in(wpath, std::ios::binary);
+    in.seekg(static_cast<std::streamoff>(wh.data_offset));
+    w.windows.resize(values);
+    in.read(reinterpret_cast<char*>(w.windows.data()),
+            static_cast<std::streamsize>(values * sizeof(float)));
+    if (!in) throw IoError(wpath + ": read failed");
+  }
   auto pairs = [&](const std::string& name, std::vector<std::int32_t>* out) {
     const NpyArray a = ReadNpy(sdir + "/" + name);
     if (a.type != NpyType::Int32 || a.shape.size() != 2 || a.shape[0] != w.count || a.shape[1] != 2)

@@ -390,6 +390,20 @@ TEST_F(WindowsDataset, FolderOnDiskWindowsWithinClipsStatsFromTrain) {
   for (int d = 66; d < 70; ++d) EXPECT_EQ(sd[d], 1.0);
 }
 
+TEST_F(WindowsDataset, LoadWindowsRejectsDamagedFolders) {
+  const std::string out = mocap_test::TempDir("windows-damaged");
+  mocap::WriteWindows(mocap::BuildDataset({*dir_}, Options(2)), out);
+  EXPECT_NO_THROW(mocap::LoadWindows(out, Split::Test));
+  fs::resize_file(out + "/test/windows.npy", fs::file_size(out + "/test/windows.npy") - 4);
+  EXPECT_THROW(mocap::LoadWindows(out, Split::Test), mocap::ParseError);
+  fs::copy_file(out + "/train/labels.npy", out + "/val/labels.npy",
+                fs::copy_options::overwrite_existing);  // N of another split
+  EXPECT_THROW(mocap::LoadWindows(out, Split::Val), mocap::ParseError);
+  std::ofstream(out + "/manifest.json") << "{\"format\": \"mocap-windows\"";
+  EXPECT_THROW(mocap::LoadWindows(out, Split::Train), mocap::ParseError);
+  EXPECT_THROW(mocap::LoadWindows(out + "/nowhere", Split::Train), mocap::IoError);
+}
+
 TEST_F(WindowsDataset, SameBytesForAnyThreadCount) {
   const std::string a = mocap_test::TempDir("windows-t1"), b = mocap_test::TempDir("windows-t3");
   mocap::WriteWindows(mocap::BuildDataset({*dir_}, Options(1)), a);
