@@ -410,7 +410,8 @@ TrainResult Resume(const std::string& run_dir, const ResumeOptions& ro, const Tr
   auto& m = s.meta;
   if (ro.epochs > 0) m.train.epochs = ro.epochs;
   if (ro.time_budget_min >= 0) m.train.time_budget_min = ro.time_budget_min;
-  if (ro.max_steps >= 0) m.train.max_steps = ro.max_steps;
+  // A step limit belongs to the invocation that set it; a plain --resume runs on.
+  m.train.max_steps = ro.max_steps >= 0 ? ro.max_steps : 0;
   if (ro.threads > 0) m.train.threads = ro.threads;
   m.train.Validate();
   const std::string dir = ro.data_dir.empty() ? m.data_dir : ro.data_dir;

@@ -58,9 +58,9 @@ TrainResult Train(const std::string& data_dir, const std::string& run_dir,
 struct ResumeOptions {
   int epochs = 0;
   double time_budget_min = -1;
-  std::int64_t max_steps = -1;
-  int threads = 0;       // a different thread count may change the losses slightly
-  std::string data_dir;  // the windows folder, if it moved
+  std::int64_t max_steps = -1;  // < 0: no limit (a limit does not carry over)
+  int threads = 0;              // a different thread count may change the losses slightly
+  std::string data_dir;         // the windows folder, if it moved
 };
 // Continues RUN_DIR/checkpoint.pt. Throws mocap::Error for a corrupt or foreign checkpoint.
 TrainResult Resume(const std::string& run_dir, const ResumeOptions& options = {},
