@@ -358,8 +358,11 @@ class Reader {
     // bounds the rows it can hold, whatever Frames: says.
     const std::int64_t can_hold =
         static_cast<std::int64_t>(s_.remaining() / (2 * static_cast<std::size_t>(C))) + 1;
-    std::int64_t capacity = std::min(N, can_hold);
-    doc_.values.resize(static_cast<std::size_t>(capacity) * C);
+    // Reserved, not resized: a zero-filled buffer would be written twice. Rows are parsed into
+    // a small buffer and appended whole, so a row that fails leaves nothing behind.
+    doc_.values.reserve(static_cast<std::size_t>(std::min(N, can_hold)) * C);
+    std::vector<double> row_values(static_cast<std::size_t>(C));
+    double* const out = row_values.data();
     const char*& p = s_.pos();
     const char* const end = s_.end();
     std::int64_t row = 0;
@@ -373,11 +376,6 @@ class Reader {
           break;
       }
       if (p >= end) break;
-      if (row == capacity) {
-        capacity = std::min(N, capacity * 2);
-        doc_.values.resize(static_cast<std::size_t>(capacity) * C);
-      }
-      double* out = doc_.values.data() + static_cast<std::size_t>(row) * C;
       for (int c = 0; c < C; ++c) {
         while (p < end && IsBlank(*p)) ++p;
         if (p >= end) {
@@ -403,6 +401,7 @@ class Reader {
         if (!IsLineEnd(*p)) RowFail(p, row, C + 1, "too many values");
         s_.NewLine();
       }
+      doc_.values.insert(doc_.values.end(), out, out + C);
     }
   done:
     doc_.num_frames = static_cast<int>(row);
