@@ -251,15 +251,22 @@ std::vector<float> Model::StyleCodes(const std::vector<float>& windows) const {
 std::vector<float> Model::TransferToCode(const std::vector<float>& windows,
                                          const std::vector<float>& style_code) const {
   impl_->Require(impl_->info.options.kind == ModelKind::kModel2, "transfer with a style code");
-  if (static_cast<int>(style_code.size()) != impl_->info.options.style_code)
-    throw mocap::UsageError("style code must have " +
-                            std::to_string(impl_->info.options.style_code) + " values");
+  const std::int64_t sc = impl_->info.options.style_code;
+  const auto x = impl_->ToTensor(windows);
+  const auto n = x.size(0);
+  const auto given = static_cast<std::int64_t>(style_code.size());
+  if (given != sc && given != n * sc)
+    throw mocap::UsageError("style code must have " + std::to_string(sc) +
+                            " values (or that many per window)");
   torch::NoGradGuard guard;
   auto& model = impl_->ck.model;
-  const auto s = torch::tensor(style_code);
-  const auto r = impl_->Batched(impl_->ToTensor(windows), [&](const torch::Tensor& b) {
+  const auto s = torch::tensor(style_code).reshape({given / sc, sc});
+  std::int64_t done = 0;  // windows decoded so far (Batched goes in order)
+  const auto r = impl_->Batched(x, [&](const torch::Tensor& b) {
     const auto c = model->Encode(b, false, nullptr);
-    return model->Decode(c.code, s.unsqueeze(0).expand({b.size(0), s.size(0)}), b.size(1));
+    const auto rows = given == sc ? s.expand({b.size(0), sc}) : s.slice(0, done, done + b.size(0));
+    done += b.size(0);
+    return model->Decode(c.code, rows, b.size(1));
   });
   return impl_->FromTensor(r);
 }

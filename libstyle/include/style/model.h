@@ -49,7 +49,8 @@ class Model {
   std::vector<float> Reconstruct(const std::vector<float>& windows) const;
   // Model2: the style codes of n windows (n x style_code).
   std::vector<float> StyleCodes(const std::vector<float>& windows) const;
-  // Model2: decodes each window's content code with the given style code (style_code values).
+  // Model2: decodes each window's content code with the given style code: style_code values
+  // for every window, or n x style_code values, one code per window.
   std::vector<float> TransferToCode(const std::vector<float>& windows,
                                     const std::vector<float>& style_code) const;
   // Model1 (or Model2, with the training mean style code of that style).

@@ -1,0 +1,80 @@
+// mocap eval RUN_DIR... --data WINDOWS --style-classifier RUN --content-classifier RUN -o OUT:
+// the paper's tables (docs/spec.md section 5) for trained models.
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "command.h"
+#include "mocap/error.h"
+#include "style/evaluate.h"
+#include "style/trainer.h"
+
+namespace mocap_cli {
+namespace {
+
+struct EvalCli {
+  std::vector<std::string> runs;
+  std::string data, style_clf, content_clf, out;
+  style::EvalOptions e;
+};
+
+int RunEval(EvalCli& o, const Common& common) {
+  o.e.compute.threads = common.threads;
+  style::SetThreads(common.threads > 0 ? common.threads : 1);
+  if (!common.quiet)
+    o.e.progress = [](const std::string& s) { std::cerr << "eval: " << s << "\n"; };
+  o.e.Validate();
+  const auto data = style::LoadWindows(o.data);
+  const auto ev = style::Evaluate(data, o.runs, o.style_clf, o.content_clf, o.e);
+  std::vector<std::string> files;
+  if (!o.out.empty()) files = style::WriteEvaluation(o.out, ev);
+  if (common.json) {
+    std::cout << style::EvaluationJson(ev);
+  } else {
+    std::cout << style::EvaluationTable(ev);
+  }
+  if (!common.quiet && !files.empty())
+    std::cerr << "eval: wrote " << files.size() << " files to " << o.out << "\n";
+  return kOk;
+}
+
+const Registrar reg(64, [](CLI::App& app, Common& common) {
+  auto o = std::make_shared<EvalCli>();
+  auto* sub = app.add_subcommand("eval", "Evaluate trained models: likelihood, G2T/T2G, transfer");
+  sub->add_option("runs", o->runs, "model run folders (svae, saae, model1, model2)")->required();
+  sub->add_option("--data", o->data, "windows folder the models were trained on")->required();
+  sub->add_option("--split", o->e.split, "split to evaluate: test or val")->capture_default_str();
+  sub->add_option("--style-classifier", o->style_clf, "run folder of a style classifier")
+      ->required();
+  sub->add_option("--content-classifier", o->content_clf, "run folder of a content classifier")
+      ->required();
+  sub->add_option("-o,--out", o->out, "output folder: eval.json, eval.md, PNG plots");
+  sub->add_option("--seed", o->e.seed, "seed of generation and transfer pairs")
+      ->capture_default_str();
+  sub->add_option("--n-generate", o->e.n_generate, "windows generated from the prior")
+      ->capture_default_str()
+      ->check(CLI::Range(3, 1000000));
+  sub->add_option("--n-test", o->e.n_test, "test windows scored by the likelihood")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000000));
+  sub->add_option("--likelihood-every", o->e.likelihood_every,
+                  "frame step for the likelihood (0 = T/10: 20 for 200-frame windows)")
+      ->capture_default_str();
+  sub->add_option("--distance-every", o->e.distance_every, "frame step for G2T / T2G")
+      ->capture_default_str();
+  sub->add_option("--threads", common.threads, "threads (default: all cores for the metrics)");
+  sub->add_flag("--json", common.json, "print eval.json on standard output instead of the table");
+  sub->add_flag("-q,--quiet", common.quiet, "no progress on standard error");
+  sub->footer(
+      "Example:\n"
+      "  mocap eval runs/svae runs/saae runs/model1 runs/model2-5 --data win/ \\\n"
+      "      --style-classifier runs/style-clf --content-classifier runs/content-clf -o eval/\n"
+      "Transfer pairs each test window with a test window of another style (seeded, the same\n"
+      "pairs for every model); G2T/T2G of Model1/Model2 use the transferred windows, of\n"
+      "SVAE/SAAE the prior samples. Likelihood and distances are on normalized windows.");
+  return Command{sub, [o, &common] { return RunEval(*o, common); }};
+});
+
+}  // namespace
+}  // namespace mocap_cli

@@ -1,0 +1,102 @@
+// The paper's evaluation (docs/spec.md section 5) of trained models on a windows folder.
+//
+// Per model: the Parzen log-likelihood of test windows under windows generated from the prior
+// (Table 1a), G2T / T2G nearest-neighbour distances (Table 1b), style accuracy of a style
+// classifier on transferred windows (Table 2), content accuracy of the transferred windows with
+// a content classifier, and the reconstruction error of the test split.
+//
+// Units: the likelihood and the distances are computed on windows normalized with the windows
+// folder's statistics (training split), so the spec's width grid logspace(-1, 0, 10) means the
+// same on every layout; the reconstruction error is a mean squared error in physical units (the
+// windows folder's). Frames: the likelihood keeps every `likelihood_every`-th frame (spec: 20
+// for 200-frame windows, i.e. 10 frames; 0 picks max(1, T / 10), which is 20 for T = 200 and 6
+// for T = 60), the distances every `distance_every`-th frame (spec: 10).
+//
+// Transfer: test window i takes the style of test window TransferPartners(styles, seed)[i], a
+// window of another style; Model2 decodes with that partner's own style code, Model1 with the
+// partner's label. The target label is the partner's style; the content label stays window
+// i's. SVAE and SAAE have no transfer: their "generated" set for G2T / T2G is the prior sample
+// and their transfer scores are absent (NaN). Test windows with an unknown label (-1) are
+// left out of everything. Everything is deterministic in the seed (and the thread count does
+// not change the metrics).
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "style/data.h"
+#include "style/metrics.h"
+
+namespace style {
+
+struct EvalOptions {
+  std::string split = "test";  // the split evaluated: "test" or "val"; default "test"
+  int n_generate = 1000;       // windows generated from the prior; default 1000
+  int n_test = 1000;           // test windows scored by the likelihood (evenly spaced subset
+                               // when the split has more); default 1000
+  std::uint64_t seed = 1;      // generation, style draws and transfer pairs; default 1
+  int likelihood_every = 0;    // frame step for the likelihood; 0 = max(1, T / 10); default 0
+  int distance_every = 10;     // frame step for G2T / T2G; default 10
+  ComputeOptions compute;      // threads and blocks of the metrics
+  // Called with a one-line description of each stage (for a progress display). May be empty.
+  std::function<void(const std::string&)> progress;
+  void Validate() const;  // throws mocap::UsageError
+};
+
+struct ModelEvaluation {
+  std::string run;     // as given
+  std::string name;    // the run folder's name
+  std::string kind;    // "svae", "saae", "model1", "model2"
+  int style_code = 0;  // Model2's style code size, else 0
+  int epochs = 0;
+  std::int64_t steps = 0;
+  ParzenResult parzen;                    // Table 1a
+  GenerationDistances distances;          // Table 1b
+  bool transfers = false;                 // Model1 / Model2
+  ClassificationReport style_transfer;    // style classifier on transferred windows vs target
+  ClassificationReport content_transfer;  // content classifier on transferred windows
+  double style_accuracy_transfer = NAN;   // style_transfer.accuracy, NaN without transfer
+  double content_accuracy_transfer = NAN;
+  double reconstruction_mse = 0.0;  // test split, physical units
+};
+
+struct Evaluation {
+  std::string data_dir, layout, split;
+  double fps = 0;
+  int window = 0, stride = 0, dims = 0;
+  std::int64_t test_windows = 0;   // labelled windows of the split
+  std::int64_t truth_windows = 0;  // validation + test, the G2T / T2G reference set
+  std::int64_t parzen_test = 0;    // windows scored by the likelihood
+  int n_generate = 0;
+  int likelihood_every = 0, distance_every = 0;
+  std::uint64_t seed = 1;
+  std::vector<std::string> style_names, content_names;
+  std::string style_classifier, content_classifier;  // run paths
+  ClassificationReport style_true;                   // style classifier on the true windows
+  ClassificationReport content_true;                 // content classifier on the true windows
+  std::vector<ModelEvaluation> models;
+};
+
+// Loads each run and both classifiers and evaluates them on `data`. Throws mocap::Error for a
+// run whose layout, window length or dims differ from the data's, a style-aware run or a
+// classifier whose label names differ, a classifier run that is not a classifier of the right
+// target (style / content), a model run that is a classifier, or missing files; and
+// mocap::UsageError for bad options or a split with fewer than two styles.
+Evaluation Evaluate(const WindowsData& data, const std::vector<std::string>& runs,
+                    const std::string& style_classifier, const std::string& content_classifier,
+                    const EvalOptions& options = {});
+
+// The report as JSON (non-finite numbers are null) and as a Markdown page.
+std::string EvaluationJson(const Evaluation& evaluation);
+std::string EvaluationMarkdown(const Evaluation& evaluation);
+// A plain-text table, one row per model (for a terminal).
+std::string EvaluationTable(const Evaluation& evaluation);
+// OUT_DIR/eval.json, eval.md, style_confusion_true.png, content_confusion_true.png and per model
+// <name>_style_confusion.png, <name>_content_confusion.png, <name>_style_accuracy.png (per-style
+// accuracy, true windows vs transferred). Creates OUT_DIR. Returns the files written.
+std::vector<std::string> WriteEvaluation(const std::string& out_dir, const Evaluation& evaluation);
+
+}  // namespace style

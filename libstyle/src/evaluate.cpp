@@ -1,0 +1,440 @@
+// The evaluation protocol of docs/spec.md section 5 through style::Model and the metrics.
+#include "style/evaluate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "mocap/error.h"
+#include "mocap/io.h"
+#include "style/model.h"
+
+namespace style {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::uint64_t SplitMix(std::uint64_t& state) {
+  std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+// Labelled windows of a split, in physical units.
+struct Set {
+  std::int64_t count = 0;
+  std::vector<float> windows;
+  std::vector<int> content, style;
+};
+
+Set Labelled(const WindowSplit& split, std::size_t frame_values) {
+  Set s;
+  for (std::int64_t i = 0; i < split.count; ++i) {
+    if (split.content[i] < 0 || split.style[i] < 0) continue;
+    s.windows.insert(s.windows.end(), split.windows.begin() + i * frame_values,
+                     split.windows.begin() + (i + 1) * frame_values);
+    s.content.push_back(split.content[i]);
+    s.style.push_back(split.style[i]);
+    ++s.count;
+  }
+  return s;
+}
+
+std::vector<float> Normalized(std::vector<float> w, const Normalizer& n, int dims) {
+  n.Normalize(w.data(), static_cast<std::int64_t>(w.size() / dims));
+  return w;
+}
+
+void CheckShape(const Model& m, const WindowsData& d, const std::string& run) {
+  const auto& i = m.info();
+  auto fail = [&](const std::string& what) {
+    throw mocap::Error(run + ": " + what + " differs from the data (" + d.dir + ")");
+  };
+  if (i.layout != d.layout) fail("layout '" + i.layout + "' vs '" + d.layout + "'");
+  if (i.window != d.window)
+    fail("window " + std::to_string(i.window) + " vs " + std::to_string(d.window));
+  if (i.dims != d.dims) fail("dims " + std::to_string(i.dims) + " vs " + std::to_string(d.dims));
+}
+
+Model LoadClassifier(const std::string& run, const std::string& target, const WindowsData& d) {
+  auto m = Model::Load(run);
+  const auto& o = m.info().options;
+  if (o.kind != ModelKind::kClassifier)
+    throw mocap::Error(run + ": not a classifier (a " + ToString(o.kind) +
+                       " run); train one with "
+                       "`mocap train --model classifier --target " +
+                       target + "`");
+  if (o.target != target)
+    throw mocap::Error(run + ": a " + o.target + " classifier, not a " + target + " classifier");
+  CheckShape(m, d, run);
+  const auto& names = target == "style" ? m.info().style_names : m.info().content_names;
+  const auto& want = target == "style" ? d.style_names : d.content_names;
+  if (names != want) throw mocap::Error(run + ": its " + target + " names differ from the data's");
+  return m;
+}
+
+nlohmann::ordered_json Num(double v) {
+  if (!std::isfinite(v)) return nullptr;
+  return v;
+}
+
+nlohmann::ordered_json ReportJson(const ClassificationReport& r,
+                                  const std::vector<std::string>& names) {
+  nlohmann::ordered_json j;
+  j["accuracy"] = Num(r.accuracy);
+  j["total"] = r.total;
+  nlohmann::ordered_json per = nlohmann::ordered_json::object();
+  for (std::size_t c = 0; c < names.size() && c < r.per_class_accuracy.size(); ++c)
+    per[names[c]] = Num(r.per_class_accuracy[c]);
+  j["per_class"] = per;
+  nlohmann::ordered_json conf = nlohmann::ordered_json::array();
+  for (int a = 0; a < r.confusion.rows(); ++a) {
+    std::vector<int> row(r.confusion.cols());
+    for (int b = 0; b < r.confusion.cols(); ++b) row[b] = r.confusion(a, b);
+    conf.push_back(row);
+  }
+  j["confusion"] = conf;
+  return j;
+}
+
+std::string Fmt(const char* f, double v) {
+  if (!std::isfinite(v)) return "-";
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+std::string ModelLabel(const ModelEvaluation& m) {
+  return m.kind == "model2" ? m.kind + " (" + std::to_string(m.style_code) + "-dim)" : m.kind;
+}
+
+}  // namespace
+
+void EvalOptions::Validate() const {
+  if (split != "test" && split != "val") throw mocap::UsageError("--split must be test or val");
+  if (n_generate < 3) throw mocap::UsageError("--n-generate must be >= 3 (3-fold CV)");
+  if (n_test < 1) throw mocap::UsageError("--n-test must be >= 1");
+  if (likelihood_every < 0 || distance_every < 1)
+    throw mocap::UsageError("frame steps must be positive");
+  compute.Validate();
+}
+
+Evaluation Evaluate(const WindowsData& data, const std::vector<std::string>& runs,
+                    const std::string& style_classifier, const std::string& content_classifier,
+                    const EvalOptions& options) {
+  options.Validate();
+  if (runs.empty()) throw mocap::UsageError("no model runs to evaluate");
+  auto progress = [&](const std::string& s) {
+    if (options.progress) options.progress(s);
+  };
+  const int T = data.window, D = data.dims;
+  const std::size_t fv = static_cast<std::size_t>(T) * D;
+  Evaluation ev;
+  ev.data_dir = data.dir;
+  ev.layout = data.layout;
+  ev.split = options.split;
+  ev.fps = data.fps;
+  ev.window = T;
+  ev.stride = data.stride;
+  ev.dims = D;
+  ev.seed = options.seed;
+  ev.n_generate = options.n_generate;
+  ev.style_names = data.style_names;
+  ev.content_names = data.content_names;
+  ev.style_classifier = style_classifier;
+  ev.content_classifier = content_classifier;
+  ev.likelihood_every =
+      options.likelihood_every > 0 ? options.likelihood_every : std::max(1, T / 10);
+  ev.distance_every = options.distance_every;
+
+  const Set test = Labelled(options.split == "test" ? data.test : data.val, fv);
+  if (test.count == 0) throw mocap::Error(data.dir + ": no labelled " + options.split + " windows");
+  ev.test_windows = test.count;
+  const int styles = static_cast<int>(data.style_names.size());
+  const int contents = static_cast<int>(data.content_names.size());
+  const auto partners = TransferPartners(test.style, options.seed);
+
+  // Reference set (validation + test) and the likelihood's test subset, normalized.
+  std::vector<float> truth = data.val.windows;
+  truth.insert(truth.end(), data.test.windows.begin(), data.test.windows.end());
+  ev.truth_windows = data.val.count + data.test.count;
+  const auto truth_flat = FlattenWindows(Normalized(std::move(truth), data.normalizer, D).data(),
+                                         ev.truth_windows, T, D, ev.distance_every);
+  std::vector<float> sub;
+  ev.parzen_test = std::min<std::int64_t>(options.n_test, test.count);
+  for (std::int64_t k = 0; k < ev.parzen_test; ++k) {
+    const std::int64_t i = k * test.count / ev.parzen_test;
+    sub.insert(sub.end(), test.windows.begin() + i * fv, test.windows.begin() + (i + 1) * fv);
+  }
+  const auto parzen_test = FlattenWindows(Normalized(std::move(sub), data.normalizer, D).data(),
+                                          ev.parzen_test, T, D, ev.likelihood_every);
+
+  // Styles of the generated windows drawn like the training set's.
+  std::vector<int> train_styles;
+  for (std::int64_t i = 0; i < data.train.count; ++i)
+    if (data.train.style[i] >= 0) train_styles.push_back(data.train.style[i]);
+
+  progress("classifiers: loading");
+  const auto style_clf = LoadClassifier(style_classifier, "style", data);
+  const auto content_clf = LoadClassifier(content_classifier, "content", data);
+  progress("classifiers: true " + options.split + " windows");
+  ev.style_true = EvaluateClassification(test.style, style_clf.Classify(test.windows), styles);
+  ev.content_true =
+      EvaluateClassification(test.content, content_clf.Classify(test.windows), contents);
+
+  ParzenOptions po;
+  po.compute = options.compute;
+  for (const auto& run : runs) {
+    ModelEvaluation me;
+    me.run = run;
+    me.name = fs::path(run).filename().string();
+    if (me.name.empty() || me.name == "." || me.name == "model.pt" || me.name == "checkpoint.pt")
+      me.name = fs::path(run).parent_path().filename().string();
+    const auto model = Model::Load(run);
+    const auto& info = model.info();
+    if (info.options.kind == ModelKind::kClassifier)
+      throw mocap::Error(run +
+                         ": a classifier, not a generative model (pass it with "
+                         "--style-classifier / --content-classifier)");
+    CheckShape(model, data, run);
+    me.kind = ToString(info.options.kind);
+    me.transfers =
+        info.options.kind == ModelKind::kModel1 || info.options.kind == ModelKind::kModel2;
+    if (info.options.kind == ModelKind::kModel2) me.style_code = info.options.style_code;
+    if (me.transfers && info.style_names != data.style_names)
+      throw mocap::Error(run + ": its style names differ from the data's");
+    me.epochs = info.epoch;
+    me.steps = info.steps;
+
+    // Table 1a: generated from the prior.
+    progress(me.name + ": generating " + std::to_string(options.n_generate) + " windows");
+    const int n = options.n_generate;
+    std::vector<float> gen(static_cast<std::size_t>(n) * fv);
+    if (me.transfers) {
+      if (train_styles.empty()) throw mocap::Error(data.dir + ": no labelled training windows");
+      std::uint64_t state = options.seed ^ 0x5EEDull;
+      std::vector<int> drawn(n);
+      std::vector<std::vector<int>> slots(styles);
+      for (int i = 0; i < n; ++i) {
+        drawn[i] = train_styles[SplitMix(state) % train_styles.size()];
+        slots[drawn[i]].push_back(i);
+      }
+      for (int s = 0; s < styles; ++s) {
+        if (slots[s].empty()) continue;
+        const auto g = model.Generate(static_cast<int>(slots[s].size()), s,
+                                      options.seed + 1000003ull * static_cast<std::uint64_t>(s));
+        for (std::size_t k = 0; k < slots[s].size(); ++k)
+          std::copy(g.begin() + k * fv, g.begin() + (k + 1) * fv, gen.begin() + slots[s][k] * fv);
+      }
+    } else {
+      gen = model.Generate(n, -1, options.seed);
+    }
+    gen = Normalized(std::move(gen), data.normalizer, D);
+    progress(me.name + ": Parzen likelihood");
+    me.parzen =
+        ParzenEvaluate(FlattenWindows(gen.data(), n, T, D, ev.likelihood_every), parzen_test, po);
+
+    // Transfer.
+    std::vector<float> transferred;
+    if (me.transfers) {
+      progress(me.name + ": transferring " + std::to_string(test.count) + " windows");
+      std::vector<int> target(test.count);
+      for (std::int64_t i = 0; i < test.count; ++i) target[i] = test.style[partners[i]];
+      if (info.options.kind == ModelKind::kModel2) {
+        const auto codes = model.StyleCodes(test.windows);
+        const int sc = info.options.style_code;
+        std::vector<float> code(static_cast<std::size_t>(test.count) * sc);
+        for (std::int64_t i = 0; i < test.count; ++i)
+          std::copy(codes.begin() + partners[i] * sc, codes.begin() + (partners[i] + 1) * sc,
+                    code.begin() + i * sc);
+        transferred = model.TransferToCode(test.windows, code);
+      } else {
+        // Model1: grouped by target label.
+        transferred.resize(test.windows.size());
+        for (int s = 0; s < styles; ++s) {
+          std::vector<float> in;
+          std::vector<std::int64_t> idx;
+          for (std::int64_t i = 0; i < test.count; ++i)
+            if (target[i] == s) {
+              idx.push_back(i);
+              in.insert(in.end(), test.windows.begin() + i * fv,
+                        test.windows.begin() + (i + 1) * fv);
+            }
+          if (idx.empty()) continue;
+          const auto out = model.TransferToStyle(in, s);
+          for (std::size_t k = 0; k < idx.size(); ++k)
+            std::copy(out.begin() + k * fv, out.begin() + (k + 1) * fv,
+                      transferred.begin() + idx[k] * fv);
+        }
+      }
+      progress(me.name + ": classifying transferred windows");
+      me.style_transfer = EvaluateClassification(target, style_clf.Classify(transferred), styles);
+      me.content_transfer =
+          EvaluateClassification(test.content, content_clf.Classify(transferred), contents);
+      me.style_accuracy_transfer = me.style_transfer.accuracy;
+      me.content_accuracy_transfer = me.content_transfer.accuracy;
+    }
+
+    // Table 1b.
+    progress(me.name + ": G2T / T2G");
+    if (me.transfers) {
+      const auto g = Normalized(transferred, data.normalizer, D);
+      me.distances = G2tT2g(FlattenWindows(g.data(), test.count, T, D, ev.distance_every),
+                            truth_flat, options.compute);
+    } else {
+      me.distances = G2tT2g(FlattenWindows(gen.data(), n, T, D, ev.distance_every), truth_flat,
+                            options.compute);
+    }
+
+    // Reconstruction, physical units.
+    progress(me.name + ": reconstruction");
+    const auto rec = model.Reconstruct(test.windows);
+    double se = 0;
+    for (std::size_t i = 0; i < rec.size(); ++i) {
+      const double d = static_cast<double>(rec[i]) - test.windows[i];
+      se += d * d;
+    }
+    me.reconstruction_mse = se / static_cast<double>(rec.size());
+    ev.models.push_back(std::move(me));
+  }
+  return ev;
+}
+
+std::string EvaluationJson(const Evaluation& e) {
+  nlohmann::ordered_json j;
+  j["data"] = {{"dir", e.data_dir},
+               {"layout", e.layout},
+               {"split", e.split},
+               {"fps", e.fps},
+               {"window", e.window},
+               {"stride", e.stride},
+               {"dims", e.dims},
+               {"test_windows", e.test_windows},
+               {"truth_windows", e.truth_windows}};
+  j["protocol"] = {{"seed", e.seed},
+                   {"n_generate", e.n_generate},
+                   {"n_test", e.parzen_test},
+                   {"likelihood_every", e.likelihood_every},
+                   {"likelihood_frames", (e.window + e.likelihood_every - 1) / e.likelihood_every},
+                   {"distance_every", e.distance_every},
+                   {"units",
+                    "likelihood and distances on normalized windows; reconstruction "
+                    "MSE in physical units"}};
+  j["style_classifier"] = {{"run", e.style_classifier},
+                           {"true", ReportJson(e.style_true, e.style_names)}};
+  j["content_classifier"] = {{"run", e.content_classifier},
+                             {"true", ReportJson(e.content_true, e.content_names)}};
+  nlohmann::ordered_json models = nlohmann::ordered_json::array();
+  for (const auto& m : e.models) {
+    nlohmann::ordered_json o;
+    o["name"] = m.name;
+    o["run"] = m.run;
+    o["kind"] = m.kind;
+    o["style_code"] = m.style_code;
+    o["epochs"] = m.epochs;
+    o["steps"] = m.steps;
+    o["parzen"] = {{"mean", Num(m.parzen.mean)},
+                   {"std", Num(m.parzen.stddev)},
+                   {"width", Num(m.parzen.width)}};
+    o["g2t"] = Num(m.distances.g2t);
+    o["t2g"] = Num(m.distances.t2g);
+    o["generated_set"] = m.transfers ? "transferred test windows" : "prior samples";
+    o["style_accuracy_true"] = Num(e.style_true.accuracy);
+    o["style_accuracy_transfer"] = Num(m.style_accuracy_transfer);
+    o["content_accuracy_true"] = Num(e.content_true.accuracy);
+    o["content_accuracy_transfer"] = Num(m.content_accuracy_transfer);
+    o["reconstruction_mse"] = Num(m.reconstruction_mse);
+    if (m.transfers) {
+      o["style_transfer"] = ReportJson(m.style_transfer, e.style_names);
+      o["content_transfer"] = ReportJson(m.content_transfer, e.content_names);
+    }
+    models.push_back(o);
+  }
+  j["models"] = models;
+  return j.dump(2) + "\n";
+}
+
+std::string EvaluationTable(const Evaluation& e) {
+  std::ostringstream s;
+  char line[256];
+  std::snprintf(line, sizeof line, "%-18s %-16s %20s %8s %8s %9s %9s %10s\n", "run", "model",
+                "Parzen LL", "G2T", "T2G", "style acc", "cont acc", "rec MSE");
+  s << line;
+  for (const auto& m : e.models) {
+    const std::string ll = Fmt("%.1f", m.parzen.mean) + " +- " + Fmt("%.1f", m.parzen.stddev);
+    std::snprintf(line, sizeof line, "%-18s %-16s %20s %8.3f %8.3f %9s %9s %10.4g\n",
+                  m.name.substr(0, 18).c_str(), ModelLabel(m).c_str(), ll.c_str(), m.distances.g2t,
+                  m.distances.t2g, Fmt("%.3f", m.style_accuracy_transfer).c_str(),
+                  Fmt("%.3f", m.content_accuracy_transfer).c_str(), m.reconstruction_mse);
+    s << line;
+  }
+  s << "true " << e.split << " windows: style accuracy " << Fmt("%.3f", e.style_true.accuracy)
+    << ", content accuracy " << Fmt("%.3f", e.content_true.accuracy) << "\n";
+  return s.str();
+}
+
+std::string EvaluationMarkdown(const Evaluation& e) {
+  std::ostringstream s;
+  const int frames = (e.window + e.likelihood_every - 1) / e.likelihood_every;
+  s << "# Evaluation\n\n"
+    << "Data: `" << e.data_dir << "` (layout " << e.layout << ", " << e.fps << " fps, window "
+    << e.window << ", stride " << e.stride << "), split " << e.split << ": " << e.test_windows
+    << " labelled windows; reference set (val + test) " << e.truth_windows << " windows.\n\n"
+    << "Protocol: seed " << e.seed << "; " << e.n_generate
+    << " windows generated from the prior; Parzen log-likelihood of " << e.parzen_test
+    << " test windows, keeping every k-th frame with k = " << e.likelihood_every << " (" << frames
+    << " frames x " << e.dims << "), width by 3-fold CV over logspace(-1, 0, 10); G2T / T2G every "
+    << e.distance_every
+    << "th frame (Model1 / Model2: style-transferred test windows; SVAE / SAAE: prior samples). "
+       "Likelihood and distances on normalized windows; reconstruction MSE in physical units.\n\n"
+    << "| run | model | epochs | Parzen LL (mean +- std) | width | G2T | T2G | style acc "
+       "(transferred) | content acc (transferred) | rec. MSE |\n"
+    << "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& m : e.models)
+    s << "| " << m.name << " | " << ModelLabel(m) << " | " << m.epochs << " | "
+      << Fmt("%.1f", m.parzen.mean) << " +- " << Fmt("%.1f", m.parzen.stddev) << " | "
+      << Fmt("%.3f", m.parzen.width) << " | " << Fmt("%.3f", m.distances.g2t) << " | "
+      << Fmt("%.3f", m.distances.t2g) << " | " << Fmt("%.3f", m.style_accuracy_transfer) << " | "
+      << Fmt("%.3f", m.content_accuracy_transfer) << " | " << Fmt("%.4g", m.reconstruction_mse)
+      << " |\n";
+  s << "\nTrue " << e.split << " windows: style classifier (`" << e.style_classifier
+    << "`) accuracy " << Fmt("%.3f", e.style_true.accuracy) << "; content classifier (`"
+    << e.content_classifier << "`) accuracy " << Fmt("%.3f", e.content_true.accuracy) << ".\n";
+  return s.str();
+}
+
+std::vector<std::string> WriteEvaluation(const std::string& out_dir, const Evaluation& e) {
+  fs::create_directories(out_dir);
+  std::vector<std::string> files;
+  auto path = [&](const std::string& name) {
+    files.push_back((fs::path(out_dir) / name).string());
+    return files.back();
+  };
+  mocap::WriteFileAtomic(path("eval.json"), EvaluationJson(e));
+  mocap::WriteFileAtomic(path("eval.md"), EvaluationMarkdown(e));
+  PlotOptions p;
+  p.title = "style, true " + e.split + " windows";
+  WriteConfusionPng(path("style_confusion_true.png"), e.style_true, e.style_names, p);
+  p.title = "content, true " + e.split + " windows";
+  WriteConfusionPng(path("content_confusion_true.png"), e.content_true, e.content_names, p);
+  for (const auto& m : e.models) {
+    if (!m.transfers) continue;
+    p.title = m.name + ": style, transferred";
+    WriteConfusionPng(path(m.name + "_style_confusion.png"), m.style_transfer, e.style_names, p);
+    p.title = m.name + ": content, transferred";
+    WriteConfusionPng(path(m.name + "_content_confusion.png"), m.content_transfer, e.content_names,
+                      p);
+    p.title = m.name + ": per-style accuracy";
+    WriteBarChartPng(path(m.name + "_style_accuracy.png"), e.style_names,
+                     {{"true windows", e.style_true.per_class_accuracy},
+                      {"transferred", m.style_transfer.per_class_accuracy}},
+                     p);
+  }
+  return files;
+}
+
+}  // namespace style

@@ -1,0 +1,240 @@
+// The evaluation (style/evaluate.h) on a tiny synthetic windows folder with tiny models trained
+// for a few steps: report keys and ranges, determinism in the seed, clear errors, and a sanity
+// truth of the likelihood with the metrics directly.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "mocap/error.h"
+#include "mocap/io.h"
+#include "mocap/npy.h"
+#include "style/evaluate.h"
+#include "style/model.h"
+#include "style/trainer.h"
+#include "support/test_support.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using style::ModelKind;
+
+constexpr int kT = 10, kD = 6;
+
+// Sinusoids: the style sets the frequency, the content the phase; physical units around 5.
+void WriteEvalSplit(const std::string& dir, const std::string& split, int n, int seed) {
+  fs::create_directories(dir + "/" + split);
+  std::vector<float> w(static_cast<std::size_t>(n) * kT * kD);
+  std::vector<std::int32_t> labels(2 * n), prov(2 * n, 0);
+  for (int i = 0; i < n; ++i) {
+    const int s = (i + seed) % 3, c = (i / 3 + seed) % 2;
+    labels[2 * i] = c;
+    labels[2 * i + 1] = s;
+    for (int t = 0; t < kT; ++t)
+      for (int j = 0; j < kD; ++j)
+        w[(static_cast<std::size_t>(i) * kT + t) * kD + j] =
+            5.0f +
+            2.0f * static_cast<float>(std::sin(0.25 * (1 + s) * t + 0.5 * j + 1.3 * c + 0.05 * i));
+  }
+  mocap::WriteNpy(dir + "/" + split + "/windows.npy", mocap::NpyType::Float32, {n, kT, kD},
+                  w.data());
+  mocap::WriteNpy(dir + "/" + split + "/labels.npy", mocap::NpyType::Int32, {n, 2}, labels.data());
+  mocap::WriteNpy(dir + "/" + split + "/provenance.npy", mocap::NpyType::Int32, {n, 2},
+                  prov.data());
+}
+
+std::string MakeEvalWindows(const std::string& name, int window = kT) {
+  const auto dir = mocap_test::TempDir(name);
+  WriteEvalSplit(dir, "train", 30, 0);
+  WriteEvalSplit(dir, "val", 12, 1);
+  WriteEvalSplit(dir, "test", 18, 2);
+  nlohmann::json m = {{"format", "mocap-windows"},
+                      {"version", 1},
+                      {"layout", "synthetic"},
+                      {"layout_version", 1},
+                      {"fps", 30.0},
+                      {"window", window},
+                      {"stride", 5},
+                      {"dims", kD},
+                      {"seed", 1}};
+  m["labels"] = {{"content", {"walk", "run"}}, {"style", {"calm", "happy", "angry"}}};
+  m["clips"] = nlohmann::json::array();
+  m["counts"] = {{"train", 30}, {"val", 12}, {"test", 18}};
+  m["stats"] = {{"kind", "standard"},
+                {"mean", std::vector<float>(kD, 5.0f)},
+                {"std", std::vector<float>(kD, 1.4f)}};
+  mocap::WriteFileAtomic(dir + "/manifest.json", m.dump());
+  return dir;
+}
+
+std::string TrainTiny(const std::string& data, const std::string& name, ModelKind kind,
+                      const std::string& target = "style") {
+  style::ModelOptions o;
+  o.kind = kind;
+  o.hidden = 12;
+  o.code = 4;
+  o.style_code = 2;
+  o.prior_hidden = {8};
+  o.style_hidden = {8};
+  o.target = target;
+  style::TrainOptions t;
+  t.epochs = 3;
+  t.batch = 10;
+  t.lr = 5e-3;
+  t.seed = 3;
+  t.patience = 0;
+  const auto run = mocap_test::TempDir(name);
+  fs::remove_all(run);
+  style::Train(data, run, o, t);
+  return run;
+}
+
+struct Fixture {
+  std::string data, svae, model1, model2, style_clf, content_clf;
+};
+
+const Fixture& Shared() {
+  static const Fixture f = [] {
+    Fixture x;
+    x.data = MakeEvalWindows("eval_data");
+    x.svae = TrainTiny(x.data, "eval_svae", ModelKind::kSvae);
+    x.model1 = TrainTiny(x.data, "eval_model1", ModelKind::kModel1);
+    x.model2 = TrainTiny(x.data, "eval_model2", ModelKind::kModel2);
+    x.style_clf = TrainTiny(x.data, "eval_style_clf", ModelKind::kClassifier, "style");
+    x.content_clf = TrainTiny(x.data, "eval_content_clf", ModelKind::kClassifier, "content");
+    return x;
+  }();
+  return f;
+}
+
+style::EvalOptions Small(std::uint64_t seed) {
+  style::EvalOptions e;
+  e.n_generate = 30;
+  e.n_test = 18;
+  e.seed = seed;
+  e.compute.threads = 2;
+  return e;
+}
+
+bool FiniteJson(const nlohmann::json& j, const char* key) {
+  return j.contains(key) && j[key].is_number() && std::isfinite(j[key].get<double>());
+}
+
+TEST(Eval, ReportHasEveryNumberFiniteAndInRange) {
+  const auto& f = Shared();
+  const auto data = style::LoadWindows(f.data);
+  const auto ev =
+      style::Evaluate(data, {f.svae, f.model1, f.model2}, f.style_clf, f.content_clf, Small(5));
+  ASSERT_EQ(ev.models.size(), 3u);
+  EXPECT_EQ(ev.likelihood_every, 1);  // T = 10: max(1, T / 10)
+  EXPECT_EQ(ev.test_windows, 18);
+  EXPECT_EQ(ev.truth_windows, 30);
+  const auto j = nlohmann::json::parse(style::EvaluationJson(ev));
+  for (const char* k : {"data", "protocol", "style_classifier", "content_classifier", "models"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  const double st = j["style_classifier"]["true"]["accuracy"];
+  EXPECT_GE(st, 0.0);
+  EXPECT_LE(st, 1.0);
+  for (const auto& m : j["models"]) {
+    for (const char* k :
+         {"g2t", "t2g", "reconstruction_mse", "style_accuracy_true", "content_accuracy_true"})
+      EXPECT_TRUE(FiniteJson(m, k)) << m["kind"] << " " << k;
+    EXPECT_TRUE(FiniteJson(m["parzen"], "mean"));
+    EXPECT_TRUE(FiniteJson(m["parzen"], "std"));
+    EXPECT_GE(m["g2t"].get<double>(), 0.0);
+    if (m["kind"] == "svae") {
+      EXPECT_TRUE(m["style_accuracy_transfer"].is_null());
+      continue;
+    }
+    for (const char* k : {"style_accuracy_transfer", "content_accuracy_transfer"}) {
+      ASSERT_TRUE(FiniteJson(m, k)) << m["kind"] << " " << k;
+      EXPECT_GE(m[k].get<double>(), 0.0);
+      EXPECT_LE(m[k].get<double>(), 1.0);
+    }
+    EXPECT_EQ(m["style_transfer"]["total"], 18);
+  }
+  EXPECT_EQ(j["models"][2]["style_code"], 2);
+  // Files.
+  const auto out = mocap_test::TempDir("eval_out");
+  const auto files = style::WriteEvaluation(out, ev);
+  for (const std::string& name :
+       {std::string("eval.json"), std::string("eval.md"), std::string("style_confusion_true.png"),
+        std::string("content_confusion_true.png"), ev.models[2].name + "_style_accuracy.png",
+        ev.models[1].name + "_content_confusion.png"})
+    EXPECT_TRUE(fs::exists(fs::path(out) / name)) << name;
+  EXPECT_FALSE(fs::exists(fs::path(out) / (ev.models[0].name + "_style_accuracy.png")));
+  EXPECT_NE(style::EvaluationTable(ev).find("model2 (2-dim)"), std::string::npos);
+}
+
+TEST(Eval, SameSeedSameNumbers) {
+  const auto& f = Shared();
+  const auto data = style::LoadWindows(f.data);
+  const auto a = style::Evaluate(data, {f.model2, f.model1}, f.style_clf, f.content_clf, Small(9));
+  auto opts = Small(9);
+  opts.compute.threads = 1;  // the thread count changes nothing either
+  const auto b = style::Evaluate(data, {f.model2, f.model1}, f.style_clf, f.content_clf, opts);
+  EXPECT_EQ(style::EvaluationJson(a), style::EvaluationJson(b));
+}
+
+TEST(Eval, ClearErrors) {
+  const auto& f = Shared();
+  const auto data = style::LoadWindows(f.data);
+  // A generative run as classifier, a content classifier as the style one, a classifier as a
+  // model, a missing run.
+  EXPECT_THROW(style::Evaluate(data, {f.svae}, f.model1, f.content_clf, Small(1)), mocap::Error);
+  EXPECT_THROW(style::Evaluate(data, {f.svae}, f.content_clf, f.content_clf, Small(1)),
+               mocap::Error);
+  EXPECT_THROW(style::Evaluate(data, {f.style_clf}, f.style_clf, f.content_clf, Small(1)),
+               mocap::Error);
+  EXPECT_THROW(style::Evaluate(data, {f.svae + "_missing"}, f.style_clf, f.content_clf, Small(1)),
+               mocap::Error);
+  // A run whose window length differs from the data's.
+  auto other = data;
+  other.window = kT / 2;
+  try {
+    style::Evaluate(other, {f.svae}, f.style_clf, f.content_clf, Small(1));
+    FAIL();
+  } catch (const mocap::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("window"), std::string::npos) << e.what();
+  }
+  auto bad = Small(1);
+  bad.n_generate = 2;
+  EXPECT_THROW(style::Evaluate(data, {f.svae}, f.style_clf, f.content_clf, bad), mocap::UsageError);
+}
+
+TEST(Eval, PerWindowStyleCodesMatchOneSharedCode) {
+  const auto& f = Shared();
+  const auto m = style::Model::Load(f.model2);
+  const auto data = style::LoadWindows(f.data);
+  const auto codes = m.StyleCodes(data.test.windows);
+  const std::vector<float> one(codes.begin() + 2, codes.begin() + 4);  // window 1's code
+  std::vector<float> many;
+  for (std::int64_t i = 0; i < data.test.count; ++i)
+    many.insert(many.end(), one.begin(), one.end());
+  const auto a = m.TransferToCode(data.test.windows, one);
+  const auto b = m.TransferToCode(data.test.windows, many);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i], b[i]) << i;
+  EXPECT_THROW(m.TransferToCode(data.test.windows, std::vector<float>(3, 0.0f)), mocap::UsageError);
+}
+
+TEST(Eval, ParzenOfTheTestSetUnderItselfBeatsNoise) {
+  // A "model" that generates the test set itself against one that generates uniform noise.
+  const auto dir = MakeEvalWindows("eval_parzen_truth");
+  const auto data = style::LoadWindows(dir);
+  auto test = data.test.windows;
+  data.normalizer.Normalize(test.data(), data.test.count * kT);
+  const auto t = style::FlattenWindows(test.data(), data.test.count, kT, kD, 1);
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<float> u(-3.0f, 3.0f);
+  style::RowMatrixXf noise(t.rows(), t.cols());
+  for (Eigen::Index i = 0; i < noise.size(); ++i) noise.data()[i] = u(rng);
+  const auto self = style::ParzenEvaluate(t, t);
+  const auto rand = style::ParzenEvaluate(noise, t);
+  EXPECT_GT(self.mean, rand.mean + 10.0);
+  EXPECT_TRUE(std::isfinite(rand.mean));
+}
+
+}  // namespace
