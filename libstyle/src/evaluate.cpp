@@ -387,9 +387,9 @@ std::string EvaluationMarkdown(const Evaluation& e) {
     << "Protocol: seed " << e.seed << "; " << e.n_generate
     << " windows generated from the prior; Parzen log-likelihood of " << e.parzen_test
     << " test windows, keeping every k-th frame with k = " << e.likelihood_every << " (" << frames
-    << " frames x " << e.dims << "), width by 3-fold CV over logspace(-1, 0, 10); G2T / T2G every "
-    << e.distance_every
-    << "th frame (Model1 / Model2: style-transferred test windows; SVAE / SAAE: prior samples). "
+    << " frames x " << e.dims
+    << "), width by 3-fold CV over logspace(-1, 0, 10); G2T / T2G with k = " << e.distance_every
+    << " (Model1 / Model2: style-transferred test windows; SVAE / SAAE: prior samples). "
        "Likelihood and distances on normalized windows; reconstruction MSE in physical units.\n\n"
     << "| run | model | epochs | Parzen LL (mean +- std) | width | G2T | T2G | style acc "
        "(transferred) | content acc (transferred) | rec. MSE |\n"
