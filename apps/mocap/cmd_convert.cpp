@@ -1,20 +1,26 @@
-// mocap convert IN OUT : BVH to BVH with a chosen rotation order, precision, scale and frames.
+// mocap convert IN... OUT : BVH to BVH with a chosen rotation order, precision, scale and
+// frames, or BVH to glTF 2.0 (.glb / .gltf + .bin), several inputs as one animation each.
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "command.h"
 #include "mocap/bvh.h"
 #include "mocap/error.h"
+#include "mocap/gltf.h"
 
 namespace mocap_cli {
 namespace {
 
 struct ConvertOptions {
-  std::string input;
-  std::string output;
-  std::string order;  // empty: keep each joint's channels as read
-  int precision = 0;  // 0: shortest exact
+  std::vector<std::string> files;  // inputs, then the output last
+  bool step = false;               // glTF: STEP interpolation
+  bool no_mesh = false;            // glTF: joints only
+  double units = 0;                // glTF: metres per file unit (0 = guess from the skeleton)
+  std::string order;               // empty: keep each joint's channels as read
+  int precision = 0;               // 0: shortest exact
   double scale = 1.0;
   std::string frames;  // "A:B", 1-based inclusive; "A:" or ":B" open-ended
 };
@@ -38,11 +44,13 @@ int ParseFrameNumber(const std::string& s, int fallback) {
   return v;
 }
 
-int RunConvert(const ConvertOptions& o, const Common& common) {
+// Reads one input and applies the frame range, scale and order options.
+mocap::BvhDocument ReadAndEdit(const std::string& input, const ConvertOptions& o,
+                               const Common& common) {
   mocap::Warnings warnings;
   mocap::BvhReadOptions ro;
   ro.warnings = &warnings;
-  mocap::BvhDocument doc = mocap::ReadBvhFile(o.input, ro);
+  mocap::BvhDocument doc = mocap::ReadBvhFile(input, ro);
   if (!common.quiet)
     for (const auto& w : warnings) std::cerr << "mocap: " << w.ToString() << "\n";
   if (!o.frames.empty()) {
@@ -65,25 +73,63 @@ int RunConvert(const ConvertOptions& o, const Common& common) {
     mocap::ToSkeletonMotion(doc, &sk, &m);
     doc = mocap::FromSkeletonMotion(sk, m, layout);
   }
-  if (EndsWith(o.output, ".glb") || EndsWith(o.output, ".gltf")) {
-    // glTF output goes here: ToSkeletonMotion(doc, ...) then the glTF exporter of
-    // mocap/gltf.h (written by its own helper). Until it is wired in, refuse clearly.
-    throw mocap::UsageError("convert: glTF output (" + o.output +
-                            ") is not wired in yet; write .bvh");
+  return doc;
+}
+
+bool SameHierarchy(const mocap::Skeleton& a, const mocap::Skeleton& b) {
+  return a.names == b.names && a.parents == b.parents;
+}
+
+int RunConvert(const ConvertOptions& o, const Common& common) {
+  const std::vector<std::string> inputs(o.files.begin(), o.files.end() - 1);
+  const std::string& output = o.files.back();
+  const bool gltf = EndsWith(output, ".glb") || EndsWith(output, ".gltf");
+  if (!gltf && inputs.size() != 1)
+    throw mocap::UsageError("convert: several inputs need a .glb or .gltf output");
+  if (!gltf) {
+    mocap::BvhWriteOptions wo;
+    wo.precision = o.precision;
+    mocap::WriteBvhFile(ReadAndEdit(inputs[0], o, common), output, wo);
+    return kOk;
   }
-  mocap::BvhWriteOptions wo;
-  wo.precision = o.precision;
-  mocap::WriteBvhFile(doc, o.output, wo);
+  // glTF: one skeleton, one animation per input (named after the file).
+  mocap::Skeleton skeleton;
+  std::vector<mocap::GltfClip> clips;
+  for (const auto& in : inputs) {
+    mocap::Skeleton sk;
+    mocap::GltfClip clip;
+    mocap::ToSkeletonMotion(ReadAndEdit(in, o, common), &sk, &clip.motion);
+    clip.name = in == "-" ? "stdin" : std::filesystem::path(in).stem().string();
+    if (clips.empty()) {
+      skeleton = sk;
+    } else if (!SameHierarchy(sk, skeleton)) {
+      throw mocap::Error(in + ": its hierarchy differs from " + inputs[0] +
+                         "'s; one glTF file holds one skeleton");
+    }
+    clips.push_back(std::move(clip));
+  }
+  mocap::GltfOptions go;
+  go.units_to_metres = o.units > 0 ? o.units : mocap::GuessUnitsToMetres(skeleton);
+  if (o.step) go.interpolation = mocap::GltfInterpolation::kStep;
+  go.mesh = !o.no_mesh;
+  mocap::ExportGltfFile(output, skeleton, clips, go);
+  if (!common.quiet)
+    std::cerr << "wrote " << output << ": " << clips.size() << " animation"
+              << (clips.size() == 1 ? "" : "s") << ", " << skeleton.num_joints()
+              << " joints, units x" << go.units_to_metres << " to metres\n";
   return kOk;
 }
 
 const Registrar reg(12, [](CLI::App& app, Common& common) {
   auto opts = std::make_shared<ConvertOptions>();
   auto* sub = app.add_subcommand("convert",
-                                 "Rewrite a BVH file: rotation order, precision, "
-                                 "scale, frame range");
-  sub->add_option("input", opts->input, "input BVH ('-' = standard input)")->required();
-  sub->add_option("output", opts->output, "output BVH ('-' = standard output)")->required();
+                                 "Rewrite a BVH file (rotation order, precision, "
+                                 "scale, frame range) or export BVH to glTF 2.0");
+  sub->add_option("files", opts->files,
+                  "input BVH file(s) ('-' = standard input), then the output: .bvh ('-' = "
+                  "standard output), .glb or .gltf (several inputs: one animation each)")
+      ->required()
+      ->expected(2, 1 << 20);
   sub->add_option("--order", opts->order,
                   "rewrite every joint's rotation channels in this Euler order (XYZ, XZY, YXZ, "
                   "YZX, ZXY, ZYX); angles stay continuous between frames");
@@ -94,10 +140,17 @@ const Registrar reg(12, [](CLI::App& app, Common& common) {
                   "multiply offsets and translations (e.g. 0.01 for cm to m)")
       ->check(CLI::PositiveNumber);
   sub->add_option("--frames", opts->frames, "keep frames A:B (1-based, inclusive; A: or :B)");
+  sub->add_flag("--step", opts->step, "glTF: STEP interpolation (default LINEAR)");
+  sub->add_flag("--no-mesh", opts->no_mesh, "glTF: joints only, no skinned body");
+  sub->add_option("--units", opts->units,
+                  "glTF: metres per file unit (default: guessed, 0.01 for centimetre skeletons)")
+      ->check(CLI::PositiveNumber);
   sub->add_flag("-q,--quiet", common.quiet, "no warnings");
   sub->footer(
       "Examples:\n  mocap convert in.bvh out.bvh --order ZXY --precision 6\n"
-      "  mocap convert in.bvh - --frames 1:100 --scale 0.01 | mocap info -");
+      "  mocap convert in.bvh - --frames 1:100 --scale 0.01 | mocap info -\n"
+      "  mocap convert walk.bvh run.bvh character.glb   # one animation per input\n"
+      "glTF output: metres, Y up, a skinned body per bone, one node per joint.");
   return Command{sub, [opts, &common] { return RunConvert(*opts, common); }};
 });
 
