@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages the project builds and tests with, only those missing.
-# Usage: scripts/deps.sh [--oracles]   (--oracles adds the outside tools some tests compare with)
+# Usage: scripts/deps.sh
 set -euo pipefail
 pkgs=(build-essential cmake ninja-build pkg-config zstd python3 python3-numpy
       libeigen3-dev libglm-dev libtinygltf-dev libcli11-dev libgtest-dev nlohmann-json3-dev
@@ -8,13 +8,18 @@ pkgs=(build-essential cmake ninja-build pkg-config zstd python3 python3-numpy
       # sanitizer and fuzzing runtimes for the ASan/UBSan build and the fuzz target
       clang-14 libclang-rt-14-dev
       # peers the benchmarks and oracle tests compare against
-      libassimp-dev assimp-utils python3-torch nodejs npm
+      libassimp-dev assimp-utils python3-torch
       # headless browser for the glTF viewer check (three.js in Chromium)
       chromium)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+# Node.js and npm run the glTF validator and viewer check. Any node of version 18 or later will
+# do: a machine may already have one from elsewhere (whose npm conflicts with Debian's package),
+# so ask Debian only when the commands are absent.
+command -v node >/dev/null || missing+=(nodejs)
+command -v npm >/dev/null || missing+=(npm)
 if ((${#missing[@]})); then
   echo "deps: installing ${missing[*]}" >&2
   SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
