@@ -16,6 +16,7 @@
 #include "mocap/npy.h"
 #include "mocap/retarget.h"
 #include "style/model.h"
+#include "style_clip.h"
 
 namespace mocap_cli {
 namespace {
@@ -27,41 +28,6 @@ struct TransferCli {
   int hop = 0;
   bool no_pin = false;
 };
-
-bool EndsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() &&
-         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
-// A clip as frames x D row-major values, from a BVH (through the model's feature layout) or
-// from an .npy of T x D physical feature values.
-struct Clip {
-  std::vector<float> values;
-  int frames = 0;
-  mocap::FeatureClip features;  // BVH input only (root path and start for the way back)
-};
-
-Clip ReadClip(const std::string& path, const style::ModelInfo& info) {
-  Clip c;
-  if (EndsWith(path, ".npy")) {
-    const auto a = mocap::ReadNpy(path);
-    if (a.type != mocap::NpyType::Float32 || a.shape.size() != 2 || a.shape[1] != info.dims)
-      throw mocap::Error(path + ": want float32 frames x " + std::to_string(info.dims));
-    c.frames = static_cast<int>(a.shape[0]);
-    c.values.assign(a.f32(), a.f32() + a.size());
-    return c;
-  }
-  mocap::PipelineOptions po;
-  po.features.layout = mocap::ParseLayout(info.layout);
-  po.fps = info.fps;
-  c.features = mocap::BvhToFeatures(path, po);
-  c.frames = c.features.num_frames();
-  c.values.resize(static_cast<std::size_t>(c.frames) * info.dims);
-  for (int f = 0; f < c.frames; ++f)
-    for (int d = 0; d < info.dims; ++d)
-      c.values[static_cast<std::size_t>(f) * info.dims + d] = c.features.frames(f, d);
-  return c;
-}
 
 int RunTransfer(const TransferCli& o, const Common& common) {
   const auto model = style::Model::Load(o.run);
