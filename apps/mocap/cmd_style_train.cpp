@@ -163,6 +163,9 @@ const Registrar reg(60, [](CLI::App& app, Common& common) {
       ->capture_default_str();
   sub->add_option("--w-style-cls", o->m.w_style_cls, "Model2 style classifier weight")
       ->capture_default_str();
+  sub->add_option("--w-cycle", o->m.w_cycle,
+                  "Model2 transfer-consistency weight (beyond the paper; default 0 = off)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_flag("--json", common.json, "print a JSON summary on stdout (no progress bar)");
   sub->add_flag("-q,--quiet", common.quiet, "no progress bar");
   sub->footer(

@@ -26,6 +26,7 @@ std::string ToJson(const RunMeta& m) {
                 {"w_prior", o.w_prior},
                 {"w_style_adv", o.w_style_adv},
                 {"w_style_cls", o.w_style_cls},
+                {"w_cycle", o.w_cycle},
                 {"target", o.target}};
   const auto& t = m.train;
   j["train"] = {
@@ -80,6 +81,7 @@ RunMeta RunMetaFromJson(const std::string& text, const std::string& source) {
     m.model.w_prior = o.at("w_prior").get<double>();
     m.model.w_style_adv = o.at("w_style_adv").get<double>();
     m.model.w_style_cls = o.at("w_style_cls").get<double>();
+    m.model.w_cycle = o.value("w_cycle", 0.0);  // absent in checkpoints before it existed
     m.model.target = o.at("target").get<std::string>();
     const auto& t = j.at("train");
     m.train.epochs = t.at("epochs").get<int>();

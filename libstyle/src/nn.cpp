@@ -346,6 +346,19 @@ Losses ComputeLosses(SequenceModel& model, const torch::Tensor& x, const torch::
   const auto c_style = LabelledCrossEntropy(model->c_style->forward(codes.style), style);
   l.terms.emplace_back("c_style", c_style);
   l.total = l.total + o.w_style_cls * c_style;
+  if (o.w_cycle > 0) {
+    // Transfer consistency: (c_i, s_perm(i)) decoded and encoded again must give back c_i and a
+    // style code read as window perm(i)'s style. Without it the decoder can ignore s when c
+    // still carries style, and transfer changes nothing.
+    const auto perm = gen ? torch::randperm(batch, *gen, torch::kLong) : torch::randperm(batch);
+    const auto y = model->Decode(codes.code, codes.style.index_select(0, perm), x.size(1));
+    const auto again = model->Encode(y, false, gen);
+    const auto cycle =
+        (again.code - codes.code.detach()).pow(2).mean() +
+        LabelledCrossEntropy(model->c_style->forward(again.style), style.index_select(0, perm));
+    l.terms.emplace_back("cycle", cycle);
+    l.total = l.total + o.w_cycle * cycle;
+  }
   return l;
 }
 

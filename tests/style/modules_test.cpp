@@ -196,6 +196,39 @@ TEST(SequenceModel, EachKindOverfitsAFewWindows) {
   }
 }
 
+TEST(SequenceModel, CycleTermIsOffByDefaultAndFallsWhenTrained) {
+  torch::Tensor x, s, c;
+  Batch(&x, &s, &c);
+  auto gen = at::make_generator<at::CPUGeneratorImpl>(4);
+  auto has_cycle = [](const style::nn::Losses& l) {
+    for (const auto& t : l.terms)
+      if (t.first == "cycle") return true;
+    return false;
+  };
+  torch::manual_seed(5);
+  auto o = Tiny(ModelKind::kModel2);
+  style::nn::SequenceModel plain(o, Shape());
+  EXPECT_FALSE(has_cycle(style::nn::ComputeLosses(plain, x, s, c, &gen, true)));
+  o.w_cycle = 1;
+  o.w_velocity = 1;
+  style::nn::SequenceModel m(o, Shape());
+  torch::optim::Adam opt(m->parameters(), torch::optim::AdamOptions(1e-2));
+  double first = 0, last = 0;
+  for (int step = 0; step < 150; ++step) {
+    auto l = style::nn::ComputeLosses(m, x, s, c, &gen, true);
+    ASSERT_TRUE(has_cycle(l));
+    opt.zero_grad();
+    l.total.backward();
+    opt.step();
+    double v = 0;
+    for (const auto& t : l.terms)
+      if (t.first == "cycle") v = t.second.item<double>();
+    if (step == 0) first = v;
+    last = v;
+  }
+  EXPECT_LT(last, first / 3) << "first " << first << " last " << last;
+}
+
 TEST(Discriminators, LearnWhileTheEncoderGetsTheReversedGradient) {
   // One SGD step on D_a alone lowers its loss on the same batch; one on the encoder alone
   // raises it (the encoder moves its codes towards what D_a calls "prior").

@@ -36,11 +36,16 @@ struct ModelOptions {
   std::vector<int> style_hidden = {100};      // the style discriminator/classifier hidden layers
   // Loss weights. The adversarial weights scale the reversed gradient that reaches the encoder
   // (gradient reversal layer); the discriminators themselves learn at full rate.
-  double w_rec = 1.0;            // reconstruction (mean squared error)
-  double w_velocity = 100;       // velocity (frame-to-frame difference) error, times w_rec
-  double w_prior = 0.001;        // prior adversary (SAAE, Model1, Model2) or KL term (SVAE)
-  double w_style_adv = 0.0005;   // style discriminator on the content code, reversed
-  double w_style_cls = 1.0;      // Model2's style classifier on the style code (normal gradient)
+  double w_rec = 1.0;           // reconstruction (mean squared error)
+  double w_velocity = 100;      // velocity (frame-to-frame difference) error, times w_rec
+  double w_prior = 0.001;       // prior adversary (SAAE, Model1, Model2) or KL term (SVAE)
+  double w_style_adv = 0.0005;  // style discriminator on the content code, reversed
+  double w_style_cls = 1.0;     // Model2's style classifier on the style code (normal gradient)
+  // Model2 transfer consistency (beyond the paper; 0 = off, as the paper): decode each window's
+  // content code with another window's style code, encode the result again, and penalize a
+  // content code that does not come back and a style code the classifier does not read as the
+  // partner's style. Makes the decoder use the style code. Default 0.
+  double w_cycle = 0.0;
   std::string target = "style";  // classifier only: "style" or "content"
   void Validate() const;         // throws mocap::UsageError
 };
