@@ -1,0 +1,112 @@
+#!/usr/bin/env bash
+# The main job, end to end (README's first command): installs what is missing, builds, then
+#   synthesize labelled sample motion (or take --data DIR, your own BVH folder)
+#   -> 70-number feature windows -> train a small Model2 and a style classifier
+#   -> transfer a sad walk into a proud one (and two more pairs) -> BVH + GLB
+#   -> PNG filmstrips (content | style | result) -> the style classifier's verdict.
+# Usage: scripts/demo.sh [--data DIR] [--out DIR] [--minutes M] [--no-build]
+#   --minutes: training budget of Model2 (default 1.5; the classifier gets a third of it).
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+data=""; out="$here/build/demo"; minutes=1.5; build=1
+while (($#)); do
+  case "$1" in
+    --data) data=$(cd "$2" && pwd); shift 2 ;;
+    --out) out="$2"; shift 2 ;;
+    --minutes) minutes="$2"; shift 2 ;;
+    --no-build) build=0; shift ;;
+    -h|--help) sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "demo: unknown option $1 (try --help)" >&2; exit 2 ;;
+  esac
+done
+cd "$here"
+if ((build)); then
+  bash scripts/deps.sh
+  bash scripts/build.sh
+fi
+mocap="$here/build/bin/mocap"
+[ -x "$mocap" ] || { echo "demo: $mocap is missing; run without --no-build" >&2; exit 1; }
+start=$(date +%s)
+rm -rf "$out"; mkdir -p "$out/out"
+step() { printf '\n== %s (%ds)\n' "$1" $(( $(date +%s) - start )); }
+
+if [ -z "$data" ]; then
+  step "synthesize sample motion (walk, run, wave, turn x proud, sad, tired, angry)"
+  "$mocap" synth -o "$out/samples" --seed 1
+  data="$out/samples"
+  window=30; stride=5
+else
+  window=60; stride=10
+fi
+
+step "feature windows (positions70, ${window} frames, stride ${stride}, 30 fps)"
+"$mocap" windows "$data" -o "$out/windows" --window "$window" --stride "$stride" --fps 30 --seed 1
+
+clf_minutes=$(awk -v m="$minutes" 'BEGIN { printf "%.2f", m / 3 }')
+step "train the style classifier (budget ${clf_minutes} min)"
+"$mocap" train --model classifier --target style --data "$out/windows" -o "$out/runs/style-clf" \
+  --batch 64 --epochs 40 --time-budget "$clf_minutes" --seed 1 --quiet
+step "train Model2 (budget ${minutes} min)"
+"$mocap" train --model model2 --data "$out/windows" -o "$out/runs/model2" \
+  --batch 32 --lr 0.003 --hidden 64 --code 8 --style-dim 3 --w-style-adv 1 --w-cycle 1 --patience 0 \
+  --epochs 1000 --time-budget "$minutes" --seed 1 --quiet
+
+# Pairs: (content clip, style clip, target style) from the test split of the windows folder.
+pairs=$(python3 - "$out/windows/manifest.json" <<'PY'
+import json, sys
+m = json.load(open(sys.argv[1]))
+names = m["labels"]["style"]
+test = [c for c in m["clips"] if c["split"] == "test"] or m["clips"]
+def first(content, style):
+    for c in test:
+        if (content is None or c["content"] == content) and names[c["style"]] == style:
+            return c
+    return None
+wanted = [("sad", "proud"), ("tired", "angry"), ("proud", "sad")]
+done = 0
+for src, dst in wanted:
+    for c in test:
+        if names[c["style"]] != src:
+            continue
+        s = first(c["content"], dst)
+        if s:
+            print(c["file"], s["file"], dst)
+            done += 1
+            break
+if done == 0:  # a user's data without these style names: any two styles of one content
+    for c in test:
+        s = next((d for d in test if d["content"] == c["content"] and d["style"] != c["style"]), None)
+        if s:
+            print(c["file"], s["file"], names[s["style"]])
+            break
+PY
+)
+[ -n "$pairs" ] || { echo "demo: no content/style pair found in the test split" >&2; exit 1; }
+
+step "transfer, export and render"
+verdicts=()
+while read -r content style target; do
+  [ -n "$content" ] || continue
+  cpath=$(find "$data" -name "$content" -print -quit); spath=$(find "$data" -name "$style" -print -quit)
+  name="${content%.bvh}__to__${target}"
+  "$mocap" transfer "$out/runs/model2" --content "$cpath" --style "$spath" -o "$out/out/$name.bvh" --quiet
+  "$mocap" convert "$out/out/$name.bvh" "$out/out/$name.glb" --quiet
+  "$mocap" render "$cpath" "$spath" "$out/out/$name.bvh" -o "$out/out/$name.png" --frames 6 \
+    --label content --label "style ($target)" --label result --quiet
+  verdict=$("$mocap" classify "$out/runs/style-clf" "$out/out/$name.bvh" | sed 's/^[^:]*: //')
+  verdicts+=("$name.bvh  target $target  ->  classifier says $verdict")
+done <<< "$pairs"
+
+step "done"
+echo "style classifier's verdict on the transferred clips:"
+for v in "${verdicts[@]}"; do echo "  $v"; done
+cat <<EOF_OUT
+
+outputs (in $out):
+  samples/ or your data   input BVH clips
+  windows/                feature windows (.npy + manifest.json; numpy.load reads them)
+  runs/model2/            Model2 checkpoint, log.csv, loss.png
+  runs/style-clf/         style classifier checkpoint, log.csv, loss.png
+  out/*.bvh, out/*.glb    transferred motion as BVH and glTF (open the .glb in any viewer)
+  out/*.png               filmstrips: content | style | result
+EOF_OUT
