@@ -62,12 +62,14 @@ def first(content, style):
         if (content is None or c["content"] == content) and names[c["style"]] == style:
             return c
     return None
-wanted = [("sad", "proud"), ("tired", "angry"), ("proud", "sad")]
+contents = m["labels"]["content"]
+# (preferred content, source style, target style): a sad walk made proud, and two more.
+wanted = [("walk", "sad", "proud"), ("run", "tired", "angry"), ("wave", "proud", "sad")]
 done = 0
-for src, dst in wanted:
-    for c in test:
-        if names[c["style"]] != src:
-            continue
+for want, src, dst in wanted:
+    cands = sorted((c for c in test if names[c["style"]] == src),
+                   key=lambda c: contents[c["content"]] != want)
+    for c in cands:
         s = first(c["content"], dst)
         if s:
             print(c["file"], s["file"], dst)
