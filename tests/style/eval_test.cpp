@@ -3,6 +3,7 @@
 // truth of the likelihood with the metrics directly.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -218,6 +219,34 @@ TEST(Eval, PerWindowStyleCodesMatchOneSharedCode) {
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i], b[i]) << i;
   EXPECT_THROW(m.TransferToCode(data.test.windows, std::vector<float>(3, 0.0f)), mocap::UsageError);
+}
+
+TEST(EvalCli, TableJsonFilesAndExitCodes) {
+  const auto bin = mocap_test::MocapBinary();
+  if (!fs::exists(bin)) GTEST_SKIP() << bin << " not built";
+  const auto& f = Shared();
+  const auto out = mocap_test::TempDir("eval_cli") + "/out";
+  const std::string args = " --data " + f.data + " --style-classifier " + f.style_clf +
+                           " --content-classifier " + f.content_clf + " --n-generate 20";
+  std::string text;
+  ASSERT_EQ(mocap_test::Run(bin + " eval " + f.svae + " " + f.model2 + args + " -q -o " + out,
+                            &text, false),
+            0)
+      << text;
+  EXPECT_NE(text.find("model2 (2-dim)"), std::string::npos) << text;
+  EXPECT_TRUE(fs::exists(out + "/eval.json"));
+  ASSERT_EQ(mocap_test::Run(bin + " eval " + f.model1 + args + " --json", &text, false), 0);
+  EXPECT_EQ(nlohmann::json::parse(text)["models"][0]["kind"], "model1");
+  // Bad input (1), one line: a generative run as the style classifier.
+  EXPECT_EQ(mocap_test::Run(bin + " eval " + f.svae + " --data " + f.data + " --style-classifier " +
+                                f.svae + " --content-classifier " + f.content_clf + " -q",
+                            &text),
+            1);
+  EXPECT_NE(text.find("not a classifier"), std::string::npos) << text;
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << text;
+  // Usage (2): a missing classifier, a bad split.
+  EXPECT_EQ(mocap_test::Run(bin + " eval " + f.svae + " --data " + f.data, &text), 2);
+  EXPECT_EQ(mocap_test::Run(bin + " eval " + f.svae + args + " --split train", &text), 2);
 }
 
 TEST(Eval, ParzenOfTheTestSetUnderItselfBeatsNoise) {
