@@ -6,9 +6,10 @@ set(MOCAP_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "the s
 set(MOCAP_BANDAI_DIR "${CMAKE_SOURCE_DIR}/build/data/Bandai-Namco-Research-Motiondataset-2/data"
     CACHE PATH "unpacked Bandai-Namco dataset-2 clips (scripts/unpack-data.sh)")
 
-add_library(mocap_test_support STATIC support/test_support.cpp)
+add_library(mocap_test_support STATIC support/test_support.cpp support/sinusoid_windows.cpp)
 target_include_directories(mocap_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mocap_test_support PUBLIC mocap::mocap GTest::gtest PRIVATE mocap_warnings)
+target_link_libraries(mocap_test_support PUBLIC mocap::mocap GTest::gtest
+                      PRIVATE nlohmann_json::nlohmann_json mocap_warnings)
 target_compile_definitions(mocap_test_support PRIVATE
   MOCAP_SHARED_DATA_DIR="${MOCAP_SHARED_DATA_DIR}" MOCAP_BANDAI_DIR="${MOCAP_BANDAI_DIR}"
   MOCAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}" MOCAP_BINARY_DIR="${CMAKE_BINARY_DIR}")

@@ -15,6 +15,7 @@
 #include "style/data.h"
 #include "style/model.h"
 #include "style/trainer.h"
+#include "support/sinusoid_windows.h"
 #include "support/test_support.h"
 
 namespace {
@@ -22,51 +23,10 @@ namespace {
 namespace fs = std::filesystem;
 using style::ModelKind;
 
-constexpr int kT = 10, kD = 6;
-
-// Sinusoids: the style sets the frequency, the content the phase; physical units around 5.
-void WriteSplit(const std::string& dir, const std::string& split, int n, int seed) {
-  fs::create_directories(dir + "/" + split);
-  std::vector<float> w(static_cast<std::size_t>(n) * kT * kD);
-  std::vector<std::int32_t> labels(2 * n), prov(2 * n, 0);
-  for (int i = 0; i < n; ++i) {
-    const int s = (i + seed) % 3, c = (i / 3 + seed) % 2;
-    labels[2 * i] = c;
-    labels[2 * i + 1] = s;
-    for (int t = 0; t < kT; ++t)
-      for (int j = 0; j < kD; ++j)
-        w[(static_cast<std::size_t>(i) * kT + t) * kD + j] =
-            5.0f +
-            2.0f * static_cast<float>(std::sin(0.25 * (1 + s) * t + 0.5 * j + 1.3 * c + 0.1 * i));
-  }
-  mocap::WriteNpy(dir + "/" + split + "/windows.npy", mocap::NpyType::Float32, {n, kT, kD},
-                  w.data());
-  mocap::WriteNpy(dir + "/" + split + "/labels.npy", mocap::NpyType::Int32, {n, 2}, labels.data());
-  mocap::WriteNpy(dir + "/" + split + "/provenance.npy", mocap::NpyType::Int32, {n, 2},
-                  prov.data());
-}
+constexpr int kT = mocap_test::kSinusoidT, kD = mocap_test::kSinusoidD;
 
 std::string MakeWindows(const std::string& name) {
-  const auto dir = mocap_test::TempDir(name);
-  WriteSplit(dir, "train", 24, 0);
-  WriteSplit(dir, "val", 9, 1);
-  nlohmann::json m = {{"format", "mocap-windows"},
-                      {"version", 1},
-                      {"layout", "synthetic"},
-                      {"layout_version", 1},
-                      {"fps", 30.0},
-                      {"window", kT},
-                      {"stride", 5},
-                      {"dims", kD},
-                      {"seed", 1}};
-  m["labels"] = {{"content", {"walk", "run"}}, {"style", {"calm", "happy", "angry"}}};
-  m["clips"] = nlohmann::json::array();
-  m["counts"] = {{"train", 24}, {"val", 9}, {"test", 0}};
-  m["stats"] = {{"kind", "standard"},
-                {"mean", std::vector<float>(kD, 5.0f)},
-                {"std", std::vector<float>(kD, 1.4f)}};
-  mocap::WriteFileAtomic(dir + "/manifest.json", m.dump());
-  return dir;
+  return mocap_test::MakeSinusoidWindows(name, 24, 9, 0, 0.1);
 }
 
 style::ModelOptions Tiny(ModelKind kind) {
