@@ -4,18 +4,22 @@
 #   -> 70-number feature windows -> train a small Model2 and a style classifier
 #   -> transfer a sad walk into a proud one (and two more pairs) -> BVH + GLB
 #   -> PNG filmstrips (content | style | result) -> the style classifier's verdict.
-# Usage: scripts/demo.sh [--data DIR] [--out DIR] [--minutes M] [--no-build]
+# Usage: scripts/demo.sh [--data DIR] [--out DIR] [--minutes M | --steps N] [--no-build] [--mocap BIN]
 #   --minutes: training budget of Model2 (default 1.5; the classifier gets a third of it).
+#   --steps: train Model2 for exactly N steps instead (the classifier N/3): same result on
+#            any machine, for tests.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
-data=""; out="$here/build/demo"; minutes=1.5; build=1
+data=""; out="$here/build/demo"; minutes=1.5; build=1; steps=0; mocap=""
 while (($#)); do
   case "$1" in
     --data) data=$(cd "$2" && pwd); shift 2 ;;
     --out) out="$2"; shift 2 ;;
     --minutes) minutes="$2"; shift 2 ;;
+    --steps) steps="$2"; shift 2 ;;
     --no-build) build=0; shift ;;
-    -h|--help) sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --mocap) mocap="$2"; build=0; shift 2 ;;
+    -h|--help) sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "demo: unknown option $1 (try --help)" >&2; exit 2 ;;
   esac
 done
@@ -24,7 +28,7 @@ if ((build)); then
   bash scripts/deps.sh
   bash scripts/build.sh
 fi
-mocap="$here/build/bin/mocap"
+[ -n "$mocap" ] || mocap="$here/build/bin/mocap"
 [ -x "$mocap" ] || { echo "demo: $mocap is missing; run without --no-build" >&2; exit 1; }
 start=$(date +%s)
 rm -rf "$out"; mkdir -p "$out/out"
@@ -42,14 +46,19 @@ fi
 step "feature windows (positions70, ${window} frames, stride ${stride}, 30 fps)"
 "$mocap" windows "$data" -o "$out/windows" --window "$window" --stride "$stride" --fps 30 --seed 1
 
-clf_minutes=$(awk -v m="$minutes" 'BEGIN { printf "%.2f", m / 3 }')
-step "train the style classifier (budget ${clf_minutes} min)"
+if ((steps > 0)); then
+  clf_limit=(--max-steps $((steps / 3))); m2_limit=(--max-steps "$steps"); what="$steps steps"
+else
+  clf_limit=(--time-budget "$(awk -v m="$minutes" 'BEGIN { printf "%.2f", m / 3 }')")
+  m2_limit=(--time-budget "$minutes"); what="$minutes min"
+fi
+step "train the style classifier"
 "$mocap" train --model classifier --target style --data "$out/windows" -o "$out/runs/style-clf" \
-  --batch 64 --epochs 40 --time-budget "$clf_minutes" --seed 1 --quiet
-step "train Model2 (budget ${minutes} min)"
+  --batch 64 --epochs 40 "${clf_limit[@]}" --seed 1 --threads 1 --quiet
+step "train Model2 ($what)"
 "$mocap" train --model model2 --data "$out/windows" -o "$out/runs/model2" \
   --batch 32 --lr 0.003 --hidden 64 --code 8 --style-dim 3 --w-style-adv 1 --w-cycle 1 --patience 0 \
-  --epochs 1000 --time-budget "$minutes" --seed 1 --quiet
+  --epochs 1000 "${m2_limit[@]}" --seed 1 --threads 1 --quiet
 
 # Pairs: (content clip, style clip, target style) from the test split of the windows folder.
 pairs=$(python3 - "$out/windows/manifest.json" <<'PY'

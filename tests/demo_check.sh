@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# End-to-end test of the main job (scripts/demo.sh) on the synthetic samples, with a fixed
+# number of training steps: every output exists and parses (BVH re-read by `mocap info`, GLB
+# checked by the Khronos validator where it is installed, PNG signature), and the style
+# classifier reads the sad walk made proud as proud.
+# Usage: demo_check.sh MOCAP_BINARY OUT_DIR [STEPS]
+set -euo pipefail
+mocap=$1; out=$2; steps=${3:-1600}
+here=$(cd "$(dirname "$0")/.." && pwd)
+rm -rf "$out"
+bash "$here/scripts/demo.sh" --mocap "$mocap" --out "$out" --steps "$steps" > "$out.log" 2>&1 || {
+  cat "$out.log"; echo "FAIL: demo.sh exited non-zero"; exit 1; }
+cat "$out.log"
+fail() { echo "FAIL: $*"; exit 1; }
+shopt -s nullglob
+bvh=("$out"/out/*.bvh); glb=("$out"/out/*.glb); png=("$out"/out/*.png)
+((${#bvh[@]} == 3)) || fail "expected 3 transferred BVH files, found ${#bvh[@]}"
+((${#glb[@]} == 3)) || fail "expected 3 GLB files, found ${#glb[@]}"
+((${#png[@]} == 3)) || fail "expected 3 filmstrips, found ${#png[@]}"
+"$mocap" info --quiet "${bvh[@]}" || fail "a transferred BVH does not read back"
+for p in "${png[@]}"; do
+  [ "$(head -c 8 "$p" | od -An -tx1 | tr -d ' \n')" = "89504e470d0a1a0a" ] || fail "$p is not a PNG"
+done
+for g in "${glb[@]}"; do [ "$(head -c 4 "$g")" = "glTF" ] || fail "$g is not a GLB"; done
+if command -v node >/dev/null && [ -d "$here/tools/node_modules/gltf-validator" ]; then
+  node "$here/tools/validate.mjs" "${glb[@]}" || fail "glTF validator findings"
+else
+  echo "note: glTF validator not installed; GLB files checked by signature only"
+fi
+walk=("$out"/out/synth_walk_sad_*__to__proud.bvh)
+((${#walk[@]} == 1)) || fail "no sad walk transferred to proud"
+"$mocap" classify "$out/runs/style-clf" "${walk[0]}" --expect proud ||
+  fail "the style classifier does not read the sad walk made proud as proud"
+echo "demo end to end: ok"
