@@ -11,6 +11,7 @@
 #include "mocap/bvh.h"
 #include "mocap/error.h"
 #include "mocap/features.h"
+#include "mocap/gltf.h"
 #include "mocap/io.h"
 #include "mocap/npy.h"
 #include "mocap/retarget.h"
@@ -133,7 +134,14 @@ int RunDecode(const DecodeCli& o, const Common& common) {
   const Skeleton sk = TargetSkeleton(LayoutTarget(layout));
   BvhChannelLayout bl;
   if (layout == Layout::Euler70) bl.rotation_order = fo.euler_order;
-  WriteBvhFile(FromSkeletonMotion(sk, motion, bl), o.out);
+  const bool gltf = o.out.size() > 4 && (o.out.rfind(".glb") == o.out.size() - 4 ||
+                                         o.out.rfind(".gltf") == o.out.size() - 5);
+  if (gltf) {
+    // The canonical skeletons are in metres, Y up, as glTF wants.
+    ExportGltfFile(o.out, sk, {GltfClip{fs::path(o.out).stem().string(), motion}}, GltfOptions{});
+  } else {
+    WriteBvhFile(FromSkeletonMotion(sk, motion, bl), o.out);
+  }
   if (common.json) {
     nlohmann::ordered_json j;
     j["out"] = o.out;
@@ -157,10 +165,12 @@ int RunDecode(const DecodeCli& o, const Common& common) {
 
 const Registrar reg(41, [](CLI::App& app, Common& common) {
   auto o = std::make_shared<DecodeCli>();
-  auto* sub = app.add_subcommand("decode", "One window of 70-number frames back to a BVH file");
+  auto* sub =
+      app.add_subcommand("decode", "One window of 70-number frames back to a BVH or glTF file");
   sub->add_option("input", o->input, "windows folder (mocap windows -o) or an .npy of frames")
       ->required();
-  sub->add_option("-o,--out", o->out, "output BVH ('-' = standard output)")->required();
+  sub->add_option("-o,--out", o->out, "output .bvh ('-' = standard output), .glb or .gltf")
+      ->required();
   sub->add_option("--split", o->split, "split of a windows folder: train, val, test")
       ->capture_default_str();
   sub->add_option("-i,--index", o->index, "window index")->capture_default_str();
@@ -173,6 +183,7 @@ const Registrar reg(41, [](CLI::App& app, Common& common) {
       "Examples:\n"
       "  mocap decode windows/ --split test --index 3 -o w3.bvh\n"
       "  mocap decode generated.npy --index 0 -o out.bvh --fps 30\n"
+      "  mocap decode windows/ --split test --index 3 -o w3.glb\n"
       "An .npy may hold N x T x 70 or T x 70 frames in physical units (not normalized).");
   return Command{sub, [o, &common] { return RunDecode(*o, common); }};
 });

@@ -67,3 +67,32 @@ TEST(ConvertCli, RefusesMismatchedHierarchiesAndBvhWithSeveralInputs) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(DecodeCli, AWindowDecodesToAGlbOnTheCanonicalSkeleton) {
+  const std::string dir = mocap_test::TempDir("decode-glb");
+  const std::string m = mocap_test::MocapBinary();
+  std::string out;
+  ASSERT_EQ(mocap_test::Run(m + " synth -o " + dir + "/s --takes 5 --contents walk --styles sad -q",
+                            &out),
+            0)
+      << out;
+  ASSERT_EQ(mocap_test::Run(
+                m + " windows " + dir + "/s -o " + dir + "/w --window 30 --stride 10 -q", &out),
+            0)
+      << out;
+  ASSERT_EQ(mocap_test::Run(
+                m + " decode " + dir + "/w --split train --index 0 -o " + dir + "/w0.glb -q", &out),
+            0)
+      << out;
+  tinygltf::TinyGLTF loader;
+  tinygltf::Model model;
+  std::string err, warn;
+  ASSERT_TRUE(loader.LoadBinaryFromFile(&model, &err, &warn, dir + "/w0.glb")) << err;
+  ASSERT_EQ(model.animations.size(), 1u);
+  ASSERT_EQ(model.skins.size(), 1u);
+  EXPECT_EQ(model.skins[0].joints.size(), 21u);  // mocap21
+}
+
+}  // namespace
