@@ -3,7 +3,7 @@
 #   synthesize labelled sample motion (or take --data DIR, your own BVH folder)
 #   -> 70-number feature windows -> train a small Model2 and a style classifier
 #   -> transfer a sad walk into a proud one (and two more pairs) -> BVH + GLB
-#   -> PNG filmstrips (content | style | result) -> the style classifier's verdict.
+#   -> PNG filmstrips (content | style | result) -> the style and content classifiers' verdicts.
 # Usage: scripts/demo.sh [--data DIR] [--out DIR] [--minutes M | --steps N] [--no-build] [--mocap BIN]
 #   --minutes: training budget of Model2 (default 1.5; the classifier gets a third of it).
 #   --steps: train Model2 for exactly N steps instead (the classifier N/3): same result on
@@ -55,6 +55,9 @@ fi
 step "train the style classifier"
 "$mocap" train --model classifier --target style --data "$out/windows" -o "$out/runs/style-clf" \
   --batch 64 --epochs 40 "${clf_limit[@]}" --seed 1 --threads 1 --quiet
+step "train the content classifier"
+"$mocap" train --model classifier --target content --data "$out/windows" -o "$out/runs/content-clf" \
+  --batch 64 --epochs 40 "${clf_limit[@]}" --seed 1 --threads 1 --quiet
 step "train Model2 ($what)"
 "$mocap" train --model model2 --data "$out/windows" -o "$out/runs/model2" \
   --batch 32 --lr 0.003 --hidden 64 --code 8 --style-dim 3 --w-style-adv 1 --w-cycle 1 --patience 0 \
@@ -105,11 +108,12 @@ while read -r content style target; do
   "$mocap" render "$cpath" "$spath" "$out/out/$name.bvh" -o "$out/out/$name.png" --frames 6 \
     --label content --label "style ($target)" --label result --quiet
   verdict=$("$mocap" classify "$out/runs/style-clf" "$out/out/$name.bvh" | sed 's/^[^:]*: //')
-  verdicts+=("$name.bvh  target $target  ->  classifier says $verdict")
+  kept=$("$mocap" classify "$out/runs/content-clf" "$out/out/$name.bvh" | sed 's/^[^:]*: //')
+  verdicts+=("$name.bvh  target $target"$'\n'"      style:   $verdict"$'\n'"      content: $kept")
 done <<< "$pairs"
 
 step "done"
-echo "style classifier's verdict on the transferred clips:"
+echo "the classifiers' verdicts on the transferred clips (style should be the target, content kept):"
 for v in "${verdicts[@]}"; do echo "  $v"; done
 cat <<EOF_OUT
 
@@ -118,6 +122,7 @@ outputs (in $out):
   windows/                feature windows (.npy + manifest.json; numpy.load reads them)
   runs/model2/            Model2 checkpoint, log.csv, loss.png
   runs/style-clf/         style classifier checkpoint, log.csv, loss.png
+  runs/content-clf/       content classifier (does the result still walk, run, wave?)
   out/*.bvh, out/*.glb    transferred motion as BVH and glTF (open the .glb in any viewer)
   out/*.png               filmstrips: content | style | result
 EOF_OUT
