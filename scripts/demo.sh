@@ -60,7 +60,7 @@ step "train the content classifier"
   --batch 64 --epochs 40 "${clf_limit[@]}" --seed 1 --threads 1 --quiet
 step "train Model2 ($what)"
 "$mocap" train --model model2 --data "$out/windows" -o "$out/runs/model2" \
-  --batch 32 --lr 0.003 --hidden 64 --code 8 --style-dim 3 --w-style-adv 1 --w-cycle 1 --patience 0 \
+  --batch 32 --lr 0.003 --hidden 64 --code 16 --style-dim 3 --w-style-adv 0.1 --w-cycle 1 --patience 0 \
   --epochs 1000 "${m2_limit[@]}" --seed 1 --threads 1 --quiet
 
 # Pairs: (content clip, style clip, target style) from the test split of the windows folder.
