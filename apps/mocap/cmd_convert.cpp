@@ -25,11 +25,6 @@ struct ConvertOptions {
   std::string frames;  // "A:B", 1-based inclusive; "A:" or ":B" open-ended
 };
 
-bool EndsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() &&
-         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
 int ParseFrameNumber(const std::string& s, int fallback) {
   if (s.empty()) return fallback;
   std::size_t used = 0;

@@ -134,9 +134,7 @@ int RunDecode(const DecodeCli& o, const Common& common) {
   const Skeleton sk = TargetSkeleton(LayoutTarget(layout));
   BvhChannelLayout bl;
   if (layout == Layout::Euler70) bl.rotation_order = fo.euler_order;
-  const bool gltf = o.out.size() > 4 && (o.out.rfind(".glb") == o.out.size() - 4 ||
-                                         o.out.rfind(".gltf") == o.out.size() - 5);
-  if (gltf) {
+  if (EndsWith(o.out, ".glb") || EndsWith(o.out, ".gltf")) {
     // The canonical skeletons are in metres, Y up, as glTF wants.
     ExportGltfFile(o.out, sk, {GltfClip{fs::path(o.out).stem().string(), motion}}, GltfOptions{});
   } else {

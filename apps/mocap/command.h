@@ -14,6 +14,12 @@ namespace mocap_cli {
 
 enum ExitCode : int { kOk = 0, kBadInput = 1, kUsage = 2 };
 
+// Output formats are chosen by file extension ("out.glb"), so several commands ask this.
+inline bool EndsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
 // Flags every subcommand may share; subcommands bind the ones they use.
 struct Common {
   bool quiet = false;

@@ -4,17 +4,13 @@
 #include <string>
 #include <vector>
 
+#include "command.h"
 #include "mocap/error.h"
 #include "mocap/features.h"
 #include "mocap/npy.h"
 #include "style/model.h"
 
 namespace mocap_cli {
-
-inline bool EndsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() &&
-         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
 
 // A clip as frames x D row-major values, from a BVH (through the model's feature layout) or
 // from an .npy of T x D physical feature values.
