@@ -23,19 +23,27 @@ void ForwardKinematicsFrame(const Skeleton& skeleton, const Motion& motion, int 
   }
 }
 
-WorldPose ForwardKinematics(const Skeleton& skeleton, const Motion& motion) {
+void ForwardKinematics(const Skeleton& skeleton, const Motion& motion, WorldPose* out) {
   if (motion.num_joints != skeleton.num_joints())
     throw Error("motion has " + std::to_string(motion.num_joints) + " joints, skeleton " +
                 std::to_string(skeleton.num_joints()));
-  WorldPose w;
+  WorldPose& w = *out;
   w.num_frames = motion.num_frames;
   w.num_joints = motion.num_joints;
   const std::size_t total = static_cast<std::size_t>(w.num_frames) * w.num_joints;
-  w.positions.resize(total);
-  w.rotations.resize(total);
+  // Grow only: a buffer reused across clips keeps its pages (resize down frees nothing anyway).
+  if (w.positions.size() < total) {
+    w.positions.resize(total);
+    w.rotations.resize(total);
+  }
   for (int f = 0; f < motion.num_frames; ++f)
     ForwardKinematicsFrame(skeleton, motion, f, &w.positions[motion.Index(f, 0)],
                            &w.rotations[motion.Index(f, 0)]);
+}
+
+WorldPose ForwardKinematics(const Skeleton& skeleton, const Motion& motion) {
+  WorldPose w;
+  ForwardKinematics(skeleton, motion, &w);
   return w;
 }
 

@@ -21,8 +21,8 @@ void ForwardKinematicsFrame(const Skeleton& skeleton, const Motion& motion, int 
 struct WorldPose {
   int num_frames = 0;
   int num_joints = 0;
-  std::vector<Eigen::Vector3d> positions;    // frame-major
-  std::vector<Eigen::Quaterniond> rotations; // frame-major
+  std::vector<Eigen::Vector3d> positions;     // frame-major
+  std::vector<Eigen::Quaterniond> rotations;  // frame-major
   const Eigen::Vector3d& position(int f, int j) const {
     return positions[static_cast<std::size_t>(f) * num_joints + j];
   }
@@ -30,6 +30,8 @@ struct WorldPose {
 
 // All frames.
 WorldPose ForwardKinematics(const Skeleton& skeleton, const Motion& motion);
+// All frames into `out`, reusing its storage (no allocation when it is already large enough).
+void ForwardKinematics(const Skeleton& skeleton, const Motion& motion, WorldPose* out);
 
 // Rest pose world positions (identity rotations, skeleton offsets).
 std::vector<Eigen::Vector3d> RestPositions(const Skeleton& skeleton);
