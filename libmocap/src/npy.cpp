@@ -7,6 +7,9 @@
 #include <random>
 #include <string>
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "mocap/error.h"
@@ -238,6 +241,83 @@ NpyArray ReadNpy(const std::string& path) {
         "npy data size " + std::to_string(available) + " bytes does not match its shape");
   a.data.assign(b + h.data_offset, b + bytes.size());
   return a;
+}
+
+NpyMap::NpyMap(const std::string& path) {
+  header_ = ReadNpyHeader(path);
+  if (header_.fortran_order) throw ParseError(path, 0, 0, "npy array is in Fortran order");
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw IoError(path + ": cannot open: " + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) {
+    const int e = errno;
+    ::close(fd);
+    throw IoError(path + ": cannot stat: " + std::strerror(e));
+  }
+  const auto file_size = static_cast<std::size_t>(st.st_size);
+  const std::size_t item = ItemSize(header_.type);
+  const auto items = static_cast<std::size_t>(Product(header_.shape));
+  const std::size_t available =
+      file_size > header_.data_offset ? file_size - header_.data_offset : 0;
+  if (items > available / item || items * item != available) {
+    ::close(fd);
+    throw ParseError(
+        path, 0, 0,
+        "npy data size " + std::to_string(available) + " bytes does not match its shape");
+  }
+  if (items > 0) {
+    void* p = ::mmap(nullptr, file_size, PROT_READ, MAP_SHARED, fd, 0);
+    if (p == MAP_FAILED) {
+      const int e = errno;
+      ::close(fd);
+      throw IoError(path + ": cannot map: " + std::strerror(e));
+    }
+    base_ = p;
+    length_ = file_size;
+    data_ = static_cast<const unsigned char*>(p) + header_.data_offset;
+  }
+  ::close(fd);  // the mapping keeps the file open
+}
+
+NpyMap::~NpyMap() { Reset(); }
+
+void NpyMap::Reset() {
+  if (base_) ::munmap(base_, length_);
+  base_ = nullptr;
+  length_ = 0;
+  data_ = nullptr;
+}
+
+NpyMap::NpyMap(NpyMap&& o) noexcept
+    : header_(std::move(o.header_)), base_(o.base_), length_(o.length_), data_(o.data_) {
+  o.base_ = nullptr;
+  o.length_ = 0;
+  o.data_ = nullptr;
+}
+
+NpyMap& NpyMap::operator=(NpyMap&& o) noexcept {
+  if (this != &o) {
+    Reset();
+    header_ = std::move(o.header_);
+    base_ = o.base_;
+    length_ = o.length_;
+    data_ = o.data_;
+    o.base_ = nullptr;
+    o.length_ = 0;
+    o.data_ = nullptr;
+  }
+  return *this;
+}
+
+std::int64_t NpyMap::size() const { return Product(header_.shape); }
+
+const float* NpyMap::f32() const {
+  if (header_.type != NpyType::Float32) throw Error("npy array is not float32");
+  return reinterpret_cast<const float*>(data_);
+}
+
+void NpyMap::AdviseRandom() const {
+  if (base_) ::madvise(base_, length_, MADV_RANDOM);
 }
 
 }  // namespace mocap

@@ -203,3 +203,38 @@ TEST(Npy, StreamWriterChecksItsSizeAndLeavesNothingBehind) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Npy, MemoryMapSeesNumpysValuesAndChecksTheSize) {
+  REQUIRE_NUMPY();
+  const std::string dir = mocap_test::TempDir("npy-map");
+  // A header of format 1.0 and one of 2.0 (data at another offset); x.flat[i] = i * 0.5 - 7.
+  Py("import numpy as np; d = '" + dir +
+     "'; x = (np.arange(4 * 10 * 70) * 0.5 - 7).astype('<f4').reshape(4, 10, 70); "
+     "np.save(d + '/v1.npy', x); "
+     "np.lib.format.write_array(open(d + '/v2.npy', 'wb'), x, version=(2, 0)); "
+     "np.save(d + '/empty.npy', np.zeros((0, 10, 70), dtype='<f4'))");
+  for (const char* name : {"/v1.npy", "/v2.npy"}) {
+    mocap::NpyMap m(dir + name);
+    ASSERT_EQ(m.header().shape, (std::vector<std::int64_t>{4, 10, 70})) << name;
+    ASSERT_EQ(m.size(), 2800);
+    m.AdviseRandom();
+    for (int i = 0; i < 2800; ++i) ASSERT_EQ(m.f32()[i], i * 0.5f - 7.0f) << name << " " << i;
+    mocap::NpyMap moved = std::move(m);  // the mapping moves, the source is empty
+    EXPECT_EQ(moved.f32()[2799], 2799 * 0.5f - 7.0f);
+    EXPECT_EQ(m.data(), nullptr);
+  }
+  EXPECT_EQ(mocap::NpyMap(dir + "/empty.npy").data(), nullptr);
+  // One byte short, or one too many: the header no longer matches the data.
+  const auto size = fs::file_size(dir + "/v1.npy");
+  fs::copy_file(dir + "/v1.npy", dir + "/short.npy");
+  fs::resize_file(dir + "/short.npy", size - 1);
+  EXPECT_THROW(mocap::NpyMap(dir + "/short.npy"), mocap::ParseError);
+  fs::copy_file(dir + "/v1.npy", dir + "/long.npy");
+  fs::resize_file(dir + "/long.npy", size + 1);
+  EXPECT_THROW(mocap::NpyMap(dir + "/long.npy"), mocap::ParseError);
+  EXPECT_THROW(mocap::NpyMap(dir + "/absent.npy"), mocap::IoError);
+}
+
+}  // namespace

@@ -58,6 +58,36 @@ struct NpyHeader {
 };
 NpyHeader ReadNpyHeader(const std::string& path);
 
+// A read-only memory map of a C-order .npy file: the data stays on disk and the kernel pages
+// it in on access (and out again under memory pressure), so arrays larger than RAM can be
+// read. The header is checked against the file size like ReadNpy. Move-only; unmaps on
+// destruction. A zero-size array maps nothing and data() is null.
+class NpyMap {
+ public:
+  NpyMap() = default;
+  explicit NpyMap(const std::string& path);
+  ~NpyMap();
+  NpyMap(NpyMap&& o) noexcept;
+  NpyMap& operator=(NpyMap&& o) noexcept;
+  NpyMap(const NpyMap&) = delete;
+  NpyMap& operator=(const NpyMap&) = delete;
+
+  const NpyHeader& header() const { return header_; }
+  std::int64_t size() const;  // product of the shape
+  const void* data() const { return data_; }
+  // Typed view; throws mocap::Error if the dtype differs.
+  const float* f32() const;
+  // Hint that access is random (batches of shuffled windows): no read-ahead.
+  void AdviseRandom() const;
+
+ private:
+  void Reset();
+  NpyHeader header_;
+  void* base_ = nullptr;  // the mapping (the whole file)
+  std::size_t length_ = 0;
+  const unsigned char* data_ = nullptr;
+};
+
 // Helper for tests and for memory.
 template <typename T>
 struct NpyTypeOf;
