@@ -13,6 +13,8 @@ target_include_directories(style SYSTEM PRIVATE ${STB_INCLUDE_DIR})
 target_include_directories(style SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
 target_link_libraries(style PUBLIC mocap::mocap PRIVATE ${TORCH_LIBRARIES}
                       nlohmann_json::nlohmann_json mocap_warnings)
+# src/dist.cpp uses c10d's Gloo process group (mocap train --distributed): Torch's targets
+# define USE_C10D_GLOO, and the gloo headers it includes come from libgloo-dev.
 
 # The Model2 training-step benchmark (bench/model2_step.sh runs it beside the PyTorch peer).
 # It lives here, not in bench/CMakeLists.txt, because it needs torch and libstyle's internals.

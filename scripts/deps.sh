@@ -5,6 +5,8 @@ set -euo pipefail
 pkgs=(build-essential cmake ninja-build pkg-config zstd python3 python3-numpy
       libeigen3-dev libglm-dev libtinygltf-dev libcli11-dev libgtest-dev nlohmann-json3-dev
       libfast-float-dev libstb-dev libtorch-dev
+      # gloo headers: torch's c10d ProcessGroupGloo.hpp includes them (mocap train --distributed)
+      libgloo-dev
       # sanitizer and fuzzing runtimes for the ASan/UBSan build and the fuzz target
       clang-14 libclang-rt-14-dev
       # peers the benchmarks and oracle tests compare against

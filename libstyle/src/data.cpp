@@ -37,41 +37,61 @@ std::vector<float> Floats(const nlohmann::json& j, const char* key, int dims,
   return v;
 }
 
+// DIR/SPLIT/labels.npy into content and style (-1 everywhere when the file is absent).
+void LoadLabels(const fs::path& base, const WindowsData& d, std::int64_t count,
+                std::vector<std::int32_t>* content, std::vector<std::int32_t>* style) {
+  const std::string lpath = (base / "labels.npy").string();
+  content->assign(count, -1);
+  style->assign(count, -1);
+  if (!fs::exists(lpath)) return;
+  const mocap::NpyArray l = mocap::ReadNpy(lpath);
+  if (l.type != mocap::NpyType::Int32 || l.shape.size() != 2 || l.shape[0] != count ||
+      l.shape[1] != 2)
+    throw mocap::Error(lpath + ": expected int32 " + std::to_string(count) + " x 2");
+  const auto nc = static_cast<std::int32_t>(d.content_names.size());
+  const auto ns = static_cast<std::int32_t>(d.style_names.size());
+  for (std::int64_t i = 0; i < count; ++i) {
+    (*content)[i] = l.i32()[2 * i];
+    (*style)[i] = l.i32()[2 * i + 1];
+    if ((*content)[i] < -1 || (*content)[i] >= nc || (*style)[i] < -1 || (*style)[i] >= ns)
+      throw mocap::Error(lpath + ": label out of range in row " + std::to_string(i));
+  }
+}
+
+void CheckShape(const std::string& wpath, const mocap::NpyHeader& h, const WindowsData& d) {
+  if (h.type != mocap::NpyType::Float32 || h.shape.size() != 3 || h.shape[1] != d.window ||
+      h.shape[2] != d.dims)
+    throw mocap::Error(wpath + ": expected float32 N x " + std::to_string(d.window) + " x " +
+                       std::to_string(d.dims));
+}
+
 void LoadSplit(const std::string& dir, const std::string& name, const WindowsData& d,
                WindowSplit* out) {
   const fs::path base = fs::path(dir) / name;
   const std::string wpath = (base / "windows.npy").string();
   if (!fs::exists(wpath)) return;
   const mocap::NpyArray w = mocap::ReadNpy(wpath);
-  if (w.type != mocap::NpyType::Float32 || w.shape.size() != 3 || w.shape[1] != d.window ||
-      w.shape[2] != d.dims)
-    throw mocap::Error(wpath + ": expected float32 N x " + std::to_string(d.window) + " x " +
-                       std::to_string(d.dims));
+  mocap::NpyHeader h;
+  h.type = w.type;
+  h.shape = w.shape;
+  CheckShape(wpath, h, d);
   out->count = w.shape[0];
   out->windows.assign(w.f32(), w.f32() + w.size());
-  const std::string lpath = (base / "labels.npy").string();
-  out->content.assign(out->count, -1);
-  out->style.assign(out->count, -1);
-  if (fs::exists(lpath)) {
-    const mocap::NpyArray l = mocap::ReadNpy(lpath);
-    if (l.type != mocap::NpyType::Int32 || l.shape.size() != 2 || l.shape[0] != out->count ||
-        l.shape[1] != 2)
-      throw mocap::Error(lpath + ": expected int32 " + std::to_string(out->count) + " x 2");
-    const auto nc = static_cast<std::int32_t>(d.content_names.size());
-    const auto ns = static_cast<std::int32_t>(d.style_names.size());
-    for (std::int64_t i = 0; i < out->count; ++i) {
-      out->content[i] = l.i32()[2 * i];
-      out->style[i] = l.i32()[2 * i + 1];
-      if (out->content[i] < -1 || out->content[i] >= nc || out->style[i] < -1 ||
-          out->style[i] >= ns)
-        throw mocap::Error(lpath + ": label out of range in row " + std::to_string(i));
-    }
-  }
+  LoadLabels(base, d, out->count, &out->content, &out->style);
 }
 
 }  // namespace
 
 WindowsData LoadWindows(const std::string& dir) {
+  WindowsData d = LoadWindowsManifest(dir);
+  LoadSplit(dir, "train", d, &d.train);
+  LoadSplit(dir, "val", d, &d.val);
+  LoadSplit(dir, "test", d, &d.test);
+  if (d.train.count == 0) throw mocap::Error(dir + ": no training windows (train/windows.npy)");
+  return d;
+}
+
+WindowsData LoadWindowsManifest(const std::string& dir) {
   WindowsData d;
   d.dir = dir;
   const std::string mpath = (fs::path(dir) / "manifest.json").string();
@@ -113,11 +133,71 @@ WindowsData LoadWindows(const std::string& dir) {
   } catch (const nlohmann::json::exception& e) {
     throw mocap::Error(mpath + ": " + e.what());
   }
-  LoadSplit(dir, "train", d, &d.train);
-  LoadSplit(dir, "val", d, &d.val);
-  LoadSplit(dir, "test", d, &d.test);
-  if (d.train.count == 0) throw mocap::Error(dir + ": no training windows (train/windows.npy)");
   return d;
+}
+
+struct WindowSource::Storage {
+  mocap::NpyMap map;          // memory-mapped windows, or
+  std::vector<float> memory;  // the windows read into RAM
+  const float* data = nullptr;
+};
+
+WindowSource::WindowSource() = default;
+WindowSource::~WindowSource() = default;
+WindowSource::WindowSource(WindowSource&&) noexcept = default;
+WindowSource& WindowSource::operator=(WindowSource&&) noexcept = default;
+
+WindowSource WindowSource::Open(const WindowsData& d, const std::string& split, bool in_memory) {
+  WindowSource s;
+  s.window_ = d.window;
+  s.dims_ = d.dims;
+  const fs::path base = fs::path(d.dir) / split;
+  const std::string wpath = (base / "windows.npy").string();
+  if (!fs::exists(wpath)) return s;
+  s.storage_ = std::make_unique<Storage>();
+  if (in_memory) {
+    mocap::NpyArray w = mocap::ReadNpy(wpath);
+    mocap::NpyHeader h;
+    h.type = w.type;
+    h.shape = w.shape;
+    CheckShape(wpath, h, d);
+    s.count_ = w.shape[0];
+    s.storage_->memory.assign(w.f32(), w.f32() + w.size());
+    s.storage_->data = s.storage_->memory.data();
+  } else {
+    s.storage_->map = mocap::NpyMap(wpath);
+    CheckShape(wpath, s.storage_->map.header(), d);
+    s.count_ = s.storage_->map.header().shape[0];
+    s.storage_->map.AdviseRandom();
+    s.storage_->data = s.storage_->map.f32();
+  }
+  LoadLabels(base, d, s.count_, &s.content_, &s.style_);
+  return s;
+}
+
+const float* WindowSource::Row(std::int64_t i) const {
+  if (i < 0 || i >= count_)
+    throw mocap::Error("window " + std::to_string(i) + " out of range (" + std::to_string(count_) +
+                       " windows)");
+  return storage_->data + i * static_cast<std::int64_t>(window_) * dims_;
+}
+
+void WindowSource::Gather(const std::int64_t* idx, std::int64_t n, const Normalizer& norm,
+                          float* out) const {
+  const std::int64_t row = static_cast<std::int64_t>(window_) * dims_;
+  for (std::int64_t k = 0; k < n; ++k) {
+    std::copy_n(Row(idx[k]), row, out + k * row);
+    norm.Normalize(out + k * row, window_);
+  }
+}
+
+void WindowSource::GatherRange(std::int64_t begin, std::int64_t end, const Normalizer& norm,
+                               float* out) const {
+  const std::int64_t row = static_cast<std::int64_t>(window_) * dims_;
+  if (begin < 0 || end > count_ || begin > end) throw mocap::Error("window range out of bounds");
+  if (end == begin) return;
+  std::copy_n(Row(begin), (end - begin) * row, out);
+  norm.Normalize(out, (end - begin) * window_);
 }
 
 }  // namespace style

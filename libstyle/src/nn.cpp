@@ -234,7 +234,8 @@ SequenceModelImpl::SequenceModelImpl(const ModelOptions& o, const DataShape& s)
     c_style = register_module("c_style", Mlp(o.style_code, o.style_hidden, s.styles));
 }
 
-Codes SequenceModelImpl::Encode(const torch::Tensor& x, bool sample, at::Generator* gen) {
+Codes SequenceModelImpl::Encode(const torch::Tensor& x, bool sample, at::Generator* gen,
+                                std::int64_t noise_offset, std::int64_t noise_total) {
   Codes out;
   const auto h = encoder->forward(x);
   if (to_class) {
@@ -246,7 +247,10 @@ Codes SequenceModelImpl::Encode(const torch::Tensor& x, bool sample, at::Generat
     out.mu = out.code;
     out.logvar = to_logvar->forward(h);
     if (sample) {
-      const auto eps = gen ? torch::randn(out.mu.sizes(), *gen) : torch::randn(out.mu.sizes());
+      const std::int64_t b = out.mu.size(0), c = out.mu.size(1);
+      const std::int64_t rows = noise_total > 0 ? noise_total : b;
+      const auto eps = (gen ? torch::randn({rows, c}, *gen) : torch::randn({rows, c}))
+                           .slice(0, noise_offset, noise_offset + b);
       out.code = out.mu + eps * torch::exp(0.5 * out.logvar);
     }
   }
@@ -295,10 +299,11 @@ std::vector<std::string> LossNames(const ModelOptions& o) {
 }
 
 Losses ComputeLosses(SequenceModel& model, const torch::Tensor& x, const torch::Tensor& style,
-                     const torch::Tensor& content, at::Generator* gen, bool sample) {
+                     const torch::Tensor& content, at::Generator* gen, bool sample, Shard shard) {
   const ModelOptions& o = model->options;
   Losses l;
-  const auto codes = model->Encode(x, sample, gen);
+  const std::int64_t rows = shard.total > 0 ? shard.total : x.size(0);
+  const auto codes = model->Encode(x, sample, gen, shard.offset, shard.total);
   if (o.kind == ModelKind::kClassifier) {
     const auto& labels = o.target == "content" ? content : style;
     const auto ce = LabelledCrossEntropy(codes.logits, labels);
@@ -330,7 +335,8 @@ Losses ComputeLosses(SequenceModel& model, const torch::Tensor& x, const torch::
   // D_a: codes are "fake" (0), prior samples "real" (1). It learns at full rate; the encoder
   // gets the reversed gradient scaled by w_prior, pushing the codes towards N(0, I).
   const auto batch = x.size(0);
-  const auto noise = gen ? torch::randn({batch, o.code}, *gen) : torch::randn({batch, o.code});
+  const auto noise = (gen ? torch::randn({rows, o.code}, *gen) : torch::randn({rows, o.code}))
+                         .slice(0, shard.offset, shard.offset + batch);
   const auto fake = model->d_prior->forward(GradReverse(codes.code, o.w_prior));
   const auto real = model->d_prior->forward(noise);
   const auto d_prior = F::binary_cross_entropy_with_logits(fake, torch::zeros_like(fake)) +
@@ -350,7 +356,9 @@ Losses ComputeLosses(SequenceModel& model, const torch::Tensor& x, const torch::
     // Transfer consistency: (c_i, s_perm(i)) decoded and encoded again must give back c_i and a
     // style code read as window perm(i)'s style. Without it the decoder can ignore s when c
     // still carries style, and transfer changes nothing.
-    const auto perm = gen ? torch::randperm(batch, *gen, torch::kLong) : torch::randperm(batch);
+    auto perm = gen ? torch::randperm(rows, *gen, torch::kLong) : torch::randperm(rows);
+    // A shard pairs its own windows: the ranks of its slice of the global permutation.
+    if (rows != batch) perm = perm.slice(0, shard.offset, shard.offset + batch).argsort();
     const auto y = model->Decode(codes.code, codes.style.index_select(0, perm), x.size(1));
     const auto again = model->Encode(y, false, gen);
     const auto cycle =

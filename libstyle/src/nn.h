@@ -80,8 +80,10 @@ struct Codes {
 // One class for the five kinds; only the parts a kind uses are created and registered.
 struct SequenceModelImpl : torch::nn::Module {
   SequenceModelImpl(const ModelOptions& options, const DataShape& shape);
-  // sample: draw the SVAE code with `gen` (training); otherwise its mean.
-  Codes Encode(const torch::Tensor& x, bool sample, at::Generator* gen);
+  // sample: draw the SVAE code with `gen` (training); otherwise its mean. noise_total > 0: draw
+  // the noise for that many rows and use rows [noise_offset, noise_offset + B) (see Shard).
+  Codes Encode(const torch::Tensor& x, bool sample, at::Generator* gen,
+               std::int64_t noise_offset = 0, std::int64_t noise_total = 0);
   // condition: Model1 style one-hot (B x styles), Model2 style code; undefined otherwise.
   torch::Tensor Decode(const torch::Tensor& code, const torch::Tensor& condition,
                        std::int64_t steps);
@@ -100,9 +102,19 @@ struct Losses {
   std::vector<std::pair<std::string, torch::Tensor>> terms;
   torch::Tensor total;
 };
+// Where a batch's rows sit in the global batch of a distributed step: every random draw is made
+// for all `total` rows and sliced at `offset`, so that all ranks consume their generators
+// alike and the ranks' draws together equal a single process's. total 0: the batch is whole.
+struct Shard {
+  std::int64_t offset = 0;
+  std::int64_t total = 0;
+};
 // x: B x T x D normalized; style, content: B int64 (-1 unknown). sample: training mode.
+// (The transfer-consistency term pairs windows inside a shard, so with --w-cycle a distributed
+// step is not the single-process step on the whole batch; every other term is.)
 Losses ComputeLosses(SequenceModel& model, const torch::Tensor& x, const torch::Tensor& style,
-                     const torch::Tensor& content, at::Generator* gen, bool sample);
+                     const torch::Tensor& content, at::Generator* gen, bool sample,
+                     Shard shard = {});
 // Names of the terms ComputeLosses returns for a kind, in order.
 std::vector<std::string> LossNames(const ModelOptions& options);
 

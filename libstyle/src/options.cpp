@@ -1,7 +1,11 @@
 // Names and checks of the model and training options.
 #include "style/options.h"
 
+#include <cstdlib>
+#include <string>
+
 #include "mocap/error.h"
+#include "style/trainer.h"
 
 namespace style {
 
@@ -48,7 +52,8 @@ void ModelOptions::Validate() const {
     if (h < 1) throw mocap::UsageError("discriminator layer sizes must be >= 1");
   for (int h : style_hidden)
     if (h < 1) throw mocap::UsageError("discriminator layer sizes must be >= 1");
-  if (w_rec < 0 || w_velocity < 0 || w_prior < 0 || w_style_adv < 0 || w_style_cls < 0 || w_cycle < 0)
+  if (w_rec < 0 || w_velocity < 0 || w_prior < 0 || w_style_adv < 0 || w_style_cls < 0 ||
+      w_cycle < 0)
     throw mocap::UsageError("loss weights must be >= 0");
 }
 
@@ -59,6 +64,48 @@ void TrainOptions::Validate() const {
   if (threads < 1) throw mocap::UsageError("--threads must be >= 1");
   if (time_budget_min < 0) throw mocap::UsageError("--time-budget must be >= 0");
   if (patience < 0) throw mocap::UsageError("--patience must be >= 0");
+}
+
+void DistOptions::Validate() const {
+  if (world < 1) throw mocap::UsageError("--world-size (WORLD_SIZE) must be >= 1");
+  if (rank < 0 || rank >= world)
+    throw mocap::UsageError("--rank (RANK) must be in [0, " + std::to_string(world) + ")");
+  if (master_addr.empty()) throw mocap::UsageError("--master-addr (MASTER_ADDR) is empty");
+  if (master_port < 1 || master_port > 65535)
+    throw mocap::UsageError("--master-port (MASTER_PORT) must be in [1, 65535]");
+  if (!(timeout_s > 0)) throw mocap::UsageError("--dist-timeout must be > 0 seconds");
+}
+
+namespace {
+
+int EnvInt(const char* name, int fallback) {
+  const char* v = std::getenv(name);
+  if (!v || !*v) return fallback;
+  char* end = nullptr;
+  const long x = std::strtol(v, &end, 10);
+  if (*end != '\0' || x < 0 || x > 1 << 30)
+    throw mocap::UsageError(std::string("environment variable ") + name + "='" + v +
+                            "' is not a non-negative integer");
+  return static_cast<int>(x);
+}
+
+}  // namespace
+
+DistOptions DistFromEnvironment(int rank, int world, const std::string& addr, int port,
+                                double timeout_s) {
+  DistOptions d;
+  d.enabled = true;
+  d.rank = rank >= 0 ? rank : EnvInt("RANK", 0);
+  d.world = world >= 0 ? world : EnvInt("WORLD_SIZE", 1);
+  if (!addr.empty()) {
+    d.master_addr = addr;
+  } else if (const char* a = std::getenv("MASTER_ADDR"); a && *a) {
+    d.master_addr = a;
+  }
+  d.master_port = port >= 0 ? port : EnvInt("MASTER_PORT", 29500);
+  d.timeout_s = timeout_s;
+  d.Validate();
+  return d;
 }
 
 }  // namespace style

@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "checkpoint.h"
+#include "dist.h"
 #include "mocap/error.h"
 #include "mocap/io.h"
 #include "plot.h"
@@ -41,20 +42,39 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-struct Tensors {
-  torch::Tensor x, style, content;  // N x T x D normalized, N int64, N int64
-  std::int64_t n() const { return x.defined() ? x.size(0) : 0; }
+// A split for training: the windows (memory-mapped or in RAM) and the labels as tensors.
+struct Data {
+  WindowSource src;
+  torch::Tensor style, content;  // N int64
+  std::int64_t n() const { return src.count(); }
 };
 
-Tensors ToTensors(const WindowSplit& s, const Normalizer& norm, int window, int dims) {
-  Tensors t;
-  if (s.count == 0) return t;
-  std::vector<float> v = s.windows;
-  norm.Normalize(v.data(), s.count * window);
-  t.x = torch::from_blob(v.data(), {s.count, window, dims}).clone();
-  t.style = torch::tensor(std::vector<std::int64_t>(s.style.begin(), s.style.end()));
-  t.content = torch::tensor(std::vector<std::int64_t>(s.content.begin(), s.content.end()));
+Data OpenData(const WindowsData& d, const std::string& split, bool in_memory) {
+  Data t;
+  t.src = WindowSource::Open(d, split, in_memory);
+  const auto& st = t.src.style();
+  const auto& ct = t.src.content();
+  t.style = torch::tensor(std::vector<std::int64_t>(st.begin(), st.end()), torch::kLong);
+  t.content = torch::tensor(std::vector<std::int64_t>(ct.begin(), ct.end()), torch::kLong);
   return t;
+}
+
+// Normalized windows idx[0..n) as an n x T x D tensor.
+torch::Tensor Rows(const Data& d, const Normalizer& norm, const std::int64_t* idx, std::int64_t n) {
+  auto x = torch::empty({n, d.src.window(), d.src.dims()});
+  d.src.Gather(idx, n, norm, x.data_ptr<float>());
+  return x;
+}
+
+torch::Tensor Range(const Data& d, const Normalizer& norm, std::int64_t begin, std::int64_t end) {
+  auto x = torch::empty({end - begin, d.src.window(), d.src.dims()});
+  d.src.GatherRange(begin, end, norm, x.data_ptr<float>());
+  return x;
+}
+
+// Rank r's share [lo, hi) of a global batch of n rows: as even as possible, in rank order.
+std::pair<std::int64_t, std::int64_t> ShareOf(std::int64_t n, int rank, int world) {
+  return {n * rank / world, n * (rank + 1) / world};
 }
 
 // The batch order of an epoch depends only on the seed and the epoch number, so that a
@@ -70,14 +90,15 @@ std::vector<std::int64_t> EpochOrder(std::uint64_t seed, int epoch, std::int64_t
   return p;
 }
 
-Codebook ComputeCodebook(nn::SequenceModel& model, const Tensors& train) {
+Codebook ComputeCodebook(nn::SequenceModel& model, const Data& train, const Normalizer& norm) {
   Codebook b;
   const auto kind = model->options.kind;
   if (kind != ModelKind::kSvae && kind != ModelKind::kModel2) return b;
   torch::NoGradGuard guard;
   std::vector<torch::Tensor> codes, styles;
   for (std::int64_t i = 0; i < train.n(); i += 256) {
-    const auto c = model->Encode(train.x.slice(0, i, std::min(train.n(), i + 256)), false, nullptr);
+    const auto c =
+        model->Encode(Range(train, norm, i, std::min(train.n(), i + 256)), false, nullptr);
     codes.push_back(c.code);
     if (c.style.defined()) styles.push_back(c.style);
   }
@@ -186,24 +207,88 @@ class CsvLog {
 
 // Mean of every term over a split, in batches, without gradients. The noise of the prior
 // discriminator comes from its own generator so validation never moves the training stream.
-std::vector<double> Evaluate(nn::SequenceModel& model, const Tensors& data, int batch,
-                             std::uint64_t seed, double* total) {
+// Distributed: each rank takes its share of every batch and the weighted sums are added up.
+std::vector<double> Evaluate(nn::SequenceModel& model, const Data& data, const Normalizer& norm,
+                             int batch, std::uint64_t seed, Group& group, double* total) {
   torch::NoGradGuard guard;
   auto gen = at::make_generator<at::CPUGeneratorImpl>(seed);
   std::vector<double> sums;
   double tsum = 0;
   for (std::int64_t i = 0; i < data.n(); i += batch) {
     const auto end = std::min(data.n(), i + batch);
-    auto l = nn::ComputeLosses(model, data.x.slice(0, i, end), data.style.slice(0, i, end),
-                               data.content.slice(0, i, end), &gen, false);
+    auto [lo, hi] = ShareOf(end - i, group.rank(), group.world());
+    // An empty share still draws the batch's noise (on one row, weight 0) to stay in step.
+    const double w = static_cast<double>(hi - lo) / data.n();
+    if (hi == lo) hi = lo + 1;
+    nn::Shard shard;
+    if (group.active()) shard = {lo, end - i};
+    auto l = nn::ComputeLosses(model, Range(data, norm, i + lo, i + hi),
+                               data.style.slice(0, i + lo, i + hi),
+                               data.content.slice(0, i + lo, i + hi), &gen, false, shard);
     sums.resize(l.terms.size(), 0.0);
-    const double w = static_cast<double>(end - i) / data.n();
     for (std::size_t k = 0; k < l.terms.size(); ++k)
       sums[k] += w * l.terms[k].second.item<double>();
     tsum += w * l.total.item<double>();
   }
+  if (group.active()) {
+    sums.push_back(tsum);
+    auto t = torch::tensor(sums, torch::kFloat64);
+    group.AllReduceSum(t);
+    for (std::size_t k = 0; k < sums.size(); ++k)
+      sums[k] = t[static_cast<std::int64_t>(k)].item<double>();
+    tsum = sums.back();
+    sums.pop_back();
+  }
   *total = tsum;
   return sums;
+}
+
+// FNV-1a over every parameter's float bytes, in registration order.
+std::uint64_t WeightsFnv(nn::SequenceModel& model) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (const auto& p : model->parameters()) {
+    const auto c = p.detach().contiguous();
+    const auto* b = static_cast<const unsigned char*>(c.data_ptr());
+    const auto bytes = static_cast<std::size_t>(c.numel()) * c.element_size();
+    for (std::size_t i = 0; i < bytes; ++i) h = (h ^ b[i]) * 1099511628211ull;
+  }
+  return h;
+}
+
+// Every rank's weights must be rank 0's, bit for bit (they run the same steps on all-reduced
+// gradients); anything else is a bug or a broken peer, and is reported rather than saved.
+void CheckInSync(Group& group, std::uint64_t fnv) {
+  if (!group.active()) return;
+  auto mine = torch::tensor({static_cast<std::int64_t>(fnv)}, torch::kLong);
+  auto root = mine.clone();
+  group.Broadcast(root);
+  auto differ = torch::tensor({root.item<std::int64_t>() != mine.item<std::int64_t>() ? 1.0 : 0.0},
+                              torch::kFloat64);
+  group.AllReduceSum(differ);
+  if (differ.item<double>() > 0)
+    throw mocap::Error("distributed training: the ranks' weights differ at the end (" +
+                       std::to_string(static_cast<int>(differ.item<double>())) +
+                       " rank(s) out of step with rank 0)");
+}
+
+// Setup on every rank, then agreement: if one rank failed to start, all stop with an error
+// (the failing rank with its own message) instead of waiting for it at the first step.
+template <typename F>
+void AgreeOnSetup(Group& group, F&& setup) {
+  std::exception_ptr error;
+  try {
+    setup();
+  } catch (...) {
+    error = std::current_exception();
+  }
+  if (group.active()) {
+    auto failed = torch::tensor({error ? 1.0 : 0.0}, torch::kFloat64);
+    group.AllReduceSum(failed);
+    if (!error && failed.item<double>() > 0)
+      throw mocap::Error("distributed training, rank " + std::to_string(group.rank()) +
+                         ": another rank failed to start (see its messages)");
+  }
+  if (error) std::rethrow_exception(error);
 }
 
 struct Session {
@@ -211,20 +296,26 @@ struct Session {
   nn::SequenceModel model{nullptr};
   std::unique_ptr<torch::optim::Adam> optimizer;
   at::Generator gen;
-  Tensors train, val;
+  Data train, val;
   Codebook codebook;
 };
 
-TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const TrainHooks& hooks) {
+TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const TrainHooks& hooks,
+                 Group& group) {
   RunMeta& m = s.meta;
   const auto& to = m.train;
   SetThreads(to.threads);
   const auto start = Clock::now();
+  const bool writer = group.rank() == 0;  // rank 0 alone writes the run folder
   const std::string ckpt = (fs::path(run_dir) / "checkpoint.pt").string();
   const std::string best = (fs::path(run_dir) / "model.pt").string();
   const auto names = nn::LossNames(m.model);
-  CsvLog log((fs::path(run_dir) / "log.csv").string(), names, resumed, m.global_step, m.epoch);
+  std::unique_ptr<CsvLog> log;
+  if (writer)
+    log = std::make_unique<CsvLog>((fs::path(run_dir) / "log.csv").string(), names, resumed,
+                                   m.global_step, m.epoch);
   const std::string png = (fs::path(run_dir) / "loss.png").string();
+  const auto parameters = s.model->parameters();
   const std::int64_t n = s.train.n();
   const std::int64_t spe = (n + to.batch - 1) / to.batch;
   const std::int64_t planned = static_cast<std::int64_t>(to.epochs) * spe;
@@ -232,15 +323,25 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
   TrainResult r;
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
   auto save = [&](const std::string& path, bool full) {
+    if (!writer) return;
     SaveCheckpoint(path, m, s.model, full ? s.optimizer.get() : nullptr, full ? &s.gen : nullptr,
                    s.codebook);
+  };
+  auto plot = [&] {
+    if (log) log->Plot(png);
+  };
+  auto codebook = [&] {
+    if (writer) s.codebook = ComputeCodebook(s.model, s.train, m.normalizer);
   };
   const double t0_elapsed = m.elapsed_s;
   auto finish = [&](const std::string& reason) {
     m.stop_reason = reason;
     m.elapsed_s = t0_elapsed + elapsed();
+    r.weights_fnv = WeightsFnv(s.model);
+    CheckInSync(group, r.weights_fnv);
     save(ckpt, true);
-    log.Plot(png);
+    plot();
+    r.world = group.world();
     r.epochs_done = m.epoch;
     r.steps = m.global_step;
     r.best_val = m.best_val;
@@ -255,22 +356,53 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
     const auto index = torch::tensor(order);
     for (; m.step_in_epoch < spe; ++m.step_in_epoch) {
       const std::int64_t b0 = m.step_in_epoch * to.batch;
-      const auto idx = index.slice(0, b0, std::min(n, b0 + to.batch));
-      const auto x = s.train.x.index_select(0, idx);
+      const std::int64_t rows = std::min(n, b0 + to.batch) - b0;  // the global batch
+      auto [lo, hi] = ShareOf(rows, group.rank(), group.world());
+      // This rank's share weighs share / batch in the global mean; an empty share runs one
+      // row at weight 0 so that its generator draws what the others draw.
+      const double w = static_cast<double>(hi - lo) / static_cast<double>(rows);
+      if (hi == lo) hi = lo + 1;
+      const auto idx = index.slice(0, b0 + lo, b0 + hi);
+      const auto x = Rows(s.train, m.normalizer, order.data() + b0 + lo, hi - lo);
+      nn::Shard shard;
+      if (group.active()) shard = {lo, rows};
       auto l = nn::ComputeLosses(s.model, x, s.train.style.index_select(0, idx),
-                                 s.train.content.index_select(0, idx), &s.gen, true);
+                                 s.train.content.index_select(0, idx), &s.gen, true, shard);
       s.optimizer->zero_grad();
-      l.total.backward();
+      if (group.active()) {
+        (l.total * w).backward();
+        group.AllReduceGradients(parameters);
+      } else {
+        l.total.backward();
+      }
       s.optimizer->step();
       ++m.global_step;
       ++run_steps;
       std::vector<double> values;
       for (const auto& t : l.terms) values.push_back(t.second.item<double>());
-      const double total = l.total.item<double>();
+      double total = l.total.item<double>();
+      bool over_budget = to.time_budget_min > 0 && elapsed() > to.time_budget_min * 60;
+      bool stopped = hooks.stop && hooks.stop->load();
+      if (group.active()) {
+        // The logged losses are the global batch's (weighted sums of the shares), and a stop
+        // on any rank (budget, Ctrl-C) stops them all at the same step.
+        std::vector<double> v;
+        for (double x1 : values) v.push_back(w * x1);
+        v.push_back(w * total);
+        v.push_back(over_budget ? 1 : 0);
+        v.push_back(stopped ? 1 : 0);
+        auto t = torch::tensor(v, torch::kFloat64);
+        group.AllReduceSum(t);
+        for (std::size_t k = 0; k < values.size(); ++k)
+          values[k] = t[static_cast<std::int64_t>(k)].item<double>();
+        total = t[static_cast<std::int64_t>(values.size())].item<double>();
+        over_budget = t[static_cast<std::int64_t>(values.size()) + 1].item<double>() > 0;
+        stopped = t[static_cast<std::int64_t>(values.size()) + 2].item<double>() > 0;
+      }
       if (!std::isfinite(total))
         throw mocap::Error("training diverged (loss is " + std::to_string(total) + " at step " +
                            std::to_string(m.global_step) + "); try a lower --lr");
-      log.Row("train", m.epoch, m.global_step, total, values);
+      if (log) log->Row("train", m.epoch, m.global_step, total, values);
       if (hooks.progress) {
         Progress p;
         p.epoch = m.epoch;
@@ -286,11 +418,11 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
       const bool last_of_epoch = m.step_in_epoch + 1 == spe;
       std::string reason;
       if (to.max_steps > 0 && m.global_step >= to.max_steps) reason = "max steps";
-      if (to.time_budget_min > 0 && elapsed() > to.time_budget_min * 60) reason = "time budget";
-      if (hooks.stop && hooks.stop->load()) reason = "stopped";
+      if (over_budget) reason = "time budget";
+      if (stopped) reason = "stopped";
       if (!reason.empty() && !last_of_epoch) {
         ++m.step_in_epoch;
-        s.codebook = ComputeCodebook(s.model, s.train);
+        codebook();
         s.model->train();
         return finish(reason);
       }
@@ -304,8 +436,9 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
     double metric = 0;
     if (s.val.n() > 0) {
       double vtotal = 0;
-      const auto v = Evaluate(s.model, s.val, to.batch, to.seed + 7919 * (m.epoch + 1), &vtotal);
-      log.Row("val", m.epoch, m.global_step, vtotal, v);
+      const auto v = Evaluate(s.model, s.val, m.normalizer, to.batch,
+                              to.seed + 7919 * (m.epoch + 1), group, &vtotal);
+      if (log) log->Row("val", m.epoch, m.global_step, vtotal, v);
       metric = v[0];
       if (hooks.progress) {
         Progress p;
@@ -322,9 +455,10 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
       }
     } else {
       double ttotal = 0;
-      metric = Evaluate(s.model, s.train, to.batch, to.seed + 7919 * (m.epoch + 1), &ttotal)[0];
+      metric = Evaluate(s.model, s.train, m.normalizer, to.batch, to.seed + 7919 * (m.epoch + 1),
+                        group, &ttotal)[0];
     }
-    s.codebook = ComputeCodebook(s.model, s.train);
+    codebook();
     s.model->train();
     ++m.epoch;
     m.step_in_epoch = 0;
@@ -342,7 +476,7 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
     if (!reason.empty()) return finish(reason);
     m.elapsed_s = t0_elapsed + elapsed();
     save(ckpt, true);
-    log.Plot(png);
+    plot();
   }
   return finish("epochs");
 }
@@ -362,69 +496,100 @@ TrainResult Train(const std::string& data_dir, const std::string& run_dir,
                   const ModelOptions& model, const TrainOptions& train, const TrainHooks& hooks) {
   model.Validate();
   train.Validate();
-  if (fs::exists(fs::path(run_dir) / "checkpoint.pt"))
-    throw mocap::UsageError(run_dir + " already holds a run (use --resume, or another -o)");
-  const WindowsData d = LoadWindows(data_dir);
+  Group group(hooks.dist);
   Session s;
-  auto& m = s.meta;
-  m.model = model;
-  m.train = train;
-  m.shape.dims = d.dims;
-  m.shape.window = d.window;
-  m.shape.styles = static_cast<int>(d.style_names.size());
-  m.shape.contents = static_cast<int>(d.content_names.size());
-  m.data_dir = fs::absolute(data_dir).string();
-  m.layout = d.layout;
-  m.layout_version = d.layout_version;
-  m.fps = d.fps;
-  m.stride = d.stride;
-  m.content_names = d.content_names;
-  m.style_names = d.style_names;
-  m.normalizer = d.normalizer;
-  const bool needs_style = model.kind == ModelKind::kModel1 || model.kind == ModelKind::kModel2 ||
-                           (model.kind == ModelKind::kClassifier && model.target == "style");
-  const bool needs_content = model.kind == ModelKind::kClassifier && model.target == "content";
-  const auto& labels = needs_content ? d.train.content : d.train.style;
-  if ((needs_style || needs_content) &&
-      (std::none_of(labels.begin(), labels.end(), [](int v) { return v >= 0; }) ||
-       (needs_content ? m.shape.contents : m.shape.styles) < 2))
-    throw mocap::UsageError(ToString(model.kind) + " needs " +
-                            (needs_content ? "content" : "style") +
-                            " labels (at least two) in the training windows");
-  SetThreads(train.threads);
-  torch::manual_seed(train.seed);
-  s.model = nn::SequenceModel(model, m.shape);
-  s.optimizer = MakeOptimizer(s.model, train.lr);
-  s.gen = at::make_generator<at::CPUGeneratorImpl>(train.seed + 1);
-  s.train = ToTensors(d.train, m.normalizer, d.window, d.dims);
-  s.val = ToTensors(d.val, m.normalizer, d.window, d.dims);
-  fs::create_directories(run_dir);
-  return Loop(s, run_dir, false, hooks);
+  AgreeOnSetup(group, [&] {
+    if (group.rank() == 0 && fs::exists(fs::path(run_dir) / "checkpoint.pt"))
+      throw mocap::UsageError(run_dir + " already holds a run (use --resume, or another -o)");
+    const WindowsData d = LoadWindowsManifest(data_dir);
+    auto& m = s.meta;
+    m.model = model;
+    m.train = train;
+    m.shape.dims = d.dims;
+    m.shape.window = d.window;
+    m.shape.styles = static_cast<int>(d.style_names.size());
+    m.shape.contents = static_cast<int>(d.content_names.size());
+    m.data_dir = fs::absolute(data_dir).string();
+    m.layout = d.layout;
+    m.layout_version = d.layout_version;
+    m.fps = d.fps;
+    m.stride = d.stride;
+    m.content_names = d.content_names;
+    m.style_names = d.style_names;
+    m.normalizer = d.normalizer;
+    s.train = OpenData(d, "train", hooks.in_memory);
+    s.val = OpenData(d, "val", hooks.in_memory);
+    if (s.train.n() == 0)
+      throw mocap::Error(data_dir + ": no training windows (train/windows.npy)");
+    const bool needs_style = model.kind == ModelKind::kModel1 || model.kind == ModelKind::kModel2 ||
+                             (model.kind == ModelKind::kClassifier && model.target == "style");
+    const bool needs_content = model.kind == ModelKind::kClassifier && model.target == "content";
+    const auto& labels = needs_content ? s.train.src.content() : s.train.src.style();
+    if ((needs_style || needs_content) &&
+        (std::none_of(labels.begin(), labels.end(), [](int v) { return v >= 0; }) ||
+         (needs_content ? m.shape.contents : m.shape.styles) < 2))
+      throw mocap::UsageError(ToString(model.kind) + " needs " +
+                              (needs_content ? "content" : "style") +
+                              " labels (at least two) in the training windows");
+    SetThreads(train.threads);
+    {
+      // The default generator initializes the weights; one model at a time per process.
+      static std::mutex init;
+      std::lock_guard<std::mutex> lock(init);
+      torch::manual_seed(train.seed);
+      s.model = nn::SequenceModel(model, m.shape);
+    }
+    s.optimizer = MakeOptimizer(s.model, train.lr);
+    s.gen = at::make_generator<at::CPUGeneratorImpl>(train.seed + 1);
+    if (group.rank() == 0) fs::create_directories(run_dir);
+  });
+  // Same seed gives the same weights everywhere; the broadcast makes sure of it.
+  group.BroadcastTensors(s.model->parameters());
+  return Loop(s, run_dir, false, hooks, group);
 }
 
 TrainResult Resume(const std::string& run_dir, const ResumeOptions& ro, const TrainHooks& hooks) {
-  const std::string ckpt = (fs::path(run_dir) / "checkpoint.pt").string();
-  Checkpoint ck = LoadCheckpoint(ckpt, true);
+  Group group(hooks.dist);
   Session s;
-  s.meta = ck.meta;
+  AgreeOnSetup(group, [&] {
+    const std::string ckpt = (fs::path(run_dir) / "checkpoint.pt").string();
+    Checkpoint ck = LoadCheckpoint(ckpt, true);
+    s.meta = ck.meta;
+    auto& m = s.meta;
+    if (ro.epochs > 0) m.train.epochs = ro.epochs;
+    if (ro.time_budget_min >= 0) m.train.time_budget_min = ro.time_budget_min;
+    // A step limit belongs to the invocation that set it; a plain --resume runs on.
+    m.train.max_steps = ro.max_steps >= 0 ? ro.max_steps : 0;
+    if (ro.threads > 0) m.train.threads = ro.threads;
+    m.train.Validate();
+    const std::string dir = ro.data_dir.empty() ? m.data_dir : ro.data_dir;
+    const WindowsData d = LoadWindowsManifest(dir);
+    CheckData(d, m, dir);
+    s.model = ck.model;
+    s.optimizer = std::move(ck.optimizer);
+    s.gen = at::make_generator<at::CPUGeneratorImpl>(m.train.seed + 1);
+    s.gen.set_state(ck.rng_state);
+    s.codebook = ck.codebook;
+    // The checkpoint's statistics, not the folder's: the model was trained on them.
+    s.train = OpenData(d, "train", hooks.in_memory);
+    s.val = OpenData(d, "val", hooks.in_memory);
+    if (s.train.n() == 0) throw mocap::Error(dir + ": no training windows (train/windows.npy)");
+  });
   auto& m = s.meta;
-  if (ro.epochs > 0) m.train.epochs = ro.epochs;
-  if (ro.time_budget_min >= 0) m.train.time_budget_min = ro.time_budget_min;
-  // A step limit belongs to the invocation that set it; a plain --resume runs on.
-  m.train.max_steps = ro.max_steps >= 0 ? ro.max_steps : 0;
-  if (ro.threads > 0) m.train.threads = ro.threads;
-  m.train.Validate();
-  const std::string dir = ro.data_dir.empty() ? m.data_dir : ro.data_dir;
-  const WindowsData d = LoadWindows(dir);
-  CheckData(d, m, dir);
-  s.model = ck.model;
-  s.optimizer = std::move(ck.optimizer);
-  s.gen = at::make_generator<at::CPUGeneratorImpl>(m.train.seed + 1);
-  s.gen.set_state(ck.rng_state);
-  s.codebook = ck.codebook;
-  // The checkpoint's statistics, not the folder's: the model was trained on them.
-  s.train = ToTensors(d.train, m.normalizer, d.window, d.dims);
-  s.val = ToTensors(d.val, m.normalizer, d.window, d.dims);
+  if (group.active()) {
+    // Every rank must resume the same checkpoint (a shared folder or copies of rank 0's).
+    auto step = torch::tensor({static_cast<std::int64_t>(m.global_step)}, torch::kLong);
+    auto root = step.clone();
+    group.Broadcast(root);
+    auto differ =
+        torch::tensor({root.item<std::int64_t>() != m.global_step ? 1.0 : 0.0}, torch::kFloat64);
+    group.AllReduceSum(differ);
+    if (differ.item<double>() > 0)
+      throw mocap::Error(
+          "distributed resume: the ranks' checkpoints are at different steps (rank " +
+          std::to_string(group.rank()) + " at " + std::to_string(m.global_step) + ", rank 0 at " +
+          std::to_string(root.item<std::int64_t>()) + "); give every rank the same run folder");
+  }
   m.stop_reason.clear();
   if (m.epoch >= m.train.epochs) {
     TrainResult r;
@@ -433,9 +598,11 @@ TrainResult Resume(const std::string& run_dir, const ResumeOptions& ro, const Tr
     r.best_val = m.best_val;
     r.best_epoch = m.best_epoch;
     r.stop_reason = "epochs";
+    r.weights_fnv = WeightsFnv(s.model);
+    r.world = group.world();
     return r;
   }
-  return Loop(s, run_dir, true, hooks);
+  return Loop(s, run_dir, true, hooks, group);
 }
 
 }  // namespace style

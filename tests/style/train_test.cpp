@@ -104,6 +104,37 @@ TEST(Train, ResumeAfterAStopMidEpochEqualsAnUnbrokenRun) {
   for (std::size_t i = 0; i < a.size(); ++i) ASSERT_NEAR(a[i], b[i], 1e-6) << i;
 }
 
+TEST(Train, MemoryMappedWindowsTrainExactlyLikeWindowsInRam) {
+  // The default reads batches from the memory-mapped .npy; --in-memory loads the split first.
+  // Same bytes, same normalization: the logs and weights must be identical.
+  const auto data = MakeWindows("style_data_mmap");
+  const auto mapped = mocap_test::TempDir("style_run_mapped");
+  const auto ram = mocap_test::TempDir("style_run_ram");
+  const auto r1 = style::Train(data, mapped, Tiny(ModelKind::kModel2), Quick(2));
+  style::TrainHooks in_memory;
+  in_memory.in_memory = true;
+  const auto r2 = style::Train(data, ram, Tiny(ModelKind::kModel2), Quick(2), in_memory);
+  EXPECT_EQ(TrainRows(mapped), TrainRows(ram));
+  EXPECT_EQ(r1.weights_fnv, r2.weights_fnv);
+  EXPECT_NE(r1.weights_fnv, 0u);
+  // The source itself: gathered rows are the file's rows, normalized.
+  const auto d = style::LoadWindows(data);
+  const auto src = style::WindowSource::Open(style::LoadWindowsManifest(data), "train", false);
+  ASSERT_EQ(src.count(), d.train.count);
+  const std::int64_t idx[3] = {5, 0, 23};
+  std::vector<float> got(3 * kT * kD);
+  src.Gather(idx, 3, d.normalizer, got.data());
+  for (int k = 0; k < 3; ++k)
+    for (int j = 0; j < kT * kD; ++j) {
+      const int f = j % kD;
+      const float want =
+          (d.train.windows[idx[k] * kT * kD + j] - d.normalizer.a[f]) / d.normalizer.b[f];
+      ASSERT_EQ(got[k * kT * kD + j], want) << k << " " << j;
+    }
+  EXPECT_EQ(src.style(), d.train.style);
+  EXPECT_THROW(src.GatherRange(20, 25, d.normalizer, got.data()), mocap::Error);
+}
+
 TEST(Train, ResumeAfterAKillLosesOnlyThePartialEpoch) {
   // A run killed mid-epoch keeps its last end-of-epoch checkpoint (and log rows past it):
   // emulate with a one-epoch run whose log has extra rows, then resume to three epochs.

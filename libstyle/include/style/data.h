@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -45,5 +46,38 @@ struct WindowsData {
 // Reads DIR/manifest.json and the train/val/test arrays (a missing val or test split is
 // empty). Throws mocap::Error with the file and what was wrong.
 WindowsData LoadWindows(const std::string& dir);
+// The manifest alone (names, shape, statistics); the splits stay empty.
+WindowsData LoadWindowsManifest(const std::string& dir);
+
+// One split opened for training without loading it: the windows stay memory-mapped (the kernel
+// pages them in per batch and drops them under memory pressure, so a split larger than RAM
+// trains), or, with in_memory, are read into RAM like LoadWindows. Labels (N x 2 int32) are
+// always read. A split that does not exist has count() 0.
+class WindowSource {
+ public:
+  WindowSource();
+  ~WindowSource();
+  WindowSource(WindowSource&&) noexcept;
+  WindowSource& operator=(WindowSource&&) noexcept;
+  static WindowSource Open(const WindowsData& manifest, const std::string& split, bool in_memory);
+
+  std::int64_t count() const { return count_; }
+  int window() const { return window_; }
+  int dims() const { return dims_; }
+  const std::vector<std::int32_t>& content() const { return content_; }
+  const std::vector<std::int32_t>& style() const { return style_; }
+  // Copies windows idx[0..n), normalized with norm, into out (n x T x D floats).
+  void Gather(const std::int64_t* idx, std::int64_t n, const Normalizer& norm, float* out) const;
+  // The same for the consecutive windows [begin, end).
+  void GatherRange(std::int64_t begin, std::int64_t end, const Normalizer& norm, float* out) const;
+
+ private:
+  const float* Row(std::int64_t i) const;
+  struct Storage;
+  std::unique_ptr<Storage> storage_;
+  std::int64_t count_ = 0;
+  int window_ = 0, dims_ = 0;
+  std::vector<std::int32_t> content_, style_;
+};
 
 }  // namespace style

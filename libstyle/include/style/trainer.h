@@ -42,11 +42,42 @@ struct TrainResult {
   int best_epoch = 0;
   std::string stop_reason;  // "epochs", "early stop", "time budget", "max steps", "stopped"
   double seconds = 0;       // of this invocation
+  // FNV-1a of every parameter's bytes at the end: equal on all ranks of a distributed run
+  // (checked before returning), and a quick way to compare two runs bit for bit.
+  std::uint64_t weights_fnv = 0;
+  int world = 1;  // ranks that trained
 };
+
+// Data-parallel training across processes (and machines) with torch's c10d and the Gloo
+// backend. Every rank runs the same command on the same windows folder (a shared or copied
+// one); each step's global batch of TrainOptions::batch windows is split evenly across the
+// ranks, each rank computes the gradient of its share, and the gradients are averaged with an
+// all-reduce (weighted by the share, so that the step equals a single-process step on the whole
+// batch up to float rounding). Noise is drawn for the whole batch and sliced, so the ranks'
+// generators stay in step. Rank 0 alone writes the run folder (checkpoints, log, plot);
+// validation is split across ranks and summed. docs/scaling.md.
+struct DistOptions {
+  bool enabled = false;
+  int rank = 0;
+  int world = 1;
+  std::string master_addr = "127.0.0.1";  // rank 0's address (it hosts the TCP store)
+  int master_port = 29500;
+  // A peer that does not answer within this many seconds (dead, hung, unreachable) stops every
+  // rank with a mocap::Error; a peer that exits closes its sockets and stops them at once.
+  double timeout_s = 60;
+  void Validate() const;  // throws mocap::UsageError
+};
+// Fills the unset fields from RANK, WORLD_SIZE, MASTER_ADDR, MASTER_PORT (torchrun's names);
+// an option given explicitly (>= 0 / non-empty) wins. Throws mocap::UsageError on bad values.
+DistOptions DistFromEnvironment(int rank, int world, const std::string& addr, int port,
+                                double timeout_s);
 
 struct TrainHooks {
   ProgressFn progress;                      // called after every step and every validation
   const std::atomic<bool>* stop = nullptr;  // set it (e.g. on SIGINT) to stop at the next step
+  DistOptions dist;                         // single process unless dist.enabled
+  // Windows are memory-mapped unless this is set: then the splits are read into RAM.
+  bool in_memory = false;
 };
 
 // Trains a new model from a windows folder into RUN_DIR (created; must not hold a run).
