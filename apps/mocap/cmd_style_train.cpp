@@ -25,6 +25,10 @@ struct TrainCli {
   int epochs = 0;
   double budget = -1;
   std::int64_t max_steps = -1;
+  bool distributed = false, in_memory = false;
+  int rank = -1, world = -1, port = -1;
+  std::string addr;
+  double dist_timeout = 60;
 };
 
 std::atomic<bool> g_stop{false};
@@ -79,8 +83,16 @@ class Bar {
 };
 
 int RunTrain(TrainCli& o, const Common& common) {
-  Bar bar(common.quiet || common.json);
   style::TrainHooks hooks;
+  hooks.in_memory = o.in_memory;
+  if (o.distributed)
+    hooks.dist = style::DistFromEnvironment(o.rank, o.world, o.addr, o.port, o.dist_timeout);
+  else if (o.rank >= 0 || o.world >= 0 || !o.addr.empty() || o.port >= 0)
+    throw mocap::UsageError(
+        "--rank, --world-size, --master-addr and --master-port need --distributed");
+  const int rank = hooks.dist.enabled ? hooks.dist.rank : 0;
+  // Only rank 0 draws the progress bar; every rank prints its summary.
+  Bar bar(common.quiet || common.json || rank != 0);
   hooks.progress = [&bar](const style::Progress& p) { bar(p); };
   hooks.stop = &g_stop;
   std::signal(SIGINT, OnInterrupt);
@@ -118,11 +130,20 @@ int RunTrain(TrainCli& o, const Common& common) {
     j["best_epoch"] = r.best_epoch;
     j["stop"] = r.stop_reason;
     j["seconds"] = r.seconds;
+    j["world"] = r.world;
+    if (hooks.dist.enabled) j["rank"] = rank;
+    char fnv[17];
+    std::snprintf(fnv, sizeof fnv, "%016llx", static_cast<unsigned long long>(r.weights_fnv));
+    j["weights_fnv"] = fnv;
     std::cout << j.dump(2) << "\n";
   } else if (!common.quiet) {
-    std::cerr << "\r\033[K" << run << ": " << r.epochs_done << " epochs, " << r.steps
-              << " steps in " << Clock(r.seconds) << " (" << r.stop_reason << "); best validation "
-              << r.best_val << " at epoch " << r.best_epoch << "\n";
+    std::cerr << "\r\033[K"
+              << (r.world > 1
+                      ? "rank " + std::to_string(rank) + " of " + std::to_string(r.world) + ": "
+                      : std::string())
+              << run << ": " << r.epochs_done << " epochs, " << r.steps << " steps in "
+              << Clock(r.seconds) << " (" << r.stop_reason << "); best validation " << r.best_val
+              << " at epoch " << r.best_epoch << "\n";
   }
   return kOk;
 }
@@ -166,6 +187,20 @@ const Registrar reg(60, [](CLI::App& app, Common& common) {
   sub->add_option("--w-cycle", o->m.w_cycle,
                   "Model2 transfer-consistency weight (beyond the paper; default 0 = off)")
       ->check(CLI::NonNegativeNumber);
+  sub->add_flag("--in-memory", o->in_memory,
+                "read the windows into RAM (default: memory-map them, so data larger than RAM "
+                "trains)");
+  sub->add_flag("--distributed", o->distributed,
+                "data-parallel training over processes with c10d/Gloo (docs/scaling.md)");
+  sub->add_option("--rank", o->rank, "this process's rank (default: $RANK, else 0)");
+  sub->add_option("--world-size", o->world, "number of ranks (default: $WORLD_SIZE, else 1)");
+  sub->add_option("--master-addr", o->addr,
+                  "rank 0's address (default: $MASTER_ADDR, else 127.0.0.1)");
+  sub->add_option("--master-port", o->port,
+                  "rank 0's store port (default: $MASTER_PORT, else 29500)");
+  sub->add_option("--dist-timeout", o->dist_timeout,
+                  "seconds to wait for a peer before stopping with an error")
+      ->capture_default_str();
   sub->add_flag("--json", common.json, "print a JSON summary on stdout (no progress bar)");
   sub->add_flag("-q,--quiet", common.quiet, "no progress bar");
   sub->footer(
@@ -173,9 +208,14 @@ const Registrar reg(60, [](CLI::App& app, Common& common) {
       "  mocap train --model model2 --data windows/ -o runs/m2 --epochs 50 --time-budget 30\n"
       "  mocap train --model classifier --target content --data windows/ -o runs/cls\n"
       "  mocap train --resume runs/m2 --epochs 80\n"
+      "  # two ranks on one machine (or MASTER_ADDR=host0 on several):\n"
+      "  mocap train --distributed --rank 0 --world-size 2 --model model2 --data w/ -o runs/d &\n"
+      "  mocap train --distributed --rank 1 --world-size 2 --model model2 --data w/ -o runs/d\n"
       "RUN_DIR gets checkpoint.pt (latest, resumable), model.pt (best validation), log.csv\n"
       "(every loss term per step, validation per epoch) and loss.png. Ctrl-C stops after the\n"
-      "current step with a checkpoint. Same seed and --threads: same losses.");
+      "current step with a checkpoint. Same seed and --threads: same losses.\n"
+      "Distributed: --batch is the global batch, split across the ranks; rank 0 writes RUN_DIR;\n"
+      "--resume needs every rank to see the same run folder. Exit 1 if a peer fails.");
   return Command{sub, [o, &common] { return RunTrain(*o, common); }};
 });
 
