@@ -3,22 +3,28 @@
 # unpack, windows (--fps 30 --window 60 --stride 10, layout positions70, split seed 1), train
 # SVAE, SAAE, Model1, Model2 (style dims 2, 3, 5) and the style and content classifiers, each
 # with a wall-time budget of BUDGET minutes, then `mocap eval` into $OUT/eval.
-#   BUILD=build-eval bench/eval_bandai.sh                      # the full run: 8 x 15 min
+#   BUILD=build-eval bench/eval_bandai.sh                      # the full run (about 2 h)
 #   BUDGET=0.3 SUBSET=300 BUILD=build-eval bench/eval_bandai.sh  # a smoke run (minutes)
-# Environment: BUILD (build folder, default build), BUDGET (minutes per training, default 15),
+# Besides the paper's six models it trains two Model2-5dim variants with the project's
+# improvements (docs/RESULTS.md, "Improving transfer"): +cycle (--w-cycle 1) and +cycle-small
+# (--w-cycle 1 --w-style-adv 0.1 --code 16, the demo's settings).
+# Environment: BUILD (build folder, default build), BUDGET (minutes per generative model,
+# default 10), CLF_BUDGET (minutes per classifier, default 5), MOCAP (binary, default
+# $BUILD/bin/mocap),
 # SEED (training and evaluation seed, default 1), THREADS (torch threads per training, default
 # 1), SUBSET (use only every k-th clip so that about this many clips remain; default all),
 # OUT (work folder, default /tmp/mocap-eval-bandai), DATA (the unpacked clips).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD=${BUILD:-build}
-BUDGET=${BUDGET:-15}
+BUDGET=${BUDGET:-10}
+CLF_BUDGET=${CLF_BUDGET:-5}
 SEED=${SEED:-1}
 THREADS=${THREADS:-1}
 SUBSET=${SUBSET:-0}
 OUT=${OUT:-/tmp/mocap-eval-bandai}
 DATA=${DATA:-build/data/Bandai-Namco-Research-Motiondataset-2/data}
-MOCAP=$BUILD/bin/mocap
+MOCAP=${MOCAP:-$BUILD/bin/mocap}
 [ -x "$MOCAP" ] || { echo "no $MOCAP: build first (scripts/build.sh)" >&2; exit 2; }
 scripts/unpack-data.sh
 [ -d "$DATA" ] || { echo "no $DATA (archive absent?)" >&2; exit 2; }
@@ -42,23 +48,26 @@ rm -rf "$OUT/windows"
 "$MOCAP" windows "${inputs[@]}" -o "$OUT/windows" --layout positions70 --fps 30 --window 60 \
   --stride 10 --seed 1 -q
 
-train() {  # name, then train flags
-  local name=$1; shift
+train() {  # name, minutes, then train flags
+  local name=$1 minutes=$2; shift 2
   rm -rf "$OUT/runs/$name"
   mkdir -p "$OUT/runs"
-  echo "eval_bandai: training $name ($BUDGET min)" >&2
-  "$MOCAP" train --data "$OUT/windows" -o "$OUT/runs/$name" --time-budget "$BUDGET" \
+  echo "eval_bandai: training $name ($minutes min) at $(date +%T)" >&2
+  "$MOCAP" train --data "$OUT/windows" -o "$OUT/runs/$name" --time-budget "$minutes" \
     --epochs 100000 --seed "$SEED" --threads "$THREADS" --json "$@" > "$OUT/runs/$name.json"
 }
-train svae --model svae
-train saae --model saae
-train model1 --model model1
-for d in 2 3 5; do train "model2-${d}dim" --model model2 --style-dim "$d"; done
-train style-clf --model classifier --target style
-train content-clf --model classifier --target content
+train style-clf "$CLF_BUDGET" --model classifier --target style
+train content-clf "$CLF_BUDGET" --model classifier --target content
+train svae "$BUDGET" --model svae
+train saae "$BUDGET" --model saae
+train model1 "$BUDGET" --model model1
+for d in 2 3 5; do train "model2-${d}dim" "$BUDGET" --model model2 --style-dim "$d"; done
+train model2-5dim-cycle "$BUDGET" --model model2 --style-dim 5 --w-cycle 1
+train model2-5dim-cycle-small "$BUDGET" --model model2 --style-dim 5 --w-cycle 1 \
+  --w-style-adv 0.1 --code 16
 
 R=$OUT/runs
 "$MOCAP" eval "$R/svae" "$R/saae" "$R/model1" "$R/model2-2dim" "$R/model2-3dim" \
-  "$R/model2-5dim" --data "$OUT/windows" --style-classifier "$R/style-clf" \
+  "$R/model2-5dim" "$R/model2-5dim-cycle" "$R/model2-5dim-cycle-small" --data "$OUT/windows" --style-classifier "$R/style-clf" \
   --content-classifier "$R/content-clf" --seed "$SEED" -o "$OUT/eval"
 echo "eval_bandai: report in $OUT/eval/eval.md" >&2
