@@ -131,6 +131,8 @@ int RunTrain(TrainCli& o, const Common& common) {
     j["stop"] = r.stop_reason;
     j["seconds"] = r.seconds;
     j["world"] = r.world;
+    j["comm_seconds"] = r.comm_seconds;
+    j["parameters"] = r.parameters;
     if (hooks.dist.enabled) j["rank"] = rank;
     char fnv[17];
     std::snprintf(fnv, sizeof fnv, "%016llx", static_cast<unsigned long long>(r.weights_fnv));

@@ -1,5 +1,6 @@
 #include "mocap/npy.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -318,6 +319,16 @@ const float* NpyMap::f32() const {
 
 void NpyMap::AdviseRandom() const {
   if (base_) ::madvise(base_, length_, MADV_RANDOM);
+}
+
+void NpyMap::Prefetch(std::size_t offset, std::size_t bytes) const {
+  if (!base_ || bytes == 0) return;
+  static const auto page = static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
+  const std::size_t begin = header_.data_offset + offset;
+  const std::size_t end = std::min(length_, begin + bytes);
+  const std::size_t aligned = begin / page * page;
+  if (end > aligned)
+    ::madvise(static_cast<unsigned char*>(base_) + aligned, end - aligned, MADV_WILLNEED);
 }
 
 }  // namespace mocap

@@ -191,6 +191,24 @@ void WindowSource::Gather(const std::int64_t* idx, std::int64_t n, const Normali
   }
 }
 
+void WindowSource::Prefetch(const std::int64_t* idx, std::int64_t n) const {
+  if (!storage_ || storage_->memory.size() || !storage_->map.data()) return;
+  const auto row = static_cast<std::size_t>(window_) * dims_ * sizeof(float);
+  for (std::int64_t k = 0; k < n; ++k)
+    if (idx[k] >= 0 && idx[k] < count_)
+      storage_->map.Prefetch(static_cast<std::size_t>(idx[k]) * row, row);
+}
+
+void WindowSource::PrefetchRange(std::int64_t begin, std::int64_t end) const {
+  if (!storage_ || storage_->memory.size() || !storage_->map.data()) return;
+  begin = std::max<std::int64_t>(0, begin);
+  end = std::min(end, count_);
+  if (end <= begin) return;
+  const auto row = static_cast<std::size_t>(window_) * dims_ * sizeof(float);
+  storage_->map.Prefetch(static_cast<std::size_t>(begin) * row,
+                         static_cast<std::size_t>(end - begin) * row);
+}
+
 void WindowSource::GatherRange(std::int64_t begin, std::int64_t end, const Normalizer& norm,
                                float* out) const {
   const std::int64_t row = static_cast<std::int64_t>(window_) * dims_;

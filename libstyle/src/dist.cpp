@@ -80,10 +80,12 @@ Group::~Group() = default;
 
 namespace {
 
-void Wait(const c10::intrusive_ptr<c10d::Work>& work, int rank, double timeout_s,
-          const char* what) {
+void Wait(const c10::intrusive_ptr<c10d::Work>& work, int rank, double timeout_s, const char* what,
+          double* seconds) {
+  const auto start = std::chrono::steady_clock::now();
   try {
     work->wait();
+    *seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   } catch (const std::exception& e) {
     throw mocap::Error("distributed training, rank " + std::to_string(rank) + ": " + what +
                        " failed: a peer stopped or did not answer within " + Seconds(timeout_s) +
@@ -96,7 +98,7 @@ void Wait(const c10::intrusive_ptr<c10d::Work>& work, int rank, double timeout_s
 void Group::AllReduceSum(torch::Tensor& t) {
   if (!active()) return;
   std::vector<at::Tensor> v{t};
-  Wait(impl_->pg->allreduce(v), rank_, impl_->timeout_s, "all-reduce");
+  Wait(impl_->pg->allreduce(v), rank_, impl_->timeout_s, "all-reduce", &seconds_);
 }
 
 void Group::Broadcast(torch::Tensor& t) {
@@ -104,7 +106,7 @@ void Group::Broadcast(torch::Tensor& t) {
   std::vector<at::Tensor> v{t};
   c10d::BroadcastOptions bo;
   bo.rootRank = 0;
-  Wait(impl_->pg->broadcast(v, bo), rank_, impl_->timeout_s, "broadcast");
+  Wait(impl_->pg->broadcast(v, bo), rank_, impl_->timeout_s, "broadcast", &seconds_);
 }
 
 void Group::AllReduceGradients(const std::vector<torch::Tensor>& parameters) {

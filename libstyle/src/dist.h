@@ -23,6 +23,8 @@ class Group {
   int rank() const { return rank_; }
   int world() const { return world_; }
   bool active() const { return world_ > 1; }
+  // Wall seconds this rank spent in collectives (waiting for peers included).
+  double seconds() const { return seconds_; }
 
   // In place, over all ranks. Tensors must be contiguous CPU tensors of the same shape on
   // every rank.
@@ -37,6 +39,7 @@ class Group {
   struct Impl;
   std::unique_ptr<Impl> impl_;
   int rank_ = 0, world_ = 1;
+  double seconds_ = 0;
 };
 
 }  // namespace style

@@ -97,6 +97,7 @@ Codebook ComputeCodebook(nn::SequenceModel& model, const Data& train, const Norm
   torch::NoGradGuard guard;
   std::vector<torch::Tensor> codes, styles;
   for (std::int64_t i = 0; i < train.n(); i += 256) {
+    train.src.PrefetchRange(i + 256, i + 512);
     const auto c =
         model->Encode(Range(train, norm, i, std::min(train.n(), i + 256)), false, nullptr);
     codes.push_back(c.code);
@@ -220,6 +221,7 @@ std::vector<double> Evaluate(nn::SequenceModel& model, const Data& data, const N
     // An empty share still draws the batch's noise (on one row, weight 0) to stay in step.
     const double w = static_cast<double>(hi - lo) / data.n();
     if (hi == lo) hi = lo + 1;
+    data.src.PrefetchRange(end + lo, end + hi);  // about this rank's share of the next batch
     nn::Shard shard;
     if (group.active()) shard = {lo, end - i};
     auto l = nn::ComputeLosses(model, Range(data, norm, i + lo, i + hi),
@@ -342,6 +344,8 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
     save(ckpt, true);
     plot();
     r.world = group.world();
+    r.comm_seconds = group.seconds();
+    for (const auto& p : parameters) r.parameters += p.numel();
     r.epochs_done = m.epoch;
     r.steps = m.global_step;
     r.best_val = m.best_val;
@@ -364,6 +368,16 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
       if (hi == lo) hi = lo + 1;
       const auto idx = index.slice(0, b0 + lo, b0 + hi);
       const auto x = Rows(s.train, m.normalizer, order.data() + b0 + lo, hi - lo);
+      {
+        // Memory-mapped data: this rank's rows of the next batch start loading from disk
+        // while this one trains.
+        const std::int64_t c0 = b0 + to.batch;
+        if (c0 < n) {
+          const auto [nlo, nhi] =
+              ShareOf(std::min(n, c0 + to.batch) - c0, group.rank(), group.world());
+          s.train.src.Prefetch(order.data() + c0 + nlo, nhi - nlo);
+        }
+      }
       nn::Shard shard;
       if (group.active()) shard = {lo, rows};
       auto l = nn::ComputeLosses(s.model, x, s.train.style.index_select(0, idx),

@@ -79,6 +79,9 @@ class NpyMap {
   const float* f32() const;
   // Hint that access is random (batches of shuffled windows): no read-ahead.
   void AdviseRandom() const;
+  // Asks the kernel to start reading these bytes of the data (offset from data()) now, without
+  // waiting: a batch's windows can be fetched while the previous batch trains.
+  void Prefetch(std::size_t offset, std::size_t bytes) const;
 
  private:
   void Reset();

@@ -68,6 +68,10 @@ class WindowSource {
   const std::vector<std::int32_t>& style() const { return style_; }
   // Copies windows idx[0..n), normalized with norm, into out (n x T x D floats).
   void Gather(const std::int64_t* idx, std::int64_t n, const Normalizer& norm, float* out) const;
+  // Starts reading windows idx[0..n) from disk in the background (memory-mapped only): call it
+  // with the next batch before training on this one.
+  void Prefetch(const std::int64_t* idx, std::int64_t n) const;
+  void PrefetchRange(std::int64_t begin, std::int64_t end) const;
   // The same for the consecutive windows [begin, end).
   void GatherRange(std::int64_t begin, std::int64_t end, const Normalizer& norm, float* out) const;
 

@@ -45,7 +45,9 @@ struct TrainResult {
   // FNV-1a of every parameter's bytes at the end: equal on all ranks of a distributed run
   // (checked before returning), and a quick way to compare two runs bit for bit.
   std::uint64_t weights_fnv = 0;
-  int world = 1;  // ranks that trained
+  int world = 1;                // ranks that trained
+  double comm_seconds = 0;      // of `seconds`, spent in collectives (waits for peers included)
+  std::int64_t parameters = 0;  // trainable numbers in the model
 };
 
 // Data-parallel training across processes (and machines) with torch's c10d and the Gloo
