@@ -189,6 +189,10 @@ const Registrar reg(60, [](CLI::App& app, Common& common) {
   sub->add_option("--w-cycle", o->m.w_cycle,
                   "Model2 transfer-consistency weight (beyond the paper; default 0 = off)")
       ->check(CLI::NonNegativeNumber);
+  sub->add_option("--w-content-adv", o->m.w_content_adv,
+                  "Model2 reversed content discriminator on the style code (beyond the paper; "
+                  "default 0 = off; needs content labels)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_flag("--in-memory", o->in_memory,
                 "read the windows into RAM (default: memory-map them, so data larger than RAM "
                 "trains)");

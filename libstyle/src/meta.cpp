@@ -27,6 +27,7 @@ std::string ToJson(const RunMeta& m) {
                 {"w_style_adv", o.w_style_adv},
                 {"w_style_cls", o.w_style_cls},
                 {"w_cycle", o.w_cycle},
+                {"w_content_adv", o.w_content_adv},
                 {"target", o.target}};
   const auto& t = m.train;
   j["train"] = {
@@ -82,6 +83,7 @@ RunMeta RunMetaFromJson(const std::string& text, const std::string& source) {
     m.model.w_style_adv = o.at("w_style_adv").get<double>();
     m.model.w_style_cls = o.at("w_style_cls").get<double>();
     m.model.w_cycle = o.value("w_cycle", 0.0);  // absent in checkpoints before it existed
+    m.model.w_content_adv = o.value("w_content_adv", 0.0);
     m.model.target = o.at("target").get<std::string>();
     const auto& t = j.at("train");
     m.train.epochs = t.at("epochs").get<int>();

@@ -232,6 +232,8 @@ SequenceModelImpl::SequenceModelImpl(const ModelOptions& o, const DataShape& s)
     d_style = register_module("d_style", Mlp(o.code, o.style_hidden, s.styles));
   if (o.kind == ModelKind::kModel2)
     c_style = register_module("c_style", Mlp(o.style_code, o.style_hidden, s.styles));
+  if (o.kind == ModelKind::kModel2 && o.w_content_adv > 0 && s.contents > 0)
+    d_content = register_module("d_content", Mlp(o.style_code, o.style_hidden, s.contents));
 }
 
 Codes SequenceModelImpl::Encode(const torch::Tensor& x, bool sample, at::Generator* gen,
@@ -292,8 +294,12 @@ std::vector<std::string> LossNames(const ModelOptions& o) {
       return {"rec", "vel", "d_prior"};
     case ModelKind::kModel1:
       return {"rec", "vel", "d_prior", "d_style"};
-    case ModelKind::kModel2:
-      return {"rec", "vel", "d_prior", "d_style", "c_style"};
+    case ModelKind::kModel2: {
+      std::vector<std::string> names = {"rec", "vel", "d_prior", "d_style", "c_style"};
+      if (o.w_content_adv > 0) names.push_back("d_content");
+      if (o.w_cycle > 0) names.push_back("cycle");
+      return names;
+    }
   }
   return {};
 }
@@ -352,6 +358,14 @@ Losses ComputeLosses(SequenceModel& model, const torch::Tensor& x, const torch::
   const auto c_style = LabelledCrossEntropy(model->c_style->forward(codes.style), style);
   l.terms.emplace_back("c_style", c_style);
   l.total = l.total + o.w_style_cls * c_style;
+  if (model->d_content) {
+    // The discriminator learns the content from the style code at full rate; the encoder gets
+    // the reversed gradient, scaled by w_content_adv.
+    const auto d_content = LabelledCrossEntropy(
+        model->d_content->forward(GradReverse(codes.style, o.w_content_adv)), content);
+    l.terms.emplace_back("d_content", d_content);
+    l.total = l.total + d_content;
+  }
   if (o.w_cycle > 0) {
     // Transfer consistency: (c_i, s_perm(i)) decoded and encoded again must give back c_i and a
     // style code read as window perm(i)'s style. Without it the decoder can ignore s when c

@@ -94,6 +94,7 @@ struct SequenceModelImpl : torch::nn::Module {
   Linear to_code{nullptr}, to_logvar{nullptr}, to_style{nullptr}, to_class{nullptr};
   Decoder decoder{nullptr};
   Mlp d_prior{nullptr}, d_style{nullptr}, c_style{nullptr};
+  Mlp d_content{nullptr};  // Model2 with w_content_adv > 0: content from the style code
 };
 TORCH_MODULE(SequenceModel);
 

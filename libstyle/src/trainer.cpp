@@ -537,14 +537,20 @@ TrainResult Train(const std::string& data_dir, const std::string& run_dir,
       throw mocap::Error(data_dir + ": no training windows (train/windows.npy)");
     const bool needs_style = model.kind == ModelKind::kModel1 || model.kind == ModelKind::kModel2 ||
                              (model.kind == ModelKind::kClassifier && model.target == "style");
-    const bool needs_content = model.kind == ModelKind::kClassifier && model.target == "content";
-    const auto& labels = needs_content ? s.train.src.content() : s.train.src.style();
-    if ((needs_style || needs_content) &&
-        (std::none_of(labels.begin(), labels.end(), [](int v) { return v >= 0; }) ||
-         (needs_content ? m.shape.contents : m.shape.styles) < 2))
-      throw mocap::UsageError(ToString(model.kind) + " needs " +
-                              (needs_content ? "content" : "style") +
-                              " labels (at least two) in the training windows");
+    const bool needs_content =
+        (model.kind == ModelKind::kClassifier && model.target == "content") ||
+        (model.kind == ModelKind::kModel2 && model.w_content_adv > 0);
+    auto require = [&](bool content) {
+      const auto& labels = content ? s.train.src.content() : s.train.src.style();
+      if (std::none_of(labels.begin(), labels.end(), [](int v) { return v >= 0; }) ||
+          (content ? m.shape.contents : m.shape.styles) < 2)
+        throw mocap::UsageError(
+            ToString(model.kind) + " needs " + (content ? "content" : "style") +
+            " labels (at least two) in the training windows" +
+            (content && model.kind == ModelKind::kModel2 ? " for --w-content-adv" : ""));
+    };
+    if (needs_style) require(false);
+    if (needs_content) require(true);
     SetThreads(train.threads);
     {
       // The default generator initializes the weights; one model at a time per process.

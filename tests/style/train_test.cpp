@@ -104,6 +104,46 @@ TEST(Train, ResumeAfterAStopMidEpochEqualsAnUnbrokenRun) {
   for (std::size_t i = 0; i < a.size(); ++i) ASSERT_NEAR(a[i], b[i], 1e-6) << i;
 }
 
+TEST(Train, Model2ExtraTermsAreLoggedUnderTheirOwnNames) {
+  // --w-cycle and --w-content-adv add terms: the log header names every column of every row,
+  // and the options survive the checkpoint.
+  const auto data = MakeWindows("style_data_terms");
+  const auto run = mocap_test::TempDir("style_run_terms");
+  auto o = Tiny(ModelKind::kModel2);
+  o.w_cycle = 1;
+  o.w_content_adv = 0.5;
+  style::Train(data, run, o, Quick(1));
+  std::ifstream in(run + "/log.csv");
+  std::string header, row;
+  std::getline(in, header);
+  std::getline(in, row);
+  EXPECT_EQ(header, "phase,epoch,step,total,rec,vel,d_prior,d_style,c_style,d_content,cycle");
+  EXPECT_EQ(std::count(header.begin(), header.end(), ','), std::count(row.begin(), row.end(), ','))
+      << row;
+  const auto m = style::Model::Load(run);
+  EXPECT_EQ(m.info().options.w_content_adv, 0.5);
+  EXPECT_EQ(m.info().options.w_cycle, 1.0);
+  // The content adversary needs content labels: here every content label is unknown (-1).
+  const auto unlabeled = MakeWindows("style_data_nocontent");
+  for (const char* split : {"train", "val"}) {
+    const std::string path = unlabeled + "/" + split + "/labels.npy";
+    const auto l = mocap::ReadNpy(path);
+    std::vector<std::int32_t> v(l.i32(), l.i32() + l.size());
+    for (std::size_t i = 0; i < v.size(); i += 2) v[i] = -1;
+    mocap::WriteNpy(path, mocap::NpyType::Int32, l.shape, v.data());
+  }
+  o.w_cycle = 0;
+  try {
+    style::Train(unlabeled, mocap_test::TempDir("style_run_nocontent"), o, Quick(1));
+    ADD_FAILURE() << "trained a content adversary without content labels";
+  } catch (const mocap::UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("content labels"), std::string::npos) << e.what();
+  }
+  o.w_content_adv = 0;  // without the adversary the same folder trains
+  EXPECT_NO_THROW(
+      style::Train(unlabeled, mocap_test::TempDir("style_run_nocontent_ok"), o, Quick(1)));
+}
+
 TEST(Train, MemoryMappedWindowsTrainExactlyLikeWindowsInRam) {
   // The default reads batches from the memory-mapped .npy; --in-memory loads the split first.
   // Same bytes, same normalization: the logs and weights must be identical.

@@ -46,6 +46,11 @@ struct ModelOptions {
   // content code that does not come back and a style code the classifier does not read as the
   // partner's style. Makes the decoder use the style code. Default 0.
   double w_cycle = 0.0;
+  // Model2 content adversary (beyond the paper; 0 = off): a discriminator reads the content
+  // label from the style code and the encoder gets its reversed gradient, scaled by this, so
+  // the style code stops carrying the activity, which transfer would otherwise carry over
+  // from the style window. Needs content labels.
+  double w_content_adv = 0.0;
   std::string target = "style";  // classifier only: "style" or "content"
   void Validate() const;         // throws mocap::UsageError
 };
