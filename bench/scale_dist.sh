@@ -26,7 +26,8 @@ summary() {  # JSON files: steps/s of rank 0, seconds in collectives per step
 import json, sys
 j = [json.load(open(f)) for f in sys.argv[1:]]
 r = j[0]
-line = f"{r['steps'] / r['seconds']:.3f} steps/s ({r['seconds'] / r['steps'] * 1000:.0f} ms/step"
+t = r['step_seconds']  # time in training steps (not the codebook pass or checkpoint at the end)
+line = f"{r['steps'] / t:.3f} steps/s ({t / r['steps'] * 1000:.0f} ms/step"
 if r.get('world', 1) > 1:
     line += f", all-reduce and waits {r['comm_seconds'] / r['steps'] * 1000:.1f} ms/step"
     line += ", same weights" if len({x['weights_fnv'] for x in j}) == 1 else ", WEIGHTS DIFFER"

@@ -130,6 +130,7 @@ int RunTrain(TrainCli& o, const Common& common) {
     j["best_epoch"] = r.best_epoch;
     j["stop"] = r.stop_reason;
     j["seconds"] = r.seconds;
+    j["step_seconds"] = r.step_seconds;
     j["world"] = r.world;
     j["comm_seconds"] = r.comm_seconds;
     j["parameters"] = r.parameters;

@@ -322,6 +322,7 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
   const std::int64_t spe = (n + to.batch - 1) / to.batch;
   const std::int64_t planned = static_cast<std::int64_t>(to.epochs) * spe;
   std::int64_t run_steps = 0;
+  double step_seconds = 0;  // time inside training steps
   TrainResult r;
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
   auto save = [&](const std::string& path, bool full) {
@@ -345,6 +346,7 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
     plot();
     r.world = group.world();
     r.comm_seconds = group.seconds();
+    r.step_seconds = step_seconds;
     for (const auto& p : parameters) r.parameters += p.numel();
     r.epochs_done = m.epoch;
     r.steps = m.global_step;
@@ -359,6 +361,7 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
     const auto order = EpochOrder(to.seed, m.epoch, n);
     const auto index = torch::tensor(order);
     for (; m.step_in_epoch < spe; ++m.step_in_epoch) {
+      const auto step_start = Clock::now();
       const std::int64_t b0 = m.step_in_epoch * to.batch;
       const std::int64_t rows = std::min(n, b0 + to.batch) - b0;  // the global batch
       auto [lo, hi] = ShareOf(rows, group.rank(), group.world());
@@ -413,6 +416,7 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
         over_budget = t[static_cast<std::int64_t>(values.size()) + 1].item<double>() > 0;
         stopped = t[static_cast<std::int64_t>(values.size()) + 2].item<double>() > 0;
       }
+      step_seconds += std::chrono::duration<double>(Clock::now() - step_start).count();
       if (!std::isfinite(total))
         throw mocap::Error("training diverged (loss is " + std::to_string(total) + " at step " +
                            std::to_string(m.global_step) + "); try a lower --lr");

@@ -42,6 +42,7 @@ struct TrainResult {
   int best_epoch = 0;
   std::string stop_reason;  // "epochs", "early stop", "time budget", "max steps", "stopped"
   double seconds = 0;       // of this invocation
+  double step_seconds = 0;  // of `seconds`, in training steps (no validation, codebook, saving)
   // FNV-1a of every parameter's bytes at the end: equal on all ranks of a distributed run
   // (checked before returning), and a quick way to compare two runs bit for bit.
   std::uint64_t weights_fnv = 0;
