@@ -37,37 +37,35 @@ for a, b in zip(*rows):
 print("losses of 2 ranks = 1 process over 12 steps")
 PY
 
+# Two ranks that would train for ever; sets peer (rank 1) and main (rank 0, --dist-timeout T).
+start_pair() {  # tag timeout
+  local p; p=$(port)
+  "$mocap" train --distributed --rank 1 --world-size 2 --master-port "$p" "${common[@]}" \
+    -o "$work/${1}1" --epochs 100000 -q 2> /dev/null &
+  peer=$!
+  "$mocap" train --distributed --rank 0 --world-size 2 --master-port "$p" "${common[@]}" \
+    -o "$work/${1}0" --epochs 100000 -q --dist-timeout "$2" 2> "$work/${1}0.err" &
+  main=$!
+  sleep 3
+}
+
 # 2. SIGKILL of rank 1: rank 0 stops with an error within a few seconds (timeout 60 s).
-p=$(port)
-"$mocap" train --distributed --rank 1 --world-size 2 --master-port "$p" "${common[@]}" \
-  -o "$work/k1" --epochs 100000 -q 2> /dev/null &
-k1=$!
-"$mocap" train --distributed --rank 0 --world-size 2 --master-port "$p" "${common[@]}" \
-  -o "$work/k0" --epochs 100000 -q --dist-timeout 60 2> "$work/k0.err" &
-k0=$!
-sleep 3
-kill -9 "$k1"
+start_pair k 60
+kill -9 "$peer"
 t0=$SECONDS
-rc=0; wait "$k0" || rc=$?
-wait "$k1" 2>/dev/null || true
+rc=0; wait "$main" || rc=$?
+wait "$peer" 2>/dev/null || true
 [ "$rc" = 1 ] || fail "rank 0 exited $rc after its peer was killed (want 1)"
 (( SECONDS - t0 <= 15 )) || fail "rank 0 took $((SECONDS - t0)) s to notice a dead peer"
 grep -q "rank 0" "$work/k0.err" || fail "no clear error: $(cat "$work/k0.err")"
 echo "killed peer: rank 0 exited 1 in $((SECONDS - t0)) s: $(head -c 200 "$work/k0.err")"
 
 # 3. SIGSTOP of rank 1: rank 0 gives up after --dist-timeout (4 s).
-p=$(port)
-"$mocap" train --distributed --rank 1 --world-size 2 --master-port "$p" "${common[@]}" \
-  -o "$work/h1" --epochs 100000 -q 2> /dev/null &
-h1=$!
-"$mocap" train --distributed --rank 0 --world-size 2 --master-port "$p" "${common[@]}" \
-  -o "$work/h0" --epochs 100000 -q --dist-timeout 4 2> "$work/h0.err" &
-h0=$!
-sleep 3
-kill -STOP "$h1"
+start_pair h 4
+kill -STOP "$peer"
 t0=$SECONDS
-rc=0; wait "$h0" || rc=$?
-kill -9 "$h1"; wait "$h1" 2>/dev/null || true
+rc=0; wait "$main" || rc=$?
+kill -9 "$peer"; wait "$peer" 2>/dev/null || true
 [ "$rc" = 1 ] || fail "rank 0 exited $rc with a hung peer (want 1)"
 (( SECONDS - t0 <= 20 )) || fail "rank 0 took $((SECONDS - t0)) s with a 4 s timeout"
 grep -q "did not answer within 4 s" "$work/h0.err" || fail "no timeout message: $(cat "$work/h0.err")"

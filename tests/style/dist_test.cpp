@@ -24,6 +24,7 @@
 #include "style/trainer.h"
 #include "support/sinusoid_windows.h"
 #include "support/test_support.h"
+#include "support/tiny_model.h"
 
 namespace {
 
@@ -46,16 +47,7 @@ int FreePort() {
   return ntohs(a.sin_port);
 }
 
-style::ModelOptions Tiny(ModelKind kind) {
-  style::ModelOptions o;
-  o.kind = kind;
-  o.hidden = 16;
-  o.code = 4;
-  o.style_code = 2;
-  o.prior_hidden = {8};
-  o.style_hidden = {8};
-  return o;
-}
+style::ModelOptions Tiny(ModelKind kind) { return mocap_test::TinyModel(kind); }
 
 style::TrainOptions Quick(int epochs) {
   style::TrainOptions t;
