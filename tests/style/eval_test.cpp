@@ -17,6 +17,7 @@
 #include "style/trainer.h"
 #include "support/sinusoid_windows.h"
 #include "support/test_support.h"
+#include "support/tiny_model.h"
 
 namespace {
 
@@ -31,13 +32,8 @@ std::string MakeEvalWindows(const std::string& name, int window = kT) {
 
 std::string TrainTiny(const std::string& data, const std::string& name, ModelKind kind,
                       const std::string& target = "style") {
-  style::ModelOptions o;
-  o.kind = kind;
+  auto o = mocap_test::TinyModel(kind);
   o.hidden = 12;
-  o.code = 4;
-  o.style_code = 2;
-  o.prior_hidden = {8};
-  o.style_hidden = {8};
   o.target = target;
   style::TrainOptions t;
   t.epochs = 3;
