@@ -156,24 +156,25 @@ WindowSource WindowSource::Open(const WindowsData& d, const std::string& split, 
   if (!fs::exists(wpath)) return s;
   s.storage_ = std::make_unique<Storage>();
   if (in_memory) {
-    mocap::NpyArray w = mocap::ReadNpy(wpath);
-    mocap::NpyHeader h;
-    h.type = w.type;
-    h.shape = w.shape;
-    CheckShape(wpath, h, d);
-    s.count_ = w.shape[0];
-    s.storage_->memory.assign(w.f32(), w.f32() + w.size());
+    WindowSplit w;  // what LoadWindows reads
+    LoadSplit(d.dir, split, d, &w);
+    s.count_ = w.count;
+    s.storage_->memory = std::move(w.windows);
     s.storage_->data = s.storage_->memory.data();
-  } else {
-    s.storage_->map = mocap::NpyMap(wpath);
-    CheckShape(wpath, s.storage_->map.header(), d);
-    s.count_ = s.storage_->map.header().shape[0];
-    s.storage_->map.AdviseRandom();
-    s.storage_->data = s.storage_->map.f32();
+    s.content_ = std::move(w.content);
+    s.style_ = std::move(w.style);
+    return s;
   }
+  s.storage_->map = mocap::NpyMap(wpath);
+  CheckShape(wpath, s.storage_->map.header(), d);
+  s.count_ = s.storage_->map.header().shape[0];
+  s.storage_->map.AdviseRandom();
+  s.storage_->data = s.storage_->map.f32();
   LoadLabels(base, d, s.count_, &s.content_, &s.style_);
   return s;
 }
+
+bool WindowSource::Mapped() const { return storage_ && storage_->map.data() != nullptr; }
 
 const float* WindowSource::Row(std::int64_t i) const {
   if (i < 0 || i >= count_)
@@ -192,7 +193,7 @@ void WindowSource::Gather(const std::int64_t* idx, std::int64_t n, const Normali
 }
 
 void WindowSource::Prefetch(const std::int64_t* idx, std::int64_t n) const {
-  if (!storage_ || storage_->memory.size() || !storage_->map.data()) return;
+  if (!Mapped()) return;
   const auto row = static_cast<std::size_t>(window_) * dims_ * sizeof(float);
   for (std::int64_t k = 0; k < n; ++k)
     if (idx[k] >= 0 && idx[k] < count_)
@@ -200,7 +201,7 @@ void WindowSource::Prefetch(const std::int64_t* idx, std::int64_t n) const {
 }
 
 void WindowSource::PrefetchRange(std::int64_t begin, std::int64_t end) const {
-  if (!storage_ || storage_->memory.size() || !storage_->map.data()) return;
+  if (!Mapped()) return;
   begin = std::max<std::int64_t>(0, begin);
   end = std::min(end, count_);
   if (end <= begin) return;

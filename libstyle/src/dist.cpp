@@ -101,6 +101,25 @@ void Group::AllReduceSum(torch::Tensor& t) {
   Wait(impl_->pg->allreduce(v), rank_, impl_->timeout_s, "all-reduce", &seconds_);
 }
 
+void Group::AllReduceSum(std::vector<double>& v) {
+  if (!active() || v.empty()) return;
+  auto t = torch::from_blob(v.data(), {static_cast<std::int64_t>(v.size())}, torch::kFloat64);
+  AllReduceSum(t);  // in place, in v's memory
+}
+
+Group::RootComparison Group::CompareWithRoot(std::int64_t v) {
+  RootComparison c;
+  c.root = v;
+  if (!active()) return c;
+  auto root = torch::tensor({v}, torch::kLong);
+  Broadcast(root);
+  c.root = root.item<std::int64_t>();
+  std::vector<double> differ = {c.root != v ? 1.0 : 0.0};
+  AllReduceSum(differ);
+  c.differing = static_cast<int>(differ[0]);
+  return c;
+}
+
 void Group::Broadcast(torch::Tensor& t) {
   if (!active()) return;
   std::vector<at::Tensor> v{t};

@@ -29,7 +29,14 @@ class Group {
   // In place, over all ranks. Tensors must be contiguous CPU tensors of the same shape on
   // every rank.
   void AllReduceSum(torch::Tensor& t);
-  void Broadcast(torch::Tensor& t);  // from rank 0
+  void AllReduceSum(std::vector<double>& v);  // element-wise sums, in place
+  void Broadcast(torch::Tensor& t);           // from rank 0
+  // Rank 0's value of v, and how many ranks hold another one (the same on every rank).
+  struct RootComparison {
+    std::int64_t root = 0;
+    int differing = 0;
+  };
+  RootComparison CompareWithRoot(std::int64_t v);
   // Sums every parameter's gradient over the ranks (one flat all-reduce).
   void AllReduceGradients(const std::vector<torch::Tensor>& parameters);
   // Rank 0's values of every tensor, in place on all ranks (one flat broadcast).

@@ -72,9 +72,20 @@ torch::Tensor Range(const Data& d, const Normalizer& norm, std::int64_t begin, s
   return x;
 }
 
-// Rank r's share [lo, hi) of a global batch of n rows: as even as possible, in rank order.
-std::pair<std::int64_t, std::int64_t> ShareOf(std::int64_t n, int rank, int world) {
-  return {n * rank / world, n * (rank + 1) / world};
+// This rank's part of a global batch of `rows` rows: [lo, lo + count), as even as possible in
+// rank order. An empty part still runs one row, [lo, hi) = [lo, lo + 1), at weight 0, so that
+// its generator draws what the others draw. shard slices the batch's noise (none alone).
+struct Share {
+  std::int64_t lo = 0, hi = 0, count = 0;
+  nn::Shard shard;
+};
+Share ShareOf(std::int64_t rows, const Group& group) {
+  Share s;
+  s.lo = rows * group.rank() / group.world();
+  s.count = rows * (group.rank() + 1) / group.world() - s.lo;
+  s.hi = s.lo + std::max<std::int64_t>(1, s.count);
+  if (group.active()) s.shard = {s.lo, rows};
+  return s;
 }
 
 // The batch order of an epoch depends only on the seed and the epoch number, so that a
@@ -217,16 +228,12 @@ std::vector<double> Evaluate(nn::SequenceModel& model, const Data& data, const N
   double tsum = 0;
   for (std::int64_t i = 0; i < data.n(); i += batch) {
     const auto end = std::min(data.n(), i + batch);
-    auto [lo, hi] = ShareOf(end - i, group.rank(), group.world());
-    // An empty share still draws the batch's noise (on one row, weight 0) to stay in step.
-    const double w = static_cast<double>(hi - lo) / data.n();
-    if (hi == lo) hi = lo + 1;
-    data.src.PrefetchRange(end + lo, end + hi);  // about this rank's share of the next batch
-    nn::Shard shard;
-    if (group.active()) shard = {lo, end - i};
-    auto l = nn::ComputeLosses(model, Range(data, norm, i + lo, i + hi),
-                               data.style.slice(0, i + lo, i + hi),
-                               data.content.slice(0, i + lo, i + hi), &gen, false, shard);
+    const Share sh = ShareOf(end - i, group);
+    const double w = static_cast<double>(sh.count) / data.n();
+    data.src.PrefetchRange(end + sh.lo, end + sh.hi);  // about this rank's share of the next batch
+    auto l = nn::ComputeLosses(model, Range(data, norm, i + sh.lo, i + sh.hi),
+                               data.style.slice(0, i + sh.lo, i + sh.hi),
+                               data.content.slice(0, i + sh.lo, i + sh.hi), &gen, false, sh.shard);
     sums.resize(l.terms.size(), 0.0);
     for (std::size_t k = 0; k < l.terms.size(); ++k)
       sums[k] += w * l.terms[k].second.item<double>();
@@ -234,10 +241,7 @@ std::vector<double> Evaluate(nn::SequenceModel& model, const Data& data, const N
   }
   if (group.active()) {
     sums.push_back(tsum);
-    auto t = torch::tensor(sums, torch::kFloat64);
-    group.AllReduceSum(t);
-    for (std::size_t k = 0; k < sums.size(); ++k)
-      sums[k] = t[static_cast<std::int64_t>(k)].item<double>();
+    group.AllReduceSum(sums);
     tsum = sums.back();
     sums.pop_back();
   }
@@ -260,17 +264,10 @@ std::uint64_t WeightsFnv(nn::SequenceModel& model) {
 // Every rank's weights must be rank 0's, bit for bit (they run the same steps on all-reduced
 // gradients); anything else is a bug or a broken peer, and is reported rather than saved.
 void CheckInSync(Group& group, std::uint64_t fnv) {
-  if (!group.active()) return;
-  auto mine = torch::tensor({static_cast<std::int64_t>(fnv)}, torch::kLong);
-  auto root = mine.clone();
-  group.Broadcast(root);
-  auto differ = torch::tensor({root.item<std::int64_t>() != mine.item<std::int64_t>() ? 1.0 : 0.0},
-                              torch::kFloat64);
-  group.AllReduceSum(differ);
-  if (differ.item<double>() > 0)
+  const auto c = group.CompareWithRoot(static_cast<std::int64_t>(fnv));
+  if (c.differing > 0)
     throw mocap::Error("distributed training: the ranks' weights differ at the end (" +
-                       std::to_string(static_cast<int>(differ.item<double>())) +
-                       " rank(s) out of step with rank 0)");
+                       std::to_string(c.differing) + " rank(s) out of step with rank 0)");
 }
 
 // Setup on every rank, then agreement: if one rank failed to start, all stop with an error
@@ -284,9 +281,9 @@ void AgreeOnSetup(Group& group, F&& setup) {
     error = std::current_exception();
   }
   if (group.active()) {
-    auto failed = torch::tensor({error ? 1.0 : 0.0}, torch::kFloat64);
+    std::vector<double> failed = {error ? 1.0 : 0.0};
     group.AllReduceSum(failed);
-    if (!error && failed.item<double>() > 0)
+    if (!error && failed[0] > 0)
       throw mocap::Error("distributed training, rank " + std::to_string(group.rank()) +
                          ": another rank failed to start (see its messages)");
   }
@@ -364,27 +361,22 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
       const auto step_start = Clock::now();
       const std::int64_t b0 = m.step_in_epoch * to.batch;
       const std::int64_t rows = std::min(n, b0 + to.batch) - b0;  // the global batch
-      auto [lo, hi] = ShareOf(rows, group.rank(), group.world());
-      // This rank's share weighs share / batch in the global mean; an empty share runs one
-      // row at weight 0 so that its generator draws what the others draw.
-      const double w = static_cast<double>(hi - lo) / static_cast<double>(rows);
-      if (hi == lo) hi = lo + 1;
-      const auto idx = index.slice(0, b0 + lo, b0 + hi);
-      const auto x = Rows(s.train, m.normalizer, order.data() + b0 + lo, hi - lo);
+      const Share sh = ShareOf(rows, group);
+      // This rank's share weighs count / rows in the global batch's mean.
+      const double w = static_cast<double>(sh.count) / static_cast<double>(rows);
+      const auto idx = index.slice(0, b0 + sh.lo, b0 + sh.hi);
+      const auto x = Rows(s.train, m.normalizer, order.data() + b0 + sh.lo, sh.hi - sh.lo);
       {
         // Memory-mapped data: this rank's rows of the next batch start loading from disk
         // while this one trains.
         const std::int64_t c0 = b0 + to.batch;
         if (c0 < n) {
-          const auto [nlo, nhi] =
-              ShareOf(std::min(n, c0 + to.batch) - c0, group.rank(), group.world());
-          s.train.src.Prefetch(order.data() + c0 + nlo, nhi - nlo);
+          const Share next = ShareOf(std::min(n, c0 + to.batch) - c0, group);
+          s.train.src.Prefetch(order.data() + c0 + next.lo, next.count);
         }
       }
-      nn::Shard shard;
-      if (group.active()) shard = {lo, rows};
       auto l = nn::ComputeLosses(s.model, x, s.train.style.index_select(0, idx),
-                                 s.train.content.index_select(0, idx), &s.gen, true, shard);
+                                 s.train.content.index_select(0, idx), &s.gen, true, sh.shard);
       s.optimizer->zero_grad();
       if (group.active()) {
         (l.total * w).backward();
@@ -408,13 +400,11 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
         v.push_back(w * total);
         v.push_back(over_budget ? 1 : 0);
         v.push_back(stopped ? 1 : 0);
-        auto t = torch::tensor(v, torch::kFloat64);
-        group.AllReduceSum(t);
-        for (std::size_t k = 0; k < values.size(); ++k)
-          values[k] = t[static_cast<std::int64_t>(k)].item<double>();
-        total = t[static_cast<std::int64_t>(values.size())].item<double>();
-        over_budget = t[static_cast<std::int64_t>(values.size()) + 1].item<double>() > 0;
-        stopped = t[static_cast<std::int64_t>(values.size()) + 2].item<double>() > 0;
+        group.AllReduceSum(v);
+        std::copy_n(v.begin(), values.size(), values.begin());
+        total = v[values.size()];
+        over_budget = v[values.size() + 1] > 0;
+        stopped = v[values.size() + 2] > 0;
       }
       step_seconds += std::chrono::duration<double>(Clock::now() - step_start).count();
       if (!std::isfinite(total))
@@ -602,17 +592,12 @@ TrainResult Resume(const std::string& run_dir, const ResumeOptions& ro, const Tr
   auto& m = s.meta;
   if (group.active()) {
     // Every rank must resume the same checkpoint (a shared folder or copies of rank 0's).
-    auto step = torch::tensor({static_cast<std::int64_t>(m.global_step)}, torch::kLong);
-    auto root = step.clone();
-    group.Broadcast(root);
-    auto differ =
-        torch::tensor({root.item<std::int64_t>() != m.global_step ? 1.0 : 0.0}, torch::kFloat64);
-    group.AllReduceSum(differ);
-    if (differ.item<double>() > 0)
+    const auto c = group.CompareWithRoot(m.global_step);
+    if (c.differing > 0)
       throw mocap::Error(
           "distributed resume: the ranks' checkpoints are at different steps (rank " +
           std::to_string(group.rank()) + " at " + std::to_string(m.global_step) + ", rank 0 at " +
-          std::to_string(root.item<std::int64_t>()) + "); give every rank the same run folder");
+          std::to_string(c.root) + "); give every rank the same run folder");
   }
   m.stop_reason.clear();
   if (m.epoch >= m.train.epochs) {

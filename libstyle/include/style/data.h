@@ -77,6 +77,7 @@ class WindowSource {
 
  private:
   const float* Row(std::int64_t i) const;
+  bool Mapped() const;  // memory-mapped and not empty: prefetching applies
   struct Storage;
   std::unique_ptr<Storage> storage_;
   std::int64_t count_ = 0;
