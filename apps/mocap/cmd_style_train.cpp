@@ -18,7 +18,7 @@ namespace mocap_cli {
 namespace {
 
 struct TrainCli {
-  std::string model, target = "style", data, out, resume, cell = "lstm";
+  std::string model, target = "style", data, out, resume, cell = "lstm", init;
   style::ModelOptions m;
   style::TrainOptions t;
   bool first_layer_only = false;
@@ -99,6 +99,7 @@ int RunTrain(TrainCli& o, const Common& common) {
   style::TrainResult r;
   std::string run = o.out;
   if (!o.resume.empty()) {
+    if (!o.init.empty()) throw mocap::UsageError("--init starts a new run; it cannot --resume");
     run = o.resume;
     style::ResumeOptions ro;
     ro.epochs = o.epochs;
@@ -118,6 +119,7 @@ int RunTrain(TrainCli& o, const Common& common) {
     if (o.budget >= 0) o.t.time_budget_min = o.budget;
     if (o.max_steps >= 0) o.t.max_steps = o.max_steps;
     o.t.threads = common.threads > 0 ? common.threads : 1;
+    hooks.init_from = o.init;
     r = style::Train(o.data, run, o.m, o.t, hooks);
   }
   std::signal(SIGINT, SIG_DFL);
@@ -134,6 +136,8 @@ int RunTrain(TrainCli& o, const Common& common) {
     j["world"] = r.world;
     j["comm_seconds"] = r.comm_seconds;
     j["parameters"] = r.parameters;
+    if (!o.init.empty())
+      j["init"] = {{"from", o.init}, {"copied", r.init_copied}, {"fresh", r.init_fresh}};
     if (hooks.dist.enabled) j["rank"] = rank;
     char fnv[17];
     std::snprintf(fnv, sizeof fnv, "%016llx", static_cast<unsigned long long>(r.weights_fnv));
@@ -147,6 +151,12 @@ int RunTrain(TrainCli& o, const Common& common) {
               << run << ": " << r.epochs_done << " epochs, " << r.steps << " steps in "
               << Clock(r.seconds) << " (" << r.stop_reason << "); best validation " << r.best_val
               << " at epoch " << r.best_epoch << "\n";
+    if (!o.init.empty()) {
+      std::cerr << "  started from " << o.init << ": " << r.init_copied << " parameters copied";
+      for (std::size_t i = 0; i < r.init_fresh.size(); ++i)
+        std::cerr << (i == 0 ? "; fresh: " : ", ") << r.init_fresh[i];
+      std::cerr << "\n";
+    }
   }
   return kOk;
 }
@@ -194,6 +204,14 @@ const Registrar reg(60, [](CLI::App& app, Common& common) {
                   "Model2 reversed content discriminator on the style code (beyond the paper; "
                   "default 0 = off; needs content labels)")
       ->check(CLI::NonNegativeNumber);
+  sub->add_option("--w-content-cls", o->m.w_content_cls,
+                  "Model2 content classifier on the content code, and with --w-cycle on the "
+                  "transferred window's (beyond the paper; default 0 = off; needs content labels)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--init", o->init,
+                  "start from the weights of this run (its model.pt) or checkpoint file: "
+                  "parameters matching by name and shape are copied, new heads start fresh; "
+                  "optimizer and steps start afresh (fine-tuning with other terms or --lr)");
   sub->add_flag("--in-memory", o->in_memory,
                 "read the windows into RAM (default: memory-map them, so data larger than RAM "
                 "trains)");
@@ -215,6 +233,8 @@ const Registrar reg(60, [](CLI::App& app, Common& common) {
       "  mocap train --model model2 --data windows/ -o runs/m2 --epochs 50 --time-budget 30\n"
       "  mocap train --model classifier --target content --data windows/ -o runs/cls\n"
       "  mocap train --resume runs/m2 --epochs 80\n"
+      "  mocap train --model model2 --init runs/m2 --lr 3e-4 --w-content-cls 1 --data windows/ "
+      "-o runs/m2-ft\n"
       "  # two ranks on one machine (or MASTER_ADDR=host0 on several):\n"
       "  mocap train --distributed --rank 0 --world-size 2 --model model2 --data w/ -o runs/d &\n"
       "  mocap train --distributed --rank 1 --world-size 2 --model model2 --data w/ -o runs/d\n"

@@ -28,6 +28,7 @@ std::string ToJson(const RunMeta& m) {
                 {"w_style_cls", o.w_style_cls},
                 {"w_cycle", o.w_cycle},
                 {"w_content_adv", o.w_content_adv},
+                {"w_content_cls", o.w_content_cls},
                 {"target", o.target}};
   const auto& t = m.train;
   j["train"] = {
@@ -39,6 +40,7 @@ std::string ToJson(const RunMeta& m) {
                 {"styles", m.shape.styles},
                 {"contents", m.shape.contents}};
   j["data_dir"] = m.data_dir;
+  if (!m.init_from.empty()) j["init_from"] = m.init_from;
   j["layout"] = m.layout;
   j["layout_version"] = m.layout_version;
   j["fps"] = m.fps;
@@ -84,6 +86,7 @@ RunMeta RunMetaFromJson(const std::string& text, const std::string& source) {
     m.model.w_style_cls = o.at("w_style_cls").get<double>();
     m.model.w_cycle = o.value("w_cycle", 0.0);  // absent in checkpoints before it existed
     m.model.w_content_adv = o.value("w_content_adv", 0.0);
+    m.model.w_content_cls = o.value("w_content_cls", 0.0);
     m.model.target = o.at("target").get<std::string>();
     const auto& t = j.at("train");
     m.train.epochs = t.at("epochs").get<int>();
@@ -100,6 +103,7 @@ RunMeta RunMetaFromJson(const std::string& text, const std::string& source) {
     m.shape.styles = s.at("styles").get<int>();
     m.shape.contents = s.at("contents").get<int>();
     m.data_dir = j.at("data_dir").get<std::string>();
+    m.init_from = j.value("init_from", std::string());
     m.layout = j.at("layout").get<std::string>();
     m.layout_version = j.at("layout_version").get<int>();
     m.fps = j.at("fps").get<double>();

@@ -28,6 +28,7 @@ struct RunMeta {
   TrainOptions train;
   DataShape shape;
   std::string data_dir, layout;
+  std::string init_from;  // the checkpoint whose weights started the run (train --init), if any
   int layout_version = 1;
   double fps = 30;
   int stride = 0;

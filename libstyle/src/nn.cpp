@@ -234,6 +234,8 @@ SequenceModelImpl::SequenceModelImpl(const ModelOptions& o, const DataShape& s)
     c_style = register_module("c_style", Mlp(o.style_code, o.style_hidden, s.styles));
   if (o.kind == ModelKind::kModel2 && o.w_content_adv > 0 && s.contents > 0)
     d_content = register_module("d_content", Mlp(o.style_code, o.style_hidden, s.contents));
+  if (o.kind == ModelKind::kModel2 && o.w_content_cls > 0 && s.contents > 0)
+    c_content = register_module("c_content", Mlp(o.code, o.style_hidden, s.contents));
 }
 
 Codes SequenceModelImpl::Encode(const torch::Tensor& x, bool sample, at::Generator* gen,
@@ -297,7 +299,9 @@ std::vector<std::string> LossNames(const ModelOptions& o) {
     case ModelKind::kModel2: {
       std::vector<std::string> names = {"rec", "vel", "d_prior", "d_style", "c_style"};
       if (o.w_content_adv > 0) names.push_back("d_content");
+      if (o.w_content_cls > 0) names.push_back("c_content");
       if (o.w_cycle > 0) names.push_back("cycle");
+      if (o.w_cycle > 0 && o.w_content_cls > 0) names.push_back("cycle_content");
       return names;
     }
   }
@@ -366,6 +370,11 @@ Losses ComputeLosses(SequenceModel& model, const torch::Tensor& x, const torch::
     l.terms.emplace_back("d_content", d_content);
     l.total = l.total + d_content;
   }
+  if (model->c_content) {
+    const auto c_content = LabelledCrossEntropy(model->c_content->forward(codes.code), content);
+    l.terms.emplace_back("c_content", c_content);
+    l.total = l.total + o.w_content_cls * c_content;
+  }
   if (o.w_cycle > 0) {
     // Transfer consistency: (c_i, s_perm(i)) decoded and encoded again must give back c_i and a
     // style code read as window perm(i)'s style. Without it the decoder can ignore s when c
@@ -380,6 +389,12 @@ Losses ComputeLosses(SequenceModel& model, const torch::Tensor& x, const torch::
         LabelledCrossEntropy(model->c_style->forward(again.style), style.index_select(0, perm));
     l.terms.emplace_back("cycle", cycle);
     l.total = l.total + o.w_cycle * cycle;
+    if (model->c_content) {
+      // The transferred window must still read as its source's activity.
+      const auto kept = LabelledCrossEntropy(model->c_content->forward(again.code), content);
+      l.terms.emplace_back("cycle_content", kept);
+      l.total = l.total + o.w_content_cls * kept;
+    }
   }
   return l;
 }

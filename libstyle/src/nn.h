@@ -95,6 +95,7 @@ struct SequenceModelImpl : torch::nn::Module {
   Decoder decoder{nullptr};
   Mlp d_prior{nullptr}, d_style{nullptr}, c_style{nullptr};
   Mlp d_content{nullptr};  // Model2 with w_content_adv > 0: content from the style code
+  Mlp c_content{nullptr};  // Model2 with w_content_cls > 0: content from the content code
 };
 TORCH_MODULE(SequenceModel);
 

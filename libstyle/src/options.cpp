@@ -53,7 +53,7 @@ void ModelOptions::Validate() const {
   for (int h : style_hidden)
     if (h < 1) throw mocap::UsageError("discriminator layer sizes must be >= 1");
   if (w_rec < 0 || w_velocity < 0 || w_prior < 0 || w_style_adv < 0 || w_style_cls < 0 ||
-      w_cycle < 0 || w_content_adv < 0)
+      w_cycle < 0 || w_content_adv < 0 || w_content_cls < 0)
     throw mocap::UsageError("loss weights must be >= 0");
 }
 

@@ -59,9 +59,20 @@ std::vector<float> BlendWindows(const std::vector<float>& windows, int count, in
   return out;
 }
 
+std::vector<float> ResidualTransfer(const std::vector<float>& windows,
+                                    const std::vector<float>& transferred,
+                                    const std::vector<float>& own) {
+  if (transferred.size() != windows.size() || own.size() != windows.size())
+    throw mocap::UsageError("ResidualTransfer: the three window sets differ in size");
+  std::vector<float> out(windows.size());
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = windows[i] + (transferred[i] - own[i]);
+  return out;
+}
+
 std::vector<float> TransferClip(const Model& model, const std::vector<float>& content_clip,
                                 int content_frames, const std::vector<float>& style_clip,
-                                int style_frames, int style, int hop) {
+                                int style_frames, int style, int hop, bool residual,
+                                int content_style) {
   const auto& info = model.info();
   int n = 0;
   const auto content = CutWindows(content_clip, content_frames, info.dims, info.window, hop, &n);
@@ -77,6 +88,17 @@ std::vector<float> TransferClip(const Model& model, const std::vector<float>& co
     out = model.TransferToCode(content, mean);
   } else {
     out = model.TransferToStyle(content, style);
+  }
+  if (residual) {
+    std::vector<float> own;
+    if (info.options.kind == ModelKind::kModel2) {
+      own = model.Reconstruct(content);
+    } else {
+      if (content_style < 0)
+        throw mocap::UsageError("a residual Model1 transfer needs the content clip's own style");
+      own = model.TransferToStyle(content, content_style);
+    }
+    out = ResidualTransfer(content, out, own);
   }
   return BlendWindows(out, n, content_frames, info.dims, info.window, hop);
 }

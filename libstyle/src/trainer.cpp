@@ -297,6 +297,8 @@ struct Session {
   at::Generator gen;
   Data train, val;
   Codebook codebook;
+  int init_copied = 0;
+  std::vector<std::string> init_fresh;
 };
 
 TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const TrainHooks& hooks,
@@ -345,6 +347,8 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
     r.comm_seconds = group.seconds();
     r.step_seconds = step_seconds;
     for (const auto& p : parameters) r.parameters += p.numel();
+    r.init_copied = s.init_copied;
+    r.init_fresh = s.init_fresh;
     r.epochs_done = m.epoch;
     r.steps = m.global_step;
     r.best_val = m.best_val;
@@ -498,6 +502,35 @@ void CheckData(const WindowsData& d, const RunMeta& m, const std::string& dir) {
                        std::to_string(m.shape.dims) + " and its own label lists)");
 }
 
+// train --init: copies the parameters of FROM (a run folder's model.pt, or a checkpoint file)
+// that the new model has under the same name and shape.
+void InitFrom(Session& s, const std::string& from, const WindowsData& d) {
+  const fs::path p = fs::is_directory(from) ? fs::path(from) / "model.pt" : fs::path(from);
+  const Checkpoint ck = LoadCheckpoint(p.string(), false);
+  CheckData(d, ck.meta, p.string());
+  if (ck.meta.model.kind != s.meta.model.kind)
+    throw mocap::UsageError(p.string() + " holds a " + ToString(ck.meta.model.kind) +
+                            "; --init needs a run of the same kind (" +
+                            ToString(s.meta.model.kind) + ")");
+  if (ck.meta.normalizer.a != d.normalizer.a || ck.meta.normalizer.b != d.normalizer.b)
+    throw mocap::UsageError(p.string() + " was trained on other normalization statistics than " +
+                            s.meta.data_dir + "; --init needs the same windows folder's");
+  const auto source = ck.model->named_parameters();
+  torch::NoGradGuard no_grad;
+  for (auto& item : s.model->named_parameters()) {
+    const auto* t = source.find(item.key());
+    if (t != nullptr && t->sizes() == item.value().sizes()) {
+      item.value().copy_(*t);
+      ++s.init_copied;
+    } else {
+      s.init_fresh.push_back(item.key());
+    }
+  }
+  if (s.init_copied == 0)
+    throw mocap::UsageError(p.string() + ": no parameter matches the new model's (other sizes?)");
+  s.meta.init_from = fs::absolute(p).string();
+}
+
 }  // namespace
 
 TrainResult Train(const std::string& data_dir, const std::string& run_dir,
@@ -533,15 +566,16 @@ TrainResult Train(const std::string& data_dir, const std::string& run_dir,
                              (model.kind == ModelKind::kClassifier && model.target == "style");
     const bool needs_content =
         (model.kind == ModelKind::kClassifier && model.target == "content") ||
-        (model.kind == ModelKind::kModel2 && model.w_content_adv > 0);
+        (model.kind == ModelKind::kModel2 && (model.w_content_adv > 0 || model.w_content_cls > 0));
     auto require = [&](bool content) {
       const auto& labels = content ? s.train.src.content() : s.train.src.style();
       if (std::none_of(labels.begin(), labels.end(), [](int v) { return v >= 0; }) ||
           (content ? m.shape.contents : m.shape.styles) < 2)
-        throw mocap::UsageError(
-            ToString(model.kind) + " needs " + (content ? "content" : "style") +
-            " labels (at least two) in the training windows" +
-            (content && model.kind == ModelKind::kModel2 ? " for --w-content-adv" : ""));
+        throw mocap::UsageError(ToString(model.kind) + " needs " + (content ? "content" : "style") +
+                                " labels (at least two) in the training windows" +
+                                (content && model.kind == ModelKind::kModel2
+                                     ? " for --w-content-adv / --w-content-cls"
+                                     : ""));
     };
     if (needs_style) require(false);
     if (needs_content) require(true);
@@ -553,6 +587,7 @@ TrainResult Train(const std::string& data_dir, const std::string& run_dir,
       torch::manual_seed(train.seed);
       s.model = nn::SequenceModel(model, m.shape);
     }
+    if (!hooks.init_from.empty()) InitFrom(s, hooks.init_from, d);
     s.optimizer = MakeOptimizer(s.model, train.lr);
     s.gen = at::make_generator<at::CPUGeneratorImpl>(train.seed + 1);
     if (group.rank() == 0) fs::create_directories(run_dir);

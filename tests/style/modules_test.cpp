@@ -2,7 +2,9 @@
 // the shapes of every model, that each model can overfit a few windows, that the
 // discriminators move the way they should, and that a checkpoint round trip is exact.
 #include <gtest/gtest.h>
+
 #include <torch/torch.h>
+#include <map>
 
 #include <filesystem>
 
@@ -227,6 +229,42 @@ TEST(SequenceModel, CycleTermIsOffByDefaultAndFallsWhenTrained) {
     last = v;
   }
   EXPECT_LT(last, first / 3) << "first " << first << " last " << last;
+}
+
+TEST(SequenceModel, ContentClassifierTermsLearnTheActivity) {
+  // --w-content-cls: C_c reads the activity from the content code of the windows and of their
+  // transfers encoded again. Both cross-entropies start near ln 2 (two activities) and must
+  // fall far below it; the model's other terms are unchanged in name and order.
+  torch::Tensor x, s, c;
+  Batch(&x, &s, &c);
+  auto gen = at::make_generator<at::CPUGeneratorImpl>(6);
+  torch::manual_seed(8);
+  auto o = Tiny(ModelKind::kModel2);
+  o.w_cycle = 1;
+  o.w_content_cls = 1;
+  o.w_velocity = 1;
+  style::nn::SequenceModel m(o, Shape());
+  ASSERT_TRUE(m->c_content);
+  const auto names = style::nn::LossNames(o);
+  EXPECT_EQ(names, (std::vector<std::string>{"rec", "vel", "d_prior", "d_style", "c_style",
+                                             "c_content", "cycle", "cycle_content"}));
+  torch::optim::Adam opt(m->parameters(), torch::optim::AdamOptions(1e-2));
+  std::map<std::string, double> first, last;
+  for (int step = 0; step < 200; ++step) {
+    auto l = style::nn::ComputeLosses(m, x, s, c, &gen, true);
+    ASSERT_EQ(l.terms.size(), names.size());
+    opt.zero_grad();
+    l.total.backward();
+    opt.step();
+    for (const auto& t : l.terms) {
+      if (step == 0) first[t.first] = t.second.item<double>();
+      last[t.first] = t.second.item<double>();
+    }
+  }
+  for (const char* term : {"c_content", "cycle_content"}) {
+    EXPECT_NEAR(first[term], std::log(2.0), 0.3) << term;
+    EXPECT_LT(last[term], 0.1 * std::log(2.0)) << term << " first " << first[term];
+  }
 }
 
 TEST(Discriminators, LearnWhileTheEncoderGetsTheReversedGradient) {

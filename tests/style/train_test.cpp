@@ -136,6 +136,84 @@ TEST(Train, Model2ExtraTermsAreLoggedUnderTheirOwnNames) {
       style::Train(unlabeled, mocap_test::TempDir("style_run_nocontent_ok"), o, Quick(1)));
 }
 
+TEST(Train, Model2ContentClassifierTermsAreLoggedAndKept) {
+  // --w-content-cls with the cycle adds two columns, and the weight survives the checkpoint
+  // (modules_test checks that both terms learn).
+  const auto data = MakeWindows("style_data_ccls");
+  const auto run = mocap_test::TempDir("style_run_ccls");
+  auto o = Tiny(ModelKind::kModel2);
+  o.w_cycle = 1;
+  o.w_content_cls = 1;
+  style::Train(data, run, o, Quick(1));
+  std::ifstream in(run + "/log.csv");
+  std::string header, row;
+  std::getline(in, header);
+  std::getline(in, row);
+  EXPECT_EQ(header,
+            "phase,epoch,step,total,rec,vel,d_prior,d_style,c_style,c_content,cycle,"
+            "cycle_content");
+  EXPECT_EQ(std::count(header.begin(), header.end(), ','), std::count(row.begin(), row.end(), ','))
+      << row;
+  EXPECT_EQ(style::Model::Load(run).info().options.w_content_cls, 1.0);
+}
+
+std::vector<float> ProbeFile(const std::string& checkpoint) {
+  const auto m = style::Model::Load(checkpoint);
+  std::vector<float> w(2 * kT * kD);
+  for (std::size_t i = 0; i < w.size(); ++i) w[i] = 5.0f + std::cos(0.13f * static_cast<float>(i));
+  return m.Reconstruct(w);
+}
+
+TEST(Train, InitStartsFromAnotherRunsWeightsAndNewHeadsFresh) {
+  const auto data = MakeWindows("style_data_init");
+  const auto base = mocap_test::TempDir("style_run_init_base");
+  style::Train(data, base, Tiny(ModelKind::kModel2), Quick(2));
+  // Fine-tune with a new head and a learning rate too small to move anything in one step: the
+  // shared weights are the base model's, so it reconstructs exactly as the base model.pt does.
+  auto o = Tiny(ModelKind::kModel2);
+  o.w_content_cls = 1;
+  auto t = Quick(2);
+  t.lr = 1e-30;
+  t.max_steps = 1;
+  style::TrainHooks hooks;
+  hooks.init_from = base;
+  const auto ft = mocap_test::TempDir("style_run_init_ft");
+  const auto r = style::Train(data, ft, o, t, hooks);
+  EXPECT_EQ(r.steps, 1);
+  ASSERT_FALSE(r.init_fresh.empty());
+  for (const auto& name : r.init_fresh) EXPECT_EQ(name.rfind("c_content.", 0), 0u) << name;
+  EXPECT_GT(r.init_copied, 10);
+  const auto a = ProbeFile(base + "/model.pt"), b = ProbeFile(ft + "/checkpoint.pt");
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) ASSERT_NEAR(a[i], b[i], 1e-5) << i;
+  // Against a fresh initialization the reconstruction differs (the copy is what made it equal).
+  const auto fresh = mocap_test::TempDir("style_run_init_fresh");
+  style::Train(data, fresh, o, t);
+  const auto c = ProbeFile(fresh + "/checkpoint.pt");
+  double diff = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) diff = std::max(diff, std::abs(double(a[i] - c[i])));
+  EXPECT_GT(diff, 1e-3);
+  // Refused: another kind, a missing run, windows with other statistics.
+  const auto bad = [&](const std::string& from, const std::string& windows, ModelKind kind,
+                       const std::string& expect) {
+    style::TrainHooks h;
+    h.init_from = from;
+    try {
+      style::Train(windows, mocap_test::TempDir("style_run_init_bad"), Tiny(kind), t, h);
+      ADD_FAILURE() << "initialized from " << from;
+    } catch (const mocap::Error& e) {
+      EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
+    }
+  };
+  bad(base, data, ModelKind::kModel1, "same kind");
+  bad(base + "/nothing-here", data, ModelKind::kModel2, "no such checkpoint");
+  const auto other = MakeWindows("style_data_init_other");
+  auto manifest = nlohmann::json::parse(mocap::ReadFileToString(other + "/manifest.json"));
+  manifest["stats"]["std"] = std::vector<float>(kD, 2.0f);
+  mocap::WriteFileAtomic(other + "/manifest.json", manifest.dump());
+  bad(base, other, ModelKind::kModel2, "normalization statistics");
+}
+
 TEST(Train, MemoryMappedWindowsTrainExactlyLikeWindowsInRam) {
   // The default reads batches from the memory-mapped .npy; --in-memory loads the split first.
   // Same bytes, same normalization: the logs and weights must be identical.
@@ -259,6 +337,40 @@ TEST(Model, GenerateTransferClassify) {
   EXPECT_EQ(probs.size(), 4u);
 }
 
+TEST(Model, ResidualTransferKeepsWhatTheStyleDoesNotChange) {
+  // By hand: x + (transferred - own).
+  EXPECT_EQ(style::ResidualTransfer({1, 2, 3}, {10, 20, 30}, {9, 18, 33}),
+            (std::vector<float>{2, 4, 0}));
+  EXPECT_THROW(style::ResidualTransfer({1, 2}, {1}, {1, 2}), mocap::UsageError);
+  // A clip put into its own style comes back unchanged, detail and all, though the model
+  // reconstructs it poorly (trained one epoch); the plain decode does not.
+  const auto data = MakeWindows("style_data_residual");
+  const auto run1 = mocap_test::TempDir("style_run_residual1");
+  style::Train(data, run1, Tiny(ModelKind::kModel1), Quick(1));
+  const auto m1 = style::Model::Load(run1);
+  const int frames = 27;
+  std::vector<float> clip(frames * kD);
+  for (int f = 0; f < frames; ++f)
+    for (int j = 0; j < kD; ++j)
+      clip[f * kD + j] = 5.0f + 2.0f * std::sin(0.3f * f + j) + 0.2f * std::sin(2.9f * f);
+  const auto same = style::TransferClip(m1, clip, frames, {}, 0, 2, 5, true, 2);
+  const auto plain = style::TransferClip(m1, clip, frames, {}, 0, 2, 5);
+  double err_same = 0, err_plain = 0;
+  for (std::size_t i = 0; i < clip.size(); ++i) {
+    err_same = std::max(err_same, std::abs(double(same[i] - clip[i])));
+    err_plain = std::max(err_plain, std::abs(double(plain[i] - clip[i])));
+  }
+  EXPECT_LT(err_same, 1e-4);
+  EXPECT_GT(err_plain, 0.1);
+  // To another style the residual differs from the clip by exactly the decoder's change.
+  const auto other = style::TransferClip(m1, clip, frames, {}, 0, 0, 5, true, 2);
+  const auto to0 = style::TransferClip(m1, clip, frames, {}, 0, 0, 5);
+  for (std::size_t i = 0; i < clip.size(); ++i)
+    ASSERT_NEAR(other[i] - clip[i], to0[i] - plain[i], 1e-4) << i;
+  // Model1 needs the clip's own style for a residual transfer.
+  EXPECT_THROW(style::TransferClip(m1, clip, frames, {}, 0, 0, 5, true), mocap::UsageError);
+}
+
 TEST(Stitch, CutThenBlendGivesTheClipBack) {
   const int frames = 23, dims = 2, window = 8, hop = 3;
   std::vector<float> clip(frames * dims);
@@ -302,6 +414,17 @@ TEST(Cli, TrainResumeGenerateAndErrors) {
   // Errors: unknown style (usage, 2), a damaged checkpoint (bad input, 1), one line each.
   EXPECT_EQ(mocap_test::Run(bin + " generate " + run + " --style sad -o " + gen, &out), 2);
   EXPECT_NE(out.find("unknown style 'sad'"), std::string::npos) << out;
+  // --init: a new run from this one's weights; the JSON says what was copied and what is new.
+  ASSERT_EQ(mocap_test::Run(bin + " train --model model2 --init " + run + " --data " + data +
+                                " -o " + run + "-ft --w-content-cls 1 --max-steps 2 --json" + tiny,
+                            &out, false),
+            0)
+      << out;
+  const auto init = nlohmann::json::parse(out).at("init");
+  EXPECT_GT(init.at("copied").get<int>(), 10);
+  EXPECT_FALSE(init.at("fresh").empty());
+  EXPECT_EQ(mocap_test::Run(bin + " train --resume " + run + " --init " + run, &out), 2);
+  EXPECT_NE(out.find("--init starts a new run"), std::string::npos) << out;
   mocap::WriteFileAtomic(run + "/model.pt", "garbage");
   EXPECT_EQ(mocap_test::Run(bin + " generate " + run + " -o " + gen, &out), 1);
   EXPECT_NE(out.find("not a readable checkpoint"), std::string::npos) << out;

@@ -74,10 +74,21 @@ std::vector<float> CutWindows(const std::vector<float>& clip, int frames, int di
 std::vector<float> BlendWindows(const std::vector<float>& windows, int count, int frames, int dims,
                                 int window, int hop);
 
+// Residual transfer (beyond the paper): windows + transferred - own, where `own` is the same
+// windows decoded with their own style (Model2: Reconstruct; Model1: TransferToStyle to their
+// label). The decoder supplies only what the style changes; the detail that the autoencoder
+// does not reproduce is kept from the content window, and a window transferred to its own style
+// is itself. All three are n x T x D, physical units; throws mocap::UsageError on sizes.
+std::vector<float> ResidualTransfer(const std::vector<float>& windows,
+                                    const std::vector<float>& transferred,
+                                    const std::vector<float>& own);
+
 // Whole-clip transfer (clips are frames x D, physical units). Model2: the style code is the
-// mean over the style clip's windows; Model1: `style` is the label (style_clip unused).
+// mean over the style clip's windows; Model1: `style` is the label (style_clip unused). Model1
+// needs content_style (the content clip's own label) when residual is set.
 std::vector<float> TransferClip(const Model& model, const std::vector<float>& content_clip,
                                 int content_frames, const std::vector<float>& style_clip,
-                                int style_frames, int style, int hop);
+                                int style_frames, int style, int hop, bool residual = false,
+                                int content_style = -1);
 
 }  // namespace style

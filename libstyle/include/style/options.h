@@ -51,6 +51,12 @@ struct ModelOptions {
   // the style code stops carrying the activity, which transfer would otherwise carry over
   // from the style window. Needs content labels.
   double w_content_adv = 0.0;
+  // Model2 content supervision (beyond the paper; 0 = off): a classifier reads the content label
+  // from the content code of every labelled window, and, with w_cycle > 0, from the content code
+  // of each transferred window encoded again, which must be its source's activity. The cycle's
+  // code-matching term alone keeps a code that need not hold the activity; this one makes the
+  // content code carry it and the transfer keep it. Needs content labels.
+  double w_content_cls = 0.0;
   std::string target = "style";  // classifier only: "style" or "content"
   void Validate() const;         // throws mocap::UsageError
 };

@@ -49,6 +49,9 @@ struct TrainResult {
   int world = 1;                // ranks that trained
   double comm_seconds = 0;      // of `seconds`, spent in collectives (waits for peers included)
   std::int64_t parameters = 0;  // trainable numbers in the model
+  // With TrainHooks::init_from: parameters copied from it, and those left as initialized.
+  int init_copied = 0;
+  std::vector<std::string> init_fresh;
 };
 
 // Data-parallel training across processes (and machines) with torch's c10d and the Gloo
@@ -81,6 +84,13 @@ struct TrainHooks {
   DistOptions dist;                         // single process unless dist.enabled
   // Windows are memory-mapped unless this is set: then the splits are read into RAM.
   bool in_memory = false;
+  // Train only: start from the weights of another run (its folder, whose model.pt is read, or
+  // a checkpoint file) instead of a random initialization: fine-tuning with other loss terms, a
+  // lower --lr or new heads. Parameters are matched by name and shape; the rest (new heads)
+  // keep their fresh initialization and are listed in TrainResult::init_fresh. The optimizer,
+  // step count and time budget start afresh. The model kind, data layout, labels and
+  // normalization statistics must be the run's.
+  std::string init_from;
 };
 
 // Trains a new model from a windows folder into RUN_DIR (created; must not hold a run).
