@@ -24,9 +24,9 @@ namespace {
 namespace fs = std::filesystem;
 
 struct TransferCli {
-  std::string run, content, style, out;
+  std::string run, content, style, out, content_style;
   int hop = 0;
-  bool no_pin = false;
+  bool no_pin = false, residual = false;
 };
 
 int RunTransfer(const TransferCli& o, const Common& common) {
@@ -48,8 +48,14 @@ int RunTransfer(const TransferCli& o, const Common& common) {
       throw mocap::UsageError("Model1 takes a style name (--style NAME), not a clip");
     style = model.StyleIndex(o.style);
   }
+  int own = -1;
+  if (o.residual && kind == style::ModelKind::kModel1) {
+    if (o.content_style.empty())
+      throw mocap::UsageError("--residual with a Model1 run needs --content-style NAME");
+    own = model.StyleIndex(o.content_style);
+  }
   const auto out = style::TransferClip(model, content.values, content.frames, style_clip.values,
-                                       style_clip.frames, style, hop);
+                                       style_clip.frames, style, hop, o.residual, own);
   if (EndsWith(o.out, ".npy")) {
     mocap::WriteNpy(o.out, mocap::NpyType::Float32, {content.frames, info.dims}, out.data());
   } else {
@@ -84,6 +90,7 @@ int RunTransfer(const TransferCli& o, const Common& common) {
     j["frames"] = content.frames;
     j["style"] = style >= 0 ? info.style_names[style] : o.style;
     j["hop"] = hop;
+    j["transfer"] = o.residual ? "residual" : "decode";
     std::cout << j.dump(2) << "\n";
   } else if (!common.quiet) {
     std::cerr << "wrote " << o.out << ": " << content.frames << " frames, style "
@@ -107,6 +114,11 @@ const Registrar reg(62, [](CLI::App& app, Common& common) {
   sub->add_option("-o,--out", o->out, "output .bvh, .glb, .gltf or .npy (feature frames)")
       ->required();
   sub->add_option("--hop", o->hop, "frames between window starts (default half a window)");
+  sub->add_flag("--residual", o->residual,
+                "residual transfer: content clip + decode(new style) - decode(own style), which "
+                "keeps the detail the model does not reproduce (docs/models.md)");
+  sub->add_option("--content-style", o->content_style,
+                  "Model1 with --residual: the content clip's own style name");
   sub->add_flag("--no-pin", o->no_pin, "do not pin feet on contact frames");
   sub->add_flag("--json", common.json, "print a JSON report");
   sub->add_flag("-q,--quiet", common.quiet, "print nothing");
@@ -114,6 +126,7 @@ const Registrar reg(62, [](CLI::App& app, Common& common) {
       "Examples:\n"
       "  mocap transfer runs/m2 --content walk.bvh --style angry_run.bvh -o out.bvh\n"
       "  mocap transfer runs/m1 --content walk.bvh --style happy -o out.glb\n"
+      "  mocap transfer runs/m2 --content walk.bvh --style angry_run.bvh --residual -o out.bvh\n"
       "Clips longer than a window are cut into overlapping windows and blended back.");
   return Command{sub, [o, &common] { return RunTransfer(*o, common); }};
 });

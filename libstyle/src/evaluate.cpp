@@ -238,12 +238,31 @@ Evaluation Evaluate(const WindowsData& data, const std::vector<std::string>& run
     me.parzen =
         ParzenEvaluate(FlattenWindows(gen.data(), n, T, D, ev.likelihood_every), parzen_test, po);
 
+    // Model1 transfers to labels: grouped by label.
+    auto model1_to = [&](const std::vector<int>& labels) {
+      std::vector<float> out(test.windows.size());
+      for (int s = 0; s < styles; ++s) {
+        std::vector<float> in;
+        std::vector<std::int64_t> idx;
+        for (std::int64_t i = 0; i < test.count; ++i)
+          if (labels[i] == s) {
+            idx.push_back(i);
+            in.insert(in.end(), test.windows.begin() + i * fv, test.windows.begin() + (i + 1) * fv);
+          }
+        if (idx.empty()) continue;
+        const auto y = model.TransferToStyle(in, s);
+        for (std::size_t k = 0; k < idx.size(); ++k)
+          std::copy(y.begin() + k * fv, y.begin() + (k + 1) * fv, out.begin() + idx[k] * fv);
+      }
+      return out;
+    };
+
     // Transfer.
     std::vector<float> transferred;
+    std::vector<int> target(test.count);
+    for (std::int64_t i = 0; i < test.count; ++i) target[i] = test.style[partners[i]];
     if (me.transfers) {
       progress(me.name + ": transferring " + std::to_string(test.count) + " windows");
-      std::vector<int> target(test.count);
-      for (std::int64_t i = 0; i < test.count; ++i) target[i] = test.style[partners[i]];
       if (info.options.kind == ModelKind::kModel2) {
         const auto codes = model.StyleCodes(test.windows);
         const int sc = info.options.style_code;
@@ -253,41 +272,8 @@ Evaluation Evaluate(const WindowsData& data, const std::vector<std::string>& run
                     code.begin() + i * sc);
         transferred = model.TransferToCode(test.windows, code);
       } else {
-        // Model1: grouped by target label.
-        transferred.resize(test.windows.size());
-        for (int s = 0; s < styles; ++s) {
-          std::vector<float> in;
-          std::vector<std::int64_t> idx;
-          for (std::int64_t i = 0; i < test.count; ++i)
-            if (target[i] == s) {
-              idx.push_back(i);
-              in.insert(in.end(), test.windows.begin() + i * fv,
-                        test.windows.begin() + (i + 1) * fv);
-            }
-          if (idx.empty()) continue;
-          const auto out = model.TransferToStyle(in, s);
-          for (std::size_t k = 0; k < idx.size(); ++k)
-            std::copy(out.begin() + k * fv, out.begin() + (k + 1) * fv,
-                      transferred.begin() + idx[k] * fv);
-        }
+        transferred = model1_to(target);
       }
-      progress(me.name + ": classifying transferred windows");
-      me.style_transfer = EvaluateClassification(target, style_clf.Classify(transferred), styles);
-      me.content_transfer =
-          EvaluateClassification(test.content, content_clf.Classify(transferred), contents);
-      me.style_accuracy_transfer = me.style_transfer.accuracy;
-      me.content_accuracy_transfer = me.content_transfer.accuracy;
-    }
-
-    // Table 1b.
-    progress(me.name + ": G2T / T2G");
-    if (me.transfers) {
-      const auto g = Normalized(transferred, data.normalizer, D);
-      me.distances = G2tT2g(FlattenWindows(g.data(), test.count, T, D, ev.distance_every),
-                            truth_flat, options.compute);
-    } else {
-      me.distances = G2tT2g(FlattenWindows(gen.data(), n, T, D, ev.distance_every), truth_flat,
-                            options.compute);
     }
 
     // Reconstruction, physical units.
@@ -299,7 +285,45 @@ Evaluation Evaluate(const WindowsData& data, const std::vector<std::string>& run
       se += d * d;
     }
     me.reconstruction_mse = se / static_cast<double>(rec.size());
-    ev.models.push_back(std::move(me));
+    me.style_accuracy_reconstruction =
+        EvaluateClassification(test.style, style_clf.Classify(rec), styles).accuracy;
+    me.content_accuracy_reconstruction =
+        EvaluateClassification(test.content, content_clf.Classify(rec), contents).accuracy;
+
+    // Scores of a set of transferred windows (Table 2, content) and Table 1b.
+    auto score = [&](ModelEvaluation& e, const std::vector<float>& windows) {
+      progress(e.name + ": classifying transferred windows");
+      e.style_transfer = EvaluateClassification(target, style_clf.Classify(windows), styles);
+      e.content_transfer =
+          EvaluateClassification(test.content, content_clf.Classify(windows), contents);
+      e.style_accuracy_transfer = e.style_transfer.accuracy;
+      e.content_accuracy_transfer = e.content_transfer.accuracy;
+      progress(e.name + ": G2T / T2G");
+      const auto g = Normalized(windows, data.normalizer, D);
+      e.distances = G2tT2g(FlattenWindows(g.data(), test.count, T, D, ev.distance_every),
+                           truth_flat, options.compute);
+    };
+    if (!me.transfers) {
+      progress(me.name + ": G2T / T2G");
+      me.distances = G2tT2g(FlattenWindows(gen.data(), n, T, D, ev.distance_every), truth_flat,
+                            options.compute);
+      ev.models.push_back(std::move(me));
+      continue;
+    }
+    score(me, transferred);
+    if (options.residual) {
+      // The same pairs, transferred as x + d(c, s_partner) - d(c, s_own). Model2's own decode
+      // is the reconstruction; Model1's is the decode with the window's own label.
+      ModelEvaluation mr = me;
+      mr.name += "+residual";
+      mr.residual = true;
+      const auto own = info.options.kind == ModelKind::kModel2 ? rec : model1_to(test.style);
+      score(mr, ResidualTransfer(test.windows, transferred, own));
+      ev.models.push_back(std::move(me));
+      ev.models.push_back(std::move(mr));
+    } else {
+      ev.models.push_back(std::move(me));
+    }
   }
   return ev;
 }
@@ -343,11 +367,14 @@ std::string EvaluationJson(const Evaluation& e) {
     o["g2t"] = Num(m.distances.g2t);
     o["t2g"] = Num(m.distances.t2g);
     o["generated_set"] = m.transfers ? "transferred test windows" : "prior samples";
+    if (m.transfers) o["transfer"] = m.residual ? "residual" : "decode";
     o["style_accuracy_true"] = Num(e.style_true.accuracy);
     o["style_accuracy_transfer"] = Num(m.style_accuracy_transfer);
     o["content_accuracy_true"] = Num(e.content_true.accuracy);
     o["content_accuracy_transfer"] = Num(m.content_accuracy_transfer);
     o["reconstruction_mse"] = Num(m.reconstruction_mse);
+    o["style_accuracy_reconstruction"] = Num(m.style_accuracy_reconstruction);
+    o["content_accuracy_reconstruction"] = Num(m.content_accuracy_reconstruction);
     if (m.transfers) {
       o["style_transfer"] = ReportJson(m.style_transfer, e.style_names);
       o["content_transfer"] = ReportJson(m.content_transfer, e.content_names);
@@ -392,15 +419,15 @@ std::string EvaluationMarkdown(const Evaluation& e) {
     << " (Model1 / Model2: style-transferred test windows; SVAE / SAAE: prior samples). "
        "Likelihood and distances on normalized windows; reconstruction MSE in physical units.\n\n"
     << "| run | model | epochs | Parzen LL (mean +- std) | width | G2T | T2G | style acc "
-       "(transferred) | content acc (transferred) | rec. MSE |\n"
-    << "|---|---|---|---|---|---|---|---|---|---|\n";
+       "(transferred) | content acc (transferred) | rec. MSE | content acc (reconstructed) |\n"
+    << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& m : e.models)
     s << "| " << m.name << " | " << ModelLabel(m) << " | " << m.epochs << " | "
       << Fmt("%.1f", m.parzen.mean) << " +- " << Fmt("%.1f", m.parzen.stddev) << " | "
       << Fmt("%.3f", m.parzen.width) << " | " << Fmt("%.3f", m.distances.g2t) << " | "
       << Fmt("%.3f", m.distances.t2g) << " | " << Fmt("%.3f", m.style_accuracy_transfer) << " | "
       << Fmt("%.3f", m.content_accuracy_transfer) << " | " << Fmt("%.4g", m.reconstruction_mse)
-      << " |\n";
+      << " | " << Fmt("%.3f", m.content_accuracy_reconstruction) << " |\n";
   s << "\nTrue " << e.split << " windows: style classifier (`" << e.style_classifier
     << "`) accuracy " << Fmt("%.3f", e.style_true.accuracy) << "; content classifier (`"
     << e.content_classifier << "`) accuracy " << Fmt("%.3f", e.content_true.accuracy) << ".\n";

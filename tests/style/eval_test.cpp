@@ -104,7 +104,8 @@ TEST(Eval, ReportHasEveryNumberFiniteAndInRange) {
       EXPECT_TRUE(m["style_accuracy_transfer"].is_null());
       continue;
     }
-    for (const char* k : {"style_accuracy_transfer", "content_accuracy_transfer"}) {
+    for (const char* k : {"style_accuracy_transfer", "content_accuracy_transfer",
+                          "style_accuracy_reconstruction", "content_accuracy_reconstruction"}) {
       ASSERT_TRUE(FiniteJson(m, k)) << m["kind"] << " " << k;
       EXPECT_GE(m[k].get<double>(), 0.0);
       EXPECT_LE(m[k].get<double>(), 1.0);
@@ -122,6 +123,32 @@ TEST(Eval, ReportHasEveryNumberFiniteAndInRange) {
     EXPECT_TRUE(fs::exists(fs::path(out) / name)) << name;
   EXPECT_FALSE(fs::exists(fs::path(out) / (ev.models[0].name + "_style_accuracy.png")));
   EXPECT_NE(style::EvaluationTable(ev).find("model2 (2-dim)"), std::string::npos);
+}
+
+TEST(Eval, ResidualRowsScoreTheSamePairsTransferredAsResiduals) {
+  const auto& f = Shared();
+  const auto data = style::LoadWindows(f.data);
+  auto opts = Small(5);
+  opts.residual = true;
+  const auto ev = style::Evaluate(data, {f.svae, f.model2}, f.style_clf, f.content_clf, opts);
+  ASSERT_EQ(ev.models.size(), 3u);  // SVAE has no transfer, so no residual row
+  const auto &plain = ev.models[1], &res = ev.models[2];
+  EXPECT_EQ(res.name, plain.name + "+residual");
+  EXPECT_TRUE(res.residual);
+  EXPECT_FALSE(plain.residual);
+  // Same model, pairs and prior samples; other transferred windows.
+  EXPECT_EQ(res.parzen.mean, plain.parzen.mean);
+  EXPECT_EQ(res.reconstruction_mse, plain.reconstruction_mse);
+  EXPECT_EQ(res.style_transfer.total, plain.style_transfer.total);
+  EXPECT_NE(res.distances.g2t, plain.distances.g2t);
+  // Without the flag the plain row is the same.
+  const auto base = style::Evaluate(data, {f.model2}, f.style_clf, f.content_clf, Small(5));
+  EXPECT_EQ(base.models[0].distances.g2t, plain.distances.g2t);
+  EXPECT_EQ(base.models[0].style_accuracy_transfer, plain.style_accuracy_transfer);
+  const auto j = nlohmann::json::parse(style::EvaluationJson(ev));
+  EXPECT_EQ(j["models"][2]["transfer"], "residual");
+  EXPECT_EQ(j["models"][1]["transfer"], "decode");
+  EXPECT_FALSE(j["models"][0].contains("transfer"));
 }
 
 TEST(Eval, SameSeedSameNumbers) {

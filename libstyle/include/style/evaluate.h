@@ -41,6 +41,9 @@ struct EvalOptions {
   int likelihood_every = 0;    // frame step for the likelihood; 0 = max(1, T / 10); default 0
   int distance_every = 10;     // frame step for G2T / T2G; default 10
   ComputeOptions compute;      // threads and blocks of the metrics
+  // Also score every Model1 / Model2 with the residual transfer (ResidualTransfer, model.h), as
+  // a second entry named NAME+residual with the same pairs, likelihood and reconstruction.
+  bool residual = false;
   // Called with a one-line description of each stage (for a progress display). May be empty.
   std::function<void(const std::string&)> progress;
   void Validate() const;  // throws mocap::UsageError
@@ -56,11 +59,16 @@ struct ModelEvaluation {
   ParzenResult parzen;                    // Table 1a
   GenerationDistances distances;          // Table 1b
   bool transfers = false;                 // Model1 / Model2
+  bool residual = false;                  // transfer scores are the residual transfer's
   ClassificationReport style_transfer;    // style classifier on transferred windows vs target
   ClassificationReport content_transfer;  // content classifier on transferred windows
   double style_accuracy_transfer = NAN;   // style_transfer.accuracy, NaN without transfer
   double content_accuracy_transfer = NAN;
   double reconstruction_mse = 0.0;  // test split, physical units
+  // The classifiers on the reconstructed test windows (own style): what the autoencoder keeps
+  // at all, the ceiling for a transfer's content accuracy.
+  double style_accuracy_reconstruction = NAN;
+  double content_accuracy_reconstruction = NAN;
 };
 
 struct Evaluation {
