@@ -8,6 +8,10 @@
 # Besides the paper's six models it trains two Model2-5dim variants with the project's
 # improvements (docs/RESULTS.md, "Improving transfer"): +cycle (--w-cycle 1) and +cycle-small
 # (--w-cycle 1 --w-style-adv 0.1 --code 16, the demo's settings).
+# STEPS=1 adds the fine-tuning chain of RESULTS.md's best transfer (about 90 more minutes at
+# BUDGET 10; the times scale with BUDGET): cycle-small trained on 20 minutes, then 18 on two
+# ranks (--distributed), then --init with --lr 3e-4 and --w-content-cls 1 (25 minutes), then
+# --w-content-cls 3 (25 minutes); these are evaluated with --residual into $OUT/eval-steps.
 # Environment: BUILD (build folder, default build), BUDGET (minutes per generative model,
 # default 10), CLF_BUDGET (minutes per classifier, default 5), MOCAP (binary, default
 # $BUILD/bin/mocap),
@@ -22,6 +26,7 @@ CLF_BUDGET=${CLF_BUDGET:-5}
 SEED=${SEED:-1}
 THREADS=${THREADS:-1}
 SUBSET=${SUBSET:-0}
+STEPS=${STEPS:-0}
 OUT=${OUT:-/tmp/mocap-eval-bandai}
 DATA=${DATA:-build/data/Bandai-Namco-Research-Motiondataset-2/data}
 MOCAP=${MOCAP:-$BUILD/bin/mocap}
@@ -71,3 +76,26 @@ R=$OUT/runs
   "$R/model2-5dim" "$R/model2-5dim-cycle" "$R/model2-5dim-cycle-small" --data "$OUT/windows" --style-classifier "$R/style-clf" \
   --content-classifier "$R/content-clf" --seed "$SEED" -o "$OUT/eval"
 echo "eval_bandai: report in $OUT/eval/eval.md" >&2
+[ "$STEPS" = 1 ] || exit 0
+
+minutes() { awk -v b="$BUDGET" -v m="$1" 'BEGIN { print b * m / 10 }'; }
+small=(--model model2 --style-dim 5 --w-cycle 1 --w-style-adv 0.1 --code 16 --lr 3e-4)
+rm -rf "$R/cycle-small-long" && cp -r "$R/model2-5dim-cycle-small" "$R/cycle-small-long"
+echo "eval_bandai: steps at $(date +%T)" >&2
+"$MOCAP" train --resume "$R/cycle-small-long" --time-budget "$(minutes 20)" --threads "$THREADS" \
+  -q --json > "$R/cycle-small-long-1.json"
+port=$(( 29500 + RANDOM % 1000 ))
+pids=()
+for rank in 1 0; do
+  "$MOCAP" train --resume "$R/cycle-small-long" --time-budget "$(minutes 18)" --threads 1 -q \
+    --json --distributed --rank "$rank" --world-size 2 --master-port "$port" \
+    > "$R/cycle-small-long-2-rank$rank.json" &
+  pids+=($!)
+done
+for p in "${pids[@]}"; do wait "$p"; done
+train ft-ccls "$(minutes 25)" "${small[@]}" --init "$R/cycle-small-long" --w-content-cls 1
+train ft-ccls3 "$(minutes 25)" "${small[@]}" --init "$R/ft-ccls" --w-content-cls 3
+"$MOCAP" eval "$R/cycle-small-long" "$R/ft-ccls" "$R/ft-ccls3" --residual --data "$OUT/windows" \
+  --style-classifier "$R/style-clf" --content-classifier "$R/content-clf" --seed "$SEED" \
+  -o "$OUT/eval-steps"
+echo "eval_bandai: steps report in $OUT/eval-steps/eval.md" >&2

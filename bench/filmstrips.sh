@@ -4,7 +4,8 @@
 # transfer by RUN, and one PNG per pair with three rows: content, style, result. Also asks the
 # style and content classifiers about each result.
 # Usage: bench/filmstrips.sh RUN_DIR WINDOWS_DIR OUT_DIR [STYLE_CLF CONTENT_CLF]
-# Environment: BUILD (default build), MOCAP, DATA (unpacked clips), PAIRS (2), SEED (1).
+# Environment: BUILD (default build), MOCAP, DATA (unpacked clips), PAIRS (2), SEED (1),
+# RESIDUAL (1: Model2's residual transfer, `mocap transfer --residual`; default 0).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 run=$1; windows=$2; out=$3; sclf=${4:-}; cclf=${5:-}
@@ -13,6 +14,8 @@ MOCAP=${MOCAP:-$BUILD/bin/mocap}
 DATA=${DATA:-build/data/Bandai-Namco-Research-Motiondataset-2/data}
 PAIRS=${PAIRS:-2}
 SEED=${SEED:-1}
+extra=()
+[ "${RESIDUAL:-0}" = 1 ] && extra=(--residual)
 mkdir -p "$out"
 # Pairs from the test split's clips of at least 90 frames: content and style clips differ in
 # both style and activity, so the result must take one from each.
@@ -32,6 +35,7 @@ while read -r cf sf style cname cstyle sname; do
   base="${cf%.bvh}__to__${style}"
   # Model2 takes the style clip; Model1 only a style name.
   "$MOCAP" transfer "$run" --content "$DATA/$cf" --style "$DATA/$sf" -o "$out/$base.bvh" -q \
+    "${extra[@]}" \
     2>/dev/null || "$MOCAP" transfer "$run" --content "$DATA/$cf" --style "$style" \
     -o "$out/$base.bvh" -q
   "$MOCAP" render "$DATA/$cf" "$DATA/$sf" "$out/$base.bvh" -o "$out/$base.png" --frames 8 \

@@ -68,12 +68,15 @@ TEST(Train, SameSeedSameLossesAndRunFolderFiles) {
   EXPECT_THROW(style::Train(data, a, Tiny(ModelKind::kModel2), Quick(2)), mocap::UsageError);
 }
 
-std::vector<float> Probe(const std::string& run) {
-  const auto m = style::Model::Load(run + "/checkpoint.pt");
+// Reconstruction of two fixed windows by a checkpoint file (or a run folder's model.pt).
+std::vector<float> ProbeFile(const std::string& checkpoint) {
+  const auto m = style::Model::Load(checkpoint);
   std::vector<float> w(2 * kT * kD);
   for (std::size_t i = 0; i < w.size(); ++i) w[i] = 5.0f + std::sin(0.1f * static_cast<float>(i));
   return m.Reconstruct(w);
 }
+
+std::vector<float> Probe(const std::string& run) { return ProbeFile(run + "/checkpoint.pt"); }
 
 TEST(Train, ResumeAfterAStopMidEpochEqualsAnUnbrokenRun) {
   const auto data = MakeWindows("style_data_resume");
@@ -96,26 +99,39 @@ TEST(Train, ResumeAfterAStopMidEpochEqualsAnUnbrokenRun) {
   for (std::size_t i = 0; i < a.size(); ++i) ASSERT_NEAR(a[i], b[i], 1e-6) << i;
 }
 
-TEST(Train, Model2ExtraTermsAreLoggedUnderTheirOwnNames) {
-  // --w-cycle and --w-content-adv add terms: the log header names every column of every row,
-  // and the options survive the checkpoint.
-  const auto data = MakeWindows("style_data_terms");
-  const auto run = mocap_test::TempDir("style_run_terms");
-  auto o = Tiny(ModelKind::kModel2);
-  o.w_cycle = 1;
-  o.w_content_adv = 0.5;
-  style::Train(data, run, o, Quick(1));
+// Trains one epoch with `o` and checks the log's header, and that every row has its columns.
+std::string TrainAndCheckHeader(const std::string& name, const style::ModelOptions& o,
+                                const std::string& expected) {
+  const auto run = mocap_test::TempDir(name);
+  style::Train(MakeWindows(name + "_data"), run, o, Quick(1));
   std::ifstream in(run + "/log.csv");
   std::string header, row;
   std::getline(in, header);
   std::getline(in, row);
-  EXPECT_EQ(header, "phase,epoch,step,total,rec,vel,d_prior,d_style,c_style,d_content,cycle");
+  EXPECT_EQ(header, expected);
   EXPECT_EQ(std::count(header.begin(), header.end(), ','), std::count(row.begin(), row.end(), ','))
       << row;
-  const auto m = style::Model::Load(run);
+  return run;
+}
+
+TEST(Train, Model2ExtraTermsAreLoggedUnderTheirOwnNames) {
+  // --w-cycle, --w-content-adv and --w-content-cls add terms: the log header names every
+  // column of every row, and the options survive the checkpoint.
+  auto o = Tiny(ModelKind::kModel2);
+  o.w_cycle = 1;
+  o.w_content_adv = 0.5;
+  auto m = style::Model::Load(TrainAndCheckHeader(
+      "style_run_terms", o,
+      "phase,epoch,step,total,rec,vel,d_prior,d_style,c_style,d_content,cycle"));
   EXPECT_EQ(m.info().options.w_content_adv, 0.5);
   EXPECT_EQ(m.info().options.w_cycle, 1.0);
-  // The content adversary needs content labels: here every content label is unknown (-1).
+  o.w_content_adv = 0;
+  o.w_content_cls = 2;
+  m = style::Model::Load(TrainAndCheckHeader("style_run_terms_cls", o,
+                                             "phase,epoch,step,total,rec,vel,d_prior,d_style,"
+                                             "c_style,c_content,cycle,cycle_content"));
+  EXPECT_EQ(m.info().options.w_content_cls, 2.0);
+  // Both content terms need content labels: here every content label is unknown (-1).
   const auto unlabeled = MakeWindows("style_data_nocontent");
   for (const char* split : {"train", "val"}) {
     const std::string path = unlabeled + "/" + split + "/labels.npy";
@@ -124,44 +140,19 @@ TEST(Train, Model2ExtraTermsAreLoggedUnderTheirOwnNames) {
     for (std::size_t i = 0; i < v.size(); i += 2) v[i] = -1;
     mocap::WriteNpy(path, mocap::NpyType::Int32, l.shape, v.data());
   }
-  o.w_cycle = 0;
-  try {
-    style::Train(unlabeled, mocap_test::TempDir("style_run_nocontent"), o, Quick(1));
-    ADD_FAILURE() << "trained a content adversary without content labels";
-  } catch (const mocap::UsageError& e) {
-    EXPECT_NE(std::string(e.what()).find("content labels"), std::string::npos) << e.what();
+  for (int term = 0; term < 2; ++term) {
+    auto c = Tiny(ModelKind::kModel2);
+    (term == 0 ? c.w_content_adv : c.w_content_cls) = 0.5;
+    try {
+      style::Train(unlabeled, mocap_test::TempDir("style_run_nocontent"), c, Quick(1));
+      ADD_FAILURE() << "trained a content term without content labels";
+    } catch (const mocap::UsageError& e) {
+      EXPECT_NE(std::string(e.what()).find("content labels"), std::string::npos) << e.what();
+    }
   }
-  o.w_content_adv = 0;  // without the adversary the same folder trains
-  EXPECT_NO_THROW(
-      style::Train(unlabeled, mocap_test::TempDir("style_run_nocontent_ok"), o, Quick(1)));
-}
-
-TEST(Train, Model2ContentClassifierTermsAreLoggedAndKept) {
-  // --w-content-cls with the cycle adds two columns, and the weight survives the checkpoint
-  // (modules_test checks that both terms learn).
-  const auto data = MakeWindows("style_data_ccls");
-  const auto run = mocap_test::TempDir("style_run_ccls");
-  auto o = Tiny(ModelKind::kModel2);
-  o.w_cycle = 1;
-  o.w_content_cls = 1;
-  style::Train(data, run, o, Quick(1));
-  std::ifstream in(run + "/log.csv");
-  std::string header, row;
-  std::getline(in, header);
-  std::getline(in, row);
-  EXPECT_EQ(header,
-            "phase,epoch,step,total,rec,vel,d_prior,d_style,c_style,c_content,cycle,"
-            "cycle_content");
-  EXPECT_EQ(std::count(header.begin(), header.end(), ','), std::count(row.begin(), row.end(), ','))
-      << row;
-  EXPECT_EQ(style::Model::Load(run).info().options.w_content_cls, 1.0);
-}
-
-std::vector<float> ProbeFile(const std::string& checkpoint) {
-  const auto m = style::Model::Load(checkpoint);
-  std::vector<float> w(2 * kT * kD);
-  for (std::size_t i = 0; i < w.size(); ++i) w[i] = 5.0f + std::cos(0.13f * static_cast<float>(i));
-  return m.Reconstruct(w);
+  // Without them the same folder trains.
+  EXPECT_NO_THROW(style::Train(unlabeled, mocap_test::TempDir("style_run_nocontent_ok"),
+                               Tiny(ModelKind::kModel2), Quick(1)));
 }
 
 TEST(Train, InitStartsFromAnotherRunsWeightsAndNewHeadsFresh) {
