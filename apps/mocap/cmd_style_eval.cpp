@@ -65,6 +65,9 @@ const Registrar reg(64, [](CLI::App& app, Common& common) {
       ->capture_default_str();
   sub->add_flag("--residual", o->e.residual,
                 "also score each Model1 / Model2 with the residual transfer (a NAME+residual row)");
+  sub->add_option("--strength", o->e.strength,
+                  "share of the style change the transfers apply (1 = the model's)")
+      ->capture_default_str();
   sub->add_option("--threads", common.threads, "threads (default: all cores for the metrics)");
   sub->add_flag("--json", common.json, "print eval.json on standard output instead of the table");
   sub->add_flag("-q,--quiet", common.quiet, "no progress on standard error");

@@ -27,6 +27,7 @@ struct TransferCli {
   std::string run, content, style, out, content_style;
   int hop = 0;
   bool no_pin = false, residual = false;
+  double strength = 1.0;
 };
 
 int RunTransfer(const TransferCli& o, const Common& common) {
@@ -48,14 +49,18 @@ int RunTransfer(const TransferCli& o, const Common& common) {
       throw mocap::UsageError("Model1 takes a style name (--style NAME), not a clip");
     style = model.StyleIndex(o.style);
   }
-  int own = -1;
-  if (o.residual && kind == style::ModelKind::kModel1) {
+  style::ClipTransferOptions to;
+  to.hop = hop;
+  to.residual = o.residual;
+  to.strength = o.strength;
+  if ((o.residual || o.strength != 1.0) && kind == style::ModelKind::kModel1) {
     if (o.content_style.empty())
-      throw mocap::UsageError("--residual with a Model1 run needs --content-style NAME");
-    own = model.StyleIndex(o.content_style);
+      throw mocap::UsageError(
+          "--residual or --strength with a Model1 run needs --content-style NAME");
+    to.content_style = model.StyleIndex(o.content_style);
   }
   const auto out = style::TransferClip(model, content.values, content.frames, style_clip.values,
-                                       style_clip.frames, style, hop, o.residual, own);
+                                       style_clip.frames, style, to);
   if (EndsWith(o.out, ".npy")) {
     mocap::WriteNpy(o.out, mocap::NpyType::Float32, {content.frames, info.dims}, out.data());
   } else {
@@ -91,6 +96,7 @@ int RunTransfer(const TransferCli& o, const Common& common) {
     j["style"] = style >= 0 ? info.style_names[style] : o.style;
     j["hop"] = hop;
     j["transfer"] = o.residual ? "residual" : "decode";
+    j["strength"] = o.strength;
     std::cout << j.dump(2) << "\n";
   } else if (!common.quiet) {
     std::cerr << "wrote " << o.out << ": " << content.frames << " frames, style "
@@ -117,8 +123,12 @@ const Registrar reg(62, [](CLI::App& app, Common& common) {
   sub->add_flag("--residual", o->residual,
                 "residual transfer: content clip + decode(new style) - decode(own style), which "
                 "keeps the detail the model does not reproduce (docs/models.md)");
+  sub->add_option("--strength", o->strength,
+                  "how much of the style change to apply (0 = none, 1 = the model's, >1 more)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   sub->add_option("--content-style", o->content_style,
-                  "Model1 with --residual: the content clip's own style name");
+                  "Model1 with --residual or --strength: the content clip's own style name");
   sub->add_flag("--no-pin", o->no_pin, "do not pin feet on contact frames");
   sub->add_flag("--json", common.json, "print a JSON report");
   sub->add_flag("-q,--quiet", common.quiet, "print nothing");

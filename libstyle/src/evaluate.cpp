@@ -120,6 +120,8 @@ void EvalOptions::Validate() const {
   if (n_test < 1) throw mocap::UsageError("--n-test must be >= 1");
   if (likelihood_every < 0 || distance_every < 1)
     throw mocap::UsageError("frame steps must be positive");
+  if (!(strength >= 0) || !std::isfinite(strength))
+    throw mocap::UsageError("--strength must be a number >= 0");
   compute.Validate();
 }
 
@@ -150,6 +152,7 @@ Evaluation Evaluate(const WindowsData& data, const std::vector<std::string>& run
   ev.likelihood_every =
       options.likelihood_every > 0 ? options.likelihood_every : std::max(1, T / 10);
   ev.distance_every = options.distance_every;
+  ev.strength = options.strength;
 
   const Set test = Labelled(options.split == "test" ? data.test : data.val, fv);
   if (test.count == 0) throw mocap::Error(data.dir + ": no labelled " + options.split + " windows");
@@ -310,15 +313,18 @@ Evaluation Evaluate(const WindowsData& data, const std::vector<std::string>& run
       ev.models.push_back(std::move(me));
       continue;
     }
-    score(me, transferred);
+    // Model2's own decode is the reconstruction; Model1's the decode with the window's label.
+    std::vector<float> own;
+    if (options.residual || options.strength != 1.0)
+      own = info.options.kind == ModelKind::kModel2 ? rec : model1_to(test.style);
+    score(me, options.strength != 1.0 ? ResidualTransfer(own, transferred, own, options.strength)
+                                      : transferred);
     if (options.residual) {
-      // The same pairs, transferred as x + d(c, s_partner) - d(c, s_own). Model2's own decode
-      // is the reconstruction; Model1's is the decode with the window's own label.
+      // The same pairs, transferred as x + strength * (d(c, s_partner) - d(c, s_own)).
       ModelEvaluation mr = me;
       mr.name += "+residual";
       mr.residual = true;
-      const auto own = info.options.kind == ModelKind::kModel2 ? rec : model1_to(test.style);
-      score(mr, ResidualTransfer(test.windows, transferred, own));
+      score(mr, ResidualTransfer(test.windows, transferred, own, options.strength));
       ev.models.push_back(std::move(me));
       ev.models.push_back(std::move(mr));
     } else {
@@ -345,6 +351,7 @@ std::string EvaluationJson(const Evaluation& e) {
                    {"likelihood_every", e.likelihood_every},
                    {"likelihood_frames", (e.window + e.likelihood_every - 1) / e.likelihood_every},
                    {"distance_every", e.distance_every},
+                   {"transfer_strength", e.strength},
                    {"units",
                     "likelihood and distances on normalized windows; reconstruction "
                     "MSE in physical units"}};

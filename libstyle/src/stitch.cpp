@@ -1,5 +1,6 @@
 // Cutting long clips into windows and blending them back.
 #include <algorithm>
+#include <cmath>
 
 #include "mocap/error.h"
 #include "style/model.h"
@@ -61,19 +62,22 @@ std::vector<float> BlendWindows(const std::vector<float>& windows, int count, in
 
 std::vector<float> ResidualTransfer(const std::vector<float>& windows,
                                     const std::vector<float>& transferred,
-                                    const std::vector<float>& own) {
+                                    const std::vector<float>& own, double strength) {
   if (transferred.size() != windows.size() || own.size() != windows.size())
     throw mocap::UsageError("ResidualTransfer: the three window sets differ in size");
   std::vector<float> out(windows.size());
-  for (std::size_t i = 0; i < out.size(); ++i) out[i] = windows[i] + (transferred[i] - own[i]);
+  const float a = static_cast<float>(strength);
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = windows[i] + a * (transferred[i] - own[i]);
   return out;
 }
 
 std::vector<float> TransferClip(const Model& model, const std::vector<float>& content_clip,
                                 int content_frames, const std::vector<float>& style_clip,
-                                int style_frames, int style, int hop, bool residual,
-                                int content_style) {
+                                int style_frames, int style, const ClipTransferOptions& o) {
   const auto& info = model.info();
+  if (!(o.strength >= 0) || !std::isfinite(o.strength))
+    throw mocap::UsageError("transfer strength must be a number >= 0");
+  const int hop = o.hop > 0 ? o.hop : std::max(1, info.window / 2);
   int n = 0;
   const auto content = CutWindows(content_clip, content_frames, info.dims, info.window, hop, &n);
   std::vector<float> out;
@@ -89,16 +93,18 @@ std::vector<float> TransferClip(const Model& model, const std::vector<float>& co
   } else {
     out = model.TransferToStyle(content, style);
   }
-  if (residual) {
+  if (o.residual || o.strength != 1.0) {
     std::vector<float> own;
     if (info.options.kind == ModelKind::kModel2) {
       own = model.Reconstruct(content);
     } else {
-      if (content_style < 0)
-        throw mocap::UsageError("a residual Model1 transfer needs the content clip's own style");
-      own = model.TransferToStyle(content, content_style);
+      if (o.content_style < 0)
+        throw mocap::UsageError(
+            "a residual or scaled Model1 transfer needs the content clip's own style");
+      own = model.TransferToStyle(content, o.content_style);
     }
-    out = ResidualTransfer(content, out, own);
+    // The plain decode at a strength: own + strength * (out - own).
+    out = ResidualTransfer(o.residual ? content : own, out, own, o.strength);
   }
   return BlendWindows(out, n, content_frames, info.dims, info.window, hop);
 }

@@ -145,6 +145,18 @@ TEST(Eval, ResidualRowsScoreTheSamePairsTransferredAsResiduals) {
   const auto base = style::Evaluate(data, {f.model2}, f.style_clf, f.content_clf, Small(5));
   EXPECT_EQ(base.models[0].distances.g2t, plain.distances.g2t);
   EXPECT_EQ(base.models[0].style_accuracy_transfer, plain.style_accuracy_transfer);
+  // At strength 0 the residual transfer is the window itself and the plain one its
+  // reconstruction: their content scores are those of the true and the reconstructed windows.
+  opts.strength = 0;
+  const auto zero = style::Evaluate(data, {f.model2}, f.style_clf, f.content_clf, opts);
+  ASSERT_EQ(zero.models.size(), 2u);
+  EXPECT_EQ(zero.models[1].content_accuracy_transfer, zero.content_true.accuracy);
+  EXPECT_EQ(zero.models[0].content_accuracy_transfer,
+            zero.models[0].content_accuracy_reconstruction);
+  EXPECT_EQ(zero.models[0].reconstruction_mse, plain.reconstruction_mse);
+  opts.strength = -1;
+  EXPECT_THROW(style::Evaluate(data, {f.model2}, f.style_clf, f.content_clf, opts),
+               mocap::UsageError);
   const auto j = nlohmann::json::parse(style::EvaluationJson(ev));
   EXPECT_EQ(j["models"][2]["transfer"], "residual");
   EXPECT_EQ(j["models"][1]["transfer"], "decode");

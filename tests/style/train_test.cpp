@@ -307,14 +307,16 @@ TEST(Model, GenerateTransferClassify) {
   EXPECT_NE(g, m2.Generate(3, 1, 43));
   // Whole-clip transfer over a clip of 27 frames (three overlapping windows).
   std::vector<float> clip(27 * kD, 5.0f), sclip(15 * kD, 6.0f);
-  const auto out = style::TransferClip(m2, clip, 27, sclip, 15, -1, 5);
+  style::ClipTransferOptions hop5;
+  hop5.hop = 5;
+  const auto out = style::TransferClip(m2, clip, 27, sclip, 15, -1, hop5);
   EXPECT_EQ(out.size(), clip.size());
   for (float v : out) EXPECT_TRUE(std::isfinite(v));
 
   const auto run1 = mocap_test::TempDir("style_run_use1");
   style::Train(data, run1, Tiny(ModelKind::kModel1), Quick(1));
   const auto m1 = style::Model::Load(run1);
-  EXPECT_EQ(style::TransferClip(m1, clip, 27, {}, 0, 2, 5).size(), clip.size());
+  EXPECT_EQ(style::TransferClip(m1, clip, 27, {}, 0, 2, hop5).size(), clip.size());
   EXPECT_THROW(m1.StyleCodes(clip), mocap::UsageError);
 
   const auto runc = mocap_test::TempDir("style_run_usec");
@@ -344,8 +346,12 @@ TEST(Model, ResidualTransferKeepsWhatTheStyleDoesNotChange) {
   for (int f = 0; f < frames; ++f)
     for (int j = 0; j < kD; ++j)
       clip[f * kD + j] = 5.0f + 2.0f * std::sin(0.3f * f + j) + 0.2f * std::sin(2.9f * f);
-  const auto same = style::TransferClip(m1, clip, frames, {}, 0, 2, 5, true, 2);
-  const auto plain = style::TransferClip(m1, clip, frames, {}, 0, 2, 5);
+  style::ClipTransferOptions plain_o, res_o;
+  plain_o.hop = res_o.hop = 5;
+  res_o.residual = true;
+  res_o.content_style = 2;
+  const auto same = style::TransferClip(m1, clip, frames, {}, 0, 2, res_o);
+  const auto plain = style::TransferClip(m1, clip, frames, {}, 0, 2, plain_o);
   double err_same = 0, err_plain = 0;
   for (std::size_t i = 0; i < clip.size(); ++i) {
     err_same = std::max(err_same, std::abs(double(same[i] - clip[i])));
@@ -353,13 +359,29 @@ TEST(Model, ResidualTransferKeepsWhatTheStyleDoesNotChange) {
   }
   EXPECT_LT(err_same, 1e-4);
   EXPECT_GT(err_plain, 0.1);
-  // To another style the residual differs from the clip by exactly the decoder's change.
-  const auto other = style::TransferClip(m1, clip, frames, {}, 0, 0, 5, true, 2);
-  const auto to0 = style::TransferClip(m1, clip, frames, {}, 0, 0, 5);
-  for (std::size_t i = 0; i < clip.size(); ++i)
-    ASSERT_NEAR(other[i] - clip[i], to0[i] - plain[i], 1e-4) << i;
-  // Model1 needs the clip's own style for a residual transfer.
-  EXPECT_THROW(style::TransferClip(m1, clip, frames, {}, 0, 0, 5, true), mocap::UsageError);
+  // To another style the residual differs from the clip by exactly the decoder's change, times
+  // the strength; the plain decode at strength s is own + s * change.
+  const auto to0 = style::TransferClip(m1, clip, frames, {}, 0, 0, plain_o);
+  for (double strength : {1.0, 0.0, 2.5}) {
+    SCOPED_TRACE(strength);
+    res_o.strength = strength;
+    auto scaled = plain_o;
+    scaled.strength = strength;
+    scaled.content_style = 2;
+    const auto other = style::TransferClip(m1, clip, frames, {}, 0, 0, res_o);
+    const auto part = style::TransferClip(m1, clip, frames, {}, 0, 0, scaled);
+    for (std::size_t i = 0; i < clip.size(); ++i) {
+      const double change = to0[i] - plain[i];
+      ASSERT_NEAR(other[i] - clip[i], strength * change, 1e-4) << i;
+      ASSERT_NEAR(part[i] - plain[i], strength * change, 1e-4) << i;
+    }
+  }
+  // Model1 needs the clip's own style for a residual transfer; strengths are >= 0.
+  res_o.content_style = -1;
+  EXPECT_THROW(style::TransferClip(m1, clip, frames, {}, 0, 0, res_o), mocap::UsageError);
+  res_o.content_style = 2;
+  res_o.strength = -1;
+  EXPECT_THROW(style::TransferClip(m1, clip, frames, {}, 0, 0, res_o), mocap::UsageError);
 }
 
 TEST(Stitch, CutThenBlendGivesTheClipBack) {

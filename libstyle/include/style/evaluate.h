@@ -44,6 +44,9 @@ struct EvalOptions {
   // Also score every Model1 / Model2 with the residual transfer (ResidualTransfer, model.h), as
   // a second entry named NAME+residual with the same pairs, likelihood and reconstruction.
   bool residual = false;
+  // The share of the style change the transfers apply (ClipTransferOptions::strength): plain
+  // rows own + strength * (transfer - own), residual rows x + strength * (transfer - own).
+  double strength = 1.0;
   // Called with a one-line description of each stage (for a progress display). May be empty.
   std::function<void(const std::string&)> progress;
   void Validate() const;  // throws mocap::UsageError
@@ -81,6 +84,7 @@ struct Evaluation {
   int n_generate = 0;
   int likelihood_every = 0, distance_every = 0;
   std::uint64_t seed = 1;
+  double strength = 1.0;  // EvalOptions::strength
   std::vector<std::string> style_names, content_names;
   std::string style_classifier, content_classifier;  // run paths
   ClassificationReport style_true;                   // style classifier on the true windows

@@ -74,21 +74,30 @@ std::vector<float> CutWindows(const std::vector<float>& clip, int frames, int di
 std::vector<float> BlendWindows(const std::vector<float>& windows, int count, int frames, int dims,
                                 int window, int hop);
 
-// Residual transfer (beyond the paper): windows + transferred - own, where `own` is the same
-// windows decoded with their own style (Model2: Reconstruct; Model1: TransferToStyle to their
-// label). The decoder supplies only what the style changes; the detail that the autoencoder
-// does not reproduce is kept from the content window, and a window transferred to its own style
-// is itself. All three are n x T x D, physical units; throws mocap::UsageError on sizes.
+// Residual transfer (beyond the paper): windows + strength * (transferred - own), where `own` is
+// the same windows decoded with their own style (Model2: Reconstruct; Model1: TransferToStyle to
+// their label). The decoder supplies only what the style changes; the detail that the
+// autoencoder does not reproduce is kept from the content window, and a window transferred to
+// its own style (or at strength 0) is itself. All three are n x T x D, physical units; throws
+// mocap::UsageError on sizes.
 std::vector<float> ResidualTransfer(const std::vector<float>& windows,
                                     const std::vector<float>& transferred,
-                                    const std::vector<float>& own);
+                                    const std::vector<float>& own, double strength = 1.0);
+
+struct ClipTransferOptions {
+  int hop = 0;             // frames between window starts; 0 = half a window
+  bool residual = false;   // ResidualTransfer instead of the plain decode
+  int content_style = -1;  // Model1 with residual or strength != 1: the content clip's own label
+  // How much of the style change to apply: 1 = the model's transfer, 0 = none (the plain
+  // decode then gives the reconstruction, the residual the clip itself), above 1 exaggerates.
+  double strength = 1.0;
+};
 
 // Whole-clip transfer (clips are frames x D, physical units). Model2: the style code is the
-// mean over the style clip's windows; Model1: `style` is the label (style_clip unused). Model1
-// needs content_style (the content clip's own label) when residual is set.
+// mean over the style clip's windows; Model1: `style` is the label (style_clip unused).
+// Throws mocap::UsageError on bad options.
 std::vector<float> TransferClip(const Model& model, const std::vector<float>& content_clip,
                                 int content_frames, const std::vector<float>& style_clip,
-                                int style_frames, int style, int hop, bool residual = false,
-                                int content_style = -1);
+                                int style_frames, int style, const ClipTransferOptions& options);
 
 }  // namespace style
