@@ -208,6 +208,9 @@ const Registrar reg(60, [](CLI::App& app, Common& common) {
                   "Model2 content classifier on the content code, and with --w-cycle on the "
                   "transferred window's (beyond the paper; default 0 = off; needs content labels)")
       ->check(CLI::NonNegativeNumber);
+  sub->add_flag("--cycle-residual", o->m.cycle_residual,
+                "Model2 with --w-cycle: the cycle transfers residually, as transfer --residual "
+                "does (beyond the paper)");
   sub->add_option("--init", o->init,
                   "start from the weights of this run (its model.pt) or checkpoint file: "
                   "parameters matching by name and shape are copied, new heads start fresh; "

@@ -382,7 +382,8 @@ Losses ComputeLosses(SequenceModel& model, const torch::Tensor& x, const torch::
     auto perm = gen ? torch::randperm(rows, *gen, torch::kLong) : torch::randperm(rows);
     // A shard pairs its own windows: the ranks of its slice of the global permutation.
     if (rows != batch) perm = perm.slice(0, shard.offset, shard.offset + batch).argsort();
-    const auto y = model->Decode(codes.code, codes.style.index_select(0, perm), x.size(1));
+    auto y = model->Decode(codes.code, codes.style.index_select(0, perm), x.size(1));
+    if (o.cycle_residual) y = x + (y - r);  // the residual transfer (r: the own-style decode)
     const auto again = model->Encode(y, false, gen);
     const auto cycle =
         (again.code - codes.code.detach()).pow(2).mean() +

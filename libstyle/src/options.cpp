@@ -55,6 +55,8 @@ void ModelOptions::Validate() const {
   if (w_rec < 0 || w_velocity < 0 || w_prior < 0 || w_style_adv < 0 || w_style_cls < 0 ||
       w_cycle < 0 || w_content_adv < 0 || w_content_cls < 0)
     throw mocap::UsageError("loss weights must be >= 0");
+  if (cycle_residual && !(w_cycle > 0))
+    throw mocap::UsageError("--cycle-residual needs the cycle term (--w-cycle > 0)");
 }
 
 void TrainOptions::Validate() const {

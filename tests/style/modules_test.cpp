@@ -267,6 +267,46 @@ TEST(SequenceModel, ContentClassifierTermsLearnTheActivity) {
   }
 }
 
+TEST(SequenceModel, ResidualCycleTransfersResiduallyAndLearns) {
+  // Same weights, batch and draws: the flag changes the cycle term only. Trained, it falls.
+  torch::Tensor x, s, c;
+  Batch(&x, &s, &c);
+  auto o = Tiny(ModelKind::kModel2);
+  o.w_cycle = 1;
+  o.w_velocity = 1;
+  auto r = o;
+  r.cycle_residual = true;
+  torch::manual_seed(3);
+  style::nn::SequenceModel plain(o, Shape());
+  torch::manual_seed(3);
+  style::nn::SequenceModel res(r, Shape());
+  auto g1 = at::make_generator<at::CPUGeneratorImpl>(9),
+       g2 = at::make_generator<at::CPUGeneratorImpl>(9);
+  const auto a = style::nn::ComputeLosses(plain, x, s, c, &g1, true);
+  const auto b = style::nn::ComputeLosses(res, x, s, c, &g2, true);
+  ASSERT_EQ(a.terms.size(), b.terms.size());
+  for (std::size_t i = 0; i < a.terms.size(); ++i) {
+    const double va = a.terms[i].second.item<double>(), vb = b.terms[i].second.item<double>();
+    if (a.terms[i].first == "cycle")
+      EXPECT_GT(std::abs(va - vb), 1e-6) << "the residual cycle is another term";
+    else
+      EXPECT_DOUBLE_EQ(va, vb) << a.terms[i].first;
+  }
+  torch::optim::Adam opt(res->parameters(), torch::optim::AdamOptions(1e-2));
+  double first = 0, last = 0;
+  for (int step = 0; step < 150; ++step) {
+    auto l = style::nn::ComputeLosses(res, x, s, c, &g2, true);
+    opt.zero_grad();
+    l.total.backward();
+    opt.step();
+    for (const auto& t : l.terms)
+      if (t.first == "cycle") (step == 0 ? first : last) = t.second.item<double>();
+  }
+  EXPECT_LT(last, first / 3) << "first " << first << " last " << last;
+  r.w_cycle = 0;
+  EXPECT_THROW(r.Validate(), mocap::UsageError);
+}
+
 TEST(Discriminators, LearnWhileTheEncoderGetsTheReversedGradient) {
   // One SGD step on D_a alone lowers its loss on the same batch; one on the encoder alone
   // raises it (the encoder moves its codes towards what D_a calls "prior").

@@ -57,6 +57,10 @@ struct ModelOptions {
   // code-matching term alone keeps a code that need not hold the activity; this one makes the
   // content code carry it and the transfer keep it. Needs content labels.
   double w_content_cls = 0.0;
+  // Model2, with w_cycle > 0 (beyond the paper): the cycle transfers residually, y = x +
+  // d(c, s_partner) - d(c, s_own) (ResidualTransfer, model.h), so that training improves the
+  // transfer that `transfer --residual` and `eval --residual` use. Default off.
+  bool cycle_residual = false;
   std::string target = "style";  // classifier only: "style" or "content"
   void Validate() const;         // throws mocap::UsageError
 };
