@@ -48,16 +48,18 @@ def main(paths):
 
     print("\nTable 2 and the targets: classifiers on true and on transferred test windows\n")
     print("| model | paper style acc. | ours style acc. | / true | ours content acc. | / true |"
-          " rec. MSE |")
-    print("|---|---|---|---|---|---|---|")
-    print(f"| true test windows | {PAPER_STYLE['true']} | {st:.1%} | 1 | {ct:.1%} | 1 | – |")
+          " rec. MSE | content acc. of reconstructions |")
+    print("|---|---|---|---|---|---|---|---|")
+    print(f"| true test windows | {PAPER_STYLE['true']} | {st:.1%} | 1 | {ct:.1%} | 1 | – | – |")
     for n in names:
         m = models[n]
         if m.get("style_accuracy_transfer") is None:
             continue
         s, c = m["style_accuracy_transfer"], m["content_accuracy_transfer"]
+        r = m.get("content_accuracy_reconstruction")  # absent in reports before it existed
+        rec = "–" if r is None else f"{r:.1%}"
         print(f"| {n} | {PAPER_STYLE.get(n, '–')} | {s:.1%} | {s / st:.2f} | {c:.1%} | "
-              f"{c / ct:.2f} | {m['reconstruction_mse']:.4f} |")
+              f"{c / ct:.2f} | {m['reconstruction_mse']:.4f} | {rec} |")
     print(f"\nTargets: style >= 0.80 of true ({0.8 * st:.1%}), content >= 0.90 of true "
           f"({0.9 * ct:.1%}).")
 

@@ -65,6 +65,10 @@ const Registrar reg(64, [](CLI::App& app, Common& common) {
       ->capture_default_str();
   sub->add_flag("--residual", o->e.residual,
                 "also score each Model1 / Model2 with the residual transfer (a NAME+residual row)");
+  sub->add_option("--prior", o->e.prior,
+                  "what the likelihood's windows are sampled from: model (the paper's) or fitted "
+                  "(a Gaussian fitted to the training codes, for every model)")
+      ->capture_default_str();
   sub->add_option("--strength", o->e.strength,
                   "share of the style change the transfers apply (1 = the model's)")
       ->capture_default_str();

@@ -29,6 +29,10 @@ struct Checkpoint {
   Codebook codebook;
 };
 
+// Mean and Cholesky factor of the covariance of codes z (N x C), with a small jitter on the
+// diagonal: the Gaussian that Generate samples content codes from when the codebook holds one.
+void FitGaussian(const torch::Tensor& z, Codebook* book);
+
 std::unique_ptr<torch::optim::Adam> MakeOptimizer(nn::SequenceModel& model, double lr);
 // Writes atomically.
 void SaveCheckpoint(const std::string& path, const RunMeta& meta, nn::SequenceModel& model,

@@ -120,6 +120,8 @@ void EvalOptions::Validate() const {
   if (n_test < 1) throw mocap::UsageError("--n-test must be >= 1");
   if (likelihood_every < 0 || distance_every < 1)
     throw mocap::UsageError("frame steps must be positive");
+  if (prior != "model" && prior != "fitted")
+    throw mocap::UsageError("--prior must be model or fitted");
   if (!(strength >= 0) || !std::isfinite(strength))
     throw mocap::UsageError("--strength must be a number >= 0");
   compute.Validate();
@@ -153,6 +155,7 @@ Evaluation Evaluate(const WindowsData& data, const std::vector<std::string>& run
       options.likelihood_every > 0 ? options.likelihood_every : std::max(1, T / 10);
   ev.distance_every = options.distance_every;
   ev.strength = options.strength;
+  ev.prior = options.prior;
 
   const Set test = Labelled(options.split == "test" ? data.test : data.val, fv);
   if (test.count == 0) throw mocap::Error(data.dir + ": no labelled " + options.split + " windows");
@@ -197,7 +200,7 @@ Evaluation Evaluate(const WindowsData& data, const std::vector<std::string>& run
     me.name = fs::path(run).filename().string();
     if (me.name.empty() || me.name == "." || me.name == "model.pt" || me.name == "checkpoint.pt")
       me.name = fs::path(run).parent_path().filename().string();
-    const auto model = Model::Load(run);
+    auto model = Model::Load(run);
     const auto& info = model.info();
     if (info.options.kind == ModelKind::kClassifier)
       throw mocap::Error(run +
@@ -214,6 +217,10 @@ Evaluation Evaluate(const WindowsData& data, const std::vector<std::string>& run
     me.steps = info.steps;
 
     // Table 1a: generated from the prior.
+    if (options.prior == "fitted") {
+      progress(me.name + ": fitting the code distribution to the training windows");
+      model.FitCodeGaussian(data.train.windows);
+    }
     progress(me.name + ": generating " + std::to_string(options.n_generate) + " windows");
     const int n = options.n_generate;
     std::vector<float> gen(static_cast<std::size_t>(n) * fv);
@@ -352,6 +359,7 @@ std::string EvaluationJson(const Evaluation& e) {
                    {"likelihood_frames", (e.window + e.likelihood_every - 1) / e.likelihood_every},
                    {"distance_every", e.distance_every},
                    {"transfer_strength", e.strength},
+                   {"prior", e.prior},
                    {"units",
                     "likelihood and distances on normalized windows; reconstruction "
                     "MSE in physical units"}};
@@ -418,8 +426,9 @@ std::string EvaluationMarkdown(const Evaluation& e) {
     << "Data: `" << e.data_dir << "` (layout " << e.layout << ", " << e.fps << " fps, window "
     << e.window << ", stride " << e.stride << "), split " << e.split << ": " << e.test_windows
     << " labelled windows; reference set (val + test) " << e.truth_windows << " windows.\n\n"
-    << "Protocol: seed " << e.seed << "; " << e.n_generate
-    << " windows generated from the prior; Parzen log-likelihood of " << e.parzen_test
+    << "Protocol: seed " << e.seed << "; " << e.n_generate << " windows generated from "
+    << (e.prior == "fitted" ? "a Gaussian fitted to the training codes" : "the models' priors")
+    << "; Parzen log-likelihood of " << e.parzen_test
     << " test windows, keeping every k-th frame with k = " << e.likelihood_every << " (" << frames
     << " frames x " << e.dims
     << "), width by 3-fold CV over logspace(-1, 0, 10); G2T / T2G with k = " << e.distance_every

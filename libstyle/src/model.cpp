@@ -49,6 +49,14 @@ void SaveCheckpoint(const std::string& path, const RunMeta& meta, nn::SequenceMo
   mocap::WriteFileAtomic(path, os.str());
 }
 
+void FitGaussian(const torch::Tensor& z, Codebook* book) {
+  book->code_mean = z.mean(0);
+  const auto d = z - book->code_mean;
+  const auto cov = torch::matmul(d.t(), d) / std::max<std::int64_t>(1, z.size(0) - 1) +
+                   1e-5 * torch::eye(z.size(1));
+  book->code_chol = torch::linalg_cholesky(cov);
+}
+
 Checkpoint LoadCheckpoint(const std::string& path, bool with_optimizer) {
   if (!fs::is_regular_file(path)) throw mocap::IoError(path + ": no such checkpoint");
   Checkpoint ck;
@@ -194,7 +202,7 @@ std::vector<float> Model::Generate(int n, int style, std::uint64_t seed) const {
   torch::NoGradGuard guard;
   auto gen = at::make_generator<at::CPUGeneratorImpl>(seed);
   torch::Tensor code = torch::randn({n, o.code}, gen);
-  if (o.kind == ModelKind::kSvae && impl_->ck.codebook.code_mean.defined())
+  if (impl_->ck.codebook.code_mean.defined())  // SVAE, or any model after FitCodeGaussian
     code = impl_->ck.codebook.code_mean + torch::matmul(code, impl_->ck.codebook.code_chol.t());
   torch::Tensor cond;
   if (o.kind == ModelKind::kModel1 || o.kind == ModelKind::kModel2) {
@@ -219,6 +227,16 @@ std::vector<float> Model::Generate(int n, int style, std::uint64_t seed) const {
     }
   }
   return impl_->FromTensor(impl_->ck.model->Decode(code, cond, impl_->info.window));
+}
+
+void Model::FitCodeGaussian(const std::vector<float>& windows) {
+  impl_->Require(impl_->info.options.kind != ModelKind::kClassifier, "a code distribution");
+  torch::NoGradGuard guard;
+  auto& model = impl_->ck.model;
+  const auto z = impl_->Batched(impl_->ToTensor(windows), [&](const torch::Tensor& b) {
+    return model->Encode(b, false, nullptr).code;
+  });
+  FitGaussian(z, &impl_->ck.codebook);
 }
 
 std::vector<float> Model::Reconstruct(const std::vector<float>& windows) const {

@@ -115,12 +115,7 @@ Codebook ComputeCodebook(nn::SequenceModel& model, const Data& train, const Norm
     if (c.style.defined()) styles.push_back(c.style);
   }
   if (kind == ModelKind::kSvae) {
-    const auto z = torch::cat(codes, 0);
-    b.code_mean = z.mean(0);
-    const auto d = z - b.code_mean;
-    const auto cov = torch::matmul(d.t(), d) / std::max<std::int64_t>(1, z.size(0) - 1) +
-                     1e-5 * torch::eye(z.size(1));
-    b.code_chol = torch::linalg_cholesky(cov);
+    FitGaussian(torch::cat(codes, 0), &b);
   } else {
     const auto s = torch::cat(styles, 0);
     const int k = model->shape.styles;

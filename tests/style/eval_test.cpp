@@ -163,6 +163,22 @@ TEST(Eval, ResidualRowsScoreTheSamePairsTransferredAsResiduals) {
   EXPECT_FALSE(j["models"][0].contains("transfer"));
 }
 
+TEST(Eval, FittedPriorChangesOnlyTheLikelihood) {
+  const auto& f = Shared();
+  const auto data = style::LoadWindows(f.data);
+  auto opts = Small(5);
+  const auto a = style::Evaluate(data, {f.model2}, f.style_clf, f.content_clf, opts);
+  opts.prior = "fitted";
+  const auto b = style::Evaluate(data, {f.model2}, f.style_clf, f.content_clf, opts);
+  EXPECT_NE(a.models[0].parzen.mean, b.models[0].parzen.mean);
+  EXPECT_EQ(a.models[0].style_accuracy_transfer, b.models[0].style_accuracy_transfer);
+  EXPECT_EQ(a.models[0].distances.g2t, b.models[0].distances.g2t);
+  EXPECT_EQ(nlohmann::json::parse(style::EvaluationJson(b))["protocol"]["prior"], "fitted");
+  opts.prior = "posterior";
+  EXPECT_THROW(style::Evaluate(data, {f.model2}, f.style_clf, f.content_clf, opts),
+               mocap::UsageError);
+}
+
 TEST(Eval, SameSeedSameNumbers) {
   const auto& f = Shared();
   const auto data = style::LoadWindows(f.data);

@@ -384,6 +384,30 @@ TEST(Model, ResidualTransferKeepsWhatTheStyleDoesNotChange) {
   EXPECT_THROW(style::TransferClip(m1, clip, frames, {}, 0, 0, res_o), mocap::UsageError);
 }
 
+TEST(Model, FittedCodeGaussianOfOneWindowGeneratesItsReconstruction) {
+  // Codes fitted to copies of one window have (nearly) no spread, so every generated window is
+  // the decode of that window's code: its reconstruction. Without the fit, N(0, I) codes give
+  // other windows.
+  const auto data = MakeWindows("style_data_fit");
+  const auto run = mocap_test::TempDir("style_run_fit");
+  style::Train(data, run, Tiny(ModelKind::kSaae), Quick(1));
+  auto m = style::Model::Load(run);
+  std::vector<float> w(kT * kD), copies;
+  for (std::size_t i = 0; i < w.size(); ++i) w[i] = 5.0f + std::sin(0.37f * static_cast<float>(i));
+  for (int k = 0; k < 20; ++k) copies.insert(copies.end(), w.begin(), w.end());
+  const auto rec = m.Reconstruct(w);
+  auto gap = [&](const std::vector<float>& g) {
+    double d = 0;
+    for (std::size_t i = 0; i < g.size(); ++i)
+      d = std::max(d, std::abs(double(g[i] - rec[i % rec.size()])));
+    return d;
+  };
+  EXPECT_GT(gap(m.Generate(4, -1, 3)), 1e-2);
+  m.FitCodeGaussian(copies);
+  EXPECT_LT(gap(m.Generate(4, -1, 3)), 2e-2);
+  EXPECT_LT(gap(m.Generate(4, -1, 3)), 0.2 * gap(style::Model::Load(run).Generate(4, -1, 3)));
+}
+
 TEST(Stitch, CutThenBlendGivesTheClipBack) {
   const int frames = 23, dims = 2, window = 8, hop = 3;
   std::vector<float> clip(frames * dims);

@@ -47,6 +47,10 @@ struct EvalOptions {
   // The share of the style change the transfers apply (ClipTransferOptions::strength): plain
   // rows own + strength * (transfer - own), residual rows x + strength * (transfer - own).
   double strength = 1.0;
+  // What the likelihood's windows are generated from: "model" (each model's own: SVAE's fitted
+  // Gaussian, N(0, I) for the others, as the paper) or "fitted" (a Gaussian fitted to the
+  // training split's content codes for every model, Model::FitCodeGaussian).
+  std::string prior = "model";
   // Called with a one-line description of each stage (for a progress display). May be empty.
   std::function<void(const std::string&)> progress;
   void Validate() const;  // throws mocap::UsageError
@@ -84,7 +88,8 @@ struct Evaluation {
   int n_generate = 0;
   int likelihood_every = 0, distance_every = 0;
   std::uint64_t seed = 1;
-  double strength = 1.0;  // EvalOptions::strength
+  double strength = 1.0;        // EvalOptions::strength
+  std::string prior = "model";  // EvalOptions::prior
   std::vector<std::string> style_names, content_names;
   std::string style_classifier, content_classifier;  // run paths
   ClassificationReport style_true;                   // style classifier on the true windows

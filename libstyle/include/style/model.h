@@ -46,6 +46,11 @@ class Model {
   // N(0, I); Model1 decodes with the one-hot `style`, Model2 with the mean style code of the
   // training windows of `style`. style -1: a random style per window. Deterministic in seed.
   std::vector<float> Generate(int n, int style, std::uint64_t seed) const;
+  // From now on Generate samples content codes from a Gaussian (mean, full covariance) fitted
+  // to the codes of these windows, usually the training split, instead of the model's prior.
+  // SVAE checkpoints hold such a fit from the end of training; SAAE, Model1 and Model2 sample
+  // N(0, I), which their prior adversary only approximately enforces. In memory only.
+  void FitCodeGaussian(const std::vector<float>& windows);
   std::vector<float> Reconstruct(const std::vector<float>& windows) const;
   // Model2: the style codes of n windows (n x style_code).
   std::vector<float> StyleCodes(const std::vector<float>& windows) const;
