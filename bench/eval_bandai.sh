@@ -8,10 +8,12 @@
 # Besides the paper's six models it trains two Model2-5dim variants with the project's
 # improvements (docs/RESULTS.md, "Improving transfer"): +cycle (--w-cycle 1) and +cycle-small
 # (--w-cycle 1 --w-style-adv 0.1 --code 16, the demo's settings).
-# STEPS=1 adds the fine-tuning chain of RESULTS.md's best transfer (about 90 more minutes at
+# STEPS=1 adds the fine-tuning chain of RESULTS.md's best transfer (about 2 more hours at
 # BUDGET 10; the times scale with BUDGET): cycle-small trained on 20 minutes, then 18 on two
 # ranks (--distributed), then --init with --lr 3e-4 and --w-content-cls 1 (25 minutes), then
-# --w-content-cls 3 (25 minutes); these are evaluated with --residual into $OUT/eval-steps.
+# --w-content-cls 3 (25 minutes), then --cycle-residual on two ranks (25 minutes). These are
+# evaluated with --residual into $OUT/eval-steps; the last one's transfer strength is chosen
+# on the validation split (eval-val-S) and reported on the test split (eval-final).
 # Environment: BUILD (build folder, default build), BUDGET (minutes per generative model,
 # default 10), CLF_BUDGET (minutes per classifier, default 5), MOCAP (binary, default
 # $BUILD/bin/mocap),
@@ -85,17 +87,43 @@ echo "eval_bandai: steps at $(date +%T)" >&2
 "$MOCAP" train --resume "$R/cycle-small-long" --time-budget "$(minutes 20)" --threads "$THREADS" \
   -q --json > "$R/cycle-small-long-1.json"
 port=$(( 29500 + RANDOM % 1000 ))
-pids=()
-for rank in 1 0; do
-  "$MOCAP" train --resume "$R/cycle-small-long" --time-budget "$(minutes 18)" --threads 1 -q \
-    --json --distributed --rank "$rank" --world-size 2 --master-port "$port" \
-    > "$R/cycle-small-long-2-rank$rank.json" &
-  pids+=($!)
-done
-for p in "${pids[@]}"; do wait "$p"; done
+two_ranks() {  # log name, then train flags: the same command on ranks 1 and 0
+  local name=$1 pids=() rank p; shift
+  port=$(( port + 1 ))
+  for rank in 1 0; do
+    "$MOCAP" train "$@" --threads 1 -q --json --distributed --rank "$rank" --world-size 2 \
+      --master-port "$port" > "$R/$name-rank$rank.json" &
+    pids+=($!)
+  done
+  for p in "${pids[@]}"; do wait "$p"; done
+}
+two_ranks cycle-small-long-2 --resume "$R/cycle-small-long" --time-budget "$(minutes 18)"
 train ft-ccls "$(minutes 25)" "${small[@]}" --init "$R/cycle-small-long" --w-content-cls 1
 train ft-ccls3 "$(minutes 25)" "${small[@]}" --init "$R/ft-ccls" --w-content-cls 3
-"$MOCAP" eval "$R/cycle-small-long" "$R/ft-ccls" "$R/ft-ccls3" --residual --data "$OUT/windows" \
-  --style-classifier "$R/style-clf" --content-classifier "$R/content-clf" --seed "$SEED" \
-  -o "$OUT/eval-steps"
-echo "eval_bandai: steps report in $OUT/eval-steps/eval.md" >&2
+rm -rf "$R/ft-rcyc"
+two_ranks ft-rcyc --data "$OUT/windows" -o "$R/ft-rcyc" --time-budget "$(minutes 25)" \
+  --epochs 100000 --seed "$SEED" "${small[@]}" --init "$R/ft-ccls3/checkpoint.pt" \
+  --w-content-cls 3 --cycle-residual
+clfs=(--data "$OUT/windows" --style-classifier "$R/style-clf" --content-classifier "$R/content-clf"
+  --seed "$SEED")
+"$MOCAP" eval "$R/cycle-small-long" "$R/ft-ccls" "$R/ft-ccls3" "$R/ft-rcyc" --residual \
+  "${clfs[@]}" -o "$OUT/eval-steps"
+# The strength of the last model's residual transfer: the one with the largest smaller margin
+# over the two targets (style 0.8x, content 0.9x of true windows) on the validation split.
+for s in 0.8 0.9 1.0; do
+  "$MOCAP" eval "$R/ft-rcyc" --residual --split val --strength "$s" "${clfs[@]}" \
+    -o "$OUT/eval-val-$s" -q
+done
+best=$(python3 - "$OUT" <<'PY'
+import json, sys
+def margin(s):
+    j = json.load(open(f"{sys.argv[1]}/eval-val-{s}/eval.json"))
+    m = [m for m in j["models"] if m.get("transfer") == "residual"][0]
+    return min(m["style_accuracy_transfer"] / m["style_accuracy_true"] - 0.8,
+               m["content_accuracy_transfer"] / m["content_accuracy_true"] - 0.9)
+print(max(["0.8", "0.9", "1.0"], key=margin))
+PY
+)
+echo "eval_bandai: strength $best chosen on the validation split" >&2
+"$MOCAP" eval "$R/ft-rcyc" --residual --strength "$best" "${clfs[@]}" -o "$OUT/eval-final"
+echo "eval_bandai: steps report in $OUT/eval-steps/eval.md, final in $OUT/eval-final/eval.md" >&2

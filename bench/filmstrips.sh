@@ -5,7 +5,8 @@
 # style and content classifiers about each result.
 # Usage: bench/filmstrips.sh RUN_DIR WINDOWS_DIR OUT_DIR [STYLE_CLF CONTENT_CLF]
 # Environment: BUILD (default build), MOCAP, DATA (unpacked clips), PAIRS (2), SEED (1),
-# RESIDUAL (1: Model2's residual transfer, `mocap transfer --residual`; default 0).
+# RESIDUAL (1: Model2's residual transfer, `mocap transfer --residual`; default 0), STRENGTH
+# (`mocap transfer --strength`, default 1).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 run=$1; windows=$2; out=$3; sclf=${4:-}; cclf=${5:-}
@@ -14,8 +15,8 @@ MOCAP=${MOCAP:-$BUILD/bin/mocap}
 DATA=${DATA:-build/data/Bandai-Namco-Research-Motiondataset-2/data}
 PAIRS=${PAIRS:-2}
 SEED=${SEED:-1}
-extra=()
-[ "${RESIDUAL:-0}" = 1 ] && extra=(--residual)
+extra=(--strength "${STRENGTH:-1}")
+[ "${RESIDUAL:-0}" = 1 ] && extra+=(--residual)
 mkdir -p "$out"
 # Pairs from the test split's clips of at least 90 frames: content and style clips differ in
 # both style and activity, so the result must take one from each.
