@@ -19,6 +19,10 @@
 // and their transfer scores are absent (NaN). Test windows with an unknown label (-1) are
 // left out of everything. Everything is deterministic in the seed (and the thread count does
 // not change the metrics).
+//
+// Beyond the paper: the classifiers on the reconstructed test windows (what the autoencoder
+// keeps, the ceiling of a plain transfer), the residual transfer as a second row per model
+// (EvalOptions::residual), a transfer strength, and a fitted prior for every model.
 #pragma once
 
 #include <cmath>
