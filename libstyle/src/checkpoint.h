@@ -29,6 +29,10 @@ struct Checkpoint {
   Codebook codebook;
 };
 
+// The checkpoint file a RUN argument names: a run folder's model.pt (else its checkpoint.pt, for
+// a run that has not finished an epoch), or the path itself.
+std::string CheckpointFile(const std::string& path);
+
 // Mean and Cholesky factor of the covariance of codes z (N x C), with a small jitter on the
 // diagonal: the Gaussian that Generate samples content codes from when the codebook holds one.
 void FitGaussian(const torch::Tensor& z, Codebook* book);

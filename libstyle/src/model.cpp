@@ -49,6 +49,12 @@ void SaveCheckpoint(const std::string& path, const RunMeta& meta, nn::SequenceMo
   mocap::WriteFileAtomic(path, os.str());
 }
 
+std::string CheckpointFile(const std::string& path) {
+  if (!fs::is_directory(path)) return path;
+  const auto best = fs::path(path) / "model.pt";
+  return (fs::exists(best) ? best : fs::path(path) / "checkpoint.pt").string();
+}
+
 void FitGaussian(const torch::Tensor& z, Codebook* book) {
   book->code_mean = z.mean(0);
   const auto d = z - book->code_mean;
@@ -154,13 +160,8 @@ Model& Model::operator=(Model&&) noexcept = default;
 Model::~Model() = default;
 
 Model Model::Load(const std::string& path) {
-  std::string file = path;
-  if (fs::is_directory(path)) {
-    file = (fs::path(path) / "model.pt").string();
-    if (!fs::exists(file)) file = (fs::path(path) / "checkpoint.pt").string();
-  }
   auto impl = std::make_unique<Impl>();
-  impl->ck = LoadCheckpoint(file, false);
+  impl->ck = LoadCheckpoint(CheckpointFile(path), false);
   impl->ck.model->eval();
   const auto& m = impl->ck.meta;
   auto& i = impl->info;

@@ -497,10 +497,10 @@ void CheckData(const WindowsData& d, const RunMeta& m, const std::string& dir) {
                        std::to_string(m.shape.dims) + " and its own label lists)");
 }
 
-// train --init: copies the parameters of FROM (a run folder's model.pt, or a checkpoint file)
+// train --init: copies the parameters of FROM (a run folder or a checkpoint file, as everywhere)
 // that the new model has under the same name and shape.
 void InitFrom(Session& s, const std::string& from, const WindowsData& d) {
-  const fs::path p = fs::is_directory(from) ? fs::path(from) / "model.pt" : fs::path(from);
+  const fs::path p = CheckpointFile(from);
   const Checkpoint ck = LoadCheckpoint(p.string(), false);
   CheckData(d, ck.meta, p.string());
   if (ck.meta.model.kind != s.meta.model.kind)

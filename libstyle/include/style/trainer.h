@@ -85,11 +85,11 @@ struct TrainHooks {
   // Windows are memory-mapped unless this is set: then the splits are read into RAM.
   bool in_memory = false;
   // Train only: start from the weights of another run (its folder, whose model.pt is read, or
-  // a checkpoint file) instead of a random initialization: fine-tuning with other loss terms, a
-  // lower --lr or new heads. Parameters are matched by name and shape; the rest (new heads)
-  // keep their fresh initialization and are listed in TrainResult::init_fresh. The optimizer,
-  // step count and time budget start afresh. The model kind, data layout, labels and
-  // normalization statistics must be the run's.
+  // checkpoint.pt before its first epoch ends; or a checkpoint file) instead of a random
+  // initialization: fine-tuning with other loss terms, a lower --lr or new heads. Parameters are
+  // matched by name and shape; the rest (new heads) keep their fresh initialization and are listed
+  // in TrainResult::init_fresh. The optimizer, step count and time budget start afresh. The model
+  // kind, data layout, labels and normalization statistics must be the run's.
   std::string init_from;
 };
 
