@@ -13,6 +13,7 @@
 #include "mocap/error.h"
 #include "style/model.h"
 #include "style_clip.h"
+#include "style_commands.h"
 
 namespace mocap_cli {
 namespace {
@@ -27,7 +28,7 @@ struct ClassifyCli {
 int RunClassify(const ClassifyCli& o, const Common& common) {
   const auto model = style::Model::Load(o.run);
   const auto& info = model.info();
-  if (info.options.kind != style::ModelKind::kClassifier)
+  if (!info.traits.classifier)
     throw mocap::UsageError(o.run + " is a " + style::ToString(info.options.kind) +
                             " run, not a classifier (train one with --model classifier)");
   const auto& names = info.options.target == "content" ? info.content_names : info.style_names;
@@ -74,10 +75,9 @@ int RunClassify(const ClassifyCli& o, const Common& common) {
   return all_expected ? kOk : kBadInput;
 }
 
-const Registrar reg(64, [](CLI::App& app, Common& common) {
+const Registrar reg(kClassifyCommand.order, [](CLI::App& app, Common& common) {
   auto o = std::make_shared<ClassifyCli>();
-  auto* sub = app.add_subcommand("classify",
-                                 "Label whole clips with a trained style or content classifier");
+  auto* sub = app.add_subcommand(kClassifyCommand.name, kClassifyCommand.summary);
   sub->add_option("run", o->run, "classifier run folder or checkpoint")->required();
   sub->add_option("files", o->files, "clips (.bvh, or T x D .npy feature frames)")
       ->required()

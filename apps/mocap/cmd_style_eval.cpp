@@ -9,6 +9,7 @@
 #include "mocap/error.h"
 #include "style/evaluate.h"
 #include "style/trainer.h"
+#include "style_commands.h"
 
 namespace mocap_cli {
 namespace {
@@ -39,10 +40,11 @@ int RunEval(EvalCli& o, const Common& common) {
   return kOk;
 }
 
-const Registrar reg(64, [](CLI::App& app, Common& common) {
+const Registrar reg(kEvalCommand.order, [](CLI::App& app, Common& common) {
   auto o = std::make_shared<EvalCli>();
-  auto* sub = app.add_subcommand("eval", "Evaluate trained models: likelihood, G2T/T2G, transfer");
-  sub->add_option("runs", o->runs, "model run folders (svae, saae, model1, model2)")->required();
+  auto* sub = app.add_subcommand(kEvalCommand.name, kEvalCommand.summary);
+  sub->add_option("runs", o->runs, "model run folders (svae, saae, model1, model2, adain)")
+      ->required();
   sub->add_option("--data", o->data, "windows folder the models were trained on")->required();
   sub->add_option("--split", o->e.split, "split to evaluate: test or val")->capture_default_str();
   sub->add_option("--style-classifier", o->style_clf, "run folder of a style classifier")
@@ -72,6 +74,16 @@ const Registrar reg(64, [](CLI::App& app, Common& common) {
   sub->add_option("--strength", o->e.strength,
                   "share of the style change the transfers apply (1 = the model's)")
       ->capture_default_str();
+  sub->add_option("--clip-pairs", o->e.clip_pairs,
+                  "whole-clip pairs transferred through TransferClip and judged on the whole clip "
+                  "(0 = none)")
+      ->capture_default_str();
+  sub->add_option("--clip-mode", o->e.clip_mode,
+                  "whole-clip transfer: run (the run's stored mode and strength), decode or "
+                  "residual")
+      ->capture_default_str();
+  sub->add_option("--clip-strength", o->e.clip_strength,
+                  "whole-clip strength (default: the run's)");
   sub->add_option("--threads", common.threads, "threads (default: all cores for the metrics)");
   sub->add_flag("--json", common.json, "print eval.json on standard output instead of the table");
   sub->add_flag("-q,--quiet", common.quiet, "no progress on standard error");

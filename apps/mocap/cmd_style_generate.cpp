@@ -13,6 +13,7 @@
 #include "mocap/npy.h"
 #include "mocap/retarget.h"
 #include "style/model.h"
+#include "style_commands.h"
 
 namespace mocap_cli {
 namespace {
@@ -81,9 +82,9 @@ int RunGenerate(const GenerateCli& o, const Common& common) {
   return kOk;
 }
 
-const Registrar reg(61, [](CLI::App& app, Common& common) {
+const Registrar reg(kGenerateCommand.order, [](CLI::App& app, Common& common) {
   auto o = std::make_shared<GenerateCli>();
-  auto* sub = app.add_subcommand("generate", "Sample new windows from a trained model");
+  auto* sub = app.add_subcommand(kGenerateCommand.name, kGenerateCommand.summary);
   sub->add_option("run", o->run, "run folder (mocap train -o) or checkpoint file")->required();
   sub->add_option("-n", o->n, "windows to generate")
       ->capture_default_str()

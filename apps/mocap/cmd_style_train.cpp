@@ -11,14 +11,21 @@
 
 #include "command.h"
 #include "mocap/error.h"
+#include "style/kinds.h"
 #include "style/options.h"
 #include "style/trainer.h"
+#include "style_commands.h"
 
 namespace mocap_cli {
 namespace {
 
 struct TrainCli {
-  std::string model, target = "style", data, out, resume, cell = "lstm", init;
+  std::string model, target = "style", data, out, resume, cell = "lstm", init, preset = "transfer";
+  // Options the preset may set: each with the copy from the preset's values, applied when the
+  // user did not give the option.
+  std::vector<std::pair<CLI::Option*, std::function<void(TrainCli&, const style::ModelOptions&,
+                                                         const style::TrainOptions&)>>>
+      preset_fields;
   style::ModelOptions m;
   style::TrainOptions t;
   bool first_layer_only = false;
@@ -115,6 +122,16 @@ int RunTrain(TrainCli& o, const Common& common) {
     o.m.cell = style::ParseCellType(o.cell);
     o.m.target = o.target;
     o.m.condition_every_layer = !o.first_layer_only;
+    {
+      style::ModelOptions pm;
+      pm.kind = o.m.kind;
+      pm.cell = o.m.cell;
+      pm.target = o.m.target;
+      style::TrainOptions pt;
+      style::ApplyPreset(o.preset, &pm, &pt);
+      for (auto& [opt, copy] : o.preset_fields)
+        if (opt->count() == 0) copy(o, pm, pt);
+    }
     if (o.epochs > 0) o.t.epochs = o.epochs;
     if (o.budget >= 0) o.t.time_budget_min = o.budget;
     if (o.max_steps >= 0) o.t.max_steps = o.max_steps;
@@ -142,6 +159,14 @@ int RunTrain(TrainCli& o, const Common& common) {
     char fnv[17];
     std::snprintf(fnv, sizeof fnv, "%016llx", static_cast<unsigned long long>(r.weights_fnv));
     j["weights_fnv"] = fnv;
+    if (r.transfer.chosen)
+      j["transfer"] = {{"mode", r.transfer.mode},
+                       {"strength", r.transfer.strength},
+                       {"pairs", r.transfer.pairs},
+                       {"judge_style_true", r.transfer.judge_style_true},
+                       {"judge_content_true", r.transfer.judge_content_true},
+                       {"style_hit", r.transfer.style_hit},
+                       {"content_kept", r.transfer.content_kept}};
     std::cout << j.dump(2) << "\n";
   } else if (!common.quiet) {
     std::cerr << "\r\033[K"
@@ -151,6 +176,13 @@ int RunTrain(TrainCli& o, const Common& common) {
               << run << ": " << r.epochs_done << " epochs, " << r.steps << " steps in "
               << Clock(r.seconds) << " (" << r.stop_reason << "); best validation " << r.best_val
               << " at epoch " << r.best_epoch << "\n";
+    if (r.transfer.chosen)
+      std::cerr << "  default transfer (chosen on " << r.transfer.pairs
+                << " validation pairs): " << r.transfer.mode << " at strength "
+                << r.transfer.strength << "; the judges read the target style "
+                << r.transfer.style_hit << " (true " << r.transfer.judge_style_true
+                << ") and keep the activity " << r.transfer.content_kept << " (true "
+                << r.transfer.judge_content_true << ")\n";
     if (!o.init.empty()) {
       std::cerr << "  started from " << o.init << ": " << r.init_copied << " parameters copied";
       for (std::size_t i = 0; i < r.init_fresh.size(); ++i)
@@ -161,11 +193,29 @@ int RunTrain(TrainCli& o, const Common& common) {
   return kOk;
 }
 
-const Registrar reg(60, [](CLI::App& app, Common& common) {
+const Registrar reg(kTrainCommand.order, [](CLI::App& app, Common& common) {
   auto o = std::make_shared<TrainCli>();
-  auto* sub =
-      app.add_subcommand("train", "Train SVAE, SAAE, Model1, Model2 or a classifier on windows");
-  sub->add_option("--model", o->model, "svae, saae, model1, model2 or classifier");
+  // An option whose default comes from --preset (style::ApplyPreset).
+  auto model_field = [o](auto member, CLI::Option* opt) {
+    o->preset_fields.emplace_back(
+        opt, [member](TrainCli& t, const style::ModelOptions& pm, const style::TrainOptions&) {
+          t.m.*member = pm.*member;
+        });
+    return opt;
+  };
+  auto train_field = [o](auto member, CLI::Option* opt) {
+    o->preset_fields.emplace_back(
+        opt, [member](TrainCli& t, const style::ModelOptions&, const style::TrainOptions& pt) {
+          t.t.*member = pt.*member;
+        });
+    return opt;
+  };
+  auto* sub = app.add_subcommand(kTrainCommand.name, kTrainCommand.summary);
+  sub->add_option("--model", o->model, style::KindList());
+  sub->add_option("--preset", o->preset,
+                  "defaults for the kind: transfer (the best transfer recipe; docs/models.md) or "
+                  "paper (the paper's settings, for its tables); flags given override it")
+      ->capture_default_str();
   sub->add_option("--target", o->target, "classifier: style or content")->capture_default_str();
   sub->add_option("--data", o->data, "windows folder (mocap windows -o)");
   sub->add_option("-o,--out", o->out, "run folder to create");
@@ -173,44 +223,74 @@ const Registrar reg(60, [](CLI::App& app, Common& common) {
   sub->add_option("--epochs", o->epochs, "epochs (default 100)");
   sub->add_option("--time-budget", o->budget, "stop after this many minutes (with a checkpoint)");
   sub->add_option("--max-steps", o->max_steps, "stop after this many steps in all");
-  sub->add_option("--patience", o->t.patience,
-                  "early stop after N epochs without a better validation reconstruction (0 = off)")
-      ->capture_default_str();
-  sub->add_option("--batch", o->t.batch, "windows per step")->capture_default_str();
-  sub->add_option("--lr", o->t.lr, "Adam learning rate")->capture_default_str();
+  train_field(
+      &style::TrainOptions::patience,
+      sub->add_option(
+          "--patience", o->t.patience,
+          "early stop after N epochs without a better validation reconstruction (0 = off)"));
+  train_field(&style::TrainOptions::batch,
+              sub->add_option("--batch", o->t.batch, "windows per step"));
+  train_field(&style::TrainOptions::lr, sub->add_option("--lr", o->t.lr, "Adam learning rate"));
   sub->add_option("--seed", o->t.seed, "random seed")->capture_default_str();
   sub->add_option("--threads", common.threads,
                   "torch intra-op threads (default 1, the fastest here)");
   sub->add_option("--cell", o->cell, "lstm or gru")->capture_default_str();
-  sub->add_option("--layers", o->m.layers, "recurrent layers")->capture_default_str();
-  sub->add_option("--hidden", o->m.hidden, "units per recurrent layer")->capture_default_str();
-  sub->add_option("--code", o->m.code, "content code size")->capture_default_str();
-  sub->add_option("--style-dim", o->m.style_code, "Model2 style code size (2, 3, 5)")
-      ->capture_default_str();
+  model_field(&style::ModelOptions::layers,
+              sub->add_option("--layers", o->m.layers, "recurrent layers"));
+  model_field(&style::ModelOptions::hidden,
+              sub->add_option("--hidden", o->m.hidden, "units per recurrent layer"));
+  model_field(&style::ModelOptions::code,
+              sub->add_option("--code", o->m.code, "content code size"));
+  model_field(&style::ModelOptions::style_code,
+              sub->add_option("--style-dim", o->m.style_code, "Model2 style code size (2, 3, 5)"));
   sub->add_flag("--first-layer-only", o->first_layer_only,
                 "feed the code to the first decoder layer only");
-  sub->add_option("--w-rec", o->m.w_rec, "reconstruction weight")->capture_default_str();
-  sub->add_option("--w-vel", o->m.w_velocity, "velocity term weight")->capture_default_str();
-  sub->add_option("--w-prior", o->m.w_prior, "prior adversary (SVAE: KL) weight")
-      ->capture_default_str();
-  sub->add_option("--w-style-adv", o->m.w_style_adv, "reversed style discriminator weight")
-      ->capture_default_str();
-  sub->add_option("--w-style-cls", o->m.w_style_cls, "Model2 style classifier weight")
-      ->capture_default_str();
-  sub->add_option("--w-cycle", o->m.w_cycle,
-                  "Model2 transfer-consistency weight (beyond the paper; default 0 = off)")
-      ->check(CLI::NonNegativeNumber);
-  sub->add_option("--w-content-adv", o->m.w_content_adv,
-                  "Model2 reversed content discriminator on the style code (beyond the paper; "
-                  "default 0 = off; needs content labels)")
-      ->check(CLI::NonNegativeNumber);
-  sub->add_option("--w-content-cls", o->m.w_content_cls,
-                  "Model2 content classifier on the content code, and with --w-cycle on the "
-                  "transferred window's (beyond the paper; default 0 = off; needs content labels)")
-      ->check(CLI::NonNegativeNumber);
-  sub->add_flag("--cycle-residual", o->m.cycle_residual,
-                "Model2 with --w-cycle: the cycle transfers residually, as transfer --residual "
-                "does (beyond the paper)");
+  model_field(&style::ModelOptions::w_rec,
+              sub->add_option("--w-rec", o->m.w_rec, "reconstruction weight"));
+  model_field(&style::ModelOptions::w_velocity,
+              sub->add_option("--w-vel", o->m.w_velocity, "velocity term weight"));
+  model_field(&style::ModelOptions::w_prior,
+              sub->add_option("--w-prior", o->m.w_prior, "prior adversary (SVAE: KL) weight"));
+  model_field(
+      &style::ModelOptions::w_style_adv,
+      sub->add_option("--w-style-adv", o->m.w_style_adv, "reversed style discriminator weight"));
+  model_field(&style::ModelOptions::w_style_cls,
+              sub->add_option("--w-style-cls", o->m.w_style_cls, "Model2 style classifier weight"));
+  model_field(
+      &style::ModelOptions::w_cycle,
+      sub->add_option("--w-cycle", o->m.w_cycle,
+                      "Model2 transfer-consistency weight (beyond the paper; default 0 = off)")
+          ->check(CLI::NonNegativeNumber));
+  model_field(
+      &style::ModelOptions::w_content_adv,
+      sub->add_option("--w-content-adv", o->m.w_content_adv,
+                      "Model2 reversed content discriminator on the style code (beyond the paper; "
+                      "default 0 = off; needs content labels)")
+          ->check(CLI::NonNegativeNumber));
+  model_field(
+      &style::ModelOptions::w_content_cls,
+      sub->add_option(
+             "--w-content-cls", o->m.w_content_cls,
+             "Model2 content classifier on the content code, and with --w-cycle on the "
+             "transferred window's (beyond the paper; default 0 = off; needs content labels)")
+          ->check(CLI::NonNegativeNumber));
+  model_field(
+      &style::ModelOptions::cycle_residual,
+      sub->add_flag("--cycle-residual", o->m.cycle_residual,
+                    "Model2 with --w-cycle: the cycle transfers residually, as transfer --residual "
+                    "does (beyond the paper)"));
+  train_field(&style::TrainOptions::lr_late,
+              sub->add_option("--lr-late", o->t.lr_late,
+                              "learning-rate factor late in training (1 = none; transfer preset "
+                              "0.3)"));
+  train_field(&style::TrainOptions::lr_late_at,
+              sub->add_option("--lr-late-at", o->t.lr_late_at,
+                              "share of the time budget (else of the epochs) after which "
+                              "--lr-late applies (default 0.6)"));
+  train_field(&style::TrainOptions::select_transfer,
+              sub->add_flag("--select-transfer,!--no-select-transfer", o->t.select_transfer,
+                            "choose the run's default transfer mode and strength on the "
+                            "validation split at the end (on with the transfer preset)"));
   sub->add_option("--init", o->init,
                   "start from the weights of this run (its model.pt) or checkpoint file: "
                   "parameters matching by name and shape are copied, new heads start fresh; "

@@ -17,6 +17,7 @@
 #include "mocap/retarget.h"
 #include "style/model.h"
 #include "style_clip.h"
+#include "style_commands.h"
 
 namespace mocap_cli {
 namespace {
@@ -26,34 +27,38 @@ namespace fs = std::filesystem;
 struct TransferCli {
   std::string run, content, style, out, content_style;
   int hop = 0;
-  bool no_pin = false, residual = false;
+  bool no_pin = false, residual = false, decode = false;
   double strength = 1.0;
+  bool strength_given = false;
 };
 
 int RunTransfer(const TransferCli& o, const Common& common) {
   const auto model = style::Model::Load(o.run);
   const auto& info = model.info();
-  const auto kind = info.options.kind;
-  if (kind != style::ModelKind::kModel1 && kind != style::ModelKind::kModel2)
-    throw mocap::UsageError("transfer needs a model1 or model2 run (this one is " +
-                            style::ToString(kind) + ")");
+  if (!info.traits.transfers())
+    throw mocap::UsageError("transfer needs a run of a kind that transfers (this one is " +
+                            info.traits.name + ")");
+  if (o.residual && o.decode) throw mocap::UsageError("--residual and --decode exclude each other");
   const int hop = o.hop > 0 ? o.hop : std::max(1, info.window / 2);
   const Clip content = ReadClip(o.content, info);
   Clip style_clip;
   int style = -1;
   const bool style_is_file = fs::is_regular_file(o.style);
-  if (kind == style::ModelKind::kModel2 && style_is_file) {
+  if (info.traits.style_code && style_is_file) {
     style_clip = ReadClip(o.style, info);
   } else {
     if (style_is_file)
-      throw mocap::UsageError("Model1 takes a style name (--style NAME), not a clip");
+      throw mocap::UsageError(info.traits.name + " takes a style name (--style NAME), not a clip");
     style = model.StyleIndex(o.style);
   }
-  style::ClipTransferOptions to;
+  // The run's stored transfer (chosen on its validation split) unless a flag says otherwise.
+  auto to = style::ClipTransferOptions::FromRun(info);
+  const bool from_run = !o.residual && !o.decode && !o.strength_given;
   to.hop = hop;
-  to.residual = o.residual;
-  to.strength = o.strength;
-  if ((o.residual || o.strength != 1.0) && kind == style::ModelKind::kModel1) {
+  if (o.residual) to.residual = true;
+  if (o.decode) to.residual = false;
+  if (o.strength_given) to.strength = o.strength;
+  if ((to.residual || to.strength != 1.0) && info.traits.style_label) {
     if (o.content_style.empty())
       throw mocap::UsageError(
           "--residual or --strength with a Model1 run needs --content-style NAME");
@@ -95,22 +100,28 @@ int RunTransfer(const TransferCli& o, const Common& common) {
     j["frames"] = content.frames;
     j["style"] = style >= 0 ? info.style_names[style] : o.style;
     j["hop"] = hop;
-    j["transfer"] = o.residual ? "residual" : "decode";
-    j["strength"] = o.strength;
+    j["transfer"] = to.residual ? "residual" : "decode";
+    j["strength"] = to.strength;
+    j["transfer_from"] =
+        from_run ? (info.transfer.chosen ? "run (chosen on validation)" : "run (defaults)")
+                 : "flags";
     std::cout << j.dump(2) << "\n";
   } else if (!common.quiet) {
     std::cerr << "wrote " << o.out << ": " << content.frames << " frames, style "
-              << (style >= 0 ? info.style_names[style] : o.style) << " (windows of " << info.window
-              << " every " << hop << " frames, blended)\n";
+              << (style >= 0 ? info.style_names[style] : o.style) << ", "
+              << (to.residual ? "residual" : "decode") << " at strength " << to.strength
+              << (from_run ? " (the run's)" : "") << " (windows of " << info.window << " every "
+              << hop << " frames, blended)\n";
   }
   return kOk;
 }
 
-const Registrar reg(62, [](CLI::App& app, Common& common) {
+const Registrar reg(kTransferCommand.order, [](CLI::App& app, Common& common) {
   auto o = std::make_shared<TransferCli>();
-  auto* sub =
-      app.add_subcommand("transfer", "Put the style of one clip (or a named style) on another");
-  sub->add_option("run", o->run, "Model1 or Model2 run folder or checkpoint")->required();
+  auto* sub = app.add_subcommand(kTransferCommand.name, kTransferCommand.summary);
+  sub->add_option("run", o->run,
+                  "run folder or checkpoint of a kind that transfers (model1, model2, adain)")
+      ->required();
   sub->add_option("--content", o->content, "clip whose content is kept (.bvh or T x D .npy)")
       ->required();
   sub->add_option(
@@ -122,11 +133,14 @@ const Registrar reg(62, [](CLI::App& app, Common& common) {
   sub->add_option("--hop", o->hop, "frames between window starts (default half a window)");
   sub->add_flag("--residual", o->residual,
                 "residual transfer: content clip + decode(new style) - decode(own style), which "
-                "keeps the detail the model does not reproduce (docs/models.md)");
-  sub->add_option("--strength", o->strength,
-                  "how much of the style change to apply (0 = none, 1 = the model's, >1 more)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
+                "keeps the detail the model does not reproduce (docs/models.md); default: the "
+                "run's stored mode");
+  sub->add_flag("--decode", o->decode, "the plain decode (the paper's transfer)");
+  auto* strength = sub->add_option(
+      "--strength", o->strength,
+      "how much of the style change to apply (0 = none, 1 = the model's, >1 more); default: "
+      "the run's stored strength");
+  strength->check(CLI::NonNegativeNumber);
   sub->add_option("--content-style", o->content_style,
                   "Model1 with --residual or --strength: the content clip's own style name");
   sub->add_flag("--no-pin", o->no_pin, "do not pin feet on contact frames");
@@ -137,8 +151,13 @@ const Registrar reg(62, [](CLI::App& app, Common& common) {
       "  mocap transfer runs/m2 --content walk.bvh --style angry_run.bvh -o out.bvh\n"
       "  mocap transfer runs/m1 --content walk.bvh --style happy -o out.glb\n"
       "  mocap transfer runs/m2 --content walk.bvh --style angry_run.bvh --residual -o out.bvh\n"
-      "Clips longer than a window are cut into overlapping windows and blended back.");
-  return Command{sub, [o, &common] { return RunTransfer(*o, common); }};
+      "Clips longer than a window are cut into overlapping windows and blended back.\n"
+      "By default the transfer uses the mode and strength stored in the run (chosen on its\n"
+      "validation split by `mocap train`'s transfer preset); --json says which was used.");
+  return Command{sub, [o, &common, strength] {
+                   o->strength_given = strength->count() > 0;
+                   return RunTransfer(*o, common);
+                 }};
 });
 
 }  // namespace

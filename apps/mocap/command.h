@@ -45,4 +45,11 @@ struct Entry {
 };
 std::vector<Entry>& Registry();
 
+// The process's command line, for subcommands that hand it over to another executable.
+struct Args {
+  int argc = 0;
+  char** argv = nullptr;
+};
+Args& HandOverArgs();
+
 }  // namespace mocap_cli

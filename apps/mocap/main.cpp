@@ -16,10 +16,16 @@ std::vector<Entry>& Registry() {
 
 Registrar::Registrar(int order, Setup setup) { Registry().push_back({order, std::move(setup)}); }
 
+Args& HandOverArgs() {
+  static Args args;
+  return args;
+}
+
 }  // namespace mocap_cli
 
 int main(int argc, char** argv) {
   using namespace mocap_cli;
+  HandOverArgs() = {argc, argv};
   CLI::App app{
       "mocap: read, convert, featurize and style-transfer motion capture (BVH, glTF, NumPy).\n"
       "Exit codes: 0 ok, 1 bad input, 2 usage. '-' means standard input or output.",

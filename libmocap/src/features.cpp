@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -266,6 +267,7 @@ Motion DecodeFeatures(const Eigen::MatrixXf& frames, double fps, const FeatureOp
   if (options.pin_feet) {
     FootPinOptions po;
     po.blend_frames = options.pin_blend_frames;
+    po.max_correction = options.pin_max_correction;
     FootPinReport pr;
     PinFeet(skel, &m, contacts, po, &pr);
     if (report) report->slide_after_cm = pr.slide_after_cm;
@@ -394,6 +396,60 @@ RoundTripReport RoundTrip(const Skeleton& source, const Motion& motion,
     r.contact_frames = dr.contact_frames;
   }
   return r;
+}
+
+SkatingReport FootSkating(const Skeleton& skel, const Motion& m, const SkatingOptions& o) {
+  using namespace mocap21;
+  SkatingReport r;
+  if (m.num_frames < 2) return r;
+  if (!(m.fps() > 0)) throw Error("foot skating: the motion has no frame rate");
+  const WorldPose pose = ForwardKinematics(skel, m);
+  const double step = o.speed_m_per_s / m.fps();
+  for (int j : {LeftFoot, LeftToes, RightFoot, RightToes}) {
+    double lowest = std::numeric_limits<double>::infinity();
+    for (int f = 0; f < m.num_frames; ++f) lowest = std::min(lowest, pose.position(f, j).y());
+    auto contact = [&](int f) { return pose.position(f, j).y() - lowest <= o.height_m; };
+    for (int f = 1; f < m.num_frames; ++f) {
+      if (!contact(f) || !contact(f - 1)) continue;
+      ++r.contact_pairs;
+      const Vector3d d = pose.position(f, j) - pose.position(f - 1, j);
+      if (std::hypot(d.x(), d.z()) > step) ++r.skating_pairs;
+    }
+  }
+  return r;
+}
+
+void RootFromStance(float* x, int n, double fps) {
+  using namespace mocap21;
+  constexpr int kDims = 70, kVel = positions70::kRootVelX, kTurn = positions70::kTurn,
+                kContact = positions70::kContactsBegin;
+  if (n < 2) return;
+  if (!(fps > 0)) throw UsageError("RootFromStance: fps must be positive");
+  const int joints[4] = {LeftFoot, LeftToes, RightFoot, RightToes};
+  for (int f = 0; f + 1 < n; ++f) {
+    float* a = x + static_cast<std::ptrdiff_t>(f) * kDims;
+    const float* b = a + kDims;
+    const double dh = a[kTurn] / fps, c = std::cos(dh), s = std::sin(dh);
+    double vx = 0, vz = 0, w_sum = 0;
+    for (int k = 0; k < 4; ++k) {
+      const double contact = std::min(a[kContact + k], b[kContact + k]);
+      const double w = std::clamp((contact - 0.3) / 0.4, 0.0, 1.0);
+      if (w <= 0) continue;
+      const int j = 3 * joints[k];
+      const Vector3d turned = TurnY(c, s, Vector3d(b[j], b[j + 1], b[j + 2]));  // R(dh) l_{f+1}
+      const double bx = turned.x(), bz = turned.z();
+      vx += w * (a[j] - bx) * fps;
+      vz += w * (a[j + 2] - bz) * fps;
+      w_sum += w;
+    }
+    if (w_sum <= 0) continue;
+    const double share = std::min(1.0, w_sum);
+    a[kVel] = static_cast<float>(share * vx / w_sum + (1 - share) * a[kVel]);
+    a[kVel + 1] = static_cast<float>(share * vz / w_sum + (1 - share) * a[kVel + 1]);
+  }
+  float* last = x + static_cast<std::ptrdiff_t>(n - 1) * kDims;
+  last[kVel] = last[kVel - kDims];
+  last[kVel + 1] = last[kVel + 1 - kDims];
 }
 
 }  // namespace mocap

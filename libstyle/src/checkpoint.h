@@ -10,20 +10,20 @@
 #include <string>
 
 #include "meta.h"
-#include "nn.h"
+#include "net.h"
 
 namespace style {
 
 struct Codebook {
   torch::Tensor code_mean;    // SVAE: C
   torch::Tensor code_chol;    // SVAE: C x C
-  torch::Tensor style_means;  // Model2: styles x style_code
-  torch::Tensor style_seen;   // Model2: styles (1 where the style had training windows)
+  torch::Tensor style_means;  // kinds with a style code: styles x style_code
+  torch::Tensor style_seen;   // the same: styles (1 where the style had training windows)
 };
 
 struct Checkpoint {
   RunMeta meta;
-  nn::SequenceModel model{nullptr};
+  nn::NetPtr model;
   std::unique_ptr<torch::optim::Adam> optimizer;  // only when loaded with_optimizer
   torch::Tensor rng_state;
   Codebook codebook;
@@ -37,9 +37,9 @@ std::string CheckpointFile(const std::string& path);
 // diagonal: the Gaussian that Generate samples content codes from when the codebook holds one.
 void FitGaussian(const torch::Tensor& z, Codebook* book);
 
-std::unique_ptr<torch::optim::Adam> MakeOptimizer(nn::SequenceModel& model, double lr);
+std::unique_ptr<torch::optim::Adam> MakeOptimizer(nn::Net& model, double lr);
 // Writes atomically.
-void SaveCheckpoint(const std::string& path, const RunMeta& meta, nn::SequenceModel& model,
+void SaveCheckpoint(const std::string& path, const RunMeta& meta, nn::Net& model,
                     torch::optim::Adam* optimizer, const at::Generator* gen,
                     const Codebook& codebook);
 // Throws mocap::Error: missing file, not a torch archive, truncated, foreign metadata, or

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "clip_eval.h"
 #include "mocap/error.h"
 #include "mocap/io.h"
 #include "style/model.h"
@@ -63,7 +64,7 @@ void CheckShape(const Model& m, const WindowsData& d, const std::string& run) {
 Model LoadClassifier(const std::string& run, const std::string& target, const WindowsData& d) {
   auto m = Model::Load(run);
   const auto& o = m.info().options;
-  if (o.kind != ModelKind::kClassifier)
+  if (!m.info().traits.classifier)
     throw mocap::Error(run + ": not a classifier (a " + ToString(o.kind) +
                        " run); train one with "
                        "`mocap train --model classifier --target " +
@@ -108,8 +109,57 @@ std::string Fmt(const char* f, double v) {
   return b;
 }
 
+nlohmann::ordered_json ClipsJson(const ClipEvaluation& c, const Evaluation& e) {
+  nlohmann::ordered_json j;
+  j["transfer"] = c.mode;
+  j["strength"] = c.strength;
+  j["pairs"] = c.pairs;
+  j["style_hit"] = Num(c.style_hit);
+  j["style_hit_over_true"] = Num(c.style_hit / e.style_true_clips);
+  j["content_kept"] = Num(c.content_kept);
+  j["content_kept_over_true"] = Num(c.content_kept / e.content_true_clips);
+  j["both"] = Num(c.both);
+  j["skating_result"] = Num(c.skate_result);
+  j["skating_content"] = Num(c.skate_content);
+  j["skating_ratio"] = Num(c.skate_result / c.skate_content);
+  nlohmann::ordered_json pairs = nlohmann::ordered_json::array();
+  for (const auto& r : c.results)
+    pairs.push_back({{"content_file", r.content_file},
+                     {"style_file", r.style_file},
+                     {"content", e.content_names[r.content]},
+                     {"content_style", e.style_names[r.content_style]},
+                     {"target_style", e.style_names[r.target_style]},
+                     {"read_style", e.style_names[r.predicted_style]},
+                     {"read_content", e.content_names[r.predicted_content]},
+                     {"p_target_style", r.p_target_style},
+                     {"p_content", r.p_content},
+                     {"skating_content", Num(r.skate_content)},
+                     {"skating_result", Num(r.skate_result)}});
+  j["pairs_detail"] = pairs;
+  j["worst"] = c.worst;
+  return j;
+}
+
+std::string ClipTable(const Evaluation& e) {
+  std::ostringstream s;
+  s << "whole " << e.split << " clips (" << e.clips << "): true style "
+    << Fmt("%.3f", e.style_true_clips) << ", true content " << Fmt("%.3f", e.content_true_clips)
+    << "\n";
+  for (const auto& m : e.models) {
+    if (!m.clips.done) continue;
+    const auto& c = m.clips;
+    s << "  " << m.name << " (" << c.mode << " " << Fmt("%.2f", c.strength) << ", " << c.pairs
+      << " pairs): style " << Fmt("%.3f", c.style_hit) << " ("
+      << Fmt("%.2f", c.style_hit / e.style_true_clips) << "x), content "
+      << Fmt("%.3f", c.content_kept) << " (" << Fmt("%.2f", c.content_kept / e.content_true_clips)
+      << "x), both " << Fmt("%.3f", c.both) << ", skating " << Fmt("%.3f", c.skate_result) << " vs "
+      << Fmt("%.3f", c.skate_content) << "\n";
+  }
+  return s.str();
+}
+
 std::string ModelLabel(const ModelEvaluation& m) {
-  return m.kind == "model2" ? m.kind + " (" + std::to_string(m.style_code) + "-dim)" : m.kind;
+  return m.style_code > 0 ? m.kind + " (" + std::to_string(m.style_code) + "-dim)" : m.kind;
 }
 
 }  // namespace
@@ -120,6 +170,11 @@ void EvalOptions::Validate() const {
   if (n_test < 1) throw mocap::UsageError("--n-test must be >= 1");
   if (likelihood_every < 0 || distance_every < 1)
     throw mocap::UsageError("frame steps must be positive");
+  if (clip_pairs < 0) throw mocap::UsageError("--clip-pairs must be >= 0");
+  if (clip_mode != "run" && clip_mode != "decode" && clip_mode != "residual")
+    throw mocap::UsageError("--clip-mode must be run, decode or residual");
+  if (std::isfinite(clip_strength) && clip_strength < 0)
+    throw mocap::UsageError("--clip-strength must be >= 0");
   if (prior != "model" && prior != "fitted")
     throw mocap::UsageError("--prior must be model or fitted");
   if (!(strength >= 0) || !std::isfinite(strength))
@@ -192,6 +247,23 @@ Evaluation Evaluate(const WindowsData& data, const std::vector<std::string>& run
   ev.content_true =
       EvaluateClassification(test.content, content_clf.Classify(test.windows), contents);
 
+  // Whole clips of the split and the classifiers on them.
+  std::vector<SplitClip> clips;
+  if (options.clip_pairs > 0) {
+    progress("classifiers: true " + options.split + " clips");
+    clips = RebuildClips(data, options.split);
+    ev.clips = static_cast<std::int64_t>(clips.size());
+    if (!clips.empty()) {
+      double s_ok = 0, c_ok = 0;
+      for (const auto& c : clips) {
+        s_ok += ClassifyClip(style_clf, c.values, c.frames) == c.style;
+        c_ok += ClassifyClip(content_clf, c.values, c.frames) == c.content;
+      }
+      ev.style_true_clips = s_ok / clips.size();
+      ev.content_true_clips = c_ok / clips.size();
+    }
+  }
+
   ParzenOptions po;
   po.compute = options.compute;
   for (const auto& run : runs) {
@@ -202,51 +274,55 @@ Evaluation Evaluate(const WindowsData& data, const std::vector<std::string>& run
       me.name = fs::path(run).parent_path().filename().string();
     auto model = Model::Load(run);
     const auto& info = model.info();
-    if (info.options.kind == ModelKind::kClassifier)
+    if (info.traits.classifier)
       throw mocap::Error(run +
                          ": a classifier, not a generative model (pass it with "
                          "--style-classifier / --content-classifier)");
     CheckShape(model, data, run);
     me.kind = ToString(info.options.kind);
-    me.transfers =
-        info.options.kind == ModelKind::kModel1 || info.options.kind == ModelKind::kModel2;
-    if (info.options.kind == ModelKind::kModel2) me.style_code = info.options.style_code;
+    me.transfers = info.traits.transfers();
+    if (info.traits.style_code) me.style_code = info.options.style_code;
     if (me.transfers && info.style_names != data.style_names)
       throw mocap::Error(run + ": its style names differ from the data's");
     me.epochs = info.epoch;
     me.steps = info.steps;
 
-    // Table 1a: generated from the prior.
-    if (options.prior == "fitted") {
-      progress(me.name + ": fitting the code distribution to the training windows");
-      model.FitCodeGaussian(data.train.windows);
-    }
-    progress(me.name + ": generating " + std::to_string(options.n_generate) + " windows");
+    // Table 1a: generated from the prior (kinds that generate; NaN for the others).
     const int n = options.n_generate;
-    std::vector<float> gen(static_cast<std::size_t>(n) * fv);
-    if (me.transfers) {
-      if (train_styles.empty()) throw mocap::Error(data.dir + ": no labelled training windows");
-      std::uint64_t state = options.seed ^ 0x5EEDull;
-      std::vector<int> drawn(n);
-      std::vector<std::vector<int>> slots(styles);
-      for (int i = 0; i < n; ++i) {
-        drawn[i] = train_styles[SplitMix(state) % train_styles.size()];
-        slots[drawn[i]].push_back(i);
+    std::vector<float> gen;
+    if (info.traits.generates) {
+      if (options.prior == "fitted") {
+        progress(me.name + ": fitting the code distribution to the training windows");
+        model.FitCodeGaussian(data.train.windows);
       }
-      for (int s = 0; s < styles; ++s) {
-        if (slots[s].empty()) continue;
-        const auto g = model.Generate(static_cast<int>(slots[s].size()), s,
-                                      options.seed + 1000003ull * static_cast<std::uint64_t>(s));
-        for (std::size_t k = 0; k < slots[s].size(); ++k)
-          std::copy(g.begin() + k * fv, g.begin() + (k + 1) * fv, gen.begin() + slots[s][k] * fv);
+      progress(me.name + ": generating " + std::to_string(options.n_generate) + " windows");
+      gen.assign(static_cast<std::size_t>(n) * fv, 0.0f);
+      if (me.transfers) {
+        if (train_styles.empty()) throw mocap::Error(data.dir + ": no labelled training windows");
+        std::uint64_t state = options.seed ^ 0x5EEDull;
+        std::vector<int> drawn(n);
+        std::vector<std::vector<int>> slots(styles);
+        for (int i = 0; i < n; ++i) {
+          drawn[i] = train_styles[SplitMix(state) % train_styles.size()];
+          slots[drawn[i]].push_back(i);
+        }
+        for (int s = 0; s < styles; ++s) {
+          if (slots[s].empty()) continue;
+          const auto g = model.Generate(static_cast<int>(slots[s].size()), s,
+                                        options.seed + 1000003ull * static_cast<std::uint64_t>(s));
+          for (std::size_t k = 0; k < slots[s].size(); ++k)
+            std::copy(g.begin() + k * fv, g.begin() + (k + 1) * fv, gen.begin() + slots[s][k] * fv);
+        }
+      } else {
+        gen = model.Generate(n, -1, options.seed);
       }
+      gen = Normalized(std::move(gen), data.normalizer, D);
+      progress(me.name + ": Parzen likelihood");
+      me.parzen =
+          ParzenEvaluate(FlattenWindows(gen.data(), n, T, D, ev.likelihood_every), parzen_test, po);
     } else {
-      gen = model.Generate(n, -1, options.seed);
+      me.parzen.width = me.parzen.mean = me.parzen.stddev = NAN;
     }
-    gen = Normalized(std::move(gen), data.normalizer, D);
-    progress(me.name + ": Parzen likelihood");
-    me.parzen =
-        ParzenEvaluate(FlattenWindows(gen.data(), n, T, D, ev.likelihood_every), parzen_test, po);
 
     // Model1 transfers to labels: grouped by label.
     auto model1_to = [&](const std::vector<int>& labels) {
@@ -273,7 +349,7 @@ Evaluation Evaluate(const WindowsData& data, const std::vector<std::string>& run
     for (std::int64_t i = 0; i < test.count; ++i) target[i] = test.style[partners[i]];
     if (me.transfers) {
       progress(me.name + ": transferring " + std::to_string(test.count) + " windows");
-      if (info.options.kind == ModelKind::kModel2) {
+      if (info.traits.style_code) {
         const auto codes = model.StyleCodes(test.windows);
         const int sc = info.options.style_code;
         std::vector<float> code(static_cast<std::size_t>(test.count) * sc);
@@ -320,10 +396,14 @@ Evaluation Evaluate(const WindowsData& data, const std::vector<std::string>& run
       ev.models.push_back(std::move(me));
       continue;
     }
+    if (!clips.empty()) {
+      progress(me.name + ": whole clips, " + std::to_string(options.clip_pairs) + " pairs");
+      me.clips = EvaluateClips(model, clips, style_clf, content_clf, options);
+    }
     // Model2's own decode is the reconstruction; Model1's the decode with the window's label.
     std::vector<float> own;
     if (options.residual || options.strength != 1.0)
-      own = info.options.kind == ModelKind::kModel2 ? rec : model1_to(test.style);
+      own = info.traits.style_label ? model1_to(test.style) : rec;
     score(me, options.strength != 1.0 ? ResidualTransfer(own, transferred, own, options.strength)
                                       : transferred);
     if (options.residual) {
@@ -394,9 +474,18 @@ std::string EvaluationJson(const Evaluation& e) {
       o["style_transfer"] = ReportJson(m.style_transfer, e.style_names);
       o["content_transfer"] = ReportJson(m.content_transfer, e.content_names);
     }
+    if (m.clips.done) o["clips"] = ClipsJson(m.clips, e);
     models.push_back(o);
   }
   j["models"] = models;
+  if (e.clips > 0)
+    j["clips"] = {{"clips", e.clips},
+                  {"style_accuracy_true", Num(e.style_true_clips)},
+                  {"content_accuracy_true", Num(e.content_true_clips)},
+                  {"judged", "classifier's highest mean probability over windows every T/2"},
+                  {"skating",
+                   "share of contact frame pairs (foot within 5 cm of its lowest "
+                   "point) moving faster than 0.75 m/s, on the decoded, pinned BVH"}};
   return j.dump(2) + "\n";
 }
 
@@ -416,6 +505,9 @@ std::string EvaluationTable(const Evaluation& e) {
   }
   s << "true " << e.split << " windows: style accuracy " << Fmt("%.3f", e.style_true.accuracy)
     << ", content accuracy " << Fmt("%.3f", e.content_true.accuracy) << "\n";
+  if (e.clips > 0) {
+    s << ClipTable(e);
+  }
   return s.str();
 }
 
@@ -447,6 +539,40 @@ std::string EvaluationMarkdown(const Evaluation& e) {
   s << "\nTrue " << e.split << " windows: style classifier (`" << e.style_classifier
     << "`) accuracy " << Fmt("%.3f", e.style_true.accuracy) << "; content classifier (`"
     << e.content_classifier << "`) accuracy " << Fmt("%.3f", e.content_true.accuracy) << ".\n";
+  if (e.clips > 0) {
+    s << "\n## Whole clips\n\n"
+      << e.clips << " labelled " << e.split
+      << " clips rebuilt from the windows; each pair transferred with TransferClip (what `mocap "
+         "transfer` runs) and judged on the whole clip. True clips: style "
+      << Fmt("%.3f", e.style_true_clips) << ", content " << Fmt("%.3f", e.content_true_clips)
+      << ". Skating: share of contact frame pairs moving faster than 0.75 m/s (contact: the foot "
+         "within 5 cm of its lowest point), on the decoded BVH with feet pinned.\n\n"
+      << "| run | transfer | pairs | style hit | / true | content kept | / true | both | "
+         "skating (result / content) |\n|---|---|---|---|---|---|---|---|---|\n";
+    for (const auto& m : e.models) {
+      if (!m.clips.done) continue;
+      const auto& c = m.clips;
+      s << "| " << m.name << " | " << c.mode << " " << Fmt("%.2f", c.strength) << " | " << c.pairs
+        << " | " << Fmt("%.3f", c.style_hit) << " | "
+        << Fmt("%.2f", c.style_hit / e.style_true_clips) << " | " << Fmt("%.3f", c.content_kept)
+        << " | " << Fmt("%.2f", c.content_kept / e.content_true_clips) << " | "
+        << Fmt("%.3f", c.both) << " | " << Fmt("%.3f", c.skate_result) << " / "
+        << Fmt("%.3f", c.skate_content) << " |\n";
+    }
+    for (const auto& m : e.models) {
+      if (!m.clips.done) continue;
+      s << "\nWorst pairs of " << m.name << " (lowest p(target style) + p(own activity)):\n\n"
+        << "| content clip | style clip | target | read as | activity read as | p style | p "
+           "activity |\n|---|---|---|---|---|---|---|\n";
+      for (int i : m.clips.worst) {
+        const auto& r = m.clips.results[i];
+        s << "| " << r.content_file << " | " << r.style_file << " | "
+          << e.style_names[r.target_style] << " | " << e.style_names[r.predicted_style] << " | "
+          << e.content_names[r.predicted_content] << " | " << Fmt("%.2f", r.p_target_style) << " | "
+          << Fmt("%.2f", r.p_content) << " |\n";
+      }
+    }
+  }
   return s.str();
 }
 

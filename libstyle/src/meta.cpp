@@ -32,10 +32,26 @@ std::string ToJson(const RunMeta& m) {
                 {"cycle_residual", o.cycle_residual},
                 {"target", o.target}};
   const auto& t = m.train;
-  j["train"] = {
-      {"epochs", t.epochs},     {"batch", t.batch},        {"lr", t.lr},
-      {"seed", t.seed},         {"threads", t.threads},    {"time_budget_min", t.time_budget_min},
-      {"patience", t.patience}, {"max_steps", t.max_steps}};
+  j["train"] = {{"epochs", t.epochs},
+                {"batch", t.batch},
+                {"lr", t.lr},
+                {"seed", t.seed},
+                {"threads", t.threads},
+                {"time_budget_min", t.time_budget_min},
+                {"patience", t.patience},
+                {"max_steps", t.max_steps},
+                {"lr_late", t.lr_late},
+                {"lr_late_at", t.lr_late_at},
+                {"select_transfer", t.select_transfer}};
+  const auto& r = m.transfer;
+  j["transfer"] = {{"mode", r.mode},
+                   {"strength", r.strength},
+                   {"chosen", r.chosen},
+                   {"judge_style_true", r.judge_style_true},
+                   {"judge_content_true", r.judge_content_true},
+                   {"style_hit", r.style_hit},
+                   {"content_kept", r.content_kept},
+                   {"pairs", r.pairs}};
   j["shape"] = {{"dims", m.shape.dims},
                 {"window", m.shape.window},
                 {"styles", m.shape.styles},
@@ -99,6 +115,22 @@ RunMeta RunMetaFromJson(const std::string& text, const std::string& source) {
     m.train.time_budget_min = t.at("time_budget_min").get<double>();
     m.train.patience = t.at("patience").get<int>();
     m.train.max_steps = t.at("max_steps").get<std::int64_t>();
+    m.train.lr_late = t.value("lr_late", 1.0);  // absent before the transfer recipe
+    m.train.lr_late_at = t.value("lr_late_at", 0.6);
+    m.train.select_transfer = t.value("select_transfer", false);
+    if (j.contains("transfer")) {
+      const auto& r = j.at("transfer");
+      m.transfer.mode = r.at("mode").get<std::string>();
+      m.transfer.strength = r.at("strength").get<double>();
+      m.transfer.chosen = r.at("chosen").get<bool>();
+      m.transfer.judge_style_true = r.value("judge_style_true", 0.0);
+      m.transfer.judge_content_true = r.value("judge_content_true", 0.0);
+      m.transfer.style_hit = r.value("style_hit", 0.0);
+      m.transfer.content_kept = r.value("content_kept", 0.0);
+      m.transfer.pairs = r.value("pairs", std::int64_t{0});
+      if (m.transfer.mode != "decode" && m.transfer.mode != "residual")
+        throw mocap::Error(source + ": unknown transfer mode '" + m.transfer.mode + "'");
+    }
     const auto& s = j.at("shape");
     m.shape.dims = s.at("dims").get<int>();
     m.shape.window = s.at("window").get<int>();

@@ -43,6 +43,7 @@ struct RunMeta {
   int bad_epochs = 0;
   double elapsed_s = 0;
   std::string stop_reason;
+  TransferRecipe transfer;  // the default transfer of this run
 };
 
 std::string ToJson(const RunMeta& m);

@@ -1,114 +1,15 @@
-// Checkpoint files and inference with a trained model (generation, transfer, classification).
+// Inference with a trained model: generation, reconstruction, transfer, classification. Every
+// kind-specific step is a question to the network (net.h) or its traits (style/kinds.h).
 #include <ATen/CPUGeneratorImpl.h>
 
 #include <algorithm>
 #include <filesystem>
-#include <sstream>
 
 #include "checkpoint.h"
 #include "mocap/error.h"
-#include "mocap/io.h"
 #include "style/model.h"
 
 namespace style {
-namespace {
-
-namespace fs = std::filesystem;
-
-// The first line of a torch error (the rest is a C++ backtrace).
-std::string FirstLine(const std::string& s) { return s.substr(0, s.find('\n')); }
-
-}  // namespace
-
-std::unique_ptr<torch::optim::Adam> MakeOptimizer(nn::SequenceModel& model, double lr) {
-  return std::make_unique<torch::optim::Adam>(model->parameters(), torch::optim::AdamOptions(lr));
-}
-
-void SaveCheckpoint(const std::string& path, const RunMeta& meta, nn::SequenceModel& model,
-                    torch::optim::Adam* optimizer, const at::Generator* gen,
-                    const Codebook& codebook) {
-  torch::serialize::OutputArchive root;
-  root.write("meta", c10::IValue(ToJson(meta)));
-  torch::serialize::OutputArchive m;
-  model->save(m);
-  root.write("model", m);
-  if (optimizer) {
-    torch::serialize::OutputArchive o;
-    optimizer->save(o);
-    root.write("optimizer", o);
-  }
-  if (gen) root.write("rng", gen->get_state());
-  torch::serialize::OutputArchive book;
-  if (codebook.code_mean.defined()) book.write("code_mean", codebook.code_mean);
-  if (codebook.code_chol.defined()) book.write("code_chol", codebook.code_chol);
-  if (codebook.style_means.defined()) book.write("style_means", codebook.style_means);
-  if (codebook.style_seen.defined()) book.write("style_seen", codebook.style_seen);
-  root.write("codebook", book);
-  std::ostringstream os;
-  root.save_to(os);
-  mocap::WriteFileAtomic(path, os.str());
-}
-
-std::string CheckpointFile(const std::string& path) {
-  if (!fs::is_directory(path)) return path;
-  const auto best = fs::path(path) / "model.pt";
-  return (fs::exists(best) ? best : fs::path(path) / "checkpoint.pt").string();
-}
-
-void FitGaussian(const torch::Tensor& z, Codebook* book) {
-  book->code_mean = z.mean(0);
-  const auto d = z - book->code_mean;
-  const auto cov = torch::matmul(d.t(), d) / std::max<std::int64_t>(1, z.size(0) - 1) +
-                   1e-5 * torch::eye(z.size(1));
-  book->code_chol = torch::linalg_cholesky(cov);
-}
-
-Checkpoint LoadCheckpoint(const std::string& path, bool with_optimizer) {
-  if (!fs::is_regular_file(path)) throw mocap::IoError(path + ": no such checkpoint");
-  Checkpoint ck;
-  torch::serialize::InputArchive root;
-  try {
-    std::istringstream is(mocap::ReadFileToString(path));
-    root.load_from(is);
-  } catch (const c10::Error& e) {
-    throw mocap::Error(path + ": not a readable checkpoint (corrupt, truncated or not a torch " +
-                       "archive): " + FirstLine(e.what()));
-  }
-  c10::IValue meta;
-  bool has_meta = false;
-  try {
-    has_meta = root.try_read("meta", meta) && meta.isString();
-  } catch (const c10::Error&) {
-    has_meta = false;
-  }
-  if (!has_meta) throw mocap::Error(path + ": not a mocap-style checkpoint (no metadata)");
-  ck.meta = RunMetaFromJson(meta.toStringRef(), path);
-  try {
-    ck.model = nn::SequenceModel(ck.meta.model, ck.meta.shape);
-    torch::serialize::InputArchive m;
-    root.read("model", m);
-    ck.model->load(m);
-    if (with_optimizer) {
-      ck.optimizer = MakeOptimizer(ck.model, ck.meta.train.lr);
-      torch::serialize::InputArchive o;
-      root.read("optimizer", o);
-      ck.optimizer->load(o);
-      root.read("rng", ck.rng_state);
-    }
-    torch::serialize::InputArchive book;
-    if (root.try_read("codebook", book)) {
-      torch::Tensor t;
-      if (book.try_read("code_mean", t)) ck.codebook.code_mean = t.clone();
-      if (book.try_read("code_chol", t)) ck.codebook.code_chol = t.clone();
-      if (book.try_read("style_means", t)) ck.codebook.style_means = t.clone();
-      if (book.try_read("style_seen", t)) ck.codebook.style_seen = t.clone();
-    }
-  } catch (const c10::Error& e) {
-    throw mocap::Error(path + ": checkpoint tensors do not match its metadata (damaged file?): " +
-                       FirstLine(e.what()));
-  }
-  return ck;
-}
 
 struct Model::Impl {
   Checkpoint ck;
@@ -130,6 +31,7 @@ struct Model::Impl {
     info.normalizer.Denormalize(out.data(), static_cast<std::int64_t>(out.size()) / info.dims);
     return out;
   }
+  const KindTraits& traits() const { return info.traits; }
   void Require(bool ok, const char* what) const {
     if (!ok)
       throw mocap::UsageError(std::string(what) + " needs a different model (this one is " +
@@ -176,6 +78,8 @@ Model Model::Load(const std::string& path) {
   i.normalizer = m.normalizer;
   i.epoch = m.epoch;
   i.steps = m.global_step;
+  i.traits = Traits(m.model.kind);
+  i.transfer = m.transfer;
   return Model(std::move(impl));
 }
 
@@ -195,31 +99,30 @@ int Model::StyleIndex(const std::string& name) const {
 }
 
 std::vector<float> Model::Generate(int n, int style, std::uint64_t seed) const {
-  const auto& o = impl_->info.options;
-  impl_->Require(o.kind != ModelKind::kClassifier, "generation");
+  impl_->Require(impl_->traits().generates, "generation");
   if (n < 1) throw mocap::UsageError("-n must be >= 1");
   const int styles = static_cast<int>(impl_->info.style_names.size());
   if (style >= styles) throw mocap::UsageError("style index out of range");
   torch::NoGradGuard guard;
   auto gen = at::make_generator<at::CPUGeneratorImpl>(seed);
-  torch::Tensor code = torch::randn({n, o.code}, gen);
+  torch::Tensor code = impl_->ck.model->PriorCodes(n, gen);
   if (impl_->ck.codebook.code_mean.defined())  // SVAE, or any model after FitCodeGaussian
     code = impl_->ck.codebook.code_mean + torch::matmul(code, impl_->ck.codebook.code_chol.t());
   torch::Tensor cond;
-  if (o.kind == ModelKind::kModel1 || o.kind == ModelKind::kModel2) {
+  if (impl_->traits().transfers()) {
     if (styles == 0) throw mocap::Error("this model has no style labels");
     torch::Tensor labels;
     if (style >= 0) {
       labels = torch::full({n}, style, torch::kLong);
-    } else if (o.kind == ModelKind::kModel2) {
+    } else if (impl_->traits().style_code) {
       // Random among the styles that have a code.
       const auto seen = impl_->ck.codebook.style_seen.nonzero().flatten();
       labels = seen.index_select(0, torch::randint(seen.size(0), {n}, gen));
     } else {
       labels = torch::randint(styles, {n}, gen);
     }
-    if (o.kind == ModelKind::kModel1) {
-      cond = impl_->ck.model->OneHot(labels);
+    if (impl_->traits().style_label) {
+      cond = impl_->ck.model->LabelCondition(labels);
     } else {
       std::vector<torch::Tensor> rows;
       for (std::int64_t i = 0; i < n; ++i)
@@ -231,7 +134,7 @@ std::vector<float> Model::Generate(int n, int style, std::uint64_t seed) const {
 }
 
 void Model::FitCodeGaussian(const std::vector<float>& windows) {
-  impl_->Require(impl_->info.options.kind != ModelKind::kClassifier, "a code distribution");
+  impl_->Require(impl_->traits().generates, "a code distribution");
   torch::NoGradGuard guard;
   auto& model = impl_->ck.model;
   const auto z = impl_->Batched(impl_->ToTensor(windows), [&](const torch::Tensor& b) {
@@ -241,24 +144,19 @@ void Model::FitCodeGaussian(const std::vector<float>& windows) {
 }
 
 std::vector<float> Model::Reconstruct(const std::vector<float>& windows) const {
-  impl_->Require(impl_->info.options.kind != ModelKind::kClassifier, "reconstruction");
+  impl_->Require(!impl_->traits().classifier, "reconstruction");
   torch::NoGradGuard guard;
   auto& model = impl_->ck.model;
   const auto x = impl_->ToTensor(windows);
   const auto r = impl_->Batched(x, [&](const torch::Tensor& b) {
     const auto c = model->Encode(b, false, nullptr);
-    torch::Tensor cond;
-    // Model1 reconstructs without its label (zero one-hot) unless transferred.
-    if (model->options.kind == ModelKind::kModel1)
-      cond = torch::zeros({b.size(0), model->shape.styles});
-    if (model->options.kind == ModelKind::kModel2) cond = c.style;
-    return model->Decode(c.code, cond, b.size(1));
+    return model->Decode(c.code, model->OwnCondition(c, b.size(0)), b.size(1));
   });
   return impl_->FromTensor(r);
 }
 
 std::vector<float> Model::StyleCodes(const std::vector<float>& windows) const {
-  impl_->Require(impl_->info.options.kind == ModelKind::kModel2, "style codes");
+  impl_->Require(impl_->traits().style_code, "style codes");
   torch::NoGradGuard guard;
   auto& model = impl_->ck.model;
   const auto s = impl_->Batched(impl_->ToTensor(windows), [&](const torch::Tensor& b) {
@@ -269,7 +167,7 @@ std::vector<float> Model::StyleCodes(const std::vector<float>& windows) const {
 
 std::vector<float> Model::TransferToCode(const std::vector<float>& windows,
                                          const std::vector<float>& style_code) const {
-  impl_->Require(impl_->info.options.kind == ModelKind::kModel2, "transfer with a style code");
+  impl_->Require(impl_->traits().style_code, "transfer with a style code");
   const std::int64_t sc = impl_->info.options.style_code;
   const auto x = impl_->ToTensor(windows);
   const auto n = x.size(0);
@@ -291,11 +189,10 @@ std::vector<float> Model::TransferToCode(const std::vector<float>& windows,
 }
 
 std::vector<float> Model::TransferToStyle(const std::vector<float>& windows, int style) const {
-  const auto kind = impl_->info.options.kind;
-  impl_->Require(kind == ModelKind::kModel1 || kind == ModelKind::kModel2, "transfer");
+  impl_->Require(impl_->traits().transfers(), "transfer");
   if (style < 0 || style >= static_cast<int>(impl_->info.style_names.size()))
     throw mocap::UsageError("style index out of range");
-  if (kind == ModelKind::kModel2) {
+  if (impl_->traits().style_code) {
     const auto m = impl_->StyleMean(style).contiguous();
     return TransferToCode(windows,
                           std::vector<float>(m.data_ptr<float>(), m.data_ptr<float>() + m.numel()));
@@ -304,15 +201,41 @@ std::vector<float> Model::TransferToStyle(const std::vector<float>& windows, int
   auto& model = impl_->ck.model;
   const auto r = impl_->Batched(impl_->ToTensor(windows), [&](const torch::Tensor& b) {
     const auto c = model->Encode(b, false, nullptr);
-    return model->Decode(c.code, model->OneHot(torch::full({b.size(0)}, style, torch::kLong)),
-                         b.size(1));
+    return model->Decode(
+        c.code, model->LabelCondition(torch::full({b.size(0)}, style, torch::kLong)), b.size(1));
   });
   return impl_->FromTensor(r);
 }
 
+std::vector<float> Model::OwnDecode(const std::vector<float>& windows,
+                                    const std::vector<int>& styles) const {
+  impl_->Require(impl_->traits().transfers(), "an own-style decode");
+  if (!impl_->traits().style_label) return Reconstruct(windows);
+  const std::size_t per = static_cast<std::size_t>(impl_->info.window) * impl_->info.dims;
+  if (styles.size() * per != windows.size())
+    throw mocap::UsageError("an own-style decode needs one style label per window");
+  std::vector<float> out(windows.size());
+  for (int s = 0; s < static_cast<int>(impl_->info.style_names.size()); ++s) {
+    std::vector<float> in;
+    std::vector<std::size_t> idx;
+    for (std::size_t i = 0; i < styles.size(); ++i)
+      if (styles[i] == s) {
+        idx.push_back(i);
+        in.insert(in.end(), windows.begin() + i * per, windows.begin() + (i + 1) * per);
+      }
+    if (idx.empty()) continue;
+    const auto y = TransferToStyle(in, s);
+    for (std::size_t k = 0; k < idx.size(); ++k)
+      std::copy(y.begin() + k * per, y.begin() + (k + 1) * per, out.begin() + idx[k] * per);
+  }
+  for (int s : styles)
+    if (s < 0) throw mocap::UsageError("an own-style decode of Model1 needs every window's style");
+  return out;
+}
+
 std::vector<int> Model::Classify(const std::vector<float>& windows,
                                  std::vector<float>* probs) const {
-  impl_->Require(impl_->info.options.kind == ModelKind::kClassifier, "classification");
+  impl_->Require(impl_->traits().classifier, "classification");
   torch::NoGradGuard guard;
   auto& model = impl_->ck.model;
   const auto logits = impl_->Batched(impl_->ToTensor(windows), [&](const torch::Tensor& b) {

@@ -1,6 +1,9 @@
 // Modules, fused autograd functions and losses of the sequence models.
 #include "nn.h"
 
+#include <ATen/CPUGeneratorImpl.h>
+
+#include <algorithm>
 #include <cmath>
 
 #include "kernels.h"
@@ -207,197 +210,52 @@ torch::Tensor DecoderImpl::forward(const torch::Tensor& z, std::int64_t steps) {
   return out->forward(h);
 }
 
-SequenceModelImpl::SequenceModelImpl(const ModelOptions& o, const DataShape& s)
-    : options(o), shape(s) {
-  encoder = register_module("encoder", Encoder(o.cell, s.dims, o.hidden, o.layers));
-  if (o.kind == ModelKind::kClassifier) {
-    const int classes = o.target == "content" ? s.contents : s.styles;
-    to_class = register_module("to_class", Linear(o.hidden, classes));
-    return;
-  }
-  to_code = register_module("to_code", Linear(o.hidden, o.code));
-  int cond = 0;
-  if (o.kind == ModelKind::kSvae)
-    to_logvar = register_module("to_logvar", Linear(o.hidden, o.code));
-  if (o.kind == ModelKind::kModel1) cond = s.styles;
-  if (o.kind == ModelKind::kModel2) {
-    to_style = register_module("to_style", Linear(o.hidden, o.style_code));
-    cond = o.style_code;
-  }
-  decoder = register_module("decoder", Decoder(o.cell, o.code + cond, o.hidden, o.layers, s.dims,
-                                               o.condition_every_layer));
-  if (o.kind != ModelKind::kSvae)
-    d_prior = register_module("d_prior", Mlp(o.code, o.prior_hidden, 1));
-  if (o.kind == ModelKind::kModel1 || o.kind == ModelKind::kModel2)
-    d_style = register_module("d_style", Mlp(o.code, o.style_hidden, s.styles));
-  if (o.kind == ModelKind::kModel2)
-    c_style = register_module("c_style", Mlp(o.style_code, o.style_hidden, s.styles));
-  if (o.kind == ModelKind::kModel2 && o.w_content_adv > 0 && s.contents > 0)
-    d_content = register_module("d_content", Mlp(o.style_code, o.style_hidden, s.contents));
-  if (o.kind == ModelKind::kModel2 && o.w_content_cls > 0 && s.contents > 0)
-    c_content = register_module("c_content", Mlp(o.code, o.style_hidden, s.contents));
-}
-
-Codes SequenceModelImpl::Encode(const torch::Tensor& x, bool sample, at::Generator* gen,
-                                std::int64_t noise_offset, std::int64_t noise_total) {
-  Codes out;
-  const auto h = encoder->forward(x);
-  if (to_class) {
-    out.logits = to_class->forward(h);
-    return out;
-  }
-  out.code = to_code->forward(h);
-  if (to_logvar) {
-    out.mu = out.code;
-    out.logvar = to_logvar->forward(h);
-    if (sample) {
-      const std::int64_t b = out.mu.size(0), c = out.mu.size(1);
-      const std::int64_t rows = noise_total > 0 ? noise_total : b;
-      const auto eps = (gen ? torch::randn({rows, c}, *gen) : torch::randn({rows, c}))
-                           .slice(0, noise_offset, noise_offset + b);
-      out.code = out.mu + eps * torch::exp(0.5 * out.logvar);
-    }
-  }
-  if (to_style) out.style = to_style->forward(h);
-  return out;
-}
-
-torch::Tensor SequenceModelImpl::OneHot(const torch::Tensor& style) const {
-  const auto known = style.ge(0);
-  auto oh = torch::one_hot(style.clamp_min(0), shape.styles).to(torch::kFloat);
-  return oh * known.unsqueeze(1).to(torch::kFloat);
-}
-
-torch::Tensor SequenceModelImpl::Decode(const torch::Tensor& code, const torch::Tensor& cond,
-                                        std::int64_t steps) {
-  const auto z = cond.defined() ? torch::cat({code, cond}, 1) : code;
-  return decoder->forward(z, steps);
-}
-
-namespace {
-
-namespace F = torch::nn::functional;
-
-// Cross-entropy over the labelled rows (label -1 = unknown); zero when none is labelled.
 torch::Tensor LabelledCrossEntropy(const torch::Tensor& logits, const torch::Tensor& labels) {
+  namespace F = torch::nn::functional;
   if (!labels.ge(0).any().item<bool>()) return torch::zeros({});
   return F::cross_entropy(logits, labels, F::CrossEntropyFuncOptions().ignore_index(-1));
 }
 
-}  // namespace
-
-std::vector<std::string> LossNames(const ModelOptions& o) {
-  switch (o.kind) {
-    case ModelKind::kClassifier:
-      return {"ce", "accuracy"};
-    case ModelKind::kSvae:
-      return {"rec", "vel", "kl"};
-    case ModelKind::kSaae:
-      return {"rec", "vel", "d_prior"};
-    case ModelKind::kModel1:
-      return {"rec", "vel", "d_prior", "d_style"};
-    case ModelKind::kModel2: {
-      std::vector<std::string> names = {"rec", "vel", "d_prior", "d_style", "c_style"};
-      if (o.w_content_adv > 0) names.push_back("d_content");
-      if (o.w_content_cls > 0) names.push_back("c_content");
-      if (o.w_cycle > 0) names.push_back("cycle");
-      if (o.w_cycle > 0 && o.w_content_cls > 0) names.push_back("cycle_content");
-      return names;
-    }
-  }
-  return {};
+void Losses::Add(const std::string& name, const torch::Tensor& value, double weight) {
+  terms.emplace_back(name, value);
+  const auto w = weight == 1.0 ? value : weight * value;
+  total = total.defined() ? total + w : w;
 }
 
-Losses ComputeLosses(SequenceModel& model, const torch::Tensor& x, const torch::Tensor& style,
-                     const torch::Tensor& content, at::Generator* gen, bool sample, Shard shard) {
-  const ModelOptions& o = model->options;
-  Losses l;
-  const std::int64_t rows = shard.total > 0 ? shard.total : x.size(0);
-  const auto codes = model->Encode(x, sample, gen, shard.offset, shard.total);
-  if (o.kind == ModelKind::kClassifier) {
-    const auto& labels = o.target == "content" ? content : style;
-    const auto ce = LabelledCrossEntropy(codes.logits, labels);
-    const auto known = labels.ge(0);
-    const auto hits = codes.logits.argmax(1).eq(labels).logical_and(known).sum().to(torch::kFloat);
-    const auto acc = hits / known.sum().clamp_min(1).to(torch::kFloat);
-    l.terms = {{"ce", ce}, {"accuracy", acc}};
-    l.total = ce;
-    return l;
-  }
-  torch::Tensor cond;
-  if (o.kind == ModelKind::kModel1) cond = model->OneHot(style);
-  if (o.kind == ModelKind::kModel2) cond = codes.style;
-  const auto r = model->Decode(codes.code, cond, x.size(1));
-  const auto rec = (r - x).pow(2).mean();
-  const auto steps = x.size(1);
-  const auto dr = r.slice(1, 1, steps) - r.slice(1, 0, steps - 1);
-  const auto dx = x.slice(1, 1, steps) - x.slice(1, 0, steps - 1);
-  const auto vel = (dr - dx).pow(2).mean();
-  l.terms = {{"rec", rec}, {"vel", vel}};
-  l.total = o.w_rec * (rec + o.w_velocity * vel);
-  if (o.kind == ModelKind::kSvae) {
-    const auto kl =
-        (-0.5 * (1 + codes.logvar - codes.mu.pow(2) - codes.logvar.exp())).sum(1).mean();
-    l.terms.emplace_back("kl", kl);
-    l.total = l.total + o.w_prior * kl;
-    return l;
-  }
-  // D_a: codes are "fake" (0), prior samples "real" (1). It learns at full rate; the encoder
-  // gets the reversed gradient scaled by w_prior, pushing the codes towards N(0, I).
-  const auto batch = x.size(0);
-  const auto noise = (gen ? torch::randn({rows, o.code}, *gen) : torch::randn({rows, o.code}))
-                         .slice(0, shard.offset, shard.offset + batch);
-  const auto fake = model->d_prior->forward(GradReverse(codes.code, o.w_prior));
-  const auto real = model->d_prior->forward(noise);
-  const auto d_prior = F::binary_cross_entropy_with_logits(fake, torch::zeros_like(fake)) +
-                       F::binary_cross_entropy_with_logits(real, torch::ones_like(real));
-  l.terms.emplace_back("d_prior", d_prior);
-  l.total = l.total + d_prior;
-  if (o.kind == ModelKind::kSaae) return l;
-  const auto d_style =
-      LabelledCrossEntropy(model->d_style->forward(GradReverse(codes.code, o.w_style_adv)), style);
-  l.terms.emplace_back("d_style", d_style);
-  l.total = l.total + d_style;
-  if (o.kind == ModelKind::kModel1) return l;
-  const auto c_style = LabelledCrossEntropy(model->c_style->forward(codes.style), style);
-  l.terms.emplace_back("c_style", c_style);
-  l.total = l.total + o.w_style_cls * c_style;
-  if (model->d_content) {
-    // The discriminator learns the content from the style code at full rate; the encoder gets
-    // the reversed gradient, scaled by w_content_adv.
-    const auto d_content = LabelledCrossEntropy(
-        model->d_content->forward(GradReverse(codes.style, o.w_content_adv)), content);
-    l.terms.emplace_back("d_content", d_content);
-    l.total = l.total + d_content;
-  }
-  if (model->c_content) {
-    const auto c_content = LabelledCrossEntropy(model->c_content->forward(codes.code), content);
-    l.terms.emplace_back("c_content", c_content);
-    l.total = l.total + o.w_content_cls * c_content;
-  }
-  if (o.w_cycle > 0) {
-    // Transfer consistency: (c_i, s_perm(i)) decoded and encoded again must give back c_i and a
-    // style code read as window perm(i)'s style. Without it the decoder can ignore s when c
-    // still carries style, and transfer changes nothing.
-    auto perm = gen ? torch::randperm(rows, *gen, torch::kLong) : torch::randperm(rows);
-    // A shard pairs its own windows: the ranks of its slice of the global permutation.
-    if (rows != batch) perm = perm.slice(0, shard.offset, shard.offset + batch).argsort();
-    auto y = model->Decode(codes.code, codes.style.index_select(0, perm), x.size(1));
-    if (o.cycle_residual) y = x + (y - r);  // the residual transfer (r: the own-style decode)
-    const auto again = model->Encode(y, false, gen);
-    const auto cycle =
-        (again.code - codes.code.detach()).pow(2).mean() +
-        LabelledCrossEntropy(model->c_style->forward(again.style), style.index_select(0, perm));
-    l.terms.emplace_back("cycle", cycle);
-    l.total = l.total + o.w_cycle * cycle;
-    if (model->c_content) {
-      // The transferred window must still read as its source's activity.
-      const auto kept = LabelledCrossEntropy(model->c_content->forward(again.code), content);
-      l.terms.emplace_back("cycle_content", kept);
-      l.total = l.total + o.w_content_cls * kept;
-    }
-  }
-  return l;
+torch::Tensor Net::OwnCondition(const Codes&, std::int64_t) const { return {}; }
+torch::Tensor Net::LabelCondition(const torch::Tensor&) const { return {}; }
+torch::Tensor Net::PriorCodes(std::int64_t n, at::Generator& gen) const {
+  return torch::randn({n, code_size()}, gen);
+}
+
+torch::Tensor CyclePartners(std::int64_t batch, Shard shard, at::Generator* gen) {
+  const std::int64_t rows = shard.total > 0 ? shard.total : batch;
+  auto perm = gen ? torch::randperm(rows, *gen, torch::kLong) : torch::randperm(rows);
+  if (rows != batch) perm = perm.slice(0, shard.offset, shard.offset + batch).argsort();
+  return perm;
+}
+
+std::vector<std::string> LossNames(Net& net) {
+  torch::NoGradGuard guard;
+  auto gen = at::make_generator<at::CPUGeneratorImpl>(1);
+  const auto x = torch::zeros({2, net.shape.window, net.shape.dims});
+  const auto style = torch::tensor({0, std::min(1, net.shape.styles - 1)}, torch::kLong);
+  const auto content = torch::tensor({0, std::min(1, net.shape.contents - 1)}, torch::kLong);
+  const bool was_training = net.is_training();
+  net.eval();
+  const auto l = net.ComputeLosses(x, style, content, &gen, false, {});
+  net.train(was_training);
+  std::vector<std::string> names;
+  for (const auto& t : l.terms) names.push_back(t.first);
+  return names;
+}
+
+std::vector<std::string> LossNames(const ModelOptions& options, const DataShape& shape) {
+  DataShape s = shape;
+  s.styles = std::max(2, s.styles);
+  s.contents = std::max(2, s.contents);
+  auto net = MakeNet(options, s);
+  return LossNames(*net);
 }
 
 }  // namespace style::nn

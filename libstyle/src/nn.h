@@ -11,8 +11,7 @@
 #include <utility>
 #include <vector>
 
-#include "meta.h"
-#include "style/options.h"
+#include "net.h"
 
 namespace style::nn {
 
@@ -70,26 +69,25 @@ struct DecoderImpl : torch::nn::Module {
 };
 TORCH_MODULE(Decoder);
 
-struct Codes {
-  torch::Tensor code;        // the content code (SVAE: sampled in training, the mean otherwise)
-  torch::Tensor style;       // Model2's style code
-  torch::Tensor mu, logvar;  // SVAE
-  torch::Tensor logits;      // classifier
-};
+// Cross-entropy over the labelled rows (label -1 = unknown); zero when none is labelled.
+torch::Tensor LabelledCrossEntropy(const torch::Tensor& logits, const torch::Tensor& labels);
 
-// One class for the five kinds; only the parts a kind uses are created and registered.
-struct SequenceModelImpl : torch::nn::Module {
+// The paper's recurrent models (SVAE, SAAE, Model1, Model2) and the recurrent classifier: they
+// share the encoder and decoder, and only the parts a kind uses are created and registered
+// (net_recurrent.cpp).
+struct SequenceModelImpl : Net {
   SequenceModelImpl(const ModelOptions& options, const DataShape& shape);
-  // sample: draw the SVAE code with `gen` (training); otherwise its mean. noise_total > 0: draw
-  // the noise for that many rows and use rows [noise_offset, noise_offset + B) (see Shard).
   Codes Encode(const torch::Tensor& x, bool sample, at::Generator* gen,
-               std::int64_t noise_offset = 0, std::int64_t noise_total = 0);
+               std::int64_t noise_offset = 0, std::int64_t noise_total = 0) override;
   // condition: Model1 style one-hot (B x styles), Model2 style code; undefined otherwise.
   torch::Tensor Decode(const torch::Tensor& code, const torch::Tensor& condition,
-                       std::int64_t steps);
+                       std::int64_t steps) override;
+  torch::Tensor OwnCondition(const Codes& codes, std::int64_t batch) const override;
+  torch::Tensor LabelCondition(const torch::Tensor& labels) const override;
+  Losses ComputeLosses(const torch::Tensor& x, const torch::Tensor& style,
+                       const torch::Tensor& content, at::Generator* gen, bool sample,
+                       Shard shard) override;
   torch::Tensor OneHot(const torch::Tensor& style) const;  // -1 gives a zero row
-  ModelOptions options;
-  DataShape shape;
   Encoder encoder{nullptr};
   Linear to_code{nullptr}, to_logvar{nullptr}, to_style{nullptr}, to_class{nullptr};
   Decoder decoder{nullptr};
@@ -98,26 +96,5 @@ struct SequenceModelImpl : torch::nn::Module {
   Mlp c_content{nullptr};  // Model2 with w_content_cls > 0: content from the content code
 };
 TORCH_MODULE(SequenceModel);
-
-// The loss terms of one batch, named as in the CSV log; total is what backward runs on.
-struct Losses {
-  std::vector<std::pair<std::string, torch::Tensor>> terms;
-  torch::Tensor total;
-};
-// Where a batch's rows sit in the global batch of a distributed step: every random draw is made
-// for all `total` rows and sliced at `offset`, so that all ranks consume their generators
-// alike and the ranks' draws together equal a single process's. total 0: the batch is whole.
-struct Shard {
-  std::int64_t offset = 0;
-  std::int64_t total = 0;
-};
-// x: B x T x D normalized; style, content: B int64 (-1 unknown). sample: training mode.
-// (The transfer-consistency term pairs windows inside a shard, so with --w-cycle a distributed
-// step is not the single-process step on the whole batch; every other term is.)
-Losses ComputeLosses(SequenceModel& model, const torch::Tensor& x, const torch::Tensor& style,
-                     const torch::Tensor& content, at::Generator* gen, bool sample,
-                     Shard shard = {});
-// Names of the terms ComputeLosses returns for a kind, in order.
-std::vector<std::string> LossNames(const ModelOptions& options);
 
 }  // namespace style::nn

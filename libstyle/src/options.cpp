@@ -5,33 +5,10 @@
 #include <string>
 
 #include "mocap/error.h"
+#include "style/kinds.h"
 #include "style/trainer.h"
 
 namespace style {
-
-std::string ToString(ModelKind k) {
-  switch (k) {
-    case ModelKind::kSvae:
-      return "svae";
-    case ModelKind::kSaae:
-      return "saae";
-    case ModelKind::kModel1:
-      return "model1";
-    case ModelKind::kModel2:
-      return "model2";
-    case ModelKind::kClassifier:
-      return "classifier";
-  }
-  return "?";
-}
-
-ModelKind ParseModelKind(const std::string& s) {
-  for (auto k : {ModelKind::kSvae, ModelKind::kSaae, ModelKind::kModel1, ModelKind::kModel2,
-                 ModelKind::kClassifier})
-    if (ToString(k) == s) return k;
-  throw mocap::UsageError("unknown model '" + s +
-                          "' (expected svae, saae, model1, model2 or classifier)");
-}
 
 std::string ToString(CellType c) { return c == CellType::kGru ? "gru" : "lstm"; }
 
@@ -44,8 +21,7 @@ CellType ParseCellType(const std::string& s) {
 void ModelOptions::Validate() const {
   if (layers < 1 || hidden < 1 || code < 1)
     throw mocap::UsageError("layers, hidden and code must be >= 1");
-  if (kind == ModelKind::kModel2 && style_code < 1)
-    throw mocap::UsageError("style code must be >= 1");
+  if (Traits(kind).style_code && style_code < 1) throw mocap::UsageError("style code must be >= 1");
   if (target != "style" && target != "content")
     throw mocap::UsageError("classifier target must be 'style' or 'content'");
   for (int h : prior_hidden)
@@ -66,6 +42,50 @@ void TrainOptions::Validate() const {
   if (threads < 1) throw mocap::UsageError("--threads must be >= 1");
   if (time_budget_min < 0) throw mocap::UsageError("--time-budget must be >= 0");
   if (patience < 0) throw mocap::UsageError("--patience must be >= 0");
+  if (!(lr_late > 0) || lr_late > 1) throw mocap::UsageError("--lr-late must be in (0, 1]");
+  if (!(lr_late_at >= 0) || lr_late_at > 1)
+    throw mocap::UsageError("--lr-late-at must be in [0, 1]");
+}
+
+void ApplyPreset(const std::string& preset, ModelOptions* m, TrainOptions* t) {
+  const auto& traits = Traits(m->kind);
+  if (preset == "paper") {
+    if (!traits.paper && !traits.classifier)
+      throw mocap::UsageError("--preset paper: " + traits.name +
+                              " is not one of the paper's models");
+    ModelOptions fresh;
+    fresh.kind = m->kind;
+    fresh.cell = m->cell;
+    fresh.target = m->target;
+    *m = fresh;
+    *t = TrainOptions{};
+    return;
+  }
+  if (preset != "transfer")
+    throw mocap::UsageError("unknown preset '" + preset + "' (expected transfer or paper)");
+  if (m->kind == ModelKind::kModel2) {
+    // RESULTS.md steps 2 and 5 to 8 in one run: the cycle, a 16-dim content code, a stronger
+    // style adversary, the content head, the residual cycle and a late learning-rate drop.
+    m->code = 16;
+    m->w_style_adv = 0.1;
+    m->w_cycle = 1;
+    m->w_content_cls = 1;
+    m->cycle_residual = true;
+  } else if (m->kind == ModelKind::kAdain) {
+    m->hidden = 128;
+    m->code = 32;
+    m->style_code = 16;
+    m->w_velocity = 50;
+    m->w_style_adv = 0.3;
+    m->w_style_cls = 1;
+    m->w_cycle = 1;
+    m->w_content_cls = 1;
+  }
+  if (traits.transfers()) {
+    t->lr_late = 0.3;
+    t->lr_late_at = 0.6;
+    t->select_transfer = true;
+  }
 }
 
 void DistOptions::Validate() const {

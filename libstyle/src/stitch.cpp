@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "mocap/error.h"
+#include "mocap/features.h"
 #include "style/model.h"
 
 namespace style {
@@ -71,6 +72,13 @@ std::vector<float> ResidualTransfer(const std::vector<float>& windows,
   return out;
 }
 
+ClipTransferOptions ClipTransferOptions::FromRun(const ModelInfo& info) {
+  ClipTransferOptions o;
+  o.residual = info.transfer.mode == "residual";
+  o.strength = info.transfer.strength;
+  return o;
+}
+
 std::vector<float> TransferClip(const Model& model, const std::vector<float>& content_clip,
                                 int content_frames, const std::vector<float>& style_clip,
                                 int style_frames, int style, const ClipTransferOptions& o) {
@@ -81,7 +89,7 @@ std::vector<float> TransferClip(const Model& model, const std::vector<float>& co
   int n = 0;
   const auto content = CutWindows(content_clip, content_frames, info.dims, info.window, hop, &n);
   std::vector<float> out;
-  if (info.options.kind == ModelKind::kModel2 && style < 0) {
+  if (info.traits.style_code && style < 0) {
     int m = 0;
     const auto sw = CutWindows(style_clip, style_frames, info.dims, info.window, hop, &m);
     const auto codes = model.StyleCodes(sw);
@@ -94,19 +102,19 @@ std::vector<float> TransferClip(const Model& model, const std::vector<float>& co
     out = model.TransferToStyle(content, style);
   }
   if (o.residual || o.strength != 1.0) {
-    std::vector<float> own;
-    if (info.options.kind == ModelKind::kModel2) {
-      own = model.Reconstruct(content);
-    } else {
-      if (o.content_style < 0)
-        throw mocap::UsageError(
-            "a residual or scaled Model1 transfer needs the content clip's own style");
-      own = model.TransferToStyle(content, o.content_style);
-    }
+    if (info.traits.style_label && o.content_style < 0)
+      throw mocap::UsageError(
+          "a residual or scaled Model1 transfer needs the content clip's own style");
+    const auto own =
+        model.OwnDecode(content, info.traits.style_label ? std::vector<int>(n, o.content_style)
+                                                         : std::vector<int>());
     // The plain decode at a strength: own + strength * (out - own).
     out = ResidualTransfer(o.residual ? content : own, out, own, o.strength);
   }
-  return BlendWindows(out, n, content_frames, info.dims, info.window, hop);
+  auto clip = BlendWindows(out, n, content_frames, info.dims, info.window, hop);
+  if (o.stance_root && info.layout == "positions70" && info.dims == 70)
+    mocap::RootFromStance(clip.data(), content_frames, info.fps > 0 ? info.fps : 30.0);
+  return clip;
 }
 
 }  // namespace style

@@ -20,6 +20,7 @@
 #include "mocap/error.h"
 #include "mocap/io.h"
 #include "plot.h"
+#include "select.h"
 #include "style/data.h"
 
 namespace style {
@@ -101,24 +102,24 @@ std::vector<std::int64_t> EpochOrder(std::uint64_t seed, int epoch, std::int64_t
   return p;
 }
 
-Codebook ComputeCodebook(nn::SequenceModel& model, const Data& train, const Normalizer& norm) {
+Codebook ComputeCodebook(nn::Net& model, const Data& train, const Normalizer& norm) {
   Codebook b;
-  const auto kind = model->options.kind;
-  if (kind != ModelKind::kSvae && kind != ModelKind::kModel2) return b;
+  const auto& traits = model.traits();
+  if (!traits.fits_code_gaussian && !traits.style_code) return b;
   torch::NoGradGuard guard;
   std::vector<torch::Tensor> codes, styles;
   for (std::int64_t i = 0; i < train.n(); i += 256) {
     train.src.PrefetchRange(i + 256, i + 512);
     const auto c =
-        model->Encode(Range(train, norm, i, std::min(train.n(), i + 256)), false, nullptr);
+        model.Encode(Range(train, norm, i, std::min(train.n(), i + 256)), false, nullptr);
     codes.push_back(c.code);
     if (c.style.defined()) styles.push_back(c.style);
   }
-  if (kind == ModelKind::kSvae) {
+  if (traits.fits_code_gaussian) {
     FitGaussian(torch::cat(codes, 0), &b);
   } else {
     const auto s = torch::cat(styles, 0);
-    const int k = model->shape.styles;
+    const int k = model.shape.styles;
     b.style_means = torch::zeros({k, s.size(1)});
     b.style_seen = torch::zeros({k});
     for (int j = 0; j < k; ++j) {
@@ -215,8 +216,8 @@ class CsvLog {
 // Mean of every term over a split, in batches, without gradients. The noise of the prior
 // discriminator comes from its own generator so validation never moves the training stream.
 // Distributed: each rank takes its share of every batch and the weighted sums are added up.
-std::vector<double> Evaluate(nn::SequenceModel& model, const Data& data, const Normalizer& norm,
-                             int batch, std::uint64_t seed, Group& group, double* total) {
+std::vector<double> Evaluate(nn::Net& model, const Data& data, const Normalizer& norm, int batch,
+                             std::uint64_t seed, Group& group, double* total) {
   torch::NoGradGuard guard;
   auto gen = at::make_generator<at::CPUGeneratorImpl>(seed);
   std::vector<double> sums;
@@ -226,9 +227,9 @@ std::vector<double> Evaluate(nn::SequenceModel& model, const Data& data, const N
     const Share sh = ShareOf(end - i, group);
     const double w = static_cast<double>(sh.count) / data.n();
     data.src.PrefetchRange(end + sh.lo, end + sh.hi);  // about this rank's share of the next batch
-    auto l = nn::ComputeLosses(model, Range(data, norm, i + sh.lo, i + sh.hi),
-                               data.style.slice(0, i + sh.lo, i + sh.hi),
-                               data.content.slice(0, i + sh.lo, i + sh.hi), &gen, false, sh.shard);
+    auto l = model.ComputeLosses(
+        Range(data, norm, i + sh.lo, i + sh.hi), data.style.slice(0, i + sh.lo, i + sh.hi),
+        data.content.slice(0, i + sh.lo, i + sh.hi), &gen, false, sh.shard);
     sums.resize(l.terms.size(), 0.0);
     for (std::size_t k = 0; k < l.terms.size(); ++k)
       sums[k] += w * l.terms[k].second.item<double>();
@@ -245,9 +246,9 @@ std::vector<double> Evaluate(nn::SequenceModel& model, const Data& data, const N
 }
 
 // FNV-1a over every parameter's float bytes, in registration order.
-std::uint64_t WeightsFnv(nn::SequenceModel& model) {
+std::uint64_t WeightsFnv(nn::Net& model) {
   std::uint64_t h = 1469598103934665603ull;
-  for (const auto& p : model->parameters()) {
+  for (const auto& p : model.parameters()) {
     const auto c = p.detach().contiguous();
     const auto* b = static_cast<const unsigned char*>(c.data_ptr());
     const auto bytes = static_cast<std::size_t>(c.numel()) * c.element_size();
@@ -285,9 +286,33 @@ void AgreeOnSetup(Group& group, F&& setup) {
   if (error) std::rethrow_exception(error);
 }
 
+// Seconds kept at the end of a time budget for choosing the transfer (select.h): 5% of the
+// budget, between 20 s and 2 minutes; none without a budget or a choice to make.
+double SelectSeconds(const TrainOptions& t) {
+  if (!t.select_transfer || !(t.time_budget_min > 0)) return t.select_transfer ? 60 : 0;
+  return std::clamp(t.time_budget_min * 60 * 0.05, 20.0, 120.0);
+}
+
+// The learning-rate factor at this point of the run (TrainOptions::lr_late): the share of the
+// time budget used, or of the planned steps without one.
+double LateFactor(const TrainOptions& t, double seconds, std::int64_t step, std::int64_t planned) {
+  if (t.lr_late >= 1.0) return 1.0;
+  const double share = t.time_budget_min > 0
+                           ? seconds / (t.time_budget_min * 60)
+                           : static_cast<double>(step) / std::max<std::int64_t>(1, planned);
+  return share >= t.lr_late_at ? t.lr_late : 1.0;
+}
+
+void SetLearningRate(torch::optim::Adam& opt, double lr) {
+  for (auto& group : opt.param_groups()) {
+    auto& o = static_cast<torch::optim::AdamOptions&>(group.options());
+    if (o.lr() != lr) o.lr(lr);
+  }
+}
+
 struct Session {
   RunMeta meta;
-  nn::SequenceModel model{nullptr};
+  nn::NetPtr model;
   std::unique_ptr<torch::optim::Adam> optimizer;
   at::Generator gen;
   Data train, val;
@@ -305,7 +330,7 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
   const bool writer = group.rank() == 0;  // rank 0 alone writes the run folder
   const std::string ckpt = (fs::path(run_dir) / "checkpoint.pt").string();
   const std::string best = (fs::path(run_dir) / "model.pt").string();
-  const auto names = nn::LossNames(m.model);
+  const auto names = nn::LossNames(*s.model);
   std::unique_ptr<CsvLog> log;
   if (writer)
     log = std::make_unique<CsvLog>((fs::path(run_dir) / "log.csv").string(), names, resumed,
@@ -321,21 +346,38 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
   auto save = [&](const std::string& path, bool full) {
     if (!writer) return;
-    SaveCheckpoint(path, m, s.model, full ? s.optimizer.get() : nullptr, full ? &s.gen : nullptr,
+    SaveCheckpoint(path, m, *s.model, full ? s.optimizer.get() : nullptr, full ? &s.gen : nullptr,
                    s.codebook);
   };
   auto plot = [&] {
     if (log) log->Plot(png);
   };
   auto codebook = [&] {
-    if (writer) s.codebook = ComputeCodebook(s.model, s.train, m.normalizer);
+    if (writer) s.codebook = ComputeCodebook(*s.model, s.train, m.normalizer);
   };
   const double t0_elapsed = m.elapsed_s;
   auto finish = [&](const std::string& reason) {
     m.stop_reason = reason;
     m.elapsed_s = t0_elapsed + elapsed();
-    r.weights_fnv = WeightsFnv(s.model);
+    r.weights_fnv = WeightsFnv(*s.model);
     CheckInSync(group, r.weights_fnv);
+    if (to.select_transfer && writer) {
+      // The run's default transfer, chosen for the weights `mocap transfer RUN` uses: model.pt
+      // (the best validation epoch) when there is one, else the latest.
+      const double secs = SelectSeconds(to);
+      if (fs::exists(best)) {
+        Checkpoint b = LoadCheckpoint(best, false);
+        m.transfer =
+            SelectTransfer(*b.model, s.train.src, s.val.src, m.normalizer, to.seed + 31, secs);
+        b.meta.transfer = m.transfer;
+        SaveCheckpoint(best, b.meta, *b.model, nullptr, nullptr, b.codebook);
+      } else {
+        m.transfer =
+            SelectTransfer(*s.model, s.train.src, s.val.src, m.normalizer, to.seed + 31, secs);
+        s.model->train();
+      }
+      r.transfer = m.transfer;
+    }
     save(ckpt, true);
     plot();
     r.world = group.world();
@@ -374,8 +416,9 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
           s.train.src.Prefetch(order.data() + c0 + next.lo, next.count);
         }
       }
-      auto l = nn::ComputeLosses(s.model, x, s.train.style.index_select(0, idx),
-                                 s.train.content.index_select(0, idx), &s.gen, true, sh.shard);
+      SetLearningRate(*s.optimizer, to.lr * LateFactor(to, elapsed(), m.global_step, planned));
+      auto l = s.model->ComputeLosses(x, s.train.style.index_select(0, idx),
+                                      s.train.content.index_select(0, idx), &s.gen, true, sh.shard);
       s.optimizer->zero_grad();
       if (group.active()) {
         (l.total * w).backward();
@@ -389,7 +432,8 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
       std::vector<double> values;
       for (const auto& t : l.terms) values.push_back(t.second.item<double>());
       double total = l.total.item<double>();
-      bool over_budget = to.time_budget_min > 0 && elapsed() > to.time_budget_min * 60;
+      bool over_budget =
+          to.time_budget_min > 0 && elapsed() > to.time_budget_min * 60 - SelectSeconds(to);
       bool stopped = hooks.stop && hooks.stop->load();
       if (group.active()) {
         // The logged losses are the global batch's (weighted sums of the shares), and a stop
@@ -443,7 +487,7 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
     double metric = 0;
     if (s.val.n() > 0) {
       double vtotal = 0;
-      const auto v = Evaluate(s.model, s.val, m.normalizer, to.batch,
+      const auto v = Evaluate(*s.model, s.val, m.normalizer, to.batch,
                               to.seed + 7919 * (m.epoch + 1), group, &vtotal);
       if (log) log->Row("val", m.epoch, m.global_step, vtotal, v);
       metric = v[0];
@@ -462,7 +506,7 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
       }
     } else {
       double ttotal = 0;
-      metric = Evaluate(s.model, s.train, m.normalizer, to.batch, to.seed + 7919 * (m.epoch + 1),
+      metric = Evaluate(*s.model, s.train, m.normalizer, to.batch, to.seed + 7919 * (m.epoch + 1),
                         group, &ttotal)[0];
     }
     codebook();
@@ -557,20 +601,16 @@ TrainResult Train(const std::string& data_dir, const std::string& run_dir,
     s.val = OpenData(d, "val", hooks.in_memory);
     if (s.train.n() == 0)
       throw mocap::Error(data_dir + ": no training windows (train/windows.npy)");
-    const bool needs_style = model.kind == ModelKind::kModel1 || model.kind == ModelKind::kModel2 ||
-                             (model.kind == ModelKind::kClassifier && model.target == "style");
-    const bool needs_content =
-        (model.kind == ModelKind::kClassifier && model.target == "content") ||
-        (model.kind == ModelKind::kModel2 && (model.w_content_adv > 0 || model.w_content_cls > 0));
+    const auto& traits = Traits(model.kind);
+    const bool needs_style = traits.needs_style(model);
+    const bool needs_content = traits.needs_content(model);
     auto require = [&](bool content) {
       const auto& labels = content ? s.train.src.content() : s.train.src.style();
       if (std::none_of(labels.begin(), labels.end(), [](int v) { return v >= 0; }) ||
           (content ? m.shape.contents : m.shape.styles) < 2)
         throw mocap::UsageError(ToString(model.kind) + " needs " + (content ? "content" : "style") +
                                 " labels (at least two) in the training windows" +
-                                (content && model.kind == ModelKind::kModel2
-                                     ? " for --w-content-adv / --w-content-cls"
-                                     : ""));
+                                (content && !traits.classifier ? " for its content terms" : ""));
     };
     if (needs_style) require(false);
     if (needs_content) require(true);
@@ -580,10 +620,10 @@ TrainResult Train(const std::string& data_dir, const std::string& run_dir,
       static std::mutex init;
       std::lock_guard<std::mutex> lock(init);
       torch::manual_seed(train.seed);
-      s.model = nn::SequenceModel(model, m.shape);
+      s.model = nn::MakeNet(model, m.shape);
     }
     if (!hooks.init_from.empty()) InitFrom(s, hooks.init_from, d);
-    s.optimizer = MakeOptimizer(s.model, train.lr);
+    s.optimizer = MakeOptimizer(*s.model, train.lr);
     s.gen = at::make_generator<at::CPUGeneratorImpl>(train.seed + 1);
     if (group.rank() == 0) fs::create_directories(run_dir);
   });
@@ -637,7 +677,7 @@ TrainResult Resume(const std::string& run_dir, const ResumeOptions& ro, const Tr
     r.best_val = m.best_val;
     r.best_epoch = m.best_epoch;
     r.stop_reason = "epochs";
-    r.weights_fnv = WeightsFnv(s.model);
+    r.weights_fnv = WeightsFnv(*s.model);
     r.world = group.world();
     return r;
   }

@@ -172,3 +172,72 @@ TEST(FeaturesCli, RoundTripRetargetMirrorResample) {
 }
 
 }  // namespace
+
+// RootFromStance: a foot planted in the world while the body walks and turns; the root velocity
+// columns are wrong, and rebuilding them from the planted foot gives back the true ones.
+TEST(RootFromStance, APlantedFootGivesBackTheRootVelocity) {
+  using namespace mocap;
+  const int n = 40;
+  const double fps = 30;
+  std::vector<float> x(static_cast<std::size_t>(n) * 70, 0.0f);
+  // World: root moves at 1.2 m/s along its heading, which turns at 0.5 rad/s; the left toes
+  // stay at world (0.1, 0, 0.3); nothing else is in contact.
+  double h = 0.2, rx = 0, rz = 0;
+  std::vector<double> vx(n), vz(n);
+  for (int f = 0; f < n; ++f) {
+    float* row = x.data() + static_cast<std::size_t>(f) * 70;
+    const double c = std::cos(h), s = std::sin(h);
+    const double px = 0.1 - rx, pz = 0.3 - rz;  // foot minus root, world
+    const int j = 3 * mocap21::LeftToes;
+    row[j] = static_cast<float>(c * px - s * pz);  // R(-h)
+    row[j + 2] = static_cast<float>(s * px + c * pz);
+    row[positions70::kTurn] = 0.5f;
+    row[positions70::kContactsBegin + 1] = 1.0f;  // LeftToes
+    // The true root velocity in the root frame: forward at 1.2 m/s.
+    vx[f] = 0;
+    vz[f] = 1.2;
+    row[positions70::kRootVelX] = 0.7f;  // wrong on purpose
+    row[positions70::kRootVelZ] = -0.3f;
+    rx += std::sin(h) * 1.2 / fps;
+    rz += std::cos(h) * 1.2 / fps;
+    h += 0.5 / fps;
+  }
+  RootFromStance(x.data(), n, fps);
+  for (int f = 0; f + 1 < n; ++f) {
+    const float* row = x.data() + static_cast<std::size_t>(f) * 70;
+    EXPECT_NEAR(row[positions70::kRootVelX], vx[f], 1e-4) << f;
+    EXPECT_NEAR(row[positions70::kRootVelZ], vz[f], 1e-4) << f;
+  }
+  // Without contacts nothing changes.
+  std::vector<float> y(static_cast<std::size_t>(n) * 70, 0.25f);
+  for (int f = 0; f < n; ++f)
+    for (int k = 0; k < 4; ++k) y[static_cast<std::size_t>(f) * 70 + 66 + k] = 0.0f;
+  auto z = y;
+  RootFromStance(z.data(), n, fps);
+  EXPECT_EQ(y, z);
+}
+
+// FootSkating on hand-made motion: the whole body gliding at 1.5 m/s skates on every contact
+// pair, standing still on none, and bobbing 10 cm every other frame has no contact pair at all.
+TEST(FootSkating, CountsSlidingContactsOnly) {
+  using namespace mocap;
+  const Skeleton sk = TargetSkeleton(RetargetTarget::Mocap21);
+  auto make = [&](double speed, double bob) {
+    Motion m = Motion::Zero(30, sk.num_joints(), 1.0 / 30);
+    for (int f = 0; f < m.num_frames; ++f)
+      m.translation(f, 0) += Eigen::Vector3d(speed * f / 30.0, (f % 2) * bob, 0);
+    return m;
+  };
+  const auto glide = FootSkating(sk, make(1.5, 0));
+  EXPECT_EQ(glide.contact_pairs, 4 * 29);
+  EXPECT_EQ(glide.skating_pairs, 4 * 29);
+  EXPECT_DOUBLE_EQ(glide.share(), 1.0);
+  const auto still = FootSkating(sk, make(0, 0));
+  EXPECT_EQ(still.contact_pairs, 4 * 29);
+  EXPECT_EQ(still.skating_pairs, 0);
+  // 0.6 m/s is under the 0.75 m/s threshold: contact, not skating.
+  EXPECT_EQ(FootSkating(sk, make(0.6, 0)).skating_pairs, 0);
+  const auto bob = FootSkating(sk, make(1.5, 0.1));
+  EXPECT_EQ(bob.contact_pairs, 0);
+  EXPECT_DOUBLE_EQ(bob.share(), 0.0);
+}

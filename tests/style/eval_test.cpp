@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "clip_eval.h"
 #include "mocap/error.h"
 #include "mocap/io.h"
 #include "mocap/npy.h"
@@ -123,6 +124,80 @@ TEST(Eval, ReportHasEveryNumberFiniteAndInRange) {
     EXPECT_TRUE(fs::exists(fs::path(out) / name)) << name;
   EXPECT_FALSE(fs::exists(fs::path(out) / (ev.models[0].name + "_style_accuracy.png")));
   EXPECT_NE(style::EvaluationTable(ev).find("model2 (2-dim)"), std::string::npos);
+}
+
+// Whole clips: a transfer at strength 0 of the residual is the content clip itself, so the
+// clip rows must score exactly what the classifiers say of the content clips: the content kept
+// as often as the content classifier reads them right, the style "hit" only where the style
+// classifier reads a content clip as the other clip's style.
+TEST(Eval, WholeClipRowsOfAnIdentityTransferScoreTheTrueClips) {
+  const auto& f = Shared();
+  const auto data = style::LoadWindows(f.data);
+  auto o = Small(4);
+  o.clip_pairs = 30;
+  o.clip_mode = "residual";
+  o.clip_strength = 0;
+  const auto ev = style::Evaluate(data, {f.model1, f.model2}, f.style_clf, f.content_clf, o);
+  EXPECT_EQ(ev.clips, 18);
+  const auto clips = style::RebuildClips(data, "test");
+  ASSERT_EQ(clips.size(), 18u);
+  const auto style_clf = style::Model::Load(f.style_clf);
+  const auto content_clf = style::Model::Load(f.content_clf);
+  double s_true = 0, c_true = 0;
+  for (const auto& c : clips) {
+    ASSERT_EQ(c.frames, kT);
+    s_true += style::ClassifyClip(style_clf, c.values, c.frames) == c.style;
+    c_true += style::ClassifyClip(content_clf, c.values, c.frames) == c.content;
+  }
+  EXPECT_DOUBLE_EQ(ev.style_true_clips, s_true / 18);
+  EXPECT_DOUBLE_EQ(ev.content_true_clips, c_true / 18);
+  for (const auto& m : ev.models) {
+    SCOPED_TRACE(m.name);
+    ASSERT_TRUE(m.clips.done);
+    EXPECT_EQ(m.clips.pairs, 30);
+    EXPECT_EQ(m.clips.mode, "residual");
+    double kept = 0, hit = 0;
+    int other_activity = 0;
+    for (const auto& r : m.clips.results) {
+      const auto it = std::find_if(clips.begin(), clips.end(), [&](const style::SplitClip& c) {
+        return c.index == r.content_clip;
+      });
+      ASSERT_NE(it, clips.end());
+      const auto st = std::find_if(clips.begin(), clips.end(), [&](const style::SplitClip& c) {
+        return c.index == r.style_clip;
+      });
+      ASSERT_NE(st, clips.end());
+      EXPECT_NE(st->style, it->style);  // always another style
+      other_activity += st->content != it->content;
+      EXPECT_EQ(r.target_style, st->style);
+      const int cs = style::ClassifyClip(style_clf, it->values, it->frames);
+      const int cc = style::ClassifyClip(content_clf, it->values, it->frames);
+      EXPECT_EQ(r.predicted_style, cs);
+      EXPECT_EQ(r.predicted_content, cc);
+      kept += cc == it->content;
+      hit += cs == st->style;
+    }
+    EXPECT_GE(other_activity, 15);  // at least half the pairs change the activity
+    EXPECT_DOUBLE_EQ(m.clips.content_kept, kept / 30);
+    EXPECT_DOUBLE_EQ(m.clips.style_hit, hit / 30);
+    EXPECT_LE(m.clips.worst.size(), 10u);
+  }
+  const auto j = nlohmann::json::parse(style::EvaluationJson(ev));
+  EXPECT_EQ(j["models"][1]["clips"]["pairs"], 30);
+  EXPECT_NE(style::EvaluationMarkdown(ev).find("## Whole clips"), std::string::npos);
+  // The same seed gives the same pairs; another seed other pairs.
+  const auto again = style::Evaluate(data, {f.model2}, f.style_clf, f.content_clf, o);
+  auto o2 = o;
+  o2.seed = 9;
+  const auto other = style::Evaluate(data, {f.model2}, f.style_clf, f.content_clf, o2);
+  int same = 0, differ = 0;
+  for (std::size_t i = 0; i < 30; ++i) {
+    same += again.models[0].clips.results[i].style_clip == ev.models[1].clips.results[i].style_clip;
+    differ +=
+        other.models[0].clips.results[i].style_clip != ev.models[1].clips.results[i].style_clip;
+  }
+  EXPECT_EQ(same, 30);
+  EXPECT_GT(differ, 0);
 }
 
 TEST(Eval, ResidualRowsScoreTheSamePairsTransferredAsResiduals) {

@@ -374,11 +374,11 @@ TEST(Checkpoint, SaveLoadGivesIdenticalOutputs) {
   meta.normalizer.a.assign(5, 0.0f);
   meta.normalizer.b.assign(5, 1.0f);
   style::nn::SequenceModel m(o, meta.shape);
-  auto opt = style::MakeOptimizer(m, 1e-3);
+  auto opt = style::MakeOptimizer(*m, 1e-3);
   auto gen = at::make_generator<at::CPUGeneratorImpl>(3);
   const auto dir = mocap_test::TempDir("style_ckpt");
   const auto path = dir + "/c.pt";
-  style::SaveCheckpoint(path, meta, m, opt.get(), &gen, {});
+  style::SaveCheckpoint(path, meta, *m, opt.get(), &gen, {});
   auto ck = style::LoadCheckpoint(path, true);
   const auto x = torch::randn({3, 8, 5});
   m->eval();

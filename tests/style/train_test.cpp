@@ -435,8 +435,8 @@ TEST(Cli, TrainResumeGenerateAndErrors) {
   const auto run = mocap_test::TempDir("style_run_cli") + "/run";
   const std::string tiny = " --hidden 8 --code 4 --style-dim 2 --batch 8 -q";
   std::string out;
-  ASSERT_EQ(mocap_test::Run(bin + " train --model model2 --data " + data + " -o " + run +
-                                " --epochs 1 --json" + tiny,
+  ASSERT_EQ(mocap_test::Run(bin + " train --model model2 --preset paper --data " + data + " -o " +
+                                run + " --epochs 1 --json" + tiny,
                             &out, false),
             0)
       << out;
@@ -466,6 +466,68 @@ TEST(Cli, TrainResumeGenerateAndErrors) {
   EXPECT_EQ(mocap_test::Run(bin + " generate " + run + " -o " + gen, &out), 1);
   EXPECT_NE(out.find("not a readable checkpoint"), std::string::npos) << out;
   EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+}
+
+// The transfer preset chooses the run's default transfer on the validation split and stores it
+// in both checkpoint files; TransferClip's FromRun and `mocap transfer RUN` use it, and flags
+// override it.
+TEST(Train, TheChosenTransferIsStoredAndUsedByDefault) {
+  const auto data = MakeWindows("style_data_select");
+  const auto run = mocap_test::TempDir("style_run_select");
+  fs::remove_all(run);
+  auto t = Quick(3);
+  t.select_transfer = true;
+  const auto r = style::Train(data, run, Tiny(ModelKind::kModel2), t);
+  ASSERT_TRUE(r.transfer.chosen);
+  EXPECT_EQ(r.transfer.pairs, 9);
+  EXPECT_TRUE(r.transfer.mode == "decode" || r.transfer.mode == "residual");
+  EXPECT_GE(r.transfer.strength, 0.5);
+  EXPECT_LE(r.transfer.strength, 1.5);
+  for (const char* file : {"model.pt", "checkpoint.pt"}) {
+    const auto m = style::Model::Load(run + "/" + file);
+    SCOPED_TRACE(file);
+    EXPECT_TRUE(m.info().transfer.chosen);
+    EXPECT_EQ(m.info().transfer.mode, r.transfer.mode);
+    EXPECT_DOUBLE_EQ(m.info().transfer.strength, r.transfer.strength);
+  }
+  const auto model = style::Model::Load(run);
+  const auto from_run = style::ClipTransferOptions::FromRun(model.info());
+  EXPECT_EQ(from_run.residual, r.transfer.mode == "residual");
+  EXPECT_DOUBLE_EQ(from_run.strength, r.transfer.strength);
+  // A clip of 25 frames.
+  const auto w = style::LoadWindows(data);
+  std::vector<float> clip(w.val.windows.begin(), w.val.windows.begin() + 25 * kD);
+  style::ClipTransferOptions manual;
+  manual.residual = r.transfer.mode == "residual";
+  manual.strength = r.transfer.strength;
+  EXPECT_EQ(style::TransferClip(model, clip, 25, clip, 25, -1, from_run),
+            style::TransferClip(model, clip, 25, clip, 25, -1, manual));
+  // The CLI says which transfer it used.
+  const auto bin = mocap_test::MocapBinary();
+  if (!fs::exists(bin)) GTEST_SKIP() << bin << " not built";
+  const auto npy = run + "/clip.npy";
+  mocap::WriteNpy(npy, mocap::NpyType::Float32, {25, kD}, clip.data());
+  std::string out;
+  ASSERT_EQ(mocap_test::Run(bin + " transfer " + run + " --content " + npy + " --style " + npy +
+                                " -o " + run + "/out.npy --json",
+                            &out, false),
+            0)
+      << out;
+  auto j = nlohmann::json::parse(out);
+  EXPECT_EQ(j.at("transfer"), r.transfer.mode);
+  EXPECT_DOUBLE_EQ(j.at("strength").get<double>(), r.transfer.strength);
+  EXPECT_EQ(j.at("transfer_from"), "run (chosen on validation)");
+  const auto written = mocap::ReadNpy(run + "/out.npy");
+  const auto expect = style::TransferClip(model, clip, 25, clip, 25, -1, from_run);
+  EXPECT_EQ(std::vector<float>(written.f32(), written.f32() + written.size()), expect);
+  ASSERT_EQ(mocap_test::Run(bin + " transfer " + run + " --content " + npy + " --style " + npy +
+                                " -o " + run + "/out.npy --decode --strength 1 --json",
+                            &out, false),
+            0)
+      << out;
+  j = nlohmann::json::parse(out);
+  EXPECT_EQ(j.at("transfer"), "decode");
+  EXPECT_EQ(j.at("transfer_from"), "flags");
 }
 
 }  // namespace

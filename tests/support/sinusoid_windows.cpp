@@ -22,6 +22,7 @@ void WriteSinusoidSplit(const std::string& dir, const std::string& split, int n,
     const int s = (i + seed) % 3, c = (i / 3 + seed) % 2;
     labels[2 * i] = c;
     labels[2 * i + 1] = s;
+    prov[2 * i] = 1000 * seed + i;  // every window is a clip of its own, starting at frame 0
     for (int t = 0; t < kT; ++t)
       for (int j = 0; j < kD; ++j)
         w[(static_cast<std::size_t>(i) * kT + t) * kD + j] =

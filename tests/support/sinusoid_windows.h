@@ -11,7 +11,8 @@ constexpr int kSinusoidT = 10;  // frames a window
 constexpr int kSinusoidD = 6;   // numbers a frame
 
 // Writes DIR/SPLIT/{windows,labels,provenance}.npy with n windows; window i has style
-// (i + seed) % 3, content (i / 3 + seed) % 2 and a phase shift of phase_step * i.
+// (i + seed) % 3, content (i / 3 + seed) % 2 and a phase shift of phase_step * i, and is a clip
+// of its own (provenance: clip 1000 * seed + i, start 0).
 void WriteSinusoidSplit(const std::string& dir, const std::string& split, int n, int seed,
                         double phase_step);
 // A fresh windows folder with train / val / test splits of these sizes (a split of 0 is not

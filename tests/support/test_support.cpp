@@ -77,8 +77,7 @@ int Run(const std::string& command, std::string* output, bool merge_stderr) {
   return ::testing::AssertionFailure() << s.str();
 }
 
-::testing::AssertionResult VecNear(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                   double tol) {
+::testing::AssertionResult VecNear(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double tol) {
   const double d = (a - b).norm();
   if (d <= tol) return ::testing::AssertionSuccess();
   std::ostringstream s;

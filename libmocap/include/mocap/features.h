@@ -73,7 +73,13 @@ struct FeatureOptions {
   bool pin_feet = true;
   // Decoding: frames over which a pinned foot blends back to its free path. Default 4.
   int pin_blend_frames = 4;
+  // Decoding: the farthest a pin moves a joint (metres; FootPinOptions::max_correction).
+  // Default 0.005: a round trip of captured motion needs no more. Model output drifts further,
+  // so transfers, decodes and generations write with kModelPinReach.
+  double pin_max_correction = 0.005;
 };
+// The pin reach for motion that a model made (see FeatureOptions::pin_max_correction).
+inline constexpr double kModelPinReach = 0.15;
 
 // World placement of the first frame: ground point of the root and heading about +Y
 // (radians, 0 = facing +Z).
@@ -165,5 +171,34 @@ RoundTripReport RoundTrip(const Skeleton& source, const Motion& motion,
 // (column 0..3 of `contacts`) is set in both. 0 when there is no such pair.
 double FootSlidingCm(const Skeleton& mocap21_skeleton, const Motion& motion,
                      const Eigen::MatrixXf& contacts);
+
+// positions70 (beyond the paper): the root velocity (columns 63, 64) rebuilt from the feet in
+// contact, so that a planted foot stays where it is. For each foot joint (LeftFoot, LeftToes,
+// RightFoot, RightToes) in contact on frames f and f+1, the velocity that keeps it fixed is
+// (l_f - R(turn_f / fps) l_{f+1}) * fps (x and z; l: its root-frame position, R about +Y).
+// Each joint weighs clamp((c - 0.3) / 0.4, 0, 1) with c the smaller of its two contact values
+// (columns 66..69); the weights' mean of those velocities replaces the frame's own by the share
+// min(1, sum of weights), so frames without contact keep theirs. The last frame repeats the one
+// before. `frames` is n x 70 row-major in physical units (metres, m/s, rad/s). A decoder's root
+// speed need not match its steps; this makes the feet carry the body, as they do in capture.
+void RootFromStance(float* frames, int n, double fps);
+
+// Foot skating judged from the motion alone, without contact flags (a model's flags are its
+// own output, and the decoder pins the feet where they are set): a foot joint (LeftFoot,
+// LeftToes, RightFoot, RightToes of mocap21) is in contact on a frame when it is within
+// `height_m` of its lowest point in the clip, and a pair of consecutive contact frames skates
+// when the joint moves more than `speed_m_per_s` / fps horizontally between them. Defaults:
+// 5 cm and 0.75 m/s (2.5 cm per frame at 30 fps). Positions in metres.
+struct SkatingOptions {
+  double height_m = 0.05;
+  double speed_m_per_s = 0.75;
+};
+struct SkatingReport {
+  int contact_pairs = 0;  // consecutive contact frame pairs, four joints together
+  int skating_pairs = 0;  // of those, the ones that move faster than the threshold
+  double share() const { return contact_pairs ? double(skating_pairs) / contact_pairs : 0.0; }
+};
+SkatingReport FootSkating(const Skeleton& mocap21_skeleton, const Motion& motion,
+                          const SkatingOptions& options = {});
 
 }  // namespace mocap

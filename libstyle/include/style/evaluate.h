@@ -36,6 +36,40 @@
 
 namespace style {
 
+// Whole clips (beyond the paper): what a user of `mocap transfer` meets. The split's clips are
+// rebuilt from its windows (provenance.npy: clip and start frame; frames a clip's last window
+// does not reach are not part of it). Pairs: a content clip (each clip in turn, shuffled) and a
+// style clip of another style, drawn with the seed; every other pair (the even ones) also has
+// another activity. Each pair goes through TransferClip, the function `mocap transfer` calls,
+// with the run's stored mode and strength unless EvalOptions says otherwise; Model1 transfers to
+// the style clip's label. A clip (true or transferred) is judged by the classifiers on its
+// windows every T/2 frames: the class of the highest mean probability. Foot skating
+// (mocap::FootSkating, 5 cm / 0.75 m/s) is measured on the motion written as BVH (positions70
+// decoded with the feet pinned, as `mocap transfer` writes it), for the result and for the
+// content clip through the same writer.
+struct ClipPairResult {
+  int content_clip = 0, style_clip = 0;  // indices into the manifest's "clips"
+  std::string content_file, style_file;
+  int content = -1, content_style = -1, target_style = -1;  // labels
+  int predicted_style = -1, predicted_content = -1;         // of the result
+  double p_target_style = 0, p_content = 0;                 // the classifiers' mean probabilities
+  bool style_hit = false, content_kept = false;
+  double skate_content = NAN, skate_result = NAN;  // shares of contact frame pairs
+};
+struct ClipEvaluation {
+  bool done = false;
+  std::int64_t clips = 0;  // labelled clips of the split
+  std::int64_t pairs = 0;
+  std::string mode = "decode";  // the transfer used
+  double strength = 1.0;
+  double style_hit = NAN;     // share of pairs read as the style clip's style
+  double content_kept = NAN;  // share read as the content clip's activity
+  double both = NAN;
+  double skate_content = NAN, skate_result = NAN;  // mean skating shares over the pairs
+  std::vector<ClipPairResult> results;             // per pair, in pair order
+  std::vector<int> worst;                          // up to 10 pairs, lowest p_target + p_content
+};
+
 struct EvalOptions {
   std::string split = "test";  // the split evaluated: "test" or "val"; default "test"
   int n_generate = 1000;       // windows generated from the prior; default 1000
@@ -55,6 +89,11 @@ struct EvalOptions {
   // Gaussian, N(0, I) for the others, as the paper) or "fitted" (a Gaussian fitted to the
   // training split's content codes for every model, Model::FitCodeGaussian).
   std::string prior = "model";
+  // Whole-clip rows (ClipEvaluation): this many pairs (0 = none); the transfer "run" (the run's
+  // stored mode and strength), "decode" or "residual"; and a strength (NaN: the run's, or 1).
+  int clip_pairs = 200;
+  std::string clip_mode = "run";
+  double clip_strength = NAN;
   // Called with a one-line description of each stage (for a progress display). May be empty.
   std::function<void(const std::string&)> progress;
   void Validate() const;  // throws mocap::UsageError
@@ -80,6 +119,7 @@ struct ModelEvaluation {
   // at all, the ceiling for a transfer's content accuracy.
   double style_accuracy_reconstruction = NAN;
   double content_accuracy_reconstruction = NAN;
+  ClipEvaluation clips;  // whole clips, through TransferClip (kinds that transfer)
 };
 
 struct Evaluation {
@@ -98,6 +138,10 @@ struct Evaluation {
   std::string style_classifier, content_classifier;  // run paths
   ClassificationReport style_true;                   // style classifier on the true windows
   ClassificationReport content_true;                 // content classifier on the true windows
+  // The classifiers on the split's true whole clips (clip-level accuracy), the whole-clip
+  // rows' reference; NaN without clip rows.
+  std::int64_t clips = 0;
+  double style_true_clips = NAN, content_true_clips = NAN;
   std::vector<ModelEvaluation> models;
 };
 

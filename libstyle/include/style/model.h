@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "style/data.h"
+#include "style/kinds.h"
 #include "style/options.h"
 
 namespace style {
@@ -27,6 +28,8 @@ struct ModelInfo {
   Normalizer normalizer;
   int epoch = 0;  // epochs trained
   std::int64_t steps = 0;
+  KindTraits traits;        // what this kind can do
+  TransferRecipe transfer;  // the run's default transfer (chosen on validation, or decode 1)
 };
 
 class Model {
@@ -52,14 +55,19 @@ class Model {
   // N(0, I), which their prior adversary only approximately enforces. In memory only.
   void FitCodeGaussian(const std::vector<float>& windows);
   std::vector<float> Reconstruct(const std::vector<float>& windows) const;
-  // Model2: the style codes of n windows (n x style_code).
+  // Kinds with a style encoder (Model2, adain): the style codes of n windows (n x style_code).
   std::vector<float> StyleCodes(const std::vector<float>& windows) const;
-  // Model2: decodes each window's content code with the given style code: style_code values
-  // for every window, or n x style_code values, one code per window.
+  // Kinds with a style encoder: decodes each window's content code with the given style code:
+  // style_code values for every window, or n x style_code values, one code per window.
   std::vector<float> TransferToCode(const std::vector<float>& windows,
                                     const std::vector<float>& style_code) const;
-  // Model1 (or Model2, with the training mean style code of that style).
+  // Model1, or a style-code kind with the training mean style code of that style.
   std::vector<float> TransferToStyle(const std::vector<float>& windows, int style) const;
+  // Each window decoded with its own style: the reconstruction for a style-code kind; Model1
+  // decodes with each window's label (`styles`, one per window). What a residual transfer or a
+  // strength below 1 subtracts.
+  std::vector<float> OwnDecode(const std::vector<float>& windows,
+                               const std::vector<int>& styles = {}) const;
   // Classifier: the predicted class of each window (n x classes probabilities if probs).
   std::vector<int> Classify(const std::vector<float>& windows,
                             std::vector<float>* probs = nullptr) const;
@@ -96,10 +104,16 @@ struct ClipTransferOptions {
   // How much of the style change to apply: 1 = the model's transfer, 0 = none (the plain
   // decode then gives the reconstruction, the residual the clip itself), above 1 exaggerates.
   double strength = 1.0;
+  // positions70: the root velocity of the result rebuilt from its feet in contact
+  // (mocap::RootFromStance), so that the decoder's root speed cannot make planted feet slide.
+  bool stance_root = true;
+  // The run's own default: the mode and strength stored in it (ModelInfo::transfer).
+  static ClipTransferOptions FromRun(const ModelInfo& info);
 };
 
-// Whole-clip transfer (clips are frames x D, physical units). Model2: the style code is the
-// mean over the style clip's windows; Model1: `style` is the label (style_clip unused).
+// Whole-clip transfer (clips are frames x D, physical units). A style-code kind with style < 0:
+// the style code is the mean over the style clip's windows; otherwise `style` is the label
+// (style_clip unused).
 // Throws mocap::UsageError on bad options.
 std::vector<float> TransferClip(const Model& model, const std::vector<float>& content_clip,
                                 int content_frames, const std::vector<float>& style_clip,

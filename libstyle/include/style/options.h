@@ -14,10 +14,11 @@
 
 namespace style {
 
-enum class ModelKind { kSvae, kSaae, kModel1, kModel2, kClassifier };
+// The registered kinds (style/kinds.h says what each can do; libstyle/src/registry.cpp).
+enum class ModelKind { kSvae, kSaae, kModel1, kModel2, kClassifier, kAdain };
 enum class CellType { kLstm, kGru };
 
-// "svae", "saae", "model1", "model2", "classifier"; Parse* throws mocap::UsageError.
+// "svae", "saae", "model1", "model2", "classifier", "adain"; Parse* throws mocap::UsageError.
 std::string ToString(ModelKind k);
 ModelKind ParseModelKind(const std::string& s);
 std::string ToString(CellType c);
@@ -75,7 +76,40 @@ struct TrainOptions {
   int patience = 10;           // early stop after this many epochs without a better
                                // validation reconstruction (classifier: validation loss); 0 = off
   std::int64_t max_steps = 0;  // stop after this many steps in all (0 = none); for tests
-  void Validate() const;       // throws mocap::UsageError
+  // A lower learning rate late in training (beyond the paper): from `lr_late_at` of the run
+  // (a share of the time budget, else of the planned epochs) Adam runs at lr * lr_late.
+  // 1 = off (the paper). The transfer preset uses 0.3 from 0.6.
+  double lr_late = 1.0;
+  double lr_late_at = 0.6;
+  // At the end of training, a kind that transfers chooses its transfer mode (plain decode or
+  // residual) and strength on validation pairs, judged by two small classifiers trained then on
+  // real training windows only, and stores them in the run (RunMeta::transfer). Off: the run
+  // keeps decode at strength 1.
+  bool select_transfer = false;
+  void Validate() const;  // throws mocap::UsageError
 };
+
+// How a run transfers by default (`mocap transfer RUN`, TransferClip with the run's options):
+// chosen at the end of training on validation pairs when TrainOptions::select_transfer is on,
+// else decode at strength 1.
+struct TransferRecipe {
+  std::string mode = "decode";  // "decode" (the paper's) or "residual" (ResidualTransfer)
+  double strength = 1.0;
+  bool chosen = false;  // chosen on the validation split (else the defaults above)
+  // What the choice saw: the judges' accuracy on true validation windows and the chosen
+  // candidate's hit rates on transferred ones (style: the partner's; content: the source's).
+  double judge_style_true = 0, judge_content_true = 0;
+  double style_hit = 0, content_kept = 0;
+  std::int64_t pairs = 0;
+};
+
+// Named sets of defaults for a kind, applied before the user's own flags:
+// "paper"    the paper's settings (the struct defaults above), for the paper's tables;
+// "transfer" the project's best transfer recipe for the kind (docs/models.md): for Model2 the
+//            cycle, a content head, the residual cycle, code 16, style adversary 0.1 and a
+//            late learning-rate drop; for adain its own sizes; both choose the transfer
+//            strength on the validation split. The default of `mocap train`.
+// Throws mocap::UsageError for an unknown preset or "paper" for a kind not in the paper.
+void ApplyPreset(const std::string& preset, ModelOptions* model, TrainOptions* train);
 
 }  // namespace style

@@ -52,6 +52,8 @@ struct TrainResult {
   // With TrainHooks::init_from: parameters copied from it, and those left as initialized.
   int init_copied = 0;
   std::vector<std::string> init_fresh;
+  // With TrainOptions::select_transfer: the transfer chosen on the validation split.
+  TransferRecipe transfer;
 };
 
 // Data-parallel training across processes (and machines) with torch's c10d and the Gloo

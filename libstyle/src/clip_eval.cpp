@@ -1,0 +1,206 @@
+// Whole-clip evaluation (clip_eval.h).
+#include "clip_eval.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "mocap/error.h"
+#include "mocap/features.h"
+#include "mocap/io.h"
+#include "mocap/npy.h"
+#include "mocap/retarget.h"
+
+namespace style {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::uint64_t Mix(std::uint64_t& state) {
+  std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+const WindowSplit& SplitOf(const WindowsData& d, const std::string& split) {
+  if (split == "train") return d.train;
+  if (split == "val") return d.val;
+  return d.test;
+}
+
+}  // namespace
+
+std::vector<SplitClip> RebuildClips(const WindowsData& data, const std::string& split) {
+  const auto& s = SplitOf(data, split);
+  const fs::path prov = fs::path(data.dir) / split / "provenance.npy";
+  if (!fs::exists(prov))
+    throw mocap::Error(prov.string() + ": missing; whole-clip rows need the windows' provenance");
+  const auto p = mocap::ReadNpy(prov.string());
+  if (p.type != mocap::NpyType::Int32 || p.shape.size() != 2 || p.shape[1] != 2 ||
+      p.shape[0] != s.count)
+    throw mocap::Error(prov.string() + ": want int32 " + std::to_string(s.count) + " x 2");
+  std::vector<std::string> files;
+  {
+    const auto j = nlohmann::json::parse(
+        mocap::ReadFileToString((fs::path(data.dir) / "manifest.json").string()));
+    for (const auto& c : j.at("clips")) files.push_back(c.at("file").get<std::string>());
+  }
+  const int T = data.window, D = data.dims;
+  const std::size_t fv = static_cast<std::size_t>(T) * D;
+  std::map<int, std::vector<std::int64_t>> by_clip;
+  for (std::int64_t i = 0; i < s.count; ++i) by_clip[p.i32()[2 * i]].push_back(i);
+  std::vector<SplitClip> out;
+  for (auto& [clip, rows] : by_clip) {
+    SplitClip c;
+    c.index = clip;
+    c.file = clip >= 0 && clip < static_cast<int>(files.size()) ? files[clip] : "";
+    c.content = s.content[rows[0]];
+    c.style = s.style[rows[0]];
+    if (c.content < 0 || c.style < 0) continue;
+    int frames = 0;
+    for (auto r : rows) frames = std::max(frames, p.i32()[2 * r + 1] + T);
+    c.frames = frames;
+    c.values.assign(static_cast<std::size_t>(frames) * D, 0.0f);
+    for (auto r : rows) {
+      const int start = p.i32()[2 * r + 1];
+      std::copy(s.windows.begin() + r * fv, s.windows.begin() + (r + 1) * fv,
+                c.values.begin() + static_cast<std::ptrdiff_t>(start) * D);
+    }
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+int ClassifyClip(const Model& classifier, const std::vector<float>& clip, int frames,
+                 std::vector<float>* probs) {
+  const auto& info = classifier.info();
+  int n = 0;
+  const auto w = CutWindows(clip, frames, info.dims, info.window, std::max(1, info.window / 2), &n);
+  std::vector<float> p;
+  classifier.Classify(w, &p);
+  const std::size_t k = p.size() / static_cast<std::size_t>(n);
+  std::vector<float> mean(k, 0.0f);
+  for (int i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < k; ++j) mean[j] += p[i * k + j] / static_cast<float>(n);
+  const int best = static_cast<int>(std::max_element(mean.begin(), mean.end()) - mean.begin());
+  if (probs) *probs = std::move(mean);
+  return best;
+}
+
+double ClipSkating(const std::vector<float>& clip, int frames, const ModelInfo& info) {
+  if (info.layout != "positions70" || info.dims != 70) return NAN;
+  const auto layout = mocap::Layout::Positions70;
+  mocap::FeatureClip fc;
+  fc.layout = layout;
+  fc.fps = info.fps > 0 ? info.fps : 30.0;
+  fc.frames.resize(frames, info.dims);
+  for (int f = 0; f < frames; ++f)
+    for (int d = 0; d < info.dims; ++d)
+      fc.frames(f, d) = clip[static_cast<std::size_t>(f) * info.dims + d];
+  fc.root_extra = Eigen::MatrixXf::Zero(frames, mocap::RootExtraDims(layout));
+  mocap::FeatureOptions fo;
+  fo.layout = layout;
+  fo.pin_feet = true;
+  fo.pin_max_correction = mocap::kModelPinReach;
+  const auto motion = mocap::FeaturesToMotion(fc, fo);
+  const auto sk = mocap::TargetSkeleton(mocap::LayoutTarget(layout));
+  return mocap::FootSkating(sk, motion).share();
+}
+
+ClipEvaluation EvaluateClips(const Model& model, const std::vector<SplitClip>& clips,
+                             const Model& style_clf, const Model& content_clf,
+                             const EvalOptions& o) {
+  ClipEvaluation ev;
+  const auto& info = model.info();
+  if (!info.traits.transfers() || o.clip_pairs <= 0 || clips.size() < 2) return ev;
+  auto to = ClipTransferOptions::FromRun(info);
+  if (o.clip_mode == "decode") to.residual = false;
+  if (o.clip_mode == "residual") to.residual = true;
+  if (std::isfinite(o.clip_strength)) to.strength = o.clip_strength;
+  ev.mode = to.residual ? "residual" : "decode";
+  ev.strength = to.strength;
+  ev.clips = static_cast<std::int64_t>(clips.size());
+
+  // Content clips in a shuffled order; a style clip of another style (and, for even pairs,
+  // of another activity where one exists).
+  std::uint64_t state = o.seed * 0x2545F4914F6CDD1Dull + 0xC11Bull;
+  std::vector<int> order(clips.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  for (std::size_t i = order.size() - 1; i > 0; --i)
+    std::swap(order[i], order[Mix(state) % (i + 1)]);
+  std::map<int, double> skate_cache;  // content clip -> its own skating
+  double hits = 0, kept = 0, both = 0, sk_c = 0, sk_r = 0;
+  int sk_n = 0;
+  for (int k = 0; k < o.clip_pairs; ++k) {
+    const auto& c = clips[order[static_cast<std::size_t>(k) % order.size()]];
+    std::vector<int> cands, other_style;
+    for (std::size_t j = 0; j < clips.size(); ++j) {
+      if (clips[j].style == c.style) continue;
+      other_style.push_back(static_cast<int>(j));
+      if (clips[j].content != c.content) cands.push_back(static_cast<int>(j));
+    }
+    if (other_style.empty()) continue;
+    if (k % 2 == 1 || cands.empty()) cands = other_style;
+    const auto& s = clips[cands[Mix(state) % cands.size()]];
+    ClipPairResult r;
+    r.content_clip = c.index;
+    r.style_clip = s.index;
+    r.content_file = c.file;
+    r.style_file = s.file;
+    r.content = c.content;
+    r.content_style = c.style;
+    r.target_style = s.style;
+    auto pair_to = to;
+    pair_to.content_style = c.style;
+    const auto y = TransferClip(model, c.values, c.frames, s.values, s.frames,
+                                info.traits.style_code ? -1 : s.style, pair_to);
+    std::vector<float> ps, pc;
+    r.predicted_style = ClassifyClip(style_clf, y, c.frames, &ps);
+    r.predicted_content = ClassifyClip(content_clf, y, c.frames, &pc);
+    r.p_target_style = ps[r.target_style];
+    r.p_content = pc[r.content];
+    r.style_hit = r.predicted_style == r.target_style;
+    r.content_kept = r.predicted_content == r.content;
+    auto it = skate_cache.find(c.index);
+    if (it == skate_cache.end())
+      it = skate_cache.emplace(c.index, ClipSkating(c.values, c.frames, info)).first;
+    r.skate_content = it->second;
+    r.skate_result = ClipSkating(y, c.frames, info);
+    hits += r.style_hit;
+    kept += r.content_kept;
+    both += r.style_hit && r.content_kept;
+    if (std::isfinite(r.skate_content) && std::isfinite(r.skate_result)) {
+      sk_c += r.skate_content;
+      sk_r += r.skate_result;
+      ++sk_n;
+    }
+    ev.results.push_back(std::move(r));
+    if (o.progress && (k + 1) % 50 == 0)
+      o.progress(info.traits.name + ": whole clips, " + std::to_string(k + 1) + " of " +
+                 std::to_string(o.clip_pairs) + " pairs");
+  }
+  ev.pairs = static_cast<std::int64_t>(ev.results.size());
+  if (ev.pairs == 0) return ev;
+  ev.done = true;
+  ev.style_hit = hits / ev.pairs;
+  ev.content_kept = kept / ev.pairs;
+  ev.both = both / ev.pairs;
+  if (sk_n > 0) {
+    ev.skate_content = sk_c / sk_n;
+    ev.skate_result = sk_r / sk_n;
+  }
+  std::vector<int> idx(ev.results.size());
+  for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = static_cast<int>(i);
+  std::stable_sort(idx.begin(), idx.end(), [&](int a, int b) {
+    return ev.results[a].p_target_style + ev.results[a].p_content <
+           ev.results[b].p_target_style + ev.results[b].p_content;
+  });
+  idx.resize(std::min<std::size_t>(10, idx.size()));
+  ev.worst = idx;
+  return ev;
+}
+
+}  // namespace style

@@ -1,0 +1,41 @@
+// Whole-clip evaluation (style/evaluate.h, ClipEvaluation): clips rebuilt from a split's
+// windows, clip-level classification, and the transfer of clip pairs through TransferClip.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "style/data.h"
+#include "style/evaluate.h"
+#include "style/model.h"
+
+namespace style {
+
+struct SplitClip {
+  int index = 0;  // into the manifest's "clips"
+  std::string file;
+  int content = -1, style = -1;
+  int frames = 0;
+  std::vector<float> values;  // frames x D, physical units
+};
+
+// The labelled clips of `split` ("test", "val", "train") of a windows folder: each clip's windows
+// (provenance.npy) laid back on its frames, from frame 0 to its last window's end. Throws
+// mocap::Error when provenance.npy is missing or does not match the windows.
+std::vector<SplitClip> RebuildClips(const WindowsData& data, const std::string& split);
+
+// A clip's class by a classifier: the highest mean probability over its windows every T/2
+// frames (the last ending at the last frame). probs, if given, gets the mean probabilities.
+int ClassifyClip(const Model& classifier, const std::vector<float>& clip, int frames,
+                 std::vector<float>* probs = nullptr);
+
+// The whole-clip rows of one model (EvalOptions::clip_pairs pairs).
+ClipEvaluation EvaluateClips(const Model& model, const std::vector<SplitClip>& clips,
+                             const Model& style_classifier, const Model& content_classifier,
+                             const EvalOptions& options);
+
+// Foot skating of a clip of positions70 features written as BVH would be (decoded, feet
+// pinned); NaN for other layouts.
+double ClipSkating(const std::vector<float>& clip, int frames, const ModelInfo& info);
+
+}  // namespace style

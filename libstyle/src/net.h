@@ -1,0 +1,96 @@
+// The network of a model kind (private to libstyle): what the trainer, checkpoints and Model call.
+// Each kind's network is one file (net_recurrent.cpp holds the paper's five, which share their
+// encoder and decoder; net_adain.cpp the temporal-code model) and one line in registry.cpp.
+//
+// Tensors are batch-first: windows x are B x T x D (normalized features). A content code is
+// B x code_size() (a temporal code is flattened), a condition is what Decode takes besides it:
+// Model1's style one-hot, a style code, or undefined.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "meta.h"
+#include "style/kinds.h"
+#include "style/options.h"
+
+namespace style::nn {
+
+struct Codes {
+  torch::Tensor code;        // the content code (SVAE: sampled in training, the mean otherwise)
+  torch::Tensor style;       // the style code (kinds with traits().style_code)
+  torch::Tensor mu, logvar;  // SVAE
+  torch::Tensor logits;      // classifier
+};
+
+// The loss terms of one batch, named as in the CSV log; total is what backward runs on. The
+// names come from the code that computes the terms (Add), so the log's columns cannot drift.
+struct Losses {
+  std::vector<std::pair<std::string, torch::Tensor>> terms;
+  torch::Tensor total;
+  // Logs `value` as `name` and adds weight * value to the total.
+  void Add(const std::string& name, const torch::Tensor& value, double weight = 1.0);
+};
+
+// Where a batch's rows sit in the global batch of a distributed step: every random draw is made
+// for all `total` rows and sliced at `offset`, so that all ranks consume their generators
+// alike and the ranks' draws together equal a single process's. total 0: the batch is whole.
+struct Shard {
+  std::int64_t offset = 0;
+  std::int64_t total = 0;
+};
+
+struct Net : torch::nn::Module {
+  Net(const ModelOptions& o, const DataShape& s) : options(o), shape(s) {}
+  ~Net() override = default;
+  const KindTraits& traits() const { return Traits(options.kind); }
+
+  // sample: draw stochastic codes with `gen` (training); otherwise their means. noise_total > 0:
+  // draw the noise for that many rows and use rows [noise_offset, noise_offset + B) (Shard).
+  virtual Codes Encode(const torch::Tensor& x, bool sample, at::Generator* gen,
+                       std::int64_t noise_offset = 0, std::int64_t noise_total = 0) = 0;
+  // B x steps x D from content codes and a condition.
+  virtual torch::Tensor Decode(const torch::Tensor& code, const torch::Tensor& condition,
+                               std::int64_t steps) = 0;
+  // The condition that reconstructs windows with their own style (from their codes).
+  virtual torch::Tensor OwnCondition(const Codes& codes, std::int64_t batch) const;
+  // The condition for style labels (B int64, -1 = none): Model1's one-hot; undefined otherwise.
+  virtual torch::Tensor LabelCondition(const torch::Tensor& labels) const;
+  // Content codes drawn from the prior, n x code_size() (generation).
+  virtual torch::Tensor PriorCodes(std::int64_t n, at::Generator& gen) const;
+  virtual std::int64_t code_size() const { return options.code; }
+  // x: B x T x D normalized; style, content: B int64 (-1 unknown). sample: training mode.
+  virtual Losses ComputeLosses(const torch::Tensor& x, const torch::Tensor& style,
+                               const torch::Tensor& content, at::Generator* gen, bool sample,
+                               Shard shard) = 0;
+
+  ModelOptions options;
+  DataShape shape;
+};
+using NetPtr = std::shared_ptr<Net>;
+
+// The network of options.kind (registry.cpp). Throws mocap::UsageError for a kind without one.
+NetPtr MakeNet(const ModelOptions& options, const DataShape& shape);
+
+// Model-holder or pointer alike (tests hold a SequenceModel, the trainer a NetPtr).
+template <typename M>
+Losses ComputeLosses(M& model, const torch::Tensor& x, const torch::Tensor& style,
+                     const torch::Tensor& content, at::Generator* gen, bool sample,
+                     Shard shard = {}) {
+  return model->ComputeLosses(x, style, content, gen, sample, shard);
+}
+// The names of the terms a network's ComputeLosses returns, in order: computed by running it
+// once on two labelled windows (no gradients, its own generator).
+std::vector<std::string> LossNames(Net& net);
+// The same for a kind and options (builds the network once).
+std::vector<std::string> LossNames(const ModelOptions& options, const DataShape& shape = {});
+
+// Partners for a transfer cycle: row i of the batch takes the style of row perm[i]. A shard
+// pairs its own rows (the ranks of its slice of one global permutation).
+torch::Tensor CyclePartners(std::int64_t batch, Shard shard, at::Generator* gen);
+
+}  // namespace style::nn

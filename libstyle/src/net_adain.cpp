@@ -1,0 +1,219 @@
+// adain (beyond the paper): a temporal content code and a style injected by adaptive instance
+// normalization, after Aberman et al. 2020 and GenMoStyle (Guo et al. 2024); our own design.
+//
+// Model2 squeezes a window into one content vector, which loses fine activity detail (raise
+// versus wave, which hand). Here the content encoder keeps time: 1-D convolutions, two of stride
+// 2, give `code` channels every 4 frames, instance-normalized over time so that the per-channel
+// statistics, which carry much of a style, are taken out. A style encoder pools convolutions
+// over the whole window into a `style_code` vector. The decoder upsamples the content code back
+// to T frames, and after each convolution replaces the feature statistics with a scale and a
+// shift computed from the style code (FiLM / AdaIN).
+//
+// Losses: reconstruction and velocity (as the paper's), each window decoded from its own content
+// code and the style code of another window of its style and another activity (so that the
+// activity has to come through the content code), a style classifier on the style code,
+// a style discriminator on the content code with a reversed gradient, a content classifier on
+// the content code (w_content_cls), and the transfer cycle (w_cycle): decode each window's
+// content with another window's style, encode again, and ask for the same content code, the
+// partner's style from the style classifier and the source's activity from the content head.
+#include <cmath>
+#include <vector>
+
+#include "mocap/error.h"
+#include "nn.h"
+
+namespace style::nn {
+namespace {
+
+namespace F = torch::nn::functional;
+
+torch::nn::Conv1d Conv(int in, int out, int k, int stride = 1) {
+  // Padding keeps the length at stride 1 (odd k) and halves it at stride 2 (k = 4).
+  const int pad = stride == 1 ? k / 2 : (k - stride) / 2;
+  return torch::nn::Conv1d(torch::nn::Conv1dOptions(in, out, k).stride(stride).padding(pad));
+}
+
+torch::Tensor Act(const torch::Tensor& x) {
+  return F::leaky_relu(x, F::LeakyReLUFuncOptions().negative_slope(0.2));
+}
+
+// Instance normalization over time (B x C x T), no affine part.
+torch::Tensor InstanceNorm(const torch::Tensor& h) {
+  const auto mean = h.mean(2, true);
+  const auto var = (h - mean).pow(2).mean(2, true);
+  return (h - mean) / torch::sqrt(var + 1e-5);
+}
+
+std::int64_t Half(std::int64_t t) { return (t + 2 - 4) / 2 + 1; }  // a stride-2 conv, k 4, pad 1
+
+// A classifier on a temporal code (B x C x T'): a convolution, then the mean over time.
+struct TemporalHeadImpl : torch::nn::Module {
+  TemporalHeadImpl(int in, int hidden, int classes) {
+    conv = register_module("conv", Conv(in, hidden, 3));
+    out = register_module("out", Linear(hidden, classes));
+  }
+  torch::Tensor forward(const torch::Tensor& c) {
+    return out->forward(Act(conv->forward(c)).mean(2));
+  }
+  torch::nn::Conv1d conv{nullptr};
+  Linear out{nullptr};
+};
+TORCH_MODULE(TemporalHead);
+
+// For each row, a row of the same style and another activity (else the same style, else itself),
+// drawn with `gen` for all rows of the global batch so that distributed ranks stay in step.
+torch::Tensor StylePeers(const torch::Tensor& style, const torch::Tensor& content, Shard shard,
+                         at::Generator* gen) {
+  const std::int64_t b = style.size(0);
+  const std::int64_t rows = shard.total > 0 ? shard.total : b;
+  const auto u = (gen ? torch::rand({rows}, *gen) : torch::rand({rows}))
+                     .slice(0, shard.offset, shard.offset + b)
+                     .contiguous();
+  const auto st = style.contiguous(), ct = content.contiguous();
+  const auto* s = st.data_ptr<std::int64_t>();
+  const auto* c = ct.data_ptr<std::int64_t>();
+  const auto* r = u.data_ptr<float>();
+  std::vector<std::int64_t> out(b);
+  std::vector<std::int64_t> other, same;
+  for (std::int64_t i = 0; i < b; ++i) {
+    other.clear();
+    same.clear();
+    for (std::int64_t j = 0; j < b; ++j) {
+      if (j == i || s[i] < 0 || s[j] != s[i]) continue;
+      same.push_back(j);
+      if (c[i] < 0 || c[j] != c[i]) other.push_back(j);
+    }
+    const auto& pick = !other.empty() ? other : same;
+    out[i] = pick.empty() ? i
+                          : pick[std::min<std::size_t>(pick.size() - 1,
+                                                       static_cast<std::size_t>(r[i] * pick.size()))];
+  }
+  return torch::tensor(out, torch::kLong);
+}
+
+struct AdainNet : Net {
+  AdainNet(const ModelOptions& o, const DataShape& s) : Net(o, s) {
+    const int h = o.hidden, d = s.dims;
+    t1 = Half(s.window);
+    t2 = Half(t1);
+    if (t2 < 1) throw mocap::UsageError("adain needs windows of at least 4 frames");
+    e0 = register_module("e0", Conv(d, h, 5));
+    e1 = register_module("e1", Conv(h, h, 4, 2));
+    e2 = register_module("e2", Conv(h, o.code, 4, 2));
+    s0 = register_module("s0", Conv(d, h, 5));
+    s1 = register_module("s1", Conv(h, h, 4, 2));
+    s2 = register_module("s2", Conv(h, h, 4, 2));
+    s_out = register_module("s_out", Linear(h, o.style_code));
+    d0 = register_module("d0", Conv(o.code, h, 3));
+    d1 = register_module("d1", Conv(h, h, 5));
+    d2 = register_module("d2", Conv(h, h, 5));
+    d_out = register_module("d_out", Conv(h, d, 5));
+    film = register_module("film", Linear(o.style_code, 6 * h));
+    c_style = register_module("c_style", Mlp(o.style_code, o.style_hidden, s.styles));
+    d_style = register_module("d_style", TemporalHead(o.code, h, s.styles));
+    if (o.w_content_cls > 0 && s.contents > 0)
+      c_content = register_module("c_content", TemporalHead(o.code, h, s.contents));
+  }
+
+  std::int64_t code_size() const override { return static_cast<std::int64_t>(options.code) * t2; }
+
+  Codes Encode(const torch::Tensor& x, bool, at::Generator*, std::int64_t, std::int64_t) override {
+    const auto xt = x.transpose(1, 2);  // B x D x T
+    auto h = Act(e0->forward(xt));
+    h = Act(InstanceNorm(e1->forward(h)));
+    Codes c;
+    c.code = InstanceNorm(e2->forward(h)).flatten(1);
+    auto g = Act(s0->forward(xt));
+    g = Act(s1->forward(g));
+    g = Act(s2->forward(g));
+    c.style = s_out->forward(g.mean(2));
+    return c;
+  }
+
+  torch::Tensor Temporal(const torch::Tensor& code) const {
+    return code.view({code.size(0), options.code, t2});
+  }
+
+  torch::Tensor Decode(const torch::Tensor& code, const torch::Tensor& style,
+                       std::int64_t steps) override {
+    const auto p = film->forward(style).chunk(6, 1);
+    auto mod = [&](const torch::Tensor& h, int i) {
+      return Act(InstanceNorm(h) * (1 + p[2 * i].unsqueeze(2)) + p[2 * i + 1].unsqueeze(2));
+    };
+    auto up = [](const torch::Tensor& h, std::int64_t t) {
+      return F::interpolate(h, F::InterpolateFuncOptions()
+                                   .size(std::vector<std::int64_t>{t})
+                                   .mode(torch::kLinear)
+                                   .align_corners(false));
+    };
+    auto h = mod(d0->forward(Temporal(code)), 0);
+    h = mod(d1->forward(up(h, t1)), 1);
+    h = mod(d2->forward(up(h, steps)), 2);
+    return d_out->forward(h).transpose(1, 2);
+  }
+
+  torch::Tensor OwnCondition(const Codes& c, std::int64_t) const override { return c.style; }
+
+  torch::Tensor PriorCodes(std::int64_t, at::Generator&) const override {
+    throw mocap::UsageError("adain has no prior over content codes: it transfers, not generates");
+  }
+
+  Losses ComputeLosses(const torch::Tensor& x, const torch::Tensor& style,
+                       const torch::Tensor& content, at::Generator* gen, bool,
+                       Shard shard) override {
+    const auto& o = options;
+    Losses l;
+    const auto codes = Encode(x, false, gen, 0, 0);
+    // Each window is rebuilt from its own content code and the style code of a peer: another
+    // window of the same style and, where the batch has one, another activity. The style code
+    // can then carry only what windows of one style share, and the activity must come through
+    // the content code, which is what a transfer keeps.
+    const auto peers = StylePeers(style, content, shard, gen);
+    const auto r = Decode(codes.code, codes.style.index_select(0, peers), x.size(1));
+    const auto steps = x.size(1);
+    const auto dr = r.slice(1, 1, steps) - r.slice(1, 0, steps - 1);
+    const auto dx = x.slice(1, 1, steps) - x.slice(1, 0, steps - 1);
+    l.Add("rec", (r - x).pow(2).mean(), o.w_rec);
+    l.Add("vel", (dr - dx).pow(2).mean(), o.w_rec * o.w_velocity);
+    l.Add("c_style", LabelledCrossEntropy(c_style->forward(codes.style), style), o.w_style_cls);
+    // The discriminator reads the style from the content code at full rate; the encoder gets
+    // the reversed gradient, scaled by w_style_adv.
+    l.Add("d_style",
+          LabelledCrossEntropy(d_style->forward(GradReverse(Temporal(codes.code), o.w_style_adv)),
+                               style));
+    if (c_content)
+      l.Add("c_content", LabelledCrossEntropy(c_content->forward(Temporal(codes.code)), content),
+            o.w_content_cls);
+    if (o.w_cycle > 0) {
+      const auto perm = CyclePartners(x.size(0), shard, gen);
+      const auto y = Decode(codes.code, codes.style.index_select(0, perm), steps);
+      const auto again = Encode(y, false, gen, 0, 0);
+      l.Add("cycle",
+            (again.code - codes.code.detach()).pow(2).mean() +
+                LabelledCrossEntropy(c_style->forward(again.style), style.index_select(0, perm)),
+            o.w_cycle);
+      if (c_content)
+        l.Add("cycle_content",
+              LabelledCrossEntropy(c_content->forward(Temporal(again.code)), content),
+              o.w_content_cls);
+    }
+    return l;
+  }
+
+  std::int64_t t1 = 0, t2 = 0;  // lengths after the first and second stride-2 convolution
+  torch::nn::Conv1d e0{nullptr}, e1{nullptr}, e2{nullptr};  // content encoder
+  torch::nn::Conv1d s0{nullptr}, s1{nullptr}, s2{nullptr};  // style encoder
+  Linear s_out{nullptr};
+  torch::nn::Conv1d d0{nullptr}, d1{nullptr}, d2{nullptr}, d_out{nullptr};  // decoder
+  Linear film{nullptr};  // style code -> scale and shift of the three decoder stages
+  Mlp c_style{nullptr};
+  TemporalHead d_style{nullptr}, c_content{nullptr};
+};
+
+}  // namespace
+
+NetPtr MakeAdainNet(const ModelOptions& options, const DataShape& shape) {
+  return std::make_shared<AdainNet>(options, shape);
+}
+
+}  // namespace style::nn

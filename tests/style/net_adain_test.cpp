@@ -1,0 +1,152 @@
+// The adain network (libstyle/src/net_adain.cpp): shapes of its temporal code, what its losses
+// are called, that training lowers them, that the style code changes the decode, and a
+// save/load round trip through the checkpoint format.
+#include <ATen/CPUGeneratorImpl.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "checkpoint.h"
+#include "mocap/error.h"
+#include "net.h"
+#include "support/test_support.h"
+
+namespace {
+
+using style::ModelKind;
+
+style::ModelOptions Tiny() {
+  style::ModelOptions o;
+  o.kind = ModelKind::kAdain;
+  o.hidden = 16;
+  o.code = 4;
+  o.style_code = 3;
+  o.style_hidden = {8};
+  o.w_cycle = 1;
+  o.w_content_cls = 1;
+  o.w_velocity = 1;
+  return o;
+}
+
+style::DataShape Shape(int window = 12) {
+  style::DataShape s;
+  s.dims = 5;
+  s.window = window;
+  s.styles = 3;
+  s.contents = 2;
+  return s;
+}
+
+void Batch(torch::Tensor* x, torch::Tensor* style, torch::Tensor* content, int T = 12) {
+  const int n = 12, D = 5;
+  *x = torch::zeros({n, T, D});
+  std::vector<std::int64_t> s, c;
+  for (int i = 0; i < n; ++i) {
+    s.push_back(i % 3);
+    c.push_back((i / 3) % 2);
+    for (int t = 0; t < T; ++t)
+      for (int j = 0; j < D; ++j)
+        (*x)[i][t][j] = std::sin(0.3 * (1 + i % 3) * t + j + 1.1 * ((i / 3) % 2));
+  }
+  *style = torch::tensor(s);
+  *content = torch::tensor(c);
+}
+
+TEST(Adain, ATemporalCodeEveryFourFramesAndAStyleVector) {
+  for (int window : {12, 13, 60}) {
+    SCOPED_TRACE(window);
+    auto net = style::nn::MakeNet(Tiny(), Shape(window));
+    const auto x = torch::randn({2, window, 5});
+    const auto c = net->Encode(x, false, nullptr);
+    const std::int64_t t2 = ((window - 2) / 2 + 1 - 2) / 2 + 1;  // two stride-2 convolutions
+    EXPECT_EQ(net->code_size(), 4 * t2);
+    EXPECT_EQ(c.code.sizes(), (std::vector<std::int64_t>{2, 4 * t2}));
+    EXPECT_EQ(c.style.sizes(), (std::vector<std::int64_t>{2, 3}));
+    EXPECT_EQ(net->Decode(c.code, c.style, window).sizes(),
+              (std::vector<std::int64_t>{2, window, 5}));
+    // Instance-normalized over time: every channel of the code has mean 0.
+    const auto per = c.code.view({2, 4, t2});
+    if (t2 > 1) {
+      EXPECT_LT(per.mean(2).abs().max().item<double>(), 1e-4);
+    }
+  }
+  auto net = style::nn::MakeNet(Tiny(), Shape());
+  EXPECT_FALSE(net->traits().generates);
+  auto gen = at::make_generator<at::CPUGeneratorImpl>(1);
+  EXPECT_THROW(net->PriorCodes(2, gen), mocap::UsageError);
+}
+
+TEST(Adain, LossNamesComeFromTheLossesAndTrainingLowersThem) {
+  torch::manual_seed(5);
+  auto net = style::nn::MakeNet(Tiny(), Shape());
+  EXPECT_EQ(style::nn::LossNames(*net),
+            (std::vector<std::string>{"rec", "vel", "c_style", "d_style", "c_content", "cycle",
+                                      "cycle_content"}));
+  torch::Tensor x, s, c;
+  Batch(&x, &s, &c);
+  torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(5e-3));
+  auto gen = at::make_generator<at::CPUGeneratorImpl>(2);
+  double first_rec = 0, last_rec = 0, first_cls = 0, last_cls = 0;
+  for (int step = 0; step < 250; ++step) {
+    auto l = style::nn::ComputeLosses(net, x, s, c, &gen, true);
+    ASSERT_EQ(l.terms.size(), 7u);
+    opt.zero_grad();
+    l.total.backward();
+    opt.step();
+    const double rec = l.terms[0].second.item<double>();
+    const double cls = l.terms[2].second.item<double>();
+    if (step == 0) first_rec = rec, first_cls = cls;
+    last_rec = rec;
+    last_cls = cls;
+  }
+  EXPECT_LT(last_rec, first_rec / 4) << first_rec << " -> " << last_rec;
+  EXPECT_LT(last_cls, first_cls / 4) << first_cls << " -> " << last_cls;
+  // Every parameter that a loss reaches got a gradient.
+  for (const auto& p : net->named_parameters()) {
+    SCOPED_TRACE(p.key());
+    ASSERT_TRUE(p.value().grad().defined());
+  }
+  // The decode depends on the style code: another window's style gives another output.
+  torch::NoGradGuard g;
+  net->eval();
+  const auto codes = net->Encode(x, false, nullptr);
+  const auto own = net->Decode(codes.code, codes.style, 12);
+  const auto other = net->Decode(codes.code, codes.style.roll(1, 0), 12);
+  EXPECT_GT((own - other).abs().mean().item<double>(), 1e-3);
+}
+
+TEST(Adain, CheckpointRoundTripGivesIdenticalOutputs) {
+  torch::manual_seed(13);
+  style::RunMeta meta;
+  meta.model = Tiny();
+  meta.shape = Shape();
+  meta.layout = "test";
+  meta.style_names = {"a", "b", "c"};
+  meta.content_names = {"x", "y"};
+  meta.normalizer.a.assign(5, 0.0f);
+  meta.normalizer.b.assign(5, 1.0f);
+  meta.transfer.mode = "residual";
+  meta.transfer.strength = 0.75;
+  meta.transfer.chosen = true;
+  auto net = style::nn::MakeNet(meta.model, meta.shape);
+  auto opt = style::MakeOptimizer(*net, 1e-3);
+  auto gen = at::make_generator<at::CPUGeneratorImpl>(3);
+  const auto path = mocap_test::TempDir("adain_ckpt") + "/c.pt";
+  style::SaveCheckpoint(path, meta, *net, opt.get(), &gen, {});
+  auto ck = style::LoadCheckpoint(path, true);
+  EXPECT_EQ(ck.meta.model.kind, ModelKind::kAdain);
+  EXPECT_EQ(ck.meta.transfer.mode, "residual");
+  EXPECT_DOUBLE_EQ(ck.meta.transfer.strength, 0.75);
+  EXPECT_TRUE(ck.meta.transfer.chosen);
+  net->eval();
+  ck.model->eval();
+  torch::NoGradGuard g;
+  const auto x = torch::randn({3, 12, 5});
+  const auto a = net->Encode(x, false, nullptr), b = ck.model->Encode(x, false, nullptr);
+  EXPECT_TRUE(torch::equal(a.code, b.code));
+  EXPECT_TRUE(torch::equal(a.style, b.style));
+  EXPECT_TRUE(
+      torch::equal(net->Decode(a.code, a.style, 12), ck.model->Decode(b.code, b.style, 12)));
+}
+
+}  // namespace
