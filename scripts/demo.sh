@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # The main job, end to end (README's first command): installs what is missing, builds, then
 #   synthesize labelled sample motion (or take --data DIR, your own BVH folder)
-#   -> 70-number feature windows -> train a small Model2 and a style classifier
+#   -> 70-number feature windows -> train style and content classifiers and a small adain model
 #   -> transfer a sad walk into a proud one (and two more pairs) -> BVH + GLB
 #   -> PNG filmstrips (content | style | result) -> the style and content classifiers' verdicts.
 # Usage: scripts/demo.sh [--data DIR] [--out DIR] [--minutes M | --steps N] [--no-build] [--mocap BIN]
-#   --minutes: training budget of Model2 (default 1.5; the classifier gets a third of it).
-#   --steps: train Model2 for exactly N steps instead (the classifier N/3): same result on
+#   --minutes: training budget of the model (default 1.5; each classifier gets a third of it).
+#   --steps: train the model for exactly N steps instead (each classifier N/3): same result on
 #            any machine, for tests.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -58,10 +58,12 @@ step "train the style classifier"
 step "train the content classifier"
 "$mocap" train --model classifier --target content --data "$out/windows" -o "$out/runs/content-clf" \
   --batch 64 --epochs 40 "${clf_limit[@]}" --seed 1 --threads 1 --quiet
-step "train Model2 ($what)"
-"$mocap" train --model model2 --data "$out/windows" -o "$out/runs/model2" \
-  --batch 32 --lr 0.003 --hidden 64 --code 16 --style-dim 3 --w-style-adv 0.1 --w-cycle 1 --patience 0 \
-  --epochs 1000 "${m2_limit[@]}" --seed 1 --threads 1 --quiet
+step "train adain, the transfer model ($what)"
+# The transfer preset (the default): it also chooses the run's transfer mode and strength on the
+# validation split, which `mocap transfer` then uses.
+"$mocap" train --model adain --data "$out/windows" -o "$out/runs/adain" \
+  --batch 32 --lr 0.003 --hidden 64 --patience 0 \
+  --epochs 1000 "${m2_limit[@]}" --seed 1 --threads 2 --quiet
 
 # Pairs: (content clip, style clip, target style) from the test split of the windows folder.
 pairs=$(python3 - "$out/windows/manifest.json" <<'PY'
@@ -103,7 +105,7 @@ while read -r content style target; do
   [ -n "$content" ] || continue
   cpath=$(find "$data" -name "$content" -print -quit); spath=$(find "$data" -name "$style" -print -quit)
   name="${content%.bvh}__to__${target}"
-  "$mocap" transfer "$out/runs/model2" --content "$cpath" --style "$spath" -o "$out/out/$name.bvh" --quiet
+  "$mocap" transfer "$out/runs/adain" --content "$cpath" --style "$spath" -o "$out/out/$name.bvh" --quiet
   "$mocap" convert "$out/out/$name.bvh" "$out/out/$name.glb" --quiet
   "$mocap" render "$cpath" "$spath" "$out/out/$name.bvh" -o "$out/out/$name.png" --frames 6 \
     --label content --label "style ($target)" --label result --quiet
@@ -120,7 +122,7 @@ cat <<EOF_OUT
 outputs (in $out):
   samples/ or your data   input BVH clips
   windows/                feature windows (.npy + manifest.json; numpy.load reads them)
-  runs/model2/            Model2 checkpoint, log.csv, loss.png
+  runs/adain/             the transfer model: checkpoint, log.csv, loss.png
   runs/style-clf/         style classifier checkpoint, log.csv, loss.png
   runs/content-clf/       content classifier (does the result still walk, run, wave?)
   out/*.bvh, out/*.glb    transferred motion as BVH and glTF (open the .glb in any viewer)

@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # End-to-end test of the main job (scripts/demo.sh) on the synthetic samples, with a fixed
 # number of training steps: every output exists and parses (BVH re-read by `mocap info`, GLB
-# checked by the Khronos validator where it is installed, PNG signature), and the style
-# classifier reads the sad walk made proud as proud.
+# checked by the Khronos validator where it is installed, PNG signature), and for every pair
+# the style classifier reads the result as the target style and the content classifier as the
+# content clip's own activity.
 # Usage: demo_check.sh MOCAP_BINARY OUT_DIR [STEPS]
 set -euo pipefail
-mocap=$1; out=$2; steps=${3:-1600}
+mocap=$1; out=$2; steps=${3:-600}
 here=$(cd "$(dirname "$0")/.." && pwd)
 rm -rf "$out"
 bash "$here/scripts/demo.sh" --mocap "$mocap" --out "$out" --steps "$steps" > "$out.log" 2>&1 || {
@@ -29,6 +30,13 @@ else
 fi
 walk=("$out"/out/synth_walk_sad_*__to__proud.bvh)
 ((${#walk[@]} == 1)) || fail "no sad walk transferred to proud"
-"$mocap" classify "$out/runs/style-clf" "${walk[0]}" --expect proud ||
-  fail "the style classifier does not read the sad walk made proud as proud"
+for b in "${bvh[@]}"; do
+  name=$(basename "$b" .bvh)                       # synth_walk_sad_003__to__proud
+  target=${name##*__to__}
+  content=$(echo "${name%%__to__*}" | sed -E 's/^synth_(.*)_[^_]+_[^_]+$/\1/')
+  "$mocap" classify "$out/runs/style-clf" "$b" --expect "$target" ||
+    fail "the style classifier does not read $name as $target"
+  "$mocap" classify "$out/runs/content-clf" "$b" --expect "$content" ||
+    fail "the content classifier does not read $name as $content (the activity was lost)"
+done
 echo "demo end to end: ok"

@@ -1,4 +1,5 @@
 // mocap train --model KIND --data WINDOWS_DIR -o RUN_DIR : train a sequence model (libstyle).
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -8,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <thread>
 
 #include "command.h"
 #include "mocap/error.h"
@@ -135,7 +137,11 @@ int RunTrain(TrainCli& o, const Common& common) {
     if (o.epochs > 0) o.t.epochs = o.epochs;
     if (o.budget >= 0) o.t.time_budget_min = o.budget;
     if (o.max_steps >= 0) o.t.max_steps = o.max_steps;
-    o.t.threads = common.threads > 0 ? common.threads : 1;
+    o.t.threads =
+        common.threads > 0
+            ? common.threads
+            : std::max(1, std::min<int>(style::Traits(o.m.kind).train_threads,
+                                        static_cast<int>(std::thread::hardware_concurrency())));
     hooks.init_from = o.init;
     r = style::Train(o.data, run, o.m, o.t, hooks);
   }
@@ -233,7 +239,8 @@ const Registrar reg(kTrainCommand.order, [](CLI::App& app, Common& common) {
   train_field(&style::TrainOptions::lr, sub->add_option("--lr", o->t.lr, "Adam learning rate"));
   sub->add_option("--seed", o->t.seed, "random seed")->capture_default_str();
   sub->add_option("--threads", common.threads,
-                  "torch intra-op threads (default 1, the fastest here)");
+                  "torch intra-op threads (default: the kind's fastest, 1 for the LSTM kinds, 2 "
+                  "for adain)");
   sub->add_option("--cell", o->cell, "lstm or gru")->capture_default_str();
   model_field(&style::ModelOptions::layers,
               sub->add_option("--layers", o->m.layers, "recurrent layers"));

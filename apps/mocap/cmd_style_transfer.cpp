@@ -27,7 +27,7 @@ namespace fs = std::filesystem;
 struct TransferCli {
   std::string run, content, style, out, content_style;
   int hop = 0;
-  bool no_pin = false, residual = false, decode = false;
+  bool no_pin = false, residual = false, decode = false, no_stance_root = false;
   double strength = 1.0;
   bool strength_given = false;
 };
@@ -58,6 +58,7 @@ int RunTransfer(const TransferCli& o, const Common& common) {
   if (o.residual) to.residual = true;
   if (o.decode) to.residual = false;
   if (o.strength_given) to.strength = o.strength;
+  to.stance_root = !o.no_stance_root;
   if ((to.residual || to.strength != 1.0) && info.traits.style_label) {
     if (o.content_style.empty())
       throw mocap::UsageError(
@@ -84,6 +85,7 @@ int RunTransfer(const TransferCli& o, const Common& common) {
     mocap::FeatureOptions fo;
     fo.layout = fc.layout;
     fo.pin_feet = !o.no_pin;
+    fo.pin_max_correction = mocap::kModelPinReach;
     const auto motion = mocap::FeaturesToMotion(fc, fo);
     const auto sk = mocap::TargetSkeleton(mocap::LayoutTarget(fc.layout));
     if (EndsWith(o.out, ".glb") || EndsWith(o.out, ".gltf")) {
@@ -144,6 +146,9 @@ const Registrar reg(kTransferCommand.order, [](CLI::App& app, Common& common) {
   sub->add_option("--content-style", o->content_style,
                   "Model1 with --residual or --strength: the content clip's own style name");
   sub->add_flag("--no-pin", o->no_pin, "do not pin feet on contact frames");
+  sub->add_flag("--no-stance-root", o->no_stance_root,
+                "positions70: keep the decoder's root velocity instead of rebuilding it from the "
+                "feet in contact");
   sub->add_flag("--json", common.json, "print a JSON report");
   sub->add_flag("-q,--quiet", common.quiet, "print nothing");
   sub->footer(

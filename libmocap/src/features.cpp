@@ -419,31 +419,105 @@ SkatingReport FootSkating(const Skeleton& skel, const Motion& m, const SkatingOp
   return r;
 }
 
-void RootFromStance(float* x, int n, double fps) {
+namespace {
+constexpr double kDefaultGround[4] = {0.08, 0.03, 0.08, 0.03};
+double ContactWeight(double c) { return std::clamp((c - 0.3) / 0.4, 0.0, 1.0); }
+}  // namespace
+
+std::array<double, 4> StanceHeights(const float* x, int n) {
+  using namespace mocap21;
+  const int joints[4] = {LeftFoot, LeftToes, RightFoot, RightToes};
+  std::array<double, 4> out;
+  for (int k = 0; k < 4; ++k) {
+    std::vector<double> h;
+    for (int f = 0; f < n; ++f) {
+      const float* row = x + static_cast<std::ptrdiff_t>(f) * 70;
+      if (row[positions70::kContactsBegin + k] > 0.5f) h.push_back(row[3 * joints[k] + 1]);
+    }
+    if (h.empty()) {
+      out[k] = kDefaultGround[k];
+      continue;
+    }
+    std::nth_element(h.begin(), h.begin() + h.size() / 2, h.end());
+    out[k] = h[h.size() / 2];
+  }
+  return out;
+}
+
+void RootFromStance(float* x, int n, double fps, const double* ground) {
   using namespace mocap21;
   constexpr int kDims = 70, kVel = positions70::kRootVelX, kTurn = positions70::kTurn,
                 kContact = positions70::kContactsBegin;
   if (n < 2) return;
   if (!(fps > 0)) throw UsageError("RootFromStance: fps must be positive");
+  const double* g = ground ? ground : kDefaultGround;
   const int joints[4] = {LeftFoot, LeftToes, RightFoot, RightToes};
+  // Heights first (they do not change the horizontal velocity below).
+  std::vector<double> shift(n, 0.0);
+  std::vector<int> known;
+  for (int f = 0; f < n; ++f) {
+    const float* a = x + static_cast<std::ptrdiff_t>(f) * kDims;
+    double w_sum = 0, dy = 0;
+    for (int k = 0; k < 4; ++k) {
+      const double w = ContactWeight(a[kContact + k]);
+      dy += w * (g[k] - a[3 * joints[k] + 1]);
+      w_sum += w;
+    }
+    if (w_sum >= 0.5) {
+      shift[f] = dy / w_sum;
+      known.push_back(f);
+    }
+  }
+  if (!known.empty()) {
+    for (int f = 0; f < known.front(); ++f) shift[f] = shift[known.front()];
+    for (int f = known.back() + 1; f < n; ++f) shift[f] = shift[known.back()];
+    for (std::size_t i = 0; i + 1 < known.size(); ++i) {
+      const int a = known[i], b = known[i + 1];
+      for (int f = a + 1; f < b; ++f)
+        shift[f] = shift[a] + (shift[b] - shift[a]) * (f - a) / static_cast<double>(b - a);
+    }
+    std::vector<double> smooth(n);
+    for (int f = 0; f < n; ++f) {
+      double s = 0;
+      int m = 0;
+      for (int d = -2; d <= 2; ++d)
+        if (f + d >= 0 && f + d < n) s += shift[f + d], ++m;
+      smooth[f] = s / m;
+    }
+    for (int f = 0; f < n; ++f) {
+      float* a = x + static_cast<std::ptrdiff_t>(f) * kDims;
+      for (int j = 0; j < kCount; ++j) a[3 * j + 1] += static_cast<float>(smooth[f]);
+    }
+  }
+  // Stance velocities and their weights, then a 5-frame weighted mean: a decoder's foot
+  // positions jitter a little from frame to frame, and the root should not.
+  std::vector<double> sx(n, 0.0), sz(n, 0.0), sw(n, 0.0);
   for (int f = 0; f + 1 < n; ++f) {
-    float* a = x + static_cast<std::ptrdiff_t>(f) * kDims;
+    const float* a = x + static_cast<std::ptrdiff_t>(f) * kDims;
     const float* b = a + kDims;
     const double dh = a[kTurn] / fps, c = std::cos(dh), s = std::sin(dh);
-    double vx = 0, vz = 0, w_sum = 0;
     for (int k = 0; k < 4; ++k) {
-      const double contact = std::min(a[kContact + k], b[kContact + k]);
-      const double w = std::clamp((contact - 0.3) / 0.4, 0.0, 1.0);
+      const double w = ContactWeight(std::min(a[kContact + k], b[kContact + k]));
       if (w <= 0) continue;
       const int j = 3 * joints[k];
       const Vector3d turned = TurnY(c, s, Vector3d(b[j], b[j + 1], b[j + 2]));  // R(dh) l_{f+1}
-      const double bx = turned.x(), bz = turned.z();
-      vx += w * (a[j] - bx) * fps;
-      vz += w * (a[j + 2] - bz) * fps;
-      w_sum += w;
+      sx[f] += w * (a[j] - turned.x()) * fps;
+      sz[f] += w * (a[j + 2] - turned.z()) * fps;
+      sw[f] += w;
     }
-    if (w_sum <= 0) continue;
-    const double share = std::min(1.0, w_sum);
+  }
+  for (int f = 0; f + 1 < n; ++f) {
+    if (sw[f] <= 0) continue;
+    double vx = 0, vz = 0, w_sum = 0;
+    for (int d = -2; d <= 2; ++d) {
+      const int h = f + d;
+      if (h < 0 || h + 1 >= n) continue;
+      vx += sx[h];
+      vz += sz[h];
+      w_sum += sw[h];
+    }
+    float* a = x + static_cast<std::ptrdiff_t>(f) * kDims;
+    const double share = std::min(1.0, sw[f]);
     a[kVel] = static_cast<float>(share * vx / w_sum + (1 - share) * a[kVel]);
     a[kVel + 1] = static_cast<float>(share * vz / w_sum + (1 - share) * a[kVel + 1]);
   }

@@ -85,8 +85,8 @@ torch::Tensor StylePeers(const torch::Tensor& style, const torch::Tensor& conten
     }
     const auto& pick = !other.empty() ? other : same;
     out[i] = pick.empty() ? i
-                          : pick[std::min<std::size_t>(pick.size() - 1,
-                                                       static_cast<std::size_t>(r[i] * pick.size()))];
+                          : pick[std::min<std::size_t>(
+                                pick.size() - 1, static_cast<std::size_t>(r[i] * pick.size()))];
   }
   return torch::tensor(out, torch::kLong);
 }

@@ -63,24 +63,7 @@ void ApplyPreset(const std::string& preset, ModelOptions* m, TrainOptions* t) {
   }
   if (preset != "transfer")
     throw mocap::UsageError("unknown preset '" + preset + "' (expected transfer or paper)");
-  if (m->kind == ModelKind::kModel2) {
-    // RESULTS.md steps 2 and 5 to 8 in one run: the cycle, a 16-dim content code, a stronger
-    // style adversary, the content head, the residual cycle and a late learning-rate drop.
-    m->code = 16;
-    m->w_style_adv = 0.1;
-    m->w_cycle = 1;
-    m->w_content_cls = 1;
-    m->cycle_residual = true;
-  } else if (m->kind == ModelKind::kAdain) {
-    m->hidden = 128;
-    m->code = 32;
-    m->style_code = 16;
-    m->w_velocity = 50;
-    m->w_style_adv = 0.3;
-    m->w_style_cls = 1;
-    m->w_cycle = 1;
-    m->w_content_cls = 1;
-  }
+  if (traits.transfer_preset) traits.transfer_preset(m);
   if (traits.transfers()) {
     t->lr_late = 0.3;
     t->lr_late_at = 0.6;

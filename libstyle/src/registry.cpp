@@ -20,6 +20,28 @@ bool ClassifierContent(const ModelOptions& o) { return o.target == "content"; }
 bool Model2Content(const ModelOptions& o) { return o.w_content_adv > 0 || o.w_content_cls > 0; }
 bool AdainContent(const ModelOptions& o) { return o.w_content_cls > 0; }
 
+// RESULTS.md steps 2 and 5 to 8 in one run: the cycle, a 16-dim content code, a stronger
+// style adversary, the content head and the residual cycle (the late learning-rate drop and
+// the transfer selection are the preset's training part, options.cpp).
+void Model2Transfer(ModelOptions* m) {
+  m->code = 16;
+  m->w_style_adv = 0.1;
+  m->w_cycle = 1;
+  m->w_content_cls = 1;
+  m->cycle_residual = true;
+}
+
+void AdainTransfer(ModelOptions* m) {
+  m->hidden = 128;
+  m->code = 32;
+  m->style_code = 16;
+  m->w_velocity = 50;
+  m->w_style_adv = 0.3;
+  m->w_style_cls = 1;
+  m->w_cycle = 1;
+  m->w_content_cls = 1;
+}
+
 nn::NetPtr MakeRecurrent(const ModelOptions& o, const DataShape& s) {
   return std::make_shared<nn::SequenceModelImpl>(o, s);
 }
@@ -57,13 +79,16 @@ const std::vector<Entry>& Entries() {
     m2.generates = m2.style_code = m2.paper = true;
     m2.needs_style = Always;
     m2.needs_content = Model2Content;
+    m2.transfer_preset = Model2Transfer;
     e.push_back({m2, MakeRecurrent});
     auto adain = Make(ModelKind::kAdain, "adain",
                       "beyond the paper: a content code every 4 frames, style by AdaIN "
                       "(docs/models.md)");
     adain.style_code = true;
+    adain.train_threads = 2;
     adain.needs_style = Always;
     adain.needs_content = AdainContent;
+    adain.transfer_preset = AdainTransfer;
     e.push_back({adain, nn::MakeAdainNet});
     auto clf = Make(ModelKind::kClassifier, "classifier",
                     "a recurrent classifier of style or content (--target)");

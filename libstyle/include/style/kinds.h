@@ -22,9 +22,14 @@ struct KindTraits {
   bool style_label = false;  // the decoder is conditioned on a style label (Model1)
   bool fits_code_gaussian = false;  // the codebook keeps a Gaussian fit of the codes (SVAE)
   bool paper = false;               // one of the paper's models (docs/spec.md)
+  // Torch threads that train it fastest on a 2-core machine, the CLI's default (measured,
+  // docs/scaling.md): 1 for the fused-LSTM kinds, 2 for the convolutional adain.
+  int train_threads = 1;
   // Labels the kind needs in the training windows with these options.
   bool (*needs_style)(const ModelOptions&) = nullptr;
   bool (*needs_content)(const ModelOptions&) = nullptr;
+  // The kind's part of the transfer preset (style::ApplyPreset), or null.
+  void (*transfer_preset)(ModelOptions*) = nullptr;
 
   bool transfers() const { return style_code || style_label; }
 };
