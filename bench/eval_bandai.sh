@@ -60,7 +60,9 @@ train() {  # name, minutes, then train flags
   rm -rf "$OUT/runs/$name"
   mkdir -p "$OUT/runs"
   echo "eval_bandai: training $name ($minutes min) at $(date +%T)" >&2
-  "$MOCAP" train --data "$OUT/windows" -o "$OUT/runs/$name" --time-budget "$minutes" \
+  # --preset paper: the paper's settings, and the flags below on top of them (the default
+  # preset, transfer, is the project's recipe: bench/transfer_bandai.sh).
+  "$MOCAP" train --preset paper --data "$OUT/windows" -o "$OUT/runs/$name" --time-budget "$minutes" \
     --epochs 100000 --seed "$SEED" --threads "$THREADS" --json "$@" > "$OUT/runs/$name.json"
 }
 train style-clf "$CLF_BUDGET" --model classifier --target style
@@ -91,7 +93,7 @@ two_ranks() {  # log name, then train flags: the same command on ranks 1 and 0
   local name=$1 pids=() rank p; shift
   port=$(( port + 1 ))
   for rank in 1 0; do
-    "$MOCAP" train "$@" --threads 1 -q --json --distributed --rank "$rank" --world-size 2 \
+    "$MOCAP" train --preset paper "$@" --threads 1 -q --json --distributed --rank "$rank" --world-size 2 \
       --master-port "$port" > "$R/$name-rank$rank.json" &
     pids+=($!)
   done

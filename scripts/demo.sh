@@ -47,10 +47,13 @@ step "feature windows (positions70, ${window} frames, stride ${stride}, 30 fps)"
 "$mocap" windows "$data" -o "$out/windows" --window "$window" --stride "$stride" --fps 30 --seed 1
 
 if ((steps > 0)); then
+  # A fixed step count on one thread: the same weights on any machine.
   clf_limit=(--max-steps $((steps / 3))); m2_limit=(--max-steps "$steps"); what="$steps steps"
+  threads=1
 else
   clf_limit=(--time-budget "$(awk -v m="$minutes" 'BEGIN { printf "%.2f", m / 3 }')")
   m2_limit=(--time-budget "$minutes"); what="$minutes min"
+  threads=2  # adain trains 1.5x faster on both cores (docs/scaling.md)
 fi
 step "train the style classifier"
 "$mocap" train --model classifier --target style --data "$out/windows" -o "$out/runs/style-clf" \
@@ -63,7 +66,7 @@ step "train adain, the transfer model ($what)"
 # validation split, which `mocap transfer` then uses.
 "$mocap" train --model adain --data "$out/windows" -o "$out/runs/adain" \
   --batch 32 --lr 0.003 --hidden 64 --patience 0 \
-  --epochs 1000 "${m2_limit[@]}" --seed 1 --threads 2 --quiet
+  --epochs 1000 "${m2_limit[@]}" --seed 1 --threads "$threads" --quiet
 
 # Pairs: (content clip, style clip, target style) from the test split of the windows folder.
 pairs=$(python3 - "$out/windows/manifest.json" <<'PY'

@@ -6,7 +6,7 @@
 # content clip's own activity.
 # Usage: demo_check.sh MOCAP_BINARY OUT_DIR [STEPS]
 set -euo pipefail
-mocap=$1; out=$2; steps=${3:-600}
+mocap=$1; out=$2; steps=${3:-800}
 here=$(cd "$(dirname "$0")/.." && pwd)
 rm -rf "$out"
 bash "$here/scripts/demo.sh" --mocap "$mocap" --out "$out" --steps "$steps" > "$out.log" 2>&1 || {

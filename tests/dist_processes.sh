@@ -12,7 +12,7 @@ fail() { echo "FAIL: $*"; exit 1; }
 "$mocap" synth -o "$work/clips" --takes 2 --frames 40 --contents walk wave --styles proud sad -q
 "$mocap" windows "$work/clips" -o "$work/windows" --window 20 --stride 5 -q
 port() { echo $(( 20000 + (RANDOM * 7 + $$) % 40000 )); }
-common=(--model model2 --data "$work/windows" --hidden 24 --code 8 --style-dim 2 --batch 10 --seed 3)
+common=(--model model2 --preset paper --data "$work/windows" --hidden 24 --code 8 --style-dim 2 --batch 10 --seed 3)
 
 # 1. Equal weights, single writer, same losses as one process.
 p=$(port)

@@ -74,6 +74,9 @@ const Registrar reg(kEvalCommand.order, [](CLI::App& app, Common& common) {
   sub->add_option("--strength", o->e.strength,
                   "share of the style change the transfers apply (1 = the model's)")
       ->capture_default_str();
+  sub->add_flag("--run-transfer", o->e.run_transfer,
+                "window rows use each run's stored transfer mode and strength (what `mocap "
+                "transfer RUN` does) instead of the decode at --strength");
   sub->add_option("--clip-pairs", o->e.clip_pairs,
                   "whole-clip pairs transferred through TransferClip and judged on the whole clip "
                   "(0 = none)")

@@ -420,75 +420,16 @@ SkatingReport FootSkating(const Skeleton& skel, const Motion& m, const SkatingOp
 }
 
 namespace {
-constexpr double kDefaultGround[4] = {0.08, 0.03, 0.08, 0.03};
 double ContactWeight(double c) { return std::clamp((c - 0.3) / 0.4, 0.0, 1.0); }
 }  // namespace
 
-std::array<double, 4> StanceHeights(const float* x, int n) {
-  using namespace mocap21;
-  const int joints[4] = {LeftFoot, LeftToes, RightFoot, RightToes};
-  std::array<double, 4> out;
-  for (int k = 0; k < 4; ++k) {
-    std::vector<double> h;
-    for (int f = 0; f < n; ++f) {
-      const float* row = x + static_cast<std::ptrdiff_t>(f) * 70;
-      if (row[positions70::kContactsBegin + k] > 0.5f) h.push_back(row[3 * joints[k] + 1]);
-    }
-    if (h.empty()) {
-      out[k] = kDefaultGround[k];
-      continue;
-    }
-    std::nth_element(h.begin(), h.begin() + h.size() / 2, h.end());
-    out[k] = h[h.size() / 2];
-  }
-  return out;
-}
-
-void RootFromStance(float* x, int n, double fps, const double* ground) {
+void RootFromStance(float* x, int n, double fps) {
   using namespace mocap21;
   constexpr int kDims = 70, kVel = positions70::kRootVelX, kTurn = positions70::kTurn,
                 kContact = positions70::kContactsBegin;
   if (n < 2) return;
   if (!(fps > 0)) throw UsageError("RootFromStance: fps must be positive");
-  const double* g = ground ? ground : kDefaultGround;
   const int joints[4] = {LeftFoot, LeftToes, RightFoot, RightToes};
-  // Heights first (they do not change the horizontal velocity below).
-  std::vector<double> shift(n, 0.0);
-  std::vector<int> known;
-  for (int f = 0; f < n; ++f) {
-    const float* a = x + static_cast<std::ptrdiff_t>(f) * kDims;
-    double w_sum = 0, dy = 0;
-    for (int k = 0; k < 4; ++k) {
-      const double w = ContactWeight(a[kContact + k]);
-      dy += w * (g[k] - a[3 * joints[k] + 1]);
-      w_sum += w;
-    }
-    if (w_sum >= 0.5) {
-      shift[f] = dy / w_sum;
-      known.push_back(f);
-    }
-  }
-  if (!known.empty()) {
-    for (int f = 0; f < known.front(); ++f) shift[f] = shift[known.front()];
-    for (int f = known.back() + 1; f < n; ++f) shift[f] = shift[known.back()];
-    for (std::size_t i = 0; i + 1 < known.size(); ++i) {
-      const int a = known[i], b = known[i + 1];
-      for (int f = a + 1; f < b; ++f)
-        shift[f] = shift[a] + (shift[b] - shift[a]) * (f - a) / static_cast<double>(b - a);
-    }
-    std::vector<double> smooth(n);
-    for (int f = 0; f < n; ++f) {
-      double s = 0;
-      int m = 0;
-      for (int d = -2; d <= 2; ++d)
-        if (f + d >= 0 && f + d < n) s += shift[f + d], ++m;
-      smooth[f] = s / m;
-    }
-    for (int f = 0; f < n; ++f) {
-      float* a = x + static_cast<std::ptrdiff_t>(f) * kDims;
-      for (int j = 0; j < kCount; ++j) a[3 * j + 1] += static_cast<float>(smooth[f]);
-    }
-  }
   // Stance velocities and their weights, then a 5-frame weighted mean: a decoder's foot
   // positions jitter a little from frame to frame, and the root should not.
   std::vector<double> sx(n, 0.0), sz(n, 0.0), sw(n, 0.0);

@@ -90,8 +90,12 @@ int ClassifyClip(const Model& classifier, const std::vector<float>& clip, int fr
   return best;
 }
 
-double ClipSkating(const std::vector<float>& clip, int frames, const ModelInfo& info) {
-  if (info.layout != "positions70" || info.dims != 70) return NAN;
+std::vector<float> WrittenClip(const std::vector<float>& clip, int frames, const ModelInfo& info,
+                               double* skating) {
+  if (info.layout != "positions70" || info.dims != 70) {
+    if (skating) *skating = NAN;
+    return clip;
+  }
   const auto layout = mocap::Layout::Positions70;
   mocap::FeatureClip fc;
   fc.layout = layout;
@@ -107,7 +111,14 @@ double ClipSkating(const std::vector<float>& clip, int frames, const ModelInfo& 
   fo.pin_max_correction = mocap::kModelPinReach;
   const auto motion = mocap::FeaturesToMotion(fc, fo);
   const auto sk = mocap::TargetSkeleton(mocap::LayoutTarget(layout));
-  return mocap::FootSkating(sk, motion).share();
+  if (skating) *skating = mocap::FootSkating(sk, motion).share();
+  // The written motion read back as features, as `mocap classify OUT.bvh` would.
+  const auto back = mocap::ExtractFeatureClip(sk, motion, fo);
+  std::vector<float> out(static_cast<std::size_t>(frames) * info.dims);
+  for (int f = 0; f < frames; ++f)
+    for (int d = 0; d < info.dims; ++d)
+      out[static_cast<std::size_t>(f) * info.dims + d] = back.frames(f, d);
+  return out;
 }
 
 ClipEvaluation EvaluateClips(const Model& model, const std::vector<SplitClip>& clips,
@@ -157,18 +168,25 @@ ClipEvaluation EvaluateClips(const Model& model, const std::vector<SplitClip>& c
     pair_to.content_style = c.style;
     const auto y = TransferClip(model, c.values, c.frames, s.values, s.frames,
                                 info.traits.style_code ? -1 : s.style, pair_to);
+    // Judged as written: decoded to the skeleton with the feet pinned (the BVH `mocap
+    // transfer` writes), skating measured there, and read back as features.
+    double skate = NAN;
+    const auto written = WrittenClip(y, c.frames, info, &skate);
     std::vector<float> ps, pc;
-    r.predicted_style = ClassifyClip(style_clf, y, c.frames, &ps);
-    r.predicted_content = ClassifyClip(content_clf, y, c.frames, &pc);
+    r.predicted_style = ClassifyClip(style_clf, written, c.frames, &ps);
+    r.predicted_content = ClassifyClip(content_clf, written, c.frames, &pc);
     r.p_target_style = ps[r.target_style];
     r.p_content = pc[r.content];
     r.style_hit = r.predicted_style == r.target_style;
     r.content_kept = r.predicted_content == r.content;
     auto it = skate_cache.find(c.index);
-    if (it == skate_cache.end())
-      it = skate_cache.emplace(c.index, ClipSkating(c.values, c.frames, info)).first;
+    if (it == skate_cache.end()) {
+      double own = NAN;
+      WrittenClip(c.values, c.frames, info, &own);
+      it = skate_cache.emplace(c.index, own).first;
+    }
     r.skate_content = it->second;
-    r.skate_result = ClipSkating(y, c.frames, info);
+    r.skate_result = skate;
     hits += r.style_hit;
     kept += r.content_kept;
     both += r.style_hit && r.content_kept;

@@ -34,8 +34,11 @@ ClipEvaluation EvaluateClips(const Model& model, const std::vector<SplitClip>& c
                              const Model& style_classifier, const Model& content_classifier,
                              const EvalOptions& options);
 
-// Foot skating of a clip of positions70 features written as BVH would be (decoded, feet
-// pinned); NaN for other layouts.
-double ClipSkating(const std::vector<float>& clip, int frames, const ModelInfo& info);
+// A clip of positions70 features as `mocap transfer` writes it (decoded to mocap21 with the feet
+// pinned at the model pin reach) and read back as features, which is what a classifier of the
+// written BVH sees; `skating` gets its foot skating (mocap::FootSkating). Other layouts: the
+// clip itself and NaN.
+std::vector<float> WrittenClip(const std::vector<float>& clip, int frames, const ModelInfo& info,
+                               double* skating);
 
 }  // namespace style

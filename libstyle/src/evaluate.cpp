@@ -401,17 +401,25 @@ Evaluation Evaluate(const WindowsData& data, const std::vector<std::string>& run
       me.clips = EvaluateClips(model, clips, style_clf, content_clf, options);
     }
     // Model2's own decode is the reconstruction; Model1's the decode with the window's label.
+    // The plain row: the decode at options.strength, or, with run_transfer, the run's own
+    // stored mode and strength (what `mocap transfer RUN` does).
+    const bool run_residual = options.run_transfer && info.transfer.mode == "residual";
+    const double strength = options.run_transfer ? info.transfer.strength : options.strength;
+    me.strength = strength;
     std::vector<float> own;
-    if (options.residual || options.strength != 1.0)
+    if (options.residual || strength != 1.0 || run_residual)
       own = info.traits.style_label ? model1_to(test.style) : rec;
-    score(me, options.strength != 1.0 ? ResidualTransfer(own, transferred, own, options.strength)
-                                      : transferred);
-    if (options.residual) {
+    me.residual = run_residual;
+    score(me, run_residual      ? ResidualTransfer(test.windows, transferred, own, strength)
+              : strength != 1.0 ? ResidualTransfer(own, transferred, own, strength)
+                                : transferred);
+    if (options.residual && !run_residual) {
       // The same pairs, transferred as x + strength * (d(c, s_partner) - d(c, s_own)).
       ModelEvaluation mr = me;
       mr.name += "+residual";
       mr.residual = true;
-      score(mr, ResidualTransfer(test.windows, transferred, own, options.strength));
+      mr.clips = ClipEvaluation{};
+      score(mr, ResidualTransfer(test.windows, transferred, own, strength));
       ev.models.push_back(std::move(me));
       ev.models.push_back(std::move(mr));
     } else {
@@ -462,7 +470,10 @@ std::string EvaluationJson(const Evaluation& e) {
     o["g2t"] = Num(m.distances.g2t);
     o["t2g"] = Num(m.distances.t2g);
     o["generated_set"] = m.transfers ? "transferred test windows" : "prior samples";
-    if (m.transfers) o["transfer"] = m.residual ? "residual" : "decode";
+    if (m.transfers) {
+      o["transfer"] = m.residual ? "residual" : "decode";
+      o["transfer_strength"] = m.strength;
+    }
     o["style_accuracy_true"] = Num(e.style_true.accuracy);
     o["style_accuracy_transfer"] = Num(m.style_accuracy_transfer);
     o["content_accuracy_true"] = Num(e.content_true.accuracy);

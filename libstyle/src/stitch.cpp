@@ -112,12 +112,8 @@ std::vector<float> TransferClip(const Model& model, const std::vector<float>& co
     out = ResidualTransfer(o.residual ? content : own, out, own, o.strength);
   }
   auto clip = BlendWindows(out, n, content_frames, info.dims, info.window, hop);
-  if (o.stance_root && info.layout == "positions70" && info.dims == 70) {
-    // The content clip's own feet say where the floor is.
-    const auto ground = mocap::StanceHeights(content_clip.data(), content_frames);
-    mocap::RootFromStance(clip.data(), content_frames, info.fps > 0 ? info.fps : 30.0,
-                          ground.data());
-  }
+  if (o.stance_root && info.layout == "positions70" && info.dims == 70)
+    mocap::RootFromStance(clip.data(), content_frames, info.fps > 0 ? info.fps : 30.0);
   return clip;
 }
 

@@ -25,7 +25,6 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <array>
 #include <string>
 #include <string_view>
 
@@ -173,24 +172,19 @@ RoundTripReport RoundTrip(const Skeleton& source, const Motion& motion,
 double FootSlidingCm(const Skeleton& mocap21_skeleton, const Motion& motion,
                      const Eigen::MatrixXf& contacts);
 
-// positions70 (beyond the paper): the feet a model says are planted made to carry the body.
-// 1. Root velocity (columns 63, 64): for each foot joint (LeftFoot, LeftToes, RightFoot,
-//    RightToes) in contact on frames f and f+1, the velocity that keeps it fixed is
-//    (l_f - R(turn_f / fps) l_{f+1}) * fps (x and z; l: its root-frame position, R about +Y).
-//    Each joint weighs clamp((c - 0.3) / 0.4, 0, 1), c the smaller of its two contact values
-//    (columns 66..69); their weighted mean replaces the frame's own velocity by the share
-//    min(1, sum of weights), so frames without contact keep theirs.
-// 2. Height: on frames with contact weight of at least 0.5, the body is moved up or down so
-//    that the joints in contact stand at their ground heights (`ground`: the heights of
-//    LeftFoot, LeftToes, RightFoot, RightToes on contact; null: 0.08, 0.03, 0.08, 0.03 m);
-//    between such frames the shift is interpolated, before the first and after the last it is
-//    held, and it is smoothed over 5 frames. A flight phase keeps its own rise and fall.
+// positions70 (beyond the paper): the root velocity (columns 63, 64) rebuilt from the feet a
+// model says are planted. For each foot joint (LeftFoot, LeftToes, RightFoot, RightToes) in
+// contact on frames f and f+1, the velocity that keeps it fixed is
+// (l_f - R(turn_f / fps) l_{f+1}) * fps (x and z; l: its root-frame position, R about +Y). Each
+// joint weighs clamp((c - 0.3) / 0.4, 0, 1), c the smaller of its two contact values (columns
+// 66..69); the weighted mean over the joints and 5 frames (a decoder's feet jitter a little,
+// the root should not) replaces the frame's own velocity by the share min(1, the frame's
+// weight), so frames without contact keep theirs. The last frame repeats the one before.
 // `frames` is n x 70 row-major in physical units (metres, m/s, rad/s). A decoder's root speed
-// and height need not match its steps; this makes planted feet stay planted and on the floor.
-void RootFromStance(float* frames, int n, double fps, const double* ground = nullptr);
-// The ground heights RootFromStance wants, measured on a clip's own contact frames (the median
-// height of each foot joint where its flag is set; the defaults where it never is).
-std::array<double, 4> StanceHeights(const float* frames, int n);
+// need not match its steps; this makes the feet carry the body. (Moving the body so that the
+// planted feet touch the floor was tried as well: it raised skating on the demo's transfers,
+// 0.327 against 0.298, and is not done.)
+void RootFromStance(float* frames, int n, double fps);
 
 // Foot skating judged from the motion alone, without contact flags (a model's flags are its
 // own output, and the decoder pins the feet where they are set): a foot joint (LeftFoot,

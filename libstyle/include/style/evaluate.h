@@ -42,11 +42,12 @@ namespace style {
 // style clip of another style, drawn with the seed; every other pair (the even ones) also has
 // another activity. Each pair goes through TransferClip, the function `mocap transfer` calls,
 // with the run's stored mode and strength unless EvalOptions says otherwise; Model1 transfers to
-// the style clip's label. A clip (true or transferred) is judged by the classifiers on its
-// windows every T/2 frames: the class of the highest mean probability. Foot skating
-// (mocap::FootSkating, 5 cm / 0.75 m/s) is measured on the motion written as BVH (positions70
-// decoded with the feet pinned, as `mocap transfer` writes it), for the result and for the
-// content clip through the same writer.
+// the style clip's label. A result is judged as written: positions70 decoded to the skeleton
+// with the feet pinned (the BVH `mocap transfer` writes) and read back as features; a clip is
+// judged by the classifiers on its windows every T/2 frames: the class of the highest mean
+// probability (the true clips, the reference, as they are). Foot skating (mocap::FootSkating,
+// 5 cm / 0.75 m/s) is measured on the written motion, for the result and for the content clip
+// through the same writer.
 struct ClipPairResult {
   int content_clip = 0, style_clip = 0;  // indices into the manifest's "clips"
   std::string content_file, style_file;
@@ -85,6 +86,10 @@ struct EvalOptions {
   // The share of the style change the transfers apply (ClipTransferOptions::strength): plain
   // rows own + strength * (transfer - own), residual rows x + strength * (transfer - own).
   double strength = 1.0;
+  // The plain rows use each run's stored transfer mode and strength (ModelInfo::transfer)
+  // instead of the decode at `strength`; with `residual` no second row is added for a run
+  // whose stored mode is already the residual.
+  bool run_transfer = false;
   // What the likelihood's windows are generated from: "model" (each model's own: SVAE's fitted
   // Gaussian, N(0, I) for the others, as the paper) or "fitted" (a Gaussian fitted to the
   // training split's content codes for every model, Model::FitCodeGaussian).
@@ -110,6 +115,7 @@ struct ModelEvaluation {
   GenerationDistances distances;          // Table 1b
   bool transfers = false;                 // Model1 / Model2
   bool residual = false;                  // transfer scores are the residual transfer's
+  double strength = 1.0;                  // the strength the transfer scores used
   ClassificationReport style_transfer;    // style classifier on transferred windows vs target
   ClassificationReport content_transfer;  // content classifier on transferred windows
   double style_accuracy_transfer = NAN;   // style_transfer.accuracy, NaN without transfer
