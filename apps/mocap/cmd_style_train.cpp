@@ -118,7 +118,8 @@ int RunTrain(TrainCli& o, const Common& common) {
     ro.data_dir = o.data;
     r = style::Resume(run, ro, hooks);
   } else {
-    if (o.model.empty()) throw mocap::UsageError("--model is required (or --resume RUN_DIR)");
+    // The product's transfer model (docs/RESULTS.md: it beats Model2 at the same budget).
+    if (o.model.empty()) o.model = "adain";
     if (o.data.empty() || o.out.empty()) throw mocap::UsageError("--data and -o are required");
     o.m.kind = style::ParseModelKind(o.model);
     o.m.cell = style::ParseCellType(o.cell);
@@ -217,7 +218,7 @@ const Registrar reg(kTrainCommand.order, [](CLI::App& app, Common& common) {
     return opt;
   };
   auto* sub = app.add_subcommand(kTrainCommand.name, kTrainCommand.summary);
-  sub->add_option("--model", o->model, style::KindList());
+  sub->add_option("--model", o->model, style::KindList() + " (default adain, the transfer model)");
   sub->add_option("--preset", o->preset,
                   "defaults for the kind: transfer (the best transfer recipe; docs/models.md) or "
                   "paper (the paper's settings, for its tables); flags given override it")
