@@ -12,18 +12,12 @@
 #include "mocap/io.h"
 #include "mocap/npy.h"
 #include "mocap/retarget.h"
+#include "splitmix.h"
 
 namespace style {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::uint64_t Mix(std::uint64_t& state) {
-  std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
 
 const WindowSplit& SplitOf(const WindowsData& d, const std::string& split) {
   if (split == "train") return d.train;
@@ -141,7 +135,7 @@ ClipEvaluation EvaluateClips(const Model& model, const std::vector<SplitClip>& c
   std::vector<int> order(clips.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
   for (std::size_t i = order.size() - 1; i > 0; --i)
-    std::swap(order[i], order[Mix(state) % (i + 1)]);
+    std::swap(order[i], order[SplitMix(state) % (i + 1)]);
   std::map<int, double> skate_cache;  // content clip -> its own skating
   double hits = 0, kept = 0, both = 0, sk_c = 0, sk_r = 0;
   int sk_n = 0;
@@ -155,7 +149,7 @@ ClipEvaluation EvaluateClips(const Model& model, const std::vector<SplitClip>& c
     }
     if (other_style.empty()) continue;
     if (k % 2 == 1 || cands.empty()) cands = other_style;
-    const auto& s = clips[cands[Mix(state) % cands.size()]];
+    const auto& s = clips[cands[SplitMix(state) % cands.size()]];
     ClipPairResult r;
     r.content_clip = c.index;
     r.style_clip = s.index;

@@ -11,19 +11,13 @@
 #include "clip_eval.h"
 #include "mocap/error.h"
 #include "mocap/io.h"
+#include "splitmix.h"
 #include "style/model.h"
 
 namespace style {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::uint64_t SplitMix(std::uint64_t& state) {
-  std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
 
 // Labelled windows of a split, in physical units.
 struct Set {
@@ -324,25 +318,6 @@ Evaluation Evaluate(const WindowsData& data, const std::vector<std::string>& run
       me.parzen.width = me.parzen.mean = me.parzen.stddev = NAN;
     }
 
-    // Model1 transfers to labels: grouped by label.
-    auto model1_to = [&](const std::vector<int>& labels) {
-      std::vector<float> out(test.windows.size());
-      for (int s = 0; s < styles; ++s) {
-        std::vector<float> in;
-        std::vector<std::int64_t> idx;
-        for (std::int64_t i = 0; i < test.count; ++i)
-          if (labels[i] == s) {
-            idx.push_back(i);
-            in.insert(in.end(), test.windows.begin() + i * fv, test.windows.begin() + (i + 1) * fv);
-          }
-        if (idx.empty()) continue;
-        const auto y = model.TransferToStyle(in, s);
-        for (std::size_t k = 0; k < idx.size(); ++k)
-          std::copy(y.begin() + k * fv, y.begin() + (k + 1) * fv, out.begin() + idx[k] * fv);
-      }
-      return out;
-    };
-
     // Transfer.
     std::vector<float> transferred;
     std::vector<int> target(test.count);
@@ -358,7 +333,7 @@ Evaluation Evaluate(const WindowsData& data, const std::vector<std::string>& run
                     code.begin() + i * sc);
         transferred = model.TransferToCode(test.windows, code);
       } else {
-        transferred = model1_to(target);
+        transferred = model.TransferToStyles(test.windows, target);
       }
     }
 
@@ -408,7 +383,7 @@ Evaluation Evaluate(const WindowsData& data, const std::vector<std::string>& run
     me.strength = strength;
     std::vector<float> own;
     if (options.residual || strength != 1.0 || run_residual)
-      own = info.traits.style_label ? model1_to(test.style) : rec;
+      own = info.traits.style_label ? model.OwnDecode(test.windows, test.style) : rec;
     me.residual = run_residual;
     score(me, run_residual      ? ResidualTransfer(test.windows, transferred, own, strength)
               : strength != 1.0 ? ResidualTransfer(own, transferred, own, strength)

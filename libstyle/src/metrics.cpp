@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "mocap/error.h"
+#include "splitmix.h"
 
 namespace style {
 namespace {
@@ -718,12 +719,7 @@ namespace {
 class SplitMix64 {
  public:
   explicit SplitMix64(std::uint64_t seed) : state_(seed) {}
-  std::uint64_t Next() {
-    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
+  std::uint64_t Next() { return SplitMix(state_); }
   // Uniform in [0, n): reject the lowest 2^64 mod n values, then reduce.
   std::uint64_t Below(std::uint64_t n) {
     const std::uint64_t threshold = (0 - n) % n;

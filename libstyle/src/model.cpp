@@ -207,15 +207,18 @@ std::vector<float> Model::TransferToStyle(const std::vector<float>& windows, int
   return impl_->FromTensor(r);
 }
 
-std::vector<float> Model::OwnDecode(const std::vector<float>& windows,
-                                    const std::vector<int>& styles) const {
-  impl_->Require(impl_->traits().transfers(), "an own-style decode");
-  if (!impl_->traits().style_label) return Reconstruct(windows);
+std::vector<float> Model::TransferToStyles(const std::vector<float>& windows,
+                                           const std::vector<int>& styles) const {
   const std::size_t per = static_cast<std::size_t>(impl_->info.window) * impl_->info.dims;
   if (styles.size() * per != windows.size())
-    throw mocap::UsageError("an own-style decode needs one style label per window");
+    throw mocap::UsageError("a transfer to per-window styles needs one style label per window");
+  const int count = static_cast<int>(impl_->info.style_names.size());
+  for (int s : styles)
+    if (s < 0 || s >= count)
+      throw mocap::UsageError("a transfer to per-window styles needs every window's style");
+  // Grouped by label: one TransferToStyle per style present.
   std::vector<float> out(windows.size());
-  for (int s = 0; s < static_cast<int>(impl_->info.style_names.size()); ++s) {
+  for (int s = 0; s < count; ++s) {
     std::vector<float> in;
     std::vector<std::size_t> idx;
     for (std::size_t i = 0; i < styles.size(); ++i)
@@ -228,9 +231,14 @@ std::vector<float> Model::OwnDecode(const std::vector<float>& windows,
     for (std::size_t k = 0; k < idx.size(); ++k)
       std::copy(y.begin() + k * per, y.begin() + (k + 1) * per, out.begin() + idx[k] * per);
   }
-  for (int s : styles)
-    if (s < 0) throw mocap::UsageError("an own-style decode of Model1 needs every window's style");
   return out;
+}
+
+std::vector<float> Model::OwnDecode(const std::vector<float>& windows,
+                                    const std::vector<int>& styles) const {
+  impl_->Require(impl_->traits().transfers(), "an own-style decode");
+  if (!impl_->traits().style_label) return Reconstruct(windows);
+  return TransferToStyles(windows, styles);
 }
 
 std::vector<int> Model::Classify(const std::vector<float>& windows,

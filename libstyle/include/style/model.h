@@ -63,6 +63,10 @@ class Model {
                                     const std::vector<float>& style_code) const;
   // Model1, or a style-code kind with the training mean style code of that style.
   std::vector<float> TransferToStyle(const std::vector<float>& windows, int style) const;
+  // Window i transferred to style label styles[i] (one label per window, each in range;
+  // grouped by label, so each style is decoded once). Throws mocap::UsageError otherwise.
+  std::vector<float> TransferToStyles(const std::vector<float>& windows,
+                                      const std::vector<int>& styles) const;
   // Each window decoded with its own style: the reconstruction for a style-code kind; Model1
   // decodes with each window's label (`styles`, one per window). What a residual transfer or a
   // strength below 1 subtracts.
