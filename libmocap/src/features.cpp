@@ -237,7 +237,12 @@ Motion DecodeFeatures(const Eigen::MatrixXf& frames, double fps, const FeatureOp
   for (int f = 0; f < nf; ++f) {
     const double c = std::cos(h), s = std::sin(h);
     for (int j = 0; j < kCount; ++j) {
-      const Vector3d local(frames(f, 3 * j), frames(f, 3 * j + 1), frames(f, 3 * j + 2));
+      // The root frame stands under the Hips, so their x and z are 0 by definition: a model's
+      // value there is noise (the channels' std is 1 in the statistics, so training barely
+      // sees it) and would tilt the pelvis, spine and legs when the bones are fitted.
+      const bool under = j == Hips;
+      const Vector3d local(under ? 0.0 : frames(f, 3 * j), frames(f, 3 * j + 1),
+                           under ? 0.0 : frames(f, 3 * j + 2));
       pos[static_cast<std::size_t>(f) * kCount + j] = TurnY(c, s, local) + Vector3d(rx, 0, rz);
     }
     const Vector3d v = TurnY(

@@ -7,6 +7,7 @@
 
 #include "checkpoint.h"
 #include "mocap/error.h"
+#include "mocap/features.h"
 #include "style/model.h"
 
 namespace style {
@@ -28,7 +29,15 @@ struct Model::Impl {
   std::vector<float> FromTensor(const torch::Tensor& t) const {
     const auto c = t.contiguous();
     std::vector<float> out(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
-    info.normalizer.Denormalize(out.data(), static_cast<std::int64_t>(out.size()) / info.dims);
+    const std::int64_t frames = static_cast<std::int64_t>(out.size()) / info.dims;
+    info.normalizer.Denormalize(out.data(), frames);
+    // positions70 defines the Hips' x and z in the root frame as 0; the statistics give those
+    // constant channels a std of 1, so a network's output there is noise of about 0.1 m.
+    if (info.layout == "positions70" && info.dims == mocap::kFeatureDims)
+      for (std::int64_t f = 0; f < frames; ++f) {
+        out[static_cast<std::size_t>(f) * info.dims + 0] = 0.0f;
+        out[static_cast<std::size_t>(f) * info.dims + 2] = 0.0f;
+      }
     return out;
   }
   const KindTraits& traits() const { return info.traits; }

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "mocap/bvh.h"
@@ -100,6 +102,34 @@ TEST(Features, Positions70RoundTripOnBandaiClips) {
     EXPECT_LE(r.slide_after_cm, r.slide_before_cm);
     EXPECT_GT(r.contact_frames, 0);
   }
+}
+
+TEST(Features, DecodeTakesTheHipsUnderTheRootFrame) {
+  // A model's output holds noise in the Hips' x and z (constant 0 in data, std 1 in the
+  // statistics). Decoding must read them as the 0 they are by definition: the written body
+  // stays the captured one, instead of a pelvis and legs bent towards the noise.
+  MOCAP_REQUIRE_DATA(mocap_test::BandaiDir(), "Bandai-Namco clips");
+  mocap::Skeleton s;
+  mocap::Motion m;
+  mocap::ToSkeletonMotion(
+      mocap::ReadBvhFile(mocap_test::BandaiDir() + "/dataset-2_walk_normal_001.bvh"), &s, &m);
+  const mocap::PipelineOptions po;
+  const auto input = mocap::ToCanonical(s, m, po);
+  const auto sk = mocap::Mocap21Skeleton();
+  auto clip = mocap::ExtractFeatureClip(sk, input);
+  mocap::FeatureOptions fo;
+  fo.pin_feet = false;
+  const auto truth = mocap::ForwardKinematics(sk, input);
+  for (int f = 0; f < clip.frames.rows(); ++f) {
+    clip.frames(f, 0) = 0.12f * static_cast<float>(std::sin(0.3 * f));
+    clip.frames(f, 2) = 0.15f;
+  }
+  const auto noisy = mocap::ForwardKinematics(sk, mocap::DecodeFeatureClip(clip, fo));
+  double worst = 0;
+  for (int f = 0; f < input.num_frames; ++f)
+    for (int j = 0; j < sk.num_joints(); ++j)
+      worst = std::max(worst, (truth.position(f, j) - noisy.position(f, j)).norm());
+  EXPECT_LT(worst, 0.02) << "metres from the captured clip";
 }
 
 TEST(Features, Euler70RoundTripIsFloatPrecision) {

@@ -330,6 +330,63 @@ TEST(Model, GenerateTransferClassify) {
   EXPECT_EQ(probs.size(), 4u);
 }
 
+// positions70 holds the Hips' x and z at 0 by definition; the statistics give those constant
+// channels a std of 1, so a network's raw output there is noise. Every model output (windows,
+// clips, transfers) comes back with them at 0, and the Hips height as the network says.
+TEST(Model, Positions70OutputsKeepTheHipsUnderTheRootFrame) {
+  constexpr int T = 8, D = 70, N = 12;
+  const auto dir = mocap_test::TempDir("style_data_p70");
+  std::vector<float> mean(D, 0.0f), sd(D, 1.0f);
+  for (const char* split : {"train", "val"}) {
+    fs::create_directories(dir + "/" + split);
+    std::vector<float> w(static_cast<std::size_t>(N) * T * D, 0.0f);
+    std::vector<std::int32_t> labels(2 * N), prov(2 * N, 0);
+    for (int i = 0; i < N; ++i) {
+      labels[2 * i] = i % 2;
+      labels[2 * i + 1] = (i / 2) % 3;
+      prov[2 * i] = i;
+      for (int t = 0; t < T; ++t)
+        for (int d = 3; d < 66; ++d)  // joints but the Hips' x and z, root speeds and turn
+          w[(static_cast<std::size_t>(i) * T + t) * D + d] =
+              static_cast<float>(std::sin(0.3 * t + 0.2 * d + i));
+    }
+    mocap::WriteNpy(dir + "/" + split + "/windows.npy", mocap::NpyType::Float32, {N, T, D},
+                    w.data());
+    mocap::WriteNpy(dir + "/" + split + "/labels.npy", mocap::NpyType::Int32, {N, 2},
+                    labels.data());
+    mocap::WriteNpy(dir + "/" + split + "/provenance.npy", mocap::NpyType::Int32, {N, 2},
+                    prov.data());
+  }
+  nlohmann::json m = {{"format", "mocap-windows"},
+                      {"version", 1},
+                      {"layout", "positions70"},
+                      {"layout_version", 1},
+                      {"fps", 30.0},
+                      {"window", T},
+                      {"stride", 4},
+                      {"dims", D},
+                      {"seed", 1}};
+  m["labels"] = {{"content", {"walk", "run"}}, {"style", {"calm", "happy", "angry"}}};
+  m["clips"] = nlohmann::json::array();
+  m["counts"] = {{"train", N}, {"val", N}, {"test", 0}};
+  m["stats"] = {{"kind", "standard"}, {"mean", mean}, {"std", sd}};
+  mocap::WriteFileAtomic(dir + "/manifest.json", m.dump());
+  const auto run = mocap_test::TempDir("style_run_p70");
+  style::Train(dir, run, Tiny(ModelKind::kModel2), Quick(1));
+  const auto model = style::Model::Load(run);
+  const auto data = style::LoadWindows(dir);
+  const auto rec = model.Reconstruct(data.val.windows);
+  const auto gen = model.Generate(2, 1, 5);
+  bool height_moves = false;
+  for (const auto* out : {&rec, &gen})
+    for (std::size_t f = 0; f < out->size() / D; ++f) {
+      EXPECT_EQ((*out)[f * D + 0], 0.0f);
+      EXPECT_EQ((*out)[f * D + 2], 0.0f);
+      height_moves = height_moves || (*out)[f * D + 1] != 0.0f;
+    }
+  EXPECT_TRUE(height_moves) << "only the Hips' x and z are defined as 0";
+}
+
 TEST(Model, ResidualTransferKeepsWhatTheStyleDoesNotChange) {
   // By hand: x + (transferred - own).
   EXPECT_EQ(style::ResidualTransfer({1, 2, 3}, {10, 20, 30}, {9, 18, 33}),

@@ -19,7 +19,8 @@
 // Min-max or mean/std normalization is not applied here (windows.h owns statistics).
 //
 // Decoding positions70: integrate heading and root from FeatureClip::start (origin facing +Z
-// by default), place the joints, fit mocap21 rotations with bone lengths fixed (ik.h), then
+// by default), place the joints (the Hips' x and z in the root frame are taken as 0, what they
+// are by definition, whatever the frames hold), fit mocap21 rotations with bone lengths fixed (ik.h), then
 // pin feet where the contact flags are set (optional). Decoding euler70: angles are the local
 // rotations; the root path is integrated from root_extra.
 #pragma once
