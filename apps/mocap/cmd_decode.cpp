@@ -152,7 +152,8 @@ int RunDecode(const DecodeCli& o, const Common& common) {
     j["slide_after_cm"] = report.slide_after_cm;
     j["ik_mean_cm"] = report.ik_mean_cm;
     j["ik_worst_cm"] = report.ik_worst_cm;
-    std::cout << j.dump(2) << "\n";
+    // With `-o -` the BVH is standard output, so the report goes to standard error.
+    (o.out == "-" ? std::cerr : std::cout) << j.dump(2) << "\n";
   } else if (!common.quiet) {
     std::cerr << "wrote " << o.out << ": " << frames << " frames at " << fps << " fps ("
               << LayoutName(layout) << ", " << from << "); foot sliding " << report.slide_before_cm
@@ -175,7 +176,9 @@ const Registrar reg(41, [](CLI::App& app, Common& common) {
   sub->add_option("--layout", o->layout, "layout when there is no manifest (default positions70)");
   sub->add_option("--fps", o->fps, "frame rate when there is no manifest (default 30)");
   sub->add_flag("--no-pin", o->no_pin, "do not pin feet on contact frames");
-  sub->add_flag("--json", common.json, "print a JSON report");
+  sub->add_flag("--json", common.json,
+                "print a JSON report (on standard error when -o - writes the BVH to standard "
+                "output)");
   sub->add_flag("-q,--quiet", common.quiet, "print nothing");
   sub->footer(
       "Examples:\n"

@@ -33,6 +33,12 @@ int RunClassify(const ClassifyCli& o, const Common& common) {
                             " run, not a classifier (train one with --model classifier)");
   const auto& names = info.options.target == "content" ? info.content_names : info.style_names;
   const int classes = static_cast<int>(names.size());
+  if (!o.expect.empty() && std::find(names.begin(), names.end(), o.expect) == names.end()) {
+    std::string known;
+    for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+    throw mocap::UsageError("--expect '" + o.expect + "' is not a label of " + o.run + " (" +
+                            known + ")");
+  }
   const int hop = o.hop > 0 ? o.hop : std::max(1, info.window / 2);
   nlohmann::ordered_json report = nlohmann::ordered_json::array();
   bool all_expected = true;
@@ -48,7 +54,15 @@ int RunClassify(const ClassifyCli& o, const Common& common) {
       for (int c = 0; c < classes; ++c)
         mean[c] += probs[static_cast<std::size_t>(w) * classes + c] / count;
     const int best = static_cast<int>(std::max_element(mean.begin(), mean.end()) - mean.begin());
-    if (!o.expect.empty() && names[best] != o.expect) all_expected = false;
+    if (!o.expect.empty() && names[best] != o.expect) {
+      all_expected = false;
+      // A failed expectation is an error: said on standard error, --quiet or not.
+      std::ostringstream why;
+      why << "classify: " << file << ": expected '" << o.expect << "', got '" << names[best]
+          << "' (" << std::fixed << std::setprecision(2) << mean[best] << " against "
+          << mean[std::find(names.begin(), names.end(), o.expect) - names.begin()] << ")\n";
+      std::cerr << why.str();
+    }
     nlohmann::ordered_json j;
     j["file"] = file;
     j["label"] = names[best];

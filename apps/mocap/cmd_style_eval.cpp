@@ -32,7 +32,7 @@ int RunEval(EvalCli& o, const Common& common) {
   if (!o.out.empty()) files = style::WriteEvaluation(o.out, ev);
   if (common.json) {
     std::cout << style::EvaluationJson(ev);
-  } else {
+  } else if (!common.quiet) {
     std::cout << style::EvaluationTable(ev);
   }
   if (!common.quiet && !files.empty())
@@ -89,7 +89,8 @@ const Registrar reg(kEvalCommand.order, [](CLI::App& app, Common& common) {
                   "whole-clip strength (default: the run's)");
   sub->add_option("--threads", common.threads, "threads (default: all cores for the metrics)");
   sub->add_flag("--json", common.json, "print eval.json on standard output instead of the table");
-  sub->add_flag("-q,--quiet", common.quiet, "no progress on standard error");
+  sub->add_flag("-q,--quiet", common.quiet,
+                "print nothing but --json (no table, no progress; the files of -o are written)");
   sub->footer(
       "Example:\n"
       "  mocap eval runs/svae runs/saae runs/model1 runs/model2-5 --data win/ \\\n"

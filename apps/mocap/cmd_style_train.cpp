@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
@@ -10,6 +11,8 @@
 #include <sstream>
 #include <string>
 #include <thread>
+
+#include <unistd.h>
 
 #include "command.h"
 #include "mocap/error.h"
@@ -58,36 +61,53 @@ std::string Clock(double s) {
   return buf;
 }
 
+// Progress on standard error. On a terminal, one line redrawn in place; otherwise (a log
+// file, a pipe) plain lines without carriage returns or escape codes: the validation of each
+// epoch and a step line every 30 seconds.
+std::string Number(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
+
 class Bar {
  public:
-  explicit Bar(bool quiet) : quiet_(quiet) {}
+  explicit Bar(bool quiet) : quiet_(quiet), tty_(::isatty(2) != 0) {}
   void operator()(const style::Progress& p) {
     if (quiet_) return;
     const auto now = std::chrono::steady_clock::now();
     std::ostringstream s;
     s.precision(4);
+    const char* redraw = tty_ ? "\r" : "";
+    const char* clear = tty_ ? "\033[K" : "";
     if (p.validation) {
-      s << "\repoch " << p.epoch + 1 << "/" << p.epochs << " validation:";
+      s << redraw << "epoch " << p.epoch + 1 << "/" << p.epochs << " validation:";
       for (const auto& [k, v] : p.losses) s << " " << k << " " << v;
-      std::cerr << s.str() << "\033[K\n";
+      std::cerr << s.str() << clear << "\n";
       return;
     }
-    if (p.step_in_epoch != p.steps_per_epoch && now - last_ < std::chrono::milliseconds(200))
+    const auto every = tty_ ? std::chrono::milliseconds(200) : std::chrono::milliseconds(30000);
+    if (last_.time_since_epoch().count() == 0) last_ = now;  // the first line after `every`
+    if ((tty_ && p.step_in_epoch == p.steps_per_epoch) || now - last_ >= every) {
+      last_ = now;
+    } else {
       return;
-    last_ = now;
+    }
     const int width = 20;
     const int fill =
         static_cast<int>(width * p.step_in_epoch / std::max<std::int64_t>(1, p.steps_per_epoch));
-    s << "\repoch " << p.epoch + 1 << "/" << p.epochs << " [" << std::string(fill, '#')
+    s << redraw << "epoch " << p.epoch + 1 << "/" << p.epochs << " [" << std::string(fill, '#')
       << std::string(width - fill, '.') << "] step " << p.step_in_epoch << "/" << p.steps_per_epoch;
     for (const auto& [k, v] : p.losses) s << " " << k << " " << v;
     s.precision(3);
     s << " | " << p.steps_per_second << " step/s, ETA " << Clock(p.eta_seconds);
-    std::cerr << s.str() << "\033[K" << std::flush;
+    std::cerr << s.str() << clear << (tty_ ? "" : "\n") << std::flush;
   }
+  bool tty() const { return tty_; }
 
  private:
-  bool quiet_;
+  bool quiet_, tty_;
   std::chrono::steady_clock::time_point last_{};
 };
 
@@ -176,13 +196,17 @@ int RunTrain(TrainCli& o, const Common& common) {
                        {"content_kept", r.transfer.content_kept}};
     std::cout << j.dump(2) << "\n";
   } else if (!common.quiet) {
-    std::cerr << "\r\033[K"
+    std::cerr << (bar.tty() ? "\r\033[K" : "")
               << (r.world > 1
                       ? "rank " + std::to_string(rank) + " of " + std::to_string(r.world) + ": "
                       : std::string())
               << run << ": " << r.epochs_done << " epochs, " << r.steps << " steps in "
-              << Clock(r.seconds) << " (" << r.stop_reason << "); best validation " << r.best_val
-              << " at epoch " << r.best_epoch << "\n";
+              << Clock(r.seconds) << " (" << r.stop_reason << "); "
+              << (std::isfinite(r.best_val) ? "best validation " + Number(r.best_val) +
+                                                  " at epoch " + std::to_string(r.best_epoch)
+                                            : std::string("no epoch finished, so no validation yet "
+                                                          "(the run's model is checkpoint.pt)"))
+              << "\n";
     if (r.transfer.chosen)
       std::cerr << "  default transfer (chosen on " << r.transfer.pairs
                 << " validation pairs): " << r.transfer.mode << " at strength "
@@ -226,7 +250,9 @@ const Registrar reg(kTrainCommand.order, [](CLI::App& app, Common& common) {
   sub->add_option("--target", o->target, "classifier: style or content")->capture_default_str();
   sub->add_option("--data", o->data, "windows folder (mocap windows -o)");
   sub->add_option("-o,--out", o->out, "run folder to create");
-  sub->add_option("--resume", o->resume, "continue the run in this folder exactly");
+  sub->add_option("--resume", o->resume,
+                  "continue the run in this folder exactly (--time-budget and --max-steps are "
+                  "this command's own: the first run's do not carry over)");
   sub->add_option("--epochs", o->epochs, "epochs (default 100)");
   sub->add_option("--time-budget", o->budget, "stop after this many minutes (with a checkpoint)");
   sub->add_option("--max-steps", o->max_steps, "stop after this many steps in all");

@@ -344,6 +344,15 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
   double step_seconds = 0;  // time inside training steps
   TrainResult r;
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
+  // To whichever end comes first: the planned epochs, --max-steps or the time budget.
+  auto eta = [&](double steps_per_second) {
+    std::int64_t last = planned;
+    if (to.max_steps > 0) last = std::min<std::int64_t>(last, to.max_steps);
+    double t = static_cast<double>(std::max<std::int64_t>(0, last - m.global_step)) /
+               std::max(1e-9, steps_per_second);
+    if (to.time_budget_min > 0) t = std::min(t, std::max(0.0, to.time_budget_min * 60 - elapsed()));
+    return t;
+  };
   auto save = [&](const std::string& path, bool full) {
     if (!writer) return;
     SaveCheckpoint(path, m, *s.model, full ? s.optimizer.get() : nullptr, full ? &s.gen : nullptr,
@@ -463,7 +472,7 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
         p.global_step = m.global_step;
         for (std::size_t k = 0; k < names.size(); ++k) p.losses.emplace_back(names[k], values[k]);
         p.steps_per_second = run_steps / std::max(1e-9, elapsed());
-        p.eta_seconds = (planned - m.global_step) / std::max(1e-9, p.steps_per_second);
+        p.eta_seconds = eta(p.steps_per_second);
         hooks.progress(p);
       }
       const bool last_of_epoch = m.step_in_epoch + 1 == spe;
@@ -501,7 +510,7 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
         p.global_step = m.global_step;
         for (std::size_t k = 0; k < names.size(); ++k) p.losses.emplace_back(names[k], v[k]);
         p.steps_per_second = run_steps / std::max(1e-9, elapsed());
-        p.eta_seconds = (planned - m.global_step) / std::max(1e-9, p.steps_per_second);
+        p.eta_seconds = eta(p.steps_per_second);
         hooks.progress(p);
       }
     } else {
@@ -641,8 +650,9 @@ TrainResult Resume(const std::string& run_dir, const ResumeOptions& ro, const Tr
     s.meta = ck.meta;
     auto& m = s.meta;
     if (ro.epochs > 0) m.train.epochs = ro.epochs;
-    if (ro.time_budget_min >= 0) m.train.time_budget_min = ro.time_budget_min;
-    // A step limit belongs to the invocation that set it; a plain --resume runs on.
+    // Limits belong to the invocation that set them: a plain --resume runs on to the epochs
+    // (a kept budget stopped `--resume RUN --epochs 200` at once, issue 16).
+    m.train.time_budget_min = ro.time_budget_min >= 0 ? ro.time_budget_min : 0;
     m.train.max_steps = ro.max_steps >= 0 ? ro.max_steps : 0;
     if (ro.threads > 0) m.train.threads = ro.threads;
     m.train.Validate();

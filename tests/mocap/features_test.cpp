@@ -5,11 +5,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
+#include <nlohmann/json.hpp>
 
 #include "mocap/bvh.h"
 #include "mocap/canonical.h"
 #include "mocap/fk.h"
+#include "mocap/io.h"
+#include "mocap/npy.h"
 #include "support/test_support.h"
 
 namespace {
@@ -205,6 +209,24 @@ TEST(FeaturesCli, RoundTripRetargetMirrorResample) {
 
 // RootFromStance: a foot planted in the world while the body walks and turns; the root velocity
 // columns are wrong, and rebuilding them from the planted foot gives back the true ones.
+TEST(FeaturesCli, DecodeToStandardOutputKeepsItsJsonReportOnStandardError) {
+  const auto bin = mocap_test::MocapBinary();
+  if (!std::filesystem::exists(bin)) GTEST_SKIP() << bin << " not built";
+  const auto dir = mocap_test::TempDir("decode_stdout");
+  const Eigen::MatrixXf x = mocap::ExtractFeatures(mocap::Mocap21Skeleton(), Walker(30, 1.0));
+  const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rows = x;
+  mocap::WriteNpy(dir + "/f.npy", mocap::NpyType::Float32, {30, 70}, rows.data());
+  std::string out;
+  ASSERT_EQ(mocap_test::Run(bin + " decode " + dir + "/f.npy -o - --json 2>" + dir + "/err.json",
+                            &out, false),
+            0)
+      << out;
+  EXPECT_EQ(out.rfind("HIERARCHY", 0), 0u) << out.substr(0, 200);
+  const auto report = nlohmann::json::parse(mocap::ReadFileToString(dir + "/err.json"));
+  EXPECT_EQ(report.at("frames"), 30);
+  EXPECT_EQ(report.at("out"), "-");
+}
+
 TEST(RootFromStance, APlantedFootGivesBackTheRootVelocity) {
   using namespace mocap;
   const int n = 40;

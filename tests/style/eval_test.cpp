@@ -314,12 +314,19 @@ TEST(EvalCli, TableJsonFilesAndExitCodes) {
   const std::string args = " --data " + f.data + " --style-classifier " + f.style_clf +
                            " --content-classifier " + f.content_clf + " --n-generate 20";
   std::string text;
-  ASSERT_EQ(mocap_test::Run(bin + " eval " + f.svae + " " + f.model2 + args + " -q -o " + out,
+  ASSERT_EQ(mocap_test::Run(bin + " eval " + f.svae + " " + f.model2 + args + " -o " + out + " 2>" +
+                                out + ".err",
                             &text, false),
             0)
       << text;
   EXPECT_NE(text.find("model2 (2-dim)"), std::string::npos) << text;
   EXPECT_TRUE(fs::exists(out + "/eval.json"));
+  EXPECT_NE(mocap::ReadFileToString(out + ".err").find("eval: wrote"), std::string::npos);
+  // -q: nothing at all on either stream, the files still written.
+  fs::remove_all(out);
+  ASSERT_EQ(mocap_test::Run(bin + " eval " + f.svae + args + " -q -o " + out, &text), 0) << text;
+  EXPECT_EQ(text, "");
+  EXPECT_TRUE(fs::exists(out + "/eval.md"));
   ASSERT_EQ(mocap_test::Run(bin + " eval " + f.model1 + args + " --json", &text, false), 0);
   EXPECT_EQ(nlohmann::json::parse(text)["models"][0]["kind"], "model1");
   // Bad input (1), one line: a generative run as the style classifier.

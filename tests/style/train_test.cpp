@@ -525,6 +525,66 @@ TEST(Cli, TrainResumeGenerateAndErrors) {
   EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
 }
 
+// Issue 16's rough edges of train, classify and decode, as a script meets them.
+TEST(Cli, ProgressResumeExpectAndReportsForScripts) {
+  const auto bin = mocap_test::MocapBinary();
+  if (!fs::exists(bin)) GTEST_SKIP() << bin << " not built";
+  const auto data = MakeWindows("style_data_edges");
+  const auto dir = mocap_test::TempDir("style_run_edges");
+  const auto run = dir + "/run";
+  const std::string tiny = " --hidden 8 --code 4 --style-dim 2 --batch 8";
+  std::string out;
+  // Stopped inside the first epoch: no validation yet, said in words (not "inf at epoch 0").
+  ASSERT_EQ(mocap_test::Run(bin + " train --model model2 --preset paper --data " + data + " -o " +
+                                run + " --max-steps 1" + tiny + " 2>" + dir + "/first.log",
+                            &out, false),
+            0);
+  const auto first = mocap::ReadFileToString(dir + "/first.log");
+  EXPECT_NE(first.find("no epoch finished"), std::string::npos) << first;
+  EXPECT_EQ(first.find("inf"), std::string::npos) << first;
+  // A log that is not a terminal gets plain lines: no carriage return, no escape code.
+  EXPECT_EQ(first.find('\r'), std::string::npos) << first;
+  EXPECT_EQ(first.find('\033'), std::string::npos) << first;
+  // A budgeted run, then --resume with more epochs and no budget: it runs to the epochs (the
+  // first run's budget does not carry over).
+  fs::remove_all(run);
+  ASSERT_EQ(mocap_test::Run(bin + " train --model model2 --preset paper --data " + data + " -o " +
+                                run + " --epochs 2 --time-budget 5 -q" + tiny,
+                            &out),
+            0)
+      << out;
+  ASSERT_EQ(mocap_test::Run(bin + " train --resume " + run + " --epochs 4 --patience 0 --json",
+                            &out, false),
+            0)
+      << out;
+  auto j = nlohmann::json::parse(out);
+  EXPECT_EQ(j.at("epochs"), 4);
+  EXPECT_EQ(j.at("stop"), "epochs");
+  // classify --expect: a miss says what was found, on standard error, even with --quiet; an
+  // unknown label is a usage error.
+  const auto clf = dir + "/clf";
+  ASSERT_EQ(mocap_test::Run(bin + " train --model classifier --data " + data + " -o " + clf +
+                                " --epochs 1 -q --hidden 8 --batch 8",
+                            &out),
+            0)
+      << out;
+  const auto npy = dir + "/clip.npy";
+  const auto w = style::LoadWindows(data);
+  mocap::WriteNpy(npy, mocap::NpyType::Float32, {kT, kD}, w.train.windows.data());
+  ASSERT_EQ(mocap_test::Run(bin + " classify " + clf + " " + npy + " --json", &out, false), 0);
+  const std::string got = nlohmann::json::parse(out)[0].at("label");
+  const std::string other = got == "calm" ? "angry" : "calm";
+  EXPECT_EQ(
+      mocap_test::Run(bin + " classify " + clf + " " + npy + " --expect " + got + " -q", &out), 0);
+  EXPECT_EQ(out, "");
+  EXPECT_EQ(
+      mocap_test::Run(bin + " classify " + clf + " " + npy + " --expect " + other + " -q", &out),
+      1);
+  EXPECT_NE(out.find("expected '" + other + "', got '" + got + "'"), std::string::npos) << out;
+  EXPECT_EQ(mocap_test::Run(bin + " classify " + clf + " " + npy + " --expect sad -q", &out), 2);
+  EXPECT_NE(out.find("calm, happy, angry"), std::string::npos) << out;
+}
+
 // The transfer preset chooses the run's default transfer on the validation split and stores it
 // in both checkpoint files; TransferClip's FromRun and `mocap transfer RUN` use it, and flags
 // override it.

@@ -31,7 +31,9 @@ struct Progress {
   bool validation = false;  // true for the end-of-epoch report (losses are validation means)
   std::vector<std::pair<std::string, double>> losses;
   double steps_per_second = 0;
-  double eta_seconds = 0;  // to the planned end, at the current speed
+  // To the first of the planned epochs, TrainOptions::max_steps and the time budget's end (the
+  // transfer choice included), at the current speed.
+  double eta_seconds = 0;
 };
 using ProgressFn = std::function<void(const Progress&)>;
 
@@ -103,10 +105,12 @@ TrainResult Train(const std::string& data_dir, const std::string& run_dir,
 // What `--resume` may change; zero / negative / empty keeps the checkpoint's value.
 struct ResumeOptions {
   int epochs = 0;
-  double time_budget_min = -1;
-  std::int64_t max_steps = -1;  // < 0: no limit (a limit does not carry over)
-  int threads = 0;              // a different thread count may change the losses slightly
-  std::string data_dir;         // the windows folder, if it moved
+  // Limits are this invocation's: < 0 gives none (the first run's budget and step limit do not
+  // carry over), so a resume without them runs to the epochs.
+  double time_budget_min = -1;  // minutes of this invocation
+  std::int64_t max_steps = -1;
+  int threads = 0;       // a different thread count may change the losses slightly
+  std::string data_dir;  // the windows folder, if it moved
 };
 // Continues RUN_DIR/checkpoint.pt. Throws mocap::Error for a corrupt or foreign checkpoint.
 TrainResult Resume(const std::string& run_dir, const ResumeOptions& options = {},
