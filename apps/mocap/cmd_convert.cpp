@@ -45,6 +45,7 @@ mocap::BvhDocument ReadAndEdit(const std::string& input, const ConvertOptions& o
   mocap::Warnings warnings;
   mocap::BvhReadOptions ro;
   ro.warnings = &warnings;
+  ro.require_frames = true;  // neither a BVH nor a glTF output of no frames is any use
   mocap::BvhDocument doc = mocap::ReadBvhFile(input, ro);
   if (!common.quiet)
     for (const auto& w : warnings) std::cerr << "mocap: " << w.ToString() << "\n";
@@ -53,6 +54,7 @@ mocap::BvhDocument ReadAndEdit(const std::string& input, const ConvertOptions& o
     if (colon == std::string::npos) throw mocap::UsageError("--frames takes A:B, e.g. 10:200");
     const int a = ParseFrameNumber(o.frames.substr(0, colon), 1);
     const int b = ParseFrameNumber(o.frames.substr(colon + 1), doc.num_frames);
+    if (b < a) throw mocap::UsageError("--frames " + o.frames + " selects no frames");
     doc = mocap::BvhFrameRange(doc, a - 1, b);
   }
   if (o.scale != 1.0) mocap::ScaleBvh(&doc, o.scale);
@@ -78,7 +80,8 @@ bool SameHierarchy(const mocap::Skeleton& a, const mocap::Skeleton& b) {
 int RunConvert(const ConvertOptions& o, const Common& common) {
   const std::vector<std::string> inputs(o.files.begin(), o.files.end() - 1);
   const std::string& output = o.files.back();
-  const bool gltf = EndsWith(output, ".glb") || EndsWith(output, ".gltf");
+  const std::string format = OutputFormat("convert", output, {".bvh", ".glb", ".gltf"}, ".bvh");
+  const bool gltf = format != ".bvh";
   if (!gltf && inputs.size() != 1)
     throw mocap::UsageError("convert: several inputs need a .glb or .gltf output");
   if (!gltf) {
@@ -121,8 +124,9 @@ const Registrar reg(12, [](CLI::App& app, Common& common) {
                                  "Rewrite a BVH file (rotation order, precision, "
                                  "scale, frame range) or export BVH to glTF 2.0");
   sub->add_option("files", opts->files,
-                  "input BVH file(s) ('-' = standard input), then the output: .bvh ('-' = "
-                  "standard output), .glb or .gltf (several inputs: one animation each)")
+                  "input BVH file(s) ('-' = standard input), then the output, its format by "
+                  "its extension in any case: .bvh ('-' = standard output), .glb or .gltf "
+                  "(several inputs: one animation each)")
       ->required()
       ->expected(2, 1 << 20);
   sub->add_option("--order", opts->order,

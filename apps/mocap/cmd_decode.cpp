@@ -134,7 +134,8 @@ int RunDecode(const DecodeCli& o, const Common& common) {
   const Skeleton sk = TargetSkeleton(LayoutTarget(layout));
   BvhChannelLayout bl;
   if (layout == Layout::Euler70) bl.rotation_order = fo.euler_order;
-  if (EndsWith(o.out, ".glb") || EndsWith(o.out, ".gltf")) {
+  const std::string format = OutputFormat("decode", o.out, {".bvh", ".glb", ".gltf"}, ".bvh");
+  if (format != ".bvh") {
     // The canonical skeletons are in metres, Y up, as glTF wants.
     ExportGltfFile(o.out, sk, {GltfClip{fs::path(o.out).stem().string(), motion}}, GltfOptions{});
   } else {

@@ -14,6 +14,7 @@
 #include "command.h"
 #include "mocap/bvh.h"
 #include "mocap/fk.h"
+#include "mocap/ops.h"
 
 namespace mocap_cli {
 namespace {
@@ -56,25 +57,20 @@ FileInfo Inspect(const std::string& path, bool quiet) {
       }
       if (std::find(orders.begin(), orders.end(), sig) == orders.end()) orders.push_back(sig);
     }
-    // Bounding box over every joint (End Sites too) and frame, in file units.
+    // Bounding box over every joint (End Sites too) and frame, in file units; the height as
+    // every command measures it (mocap::FigureHeight).
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(0), hi = lo;
     double height = 0;
     if (m.num_frames > 0) {
-      std::vector<Eigen::Vector3d> pos(sk.num_joints());
-      std::vector<Eigen::Quaterniond> rot(sk.num_joints());
+      thread_local mocap::WorldPose pose;  // kept for the next file
+      mocap::ForwardKinematics(sk, m, &pose);
       lo.setConstant(1e300);
       hi.setConstant(-1e300);
-      for (int f = 0; f < m.num_frames; ++f) {
-        mocap::ForwardKinematicsFrame(sk, m, f, pos.data(), rot.data());
-        double ylo = 1e300, yhi = -1e300;
-        for (const auto& p : pos) {
-          lo = lo.cwiseMin(p);
-          hi = hi.cwiseMax(p);
-          ylo = std::min(ylo, p.y());
-          yhi = std::max(yhi, p.y());
-        }
-        if (f == 0) height = yhi - ylo;
+      for (const auto& p : pose.positions) {
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
       }
+      height = mocap::FigureHeight(pose);
     }
     const double fps = m.fps();
     auto& js = out.json;
@@ -99,7 +95,7 @@ FileInfo Inspect(const std::string& path, bool quiet) {
       << m.frame_time << " s), duration " << m.duration() << " s\n"
       << "  bbox       (" << lo.x() << ", " << lo.y() << ", " << lo.z() << ") .. (" << hi.x()
       << ", " << hi.y() << ", " << hi.z() << ")\n"
-      << "  height     " << height << " (Y extent at frame 1)\n";
+      << "  height     " << height << " (median over frames of the Y extent of all joints)\n";
     out.text = s.str();
   } catch (const mocap::Error& e) {
     out.error = e.what();
@@ -129,12 +125,21 @@ int RunInfo(const InfoOptions& o, const Common& common) {
   work();
   for (auto& t : pool) t.join();
 
+  // JSON is always an array, one entry per file in the order given; a file that failed is
+  // an entry {"file": ..., "error": ...} (the message also goes to standard error).
   bool all_ok = true;
   nlohmann::ordered_json arr = nlohmann::ordered_json::array();
-  for (const auto& info : infos) {
+  for (std::size_t i = 0; i < infos.size(); ++i) {
+    const FileInfo& info = infos[i];
     if (!info.ok) {
       all_ok = false;
       std::cerr << "mocap: " << info.error << "\n";
+      if (common.json && !common.quiet) {
+        nlohmann::ordered_json e;
+        e["file"] = o.files[i];
+        e["error"] = info.error;
+        arr.push_back(std::move(e));
+      }
       continue;
     }
     if (common.quiet) continue;
@@ -144,12 +149,9 @@ int RunInfo(const InfoOptions& o, const Common& common) {
     else
       std::cout << info.text;
   }
-  if (common.json && !common.quiet) {
-    if (o.files.size() == 1 && arr.size() == 1)
-      std::cout << arr[0].dump(2) << "\n";
-    else
-      std::cout << arr.dump(2) << "\n";
-  }
+  if (common.json && !common.quiet)
+    std::cout << arr.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << "\n";
+  FlushStandardOutput();
   return all_ok ? kOk : kBadInput;
 }
 
@@ -159,7 +161,9 @@ const Registrar reg(10, [](CLI::App& app, Common& common) {
                                  "Describe BVH files: joints, channels, frames, fps, "
                                  "duration, bounding box, height");
   sub->add_option("files", opts->files, "BVH files ('-' = standard input)")->required();
-  sub->add_flag("--json", common.json, "JSON: one object for one file, an array for several");
+  sub->add_flag("--json", common.json,
+                "JSON: an array with one object per file, in the order given (also for one "
+                "file); a file that failed is {\"file\": ..., \"error\": ...}");
   sub->add_flag("-q,--quiet", common.quiet,
                 "only read and check; print nothing but errors; exit 0 only if every file read");
   sub->add_option("-j,--threads", common.threads, "files read in parallel (default 1)")
@@ -167,8 +171,9 @@ const Registrar reg(10, [](CLI::App& app, Common& common) {
   sub->footer(
       "Examples:\n  mocap info walk.bvh\n  mocap info --json walk.bvh\n"
       "  mocap info --quiet data/*.bvh && echo all good\n"
-      "Height is the vertical (Y) extent of all joints at frame 1; the bounding box spans all\n"
-      "joints (End Sites too) over all frames, in the file's units.");
+      "Height is the vertical (Y) extent of all joints (End Sites too), the median over the\n"
+      "frames (as the retarget report measures it); the bounding box spans all joints over all\n"
+      "frames, in the file's units. Exit 1 if any file failed, or standard output failed.");
   return Command{sub, [opts, &common] { return RunInfo(*opts, common); }};
 });
 

@@ -16,18 +16,24 @@ struct MirrorOptions {
 
 int RunMirror(const MirrorOptions& o, const Common& common) {
   if (o.output.empty()) throw mocap::UsageError("mirror: no output file (-o)");
-  const mocap::BvhDocument doc = mocap::ReadBvhFile(o.input);
+  OutputFormat("mirror", o.output, {".bvh"}, ".bvh");
+  mocap::BvhReadOptions ro;
+  ro.require_frames = true;
+  const mocap::BvhDocument doc = mocap::ReadBvhFile(o.input, ro);
   mocap::Skeleton s, ms;
   mocap::Motion m, mm;
   mocap::ToSkeletonMotion(doc, &s, &m);
   mocap::Mirror(s, m, &ms, &mm);
-  mocap::WriteBvhFile(mocap::FromSkeletonMotion(ms, mm, LayoutOf(doc)), o.output);
+  mocap::BvhDocument out = mocap::FromSkeletonMotion(ms, mm, LayoutOf(doc));
+  mocap::RoundBvhValues(&out, mocap::BvhValueDecimals(doc));  // no float noise past the input's
+  mocap::WriteBvhFile(out, o.output);
   if (!common.quiet && o.output != "-") {
     const auto partners = mocap::MirrorPartners(s);
     int pairs = 0;
     for (int j = 0; j < s.num_joints(); ++j) pairs += partners[j] > j;
     std::cout << o.input << " -> " << o.output << ": " << m.num_frames << " frames, " << pairs
               << " left/right joint pairs swapped, mirrored across X = 0\n";
+    FlushStandardOutput();
   }
   return kOk;
 }

@@ -1,4 +1,5 @@
 // mocap positions FILE : world positions of every joint (End Sites too) at chosen frames.
+#include <cstdint>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -11,6 +12,7 @@
 #include "mocap/error.h"
 #include "mocap/fk.h"
 #include "mocap/io.h"
+#include "mocap/npy.h"
 
 namespace mocap_cli {
 namespace {
@@ -49,9 +51,16 @@ std::vector<int> ParseFrames(const std::string& list, int num_frames) {
 }
 
 int RunPositions(const PositionsOptions& o, const Common& common) {
+  // The format by the output's extension; standard output gets text, or JSON with --json.
+  const std::string format = OutputFormat("positions", o.output, {".txt", ".json", ".npy"},
+                                          common.json ? ".json" : ".txt");
+  if (common.json && format != ".json")
+    throw mocap::UsageError("positions: --json writes JSON, but '" + o.output + "' is " + format +
+                            "; name the output .json or leave --json out");
   mocap::Warnings warnings;
   mocap::BvhReadOptions ro;
   ro.warnings = &warnings;
+  ro.require_frames = true;
   const mocap::BvhDocument doc = mocap::ReadBvhFile(o.file, ro);
   if (!common.quiet)
     for (const auto& w : warnings) std::cerr << "mocap: " << w.ToString() << "\n";
@@ -64,8 +73,17 @@ int RunPositions(const PositionsOptions& o, const Common& common) {
   std::vector<Eigen::Quaterniond> rot(J);
   for (std::size_t i = 0; i < frames.size(); ++i)
     mocap::ForwardKinematicsFrame(sk, m, frames[i], &pos[i * J], rot.data());
+  if (format == ".npy") {
+    // frames x joints x 3, float64, file units; joints in file order (End Sites included).
+    std::vector<double> xyz;
+    xyz.reserve(pos.size() * 3);
+    for (const auto& p : pos) xyz.insert(xyz.end(), {p.x(), p.y(), p.z()});
+    mocap::WriteNpy(o.output, mocap::NpyType::Float64,
+                    {static_cast<std::int64_t>(frames.size()), J, 3}, xyz.data());
+    return kOk;
+  }
   std::string out;
-  if (common.json) {
+  if (format == ".json") {
     nlohmann::ordered_json js;
     std::vector<int> one_based;
     for (int f : frames) one_based.push_back(f + 1);
@@ -103,13 +121,17 @@ const Registrar reg(11, [](CLI::App& app, Common& common) {
       "positions", "World position of every joint (End Sites too, named <parent>_end)");
   sub->add_option("file", opts->file, "BVH file ('-' = standard input)")->required();
   sub->add_option("--frames", opts->frames, "1-based frames, comma-separated (default: all)");
-  sub->add_option("-o,--output", opts->output, "output file ('-' = standard output, default)");
+  sub->add_option("-o,--output", opts->output,
+                  "output file, its format by its extension in any case: .txt (text), .json, "
+                  ".npy (frames x joints x 3 float64, joints in file order); '-' = standard "
+                  "output (default: text, or JSON with --json)");
   sub->add_flag("--json", common.json,
                 "JSON: {\"frames\": [1, 50], \"joints\": {\"Hips\": [[x, y, z], ...], ...}}");
   sub->add_flag("-q,--quiet", common.quiet, "no warnings");
   sub->footer(
       "Examples:\n  mocap positions walk.bvh --frames 1,50,100 --json\n"
       "  cat walk.bvh | mocap positions - --frames 1\n"
+      "  mocap positions walk.bvh -o walk_positions.npy   # numpy.load gives (frames, joints, 3)\n"
       "Positions are in the file's units and axes; text lines read 'frame joint x y z'.");
   return Command{sub, [opts, &common] { return RunPositions(*opts, common); }};
 });

@@ -21,6 +21,7 @@ struct RenderCli {
 };
 
 int RunRender(const RenderCli& o, const Common& common) {
+  OutputFormat("render", o.out, {".png"}, ".png");
   o.render.Validate();
   if (!o.labels.empty() && o.labels.size() != o.inputs.size())
     throw mocap::UsageError("render: give one --label per input");
@@ -28,7 +29,9 @@ int RunRender(const RenderCli& o, const Common& common) {
   std::vector<mocap::Motion> motions(o.inputs.size());
   std::vector<mocap::RenderRow> rows;
   for (std::size_t i = 0; i < o.inputs.size(); ++i) {
-    const mocap::BvhDocument doc = mocap::ReadBvhFile(o.inputs[i]);
+    mocap::BvhReadOptions ro;
+    ro.require_frames = true;
+    const mocap::BvhDocument doc = mocap::ReadBvhFile(o.inputs[i], ro);
     mocap::ToSkeletonMotion(doc, &skeletons[i], &motions[i]);
     std::string label;
     if (!o.labels.empty())
@@ -49,7 +52,8 @@ const Registrar reg(50, [](CLI::App& app, Common& common) {
   auto* sub = app.add_subcommand(
       "render", "Draw BVH motions as a PNG filmstrip of stick figures (side and front views)");
   sub->add_option("inputs", o->inputs, "BVH files, one row each")->required();
-  sub->add_option("-o,--out", o->out, "output PNG")->required();
+  sub->add_option("-o,--out", o->out, "output PNG (.png in any case; '-' = standard output)")
+      ->required();
   sub->add_option("--frames", o->render.frames, "figures per row, evenly spaced")
       ->capture_default_str();
   sub->add_option("--height", o->render.panel_height, "pixels of one view panel")

@@ -28,7 +28,9 @@ int RunRoundTrip(const RoundTripOptions& o, const Common& common) {
   if (!o.map.empty()) po.retarget.map = mocap::LoadJointMap(o.map);
   mocap::Skeleton s;
   mocap::Motion m;
-  mocap::ToSkeletonMotion(mocap::ReadBvhFile(o.input), &s, &m);
+  mocap::BvhReadOptions ro;
+  ro.require_frames = true;
+  mocap::ToSkeletonMotion(mocap::ReadBvhFile(o.input, ro), &s, &m);
   mocap::RetargetReport rr;
   const mocap::RoundTripReport r = mocap::RoundTrip(s, m, po, &rr);
   if (common.json) {

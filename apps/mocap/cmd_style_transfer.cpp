@@ -33,6 +33,8 @@ struct TransferCli {
 };
 
 int RunTransfer(const TransferCli& o, const Common& common) {
+  const std::string format =
+      OutputFormat("transfer", o.out, {".bvh", ".glb", ".gltf", ".npy"}, ".bvh");
   const auto model = style::Model::Load(o.run);
   const auto& info = model.info();
   if (!info.traits.transfers())
@@ -67,7 +69,7 @@ int RunTransfer(const TransferCli& o, const Common& common) {
   }
   const auto out = style::TransferClip(model, content.values, content.frames, style_clip.values,
                                        style_clip.frames, style, to);
-  if (EndsWith(o.out, ".npy")) {
+  if (format == ".npy") {
     mocap::WriteNpy(o.out, mocap::NpyType::Float32, {content.frames, info.dims}, out.data());
   } else {
     mocap::FeatureClip fc;
@@ -88,7 +90,7 @@ int RunTransfer(const TransferCli& o, const Common& common) {
     fo.pin_max_correction = mocap::kModelPinReach;
     const auto motion = mocap::FeaturesToMotion(fc, fo);
     const auto sk = mocap::TargetSkeleton(mocap::LayoutTarget(fc.layout));
-    if (EndsWith(o.out, ".glb") || EndsWith(o.out, ".gltf")) {
+    if (format != ".bvh") {
       mocap::ExportGltf(o.out, sk, motion);
     } else {
       mocap::BvhChannelLayout bl;

@@ -6,9 +6,14 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cerrno>
+#include <cstring>
 #include <functional>
+#include <iostream>
 #include <string>
 #include <vector>
+
+#include "mocap/error.h"
 
 namespace mocap_cli {
 
@@ -18,6 +23,50 @@ enum ExitCode : int { kOk = 0, kBadInput = 1, kUsage = 2 };
 inline bool EndsWith(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() &&
          s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+// The output format of `path` for a command that writes `formats` (lower-case extensions with
+// their dot, e.g. {".bvh", ".glb", ".gltf"}): the extension of the file name, compared without
+// case ("out.GLB" is ".glb"); "-" (standard output) gives `standard_output` (empty: the
+// command cannot write there). Anything else is a usage error that lists what the command
+// writes.
+inline std::string OutputFormat(const std::string& command, const std::string& path,
+                                const std::vector<std::string>& formats,
+                                const std::string& standard_output = "") {
+  std::string list;
+  for (const auto& f : formats) list += (list.empty() ? "" : ", ") + f;
+  if (!standard_output.empty()) list += " or '-' (standard output)";
+  if (path == "-") {
+    if (standard_output.empty())
+      throw mocap::UsageError(command + ": cannot write to standard output; it writes " + list);
+    return standard_output;
+  }
+  const std::size_t slash = path.find_last_of('/');
+  const std::size_t dot = path.find_last_of('.');
+  std::string ext;
+  if (dot != std::string::npos && (slash == std::string::npos || dot > slash))
+    ext = path.substr(dot);
+  for (char& c : ext)
+    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+  for (const auto& f : formats)
+    if (ext == f) return f;
+  throw mocap::UsageError(
+      command + ": cannot tell the format of '" + path + "' " +
+      (ext.empty() ? std::string("(no extension)") : "(unknown extension " + ext + ")") +
+      "; it writes " + list);
+}
+
+// Flushes standard output and throws mocap::IoError (exit 1) if anything written to it was
+// lost (a full disk, /dev/full, a closed pipe): a command never reports success for output
+// that did not arrive.
+inline void FlushStandardOutput() {
+  errno = 0;
+  std::cout.flush();
+  if (!std::cout) {
+    const int e = errno;
+    throw mocap::IoError(std::string("-: cannot write standard output") +
+                         (e ? std::string(": ") + std::strerror(e) : std::string()));
+  }
 }
 
 // Flags every subcommand may share; subcommands bind the ones they use.

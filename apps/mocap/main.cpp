@@ -50,7 +50,10 @@ int main(int argc, char** argv) {
   try {
     for (auto* sub : app.get_subcommands()) {
       auto it = runners.find(sub);
-      if (it != runners.end()) return it->second();
+      if (it == runners.end()) continue;
+      const int rc = it->second();
+      FlushStandardOutput();  // output that did not arrive is not a success
+      return rc;
     }
     std::cerr << "mocap: no subcommand\n";
     return kUsage;

@@ -48,6 +48,118 @@ bool EqualsNoCase(std::string_view a, std::string_view b) {
   return true;
 }
 
+// Length of the well-formed UTF-8 sequence at p (1 to 4), or 0 when the bytes there are not
+// one (a stray continuation byte, an overlong form, a surrogate, beyond U+10FFFF, cut short).
+std::size_t Utf8SequenceLength(const unsigned char* p, const unsigned char* end) {
+  const unsigned char b = p[0];
+  if (b < 0x80) return 1;
+  std::size_t n;
+  unsigned char lo = 0x80, hi = 0xBF;  // allowed range of the second byte
+  if (b >= 0xC2 && b <= 0xDF) {
+    n = 2;
+  } else if (b >= 0xE0 && b <= 0xEF) {
+    n = 3;
+    if (b == 0xE0) lo = 0xA0;  // overlong
+    if (b == 0xED) hi = 0x9F;  // surrogates
+  } else if (b >= 0xF0 && b <= 0xF4) {
+    n = 4;
+    if (b == 0xF0) lo = 0x90;  // overlong
+    if (b == 0xF4) hi = 0x8F;  // beyond U+10FFFF
+  } else {
+    return 0;
+  }
+  if (static_cast<std::size_t>(end - p) < n) return 0;
+  if (p[1] < lo || p[1] > hi) return 0;
+  for (std::size_t k = 2; k < n; ++k)
+    if ((p[k] & 0xC0) != 0x80) return 0;
+  return n;
+}
+
+// A character no message may print raw: C0 controls (tab aside), DEL, and C1 controls
+// (U+0080..U+009F, which terminals take as escape sequences).
+bool IsControl(const unsigned char* p, std::size_t len) {
+  if (len == 1) return (p[0] < 0x20 && p[0] != '\t') || p[0] == 0x7F;
+  return len == 2 && p[0] == 0xC2 && p[1] < 0xA0;
+}
+
+// Bytes fit to print: well-formed UTF-8 kept, control characters and bytes that are not UTF-8
+// written as \xNN.
+std::string EscapeBytes(std::string_view text) {
+  static const char* hex = "0123456789ABCDEF";
+  std::string out;
+  out.reserve(text.size());
+  const auto* p = reinterpret_cast<const unsigned char*>(text.data());
+  const auto* end = p + text.size();
+  while (p < end) {
+    const std::size_t n = Utf8SequenceLength(p, end);
+    if (n == 0 || IsControl(p, n)) {
+      const std::size_t bad = n == 0 ? 1 : n;
+      for (std::size_t k = 0; k < bad; ++k) {
+        out += "\\x";
+        out += hex[p[k] >> 4];
+        out += hex[p[k] & 15];
+      }
+      p += bad;
+    } else {
+      out.append(reinterpret_cast<const char*>(p), n);
+      p += n;
+    }
+  }
+  return out;
+}
+
+// The first byte of `name` that makes it unfit as a joint name (not UTF-8, or a control
+// character), or nullptr.
+const char* BadNameByte(std::string_view name) {
+  const auto* p = reinterpret_cast<const unsigned char*>(name.data());
+  const auto* end = p + name.size();
+  while (p < end) {
+    const std::size_t n = Utf8SequenceLength(p, end);
+    if (n == 0 || IsControl(p, n)) return reinterpret_cast<const char*>(p);
+    p += n;
+  }
+  return nullptr;
+}
+
+bool StartsWith(std::string_view text, std::string_view prefix) {
+  return text.size() >= prefix.size() && text.compare(0, prefix.size(), prefix) == 0;
+}
+
+// What a file that does not start with HIERARCHY looks like, for the message; empty when it
+// looks like text (then the message quotes what was found).
+std::string SniffFormat(std::string_view t) {
+  if (StartsWith(t, "glTF")) return "glTF binary";
+  if (StartsWith(t, "\x89PNG")) return "a PNG image";
+  if (StartsWith(t, "\xFF\xD8\xFF")) return "a JPEG image";
+  if (StartsWith(t, "\x93NUMPY")) return "a NumPy array";
+  if (StartsWith(t, "PK\x03\x04")) return "a ZIP archive";
+  if (StartsWith(t, "Kaydara FBX Binary")) return "FBX binary";
+  if (StartsWith(t, "; FBX")) return "FBX text";
+  if (StartsWith(t, "\x1F\x8B")) return "gzip-compressed data";
+  if (StartsWith(t, "\x28\xB5\x2F\xFD")) return "zstd-compressed data";
+  if (StartsWith(t,
+                 "\x7F"
+                 "ELF"))
+    return "an executable";
+  if (StartsWith(t, "%PDF")) return "a PDF document";
+  if (StartsWith(t, "\xFF\xFE") || StartsWith(t, "\xFE\xFF"))
+    return "UTF-16 text; BVH is read as ASCII or UTF-8";
+  std::size_t i = 0;
+  while (i < t.size() && IsSpace(t[i])) ++i;
+  if (i < t.size() && t[i] == '{')
+    return t.substr(0, 4096).find("\"asset\"") != std::string_view::npos ? "glTF JSON" : "JSON";
+  // Binary data: a NUL or several control bytes near the start.
+  int controls = 0;
+  const std::string_view head = t.substr(0, 512);
+  for (const char c : head) {
+    const auto b = static_cast<unsigned char>(c);
+    if (b == 0) return "binary data";
+    if (b < 0x20 && !IsSpace(c)) ++controls;
+  }
+  if (controls > 2) return "binary data";
+  return "";
+}
+
 bool ParseChannel(std::string_view w, Channel* c) {
   static constexpr std::string_view kNames[] = {"Xposition", "Yposition", "Zposition",
                                                 "Xrotation", "Yrotation", "Zrotation"};
@@ -62,12 +174,13 @@ bool ParseChannel(std::string_view w, Channel* c) {
 class Reader {
  public:
   Reader(std::string_view text, std::string_view source, const BvhReadOptions& options)
-      : s_(text, std::string(source)), options_(options) {}
+      : s_(text, std::string(source)), options_(options), begin_(s_.pos()) {}
 
   BvhDocument Read() {
     ReadHierarchy();
     ReadMotionHeader();
     ReadRows();
+    CheckFrames();
     return std::move(doc_);
   }
 
@@ -76,21 +189,37 @@ class Reader {
     if (options_.warnings) options_.warnings->push_back({s_.source(), line, std::move(message)});
   }
 
+  // Quoted excerpt of the text at `at` for messages, as the scanner's but with control bytes
+  // and bytes that are not UTF-8 escaped (\xNN): a message never carries raw control bytes.
+  std::string Excerpt(const char* at) const {
+    if (at >= s_.end()) return "end of input";
+    if (IsLineEnd(*at)) return "end of line";
+    const char* e = at;
+    while (e < s_.end() && !IsSpace(*e) && e - at < 24) ++e;
+    return "'" + EscapeBytes(std::string_view(at, static_cast<std::size_t>(e - at))) + "'";
+  }
+
+  // A value of the file beyond kBvhMaxValue (the messages name the bounds as numbers).
+  static_assert(kBvhMaxValue == 1e6 && kBvhMinFrameTime == 1e-4, "update the messages");
+  [[noreturn]] void BoundFail(const char* at, const std::string& what) {
+    s_.FailAt(at, what + " " + Excerpt(at) + " is beyond the bound of 1e6 in magnitude");
+  }
+
   // A number in the hierarchy or header: fast_float, then a separator must follow.
   double Number(const char* what) {
     s_.SkipBlanks();
     const char*& p = s_.pos();
     if (p >= s_.end() || IsLineEnd(*p))
-      s_.Fail(std::string("expected ") + what + ", found " + s_.Excerpt(p));
+      s_.Fail(std::string("expected ") + what + ", found " + Excerpt(p));
     const char* start = p;
     const char* q = (*p == '+') ? p + 1 : p;
     double v = 0;
     const auto r = fast_float::from_chars(q, s_.end(), v);
     if (r.ec != std::errc() || (r.ptr < s_.end() && !IsSpace(*r.ptr)))
-      s_.FailAt(start, std::string("expected ") + what + ", found " + s_.Excerpt(start));
+      s_.FailAt(start, std::string("expected ") + what + ", found " + Excerpt(start));
     if (!std::isfinite(v))
-      s_.FailAt(start, std::string("expected a finite number for ") + what + ", found " +
-                           s_.Excerpt(start));
+      s_.FailAt(start,
+                std::string("expected a finite number for ") + what + ", found " + Excerpt(start));
     p = r.ptr;
     return v;
   }
@@ -100,6 +229,16 @@ class Reader {
   int AddJoint(std::string name, int parent, bool end_site, const char* name_at) {
     if (!end_site) {
       if (name.empty()) s_.FailAt(name_at, "expected a joint name");
+      if (const char* bad = BadNameByte(name)) {
+        const bool utf8 =
+            Utf8SequenceLength(reinterpret_cast<const unsigned char*>(bad),
+                               reinterpret_cast<const unsigned char*>(name.data() + name.size())) >
+            0;
+        s_.FailAt(name_at + (bad - name.data()),
+                  std::string("joint name '") + EscapeBytes(name) + "' " +
+                      (utf8 ? "holds a control character" : "is not valid UTF-8") +
+                      " (joint names must be UTF-8 text)");
+      }
       if (name.back() == '{') s_.FailAt(name_at, "a joint name cannot end with '{'");
       if (!names_.insert(name).second) s_.FailAt(name_at, "duplicate joint name '" + name + "'");
     }
@@ -134,13 +273,17 @@ class Reader {
     const std::string_view w = s_.Word();
     if (w != "{")
       s_.FailAt(w.data(), "expected '{' to open " + Describe(doc_.joints[j]) + ", found " +
-                              s_.Excerpt(w.data()));
+                              Excerpt(w.data()));
   }
 
   void ReadHierarchy() {
     std::string_view w = s_.Word();
-    if (!EqualsNoCase(w, "HIERARCHY"))
-      s_.FailAt(w.data(), "expected HIERARCHY, found " + s_.Excerpt(w.data()));
+    if (!EqualsNoCase(w, "HIERARCHY")) {
+      const std::string kind =
+          SniffFormat(std::string_view(begin_, static_cast<std::size_t>(s_.end() - begin_)));
+      if (!kind.empty()) s_.FailAt(w.data(), "not a BVH file (it looks like " + kind + ")");
+      s_.FailAt(w.data(), "expected HIERARCHY, found " + Excerpt(w.data()));
+    }
     for (;;) {
       w = s_.Word();
       if (EqualsNoCase(w, "ROOT")) {
@@ -156,7 +299,7 @@ class Reader {
       } else {
         s_.FailAt(w.data(), std::string("expected ") +
                                 (doc_.joints.empty() ? "ROOT" : "ROOT or MOTION") + ", found " +
-                                s_.Excerpt(w.data()));
+                                Excerpt(w.data()));
       }
     }
   }
@@ -178,7 +321,12 @@ class Reader {
       const char* at = w.data();
       if (EqualsNoCase(w, "OFFSET")) {
         if (top.has_offset) s_.FailAt(at, "second OFFSET in joint '" + joint->name + "'");
-        for (int k = 0; k < 3; ++k) joint->offset[k] = Number("an OFFSET value");
+        for (int k = 0; k < 3; ++k) {
+          s_.SkipBlanks();
+          const char* vat = s_.pos();
+          joint->offset[k] = Number("an OFFSET value");
+          if (!(std::fabs(joint->offset[k]) <= kBvhMaxValue)) BoundFail(vat, "OFFSET value");
+        }
         top.has_offset = true;
       } else if (EqualsNoCase(w, "CHANNELS")) {
         if (joint->is_end_site)
@@ -189,7 +337,7 @@ class Reader {
         const char* nat = s_.pos();
         const double n = Number("a channel count (0 to 6)");
         if (n != std::floor(n) || n < 0 || n > 6)
-          s_.FailAt(nat, "expected a channel count (0 to 6), found " + s_.Excerpt(nat));
+          s_.FailAt(nat, "expected a channel count (0 to 6), found " + Excerpt(nat));
         bool seen[6] = {false, false, false, false, false, false};
         for (int k = 0; k < static_cast<int>(n); ++k) {
           s_.SkipBlanks();
@@ -201,8 +349,8 @@ class Reader {
             s_.FailAt(cat,
                       "expected a channel name (Xposition Yposition Zposition Xrotation "
                       "Yrotation Zrotation), found " +
-                          s_.Excerpt(cat) + " (CHANNELS says " +
-                          std::to_string(static_cast<int>(n)) + ")");
+                          Excerpt(cat) + " (CHANNELS says " + std::to_string(static_cast<int>(n)) +
+                          ")");
           if (seen[static_cast<int>(c)])
             s_.FailAt(cat, "channel " + std::string(ChannelName(c)) + " listed twice in joint '" +
                                joint->name + "'");
@@ -222,7 +370,7 @@ class Reader {
       } else if (EqualsNoCase(w, "End")) {
         const std::string_view site = s_.Word();
         if (!EqualsNoCase(site, "Site"))
-          s_.FailAt(site.data(), "expected 'Site' after 'End', found " + s_.Excerpt(site.data()));
+          s_.FailAt(site.data(), "expected 'Site' after 'End', found " + Excerpt(site.data()));
         if (joint->is_end_site) s_.FailAt(at, "End Site cannot hold another End Site");
         if (stack.size() >= kMaxDepth)
           s_.FailAt(at, "joints nested deeper than " + std::to_string(kMaxDepth));
@@ -240,8 +388,8 @@ class Reader {
                                  Describe(*joint) + " (opened at line " + std::to_string(top.line) +
                                  ")";
         if (w.empty() || EqualsNoCase(w, "MOTION") || EqualsNoCase(w, "ROOT"))
-          s_.FailAt(at, "missing '}': " + what + ", found " + s_.Excerpt(at));
-        s_.FailAt(at, what + ", found " + s_.Excerpt(at));
+          s_.FailAt(at, "missing '}': " + what + ", found " + Excerpt(at));
+        s_.FailAt(at, what + ", found " + Excerpt(at));
       }
     }
   }
@@ -280,7 +428,7 @@ class Reader {
         return;
       }
     }
-    s_.FailAt(at, "expected '" + label + "', found " + s_.Excerpt(at));
+    s_.FailAt(at, "expected '" + label + "', found " + Excerpt(at));
   }
 
   void ReadMotionHeader() {
@@ -289,25 +437,29 @@ class Reader {
     const char* at = s_.pos();
     const double frames = Number("a frame count");
     if (frames != std::floor(frames) || frames < 0)
-      s_.FailAt(at, "expected a frame count (a whole number >= 0), found " + s_.Excerpt(at));
+      s_.FailAt(at, "expected a frame count (a whole number >= 0), found " + Excerpt(at));
     if (frames > static_cast<double>(std::numeric_limits<int>::max()))
-      s_.FailAt(at, "absurd frame count " + s_.Excerpt(at));
+      s_.FailAt(at, "absurd frame count " + Excerpt(at));
     declared_frames_ = static_cast<std::int64_t>(frames);
+    frames_line_ = s_.line();
+    frames_column_ = s_.ColumnOf(at);
     {
       const std::string_view w = s_.Word();
       if (!EqualsNoCase(w, "Frame"))
-        s_.FailAt(w.data(), "expected 'Frame Time:', found " + s_.Excerpt(w.data()));
+        s_.FailAt(w.data(), "expected 'Frame Time:', found " + Excerpt(w.data()));
       Label("Time", "Frame Time:");
     }
     s_.SkipBlanks();
     at = s_.pos();
     const double ft = Number("a frame time in seconds");
-    if (ft < 0) s_.FailAt(at, "expected a frame time >= 0, found " + s_.Excerpt(at));
+    // 0, -0, subnormals and negative times give no frame rate; beyond 10,000 fps no capture.
+    if (!(ft >= kBvhMinFrameTime) || !(ft <= kBvhMaxValue))
+      s_.FailAt(at,
+                "expected a frame time from 0.0001 s (10,000 fps) to 1e6 s, found " + Excerpt(at));
     doc_.frame_time = ft;
-    if (ft == 0) Warn(s_.line(), "frame time is zero");
     s_.SkipBlanks();
     if (!s_.AtEnd() && !IsLineEnd(*s_.pos()))
-      s_.Fail("expected the end of the Frame Time line, found " + s_.Excerpt(s_.pos()));
+      s_.Fail("expected the end of the Frame Time line, found " + Excerpt(s_.pos()));
   }
 
   [[noreturn]] void RowFail(const char* at, std::int64_t row, int got, const char* why) {
@@ -317,6 +469,20 @@ class Reader {
                       ")");
   }
 
+  // The first value of a row (parsed into values[0..C), the text from row_start on the current
+  // line) beyond kBvhMaxValue.
+  [[noreturn]] void ValueBoundFail(const char* row_start, std::int64_t row, const double* values,
+                                   int C) {
+    const char* p = row_start;
+    for (int c = 0; c < C; ++c) {
+      while (p < s_.end() && IsBlank(*p)) ++p;
+      if (!(std::fabs(values[c]) <= kBvhMaxValue))
+        BoundFail(p, "motion row " + std::to_string(row + 1) + ": value");
+      while (p < s_.end() && !IsSpace(*p)) ++p;
+    }
+    s_.FailAt(row_start, "motion row " + std::to_string(row + 1) + ": a value is out of range");
+  }
+
   // A motion value the fast path declined: exponents, long mantissas, or an error.
   const char* SlowNumber(const char* start, std::int64_t row, double* out) {
     const char* const end = s_.end();
@@ -324,14 +490,14 @@ class Reader {
     const auto r = fast_float::from_chars(q, end, *out);
     if (r.ec != std::errc() || (r.ptr < end && !IsSpace(*r.ptr))) {
       if (r.ec == std::errc::result_out_of_range)
-        s_.FailAt(start, "motion row " + std::to_string(row + 1) + ": value " + s_.Excerpt(start) +
+        s_.FailAt(start, "motion row " + std::to_string(row + 1) + ": value " + Excerpt(start) +
                              " is out of range");
       s_.FailAt(start, "motion row " + std::to_string(row + 1) + ": expected a number, found " +
-                           s_.Excerpt(start));
+                           Excerpt(start));
     }
     if (!std::isfinite(*out))
       s_.FailAt(start, "motion row " + std::to_string(row + 1) +
-                           ": expected a finite number, found " + s_.Excerpt(start));
+                           ": expected a finite number, found " + Excerpt(start));
     return r.ptr;
   }
 
@@ -376,6 +542,7 @@ class Reader {
           break;
       }
       if (p >= end) break;
+      const char* const row_start = p;
       for (int c = 0; c < C; ++c) {
         while (p < end && IsBlank(*p)) ++p;
         if (p >= end) {
@@ -395,6 +562,13 @@ class Reader {
           continue;
         }
         p = SlowNumber(p, row, &out[c]);
+      }
+      // Values beyond the bound: one branch-free pass over the row (they are finite here),
+      // and only on failure a second look for where the value is written.
+      {
+        bool within = true;
+        for (int c = 0; c < C; ++c) within &= std::fabs(out[c]) <= kBvhMaxValue;
+        if (!within) ValueBoundFail(row_start, row, out, C);
       }
       while (p < end && IsBlank(*p)) ++p;
       if (p < end) {
@@ -431,11 +605,25 @@ class Reader {
                                  " frames declared by Frames: were ignored");
   }
 
+  // Zero frames: refused where the caller needs frames, else a warning.
+  void CheckFrames() {
+    if (doc_.num_frames > 0) return;
+    const std::string what =
+        declared_frames_ == 0 ? std::string("Frames: 0") : "no complete motion row";
+    if (options_.require_frames)
+      throw ParseError(s_.source(), frames_line_, frames_column_,
+                       "no frames (" + what + "): the file holds a hierarchy only, and this " +
+                           "command needs at least one frame");
+    Warn(frames_line_, "no frames (" + what + "): the file holds a hierarchy only");
+  }
+
   BvhScanner s_;
   const BvhReadOptions& options_;
+  const char* const begin_;  // the first byte after a byte order mark
   BvhDocument doc_;
   std::unordered_set<std::string> names_;
   std::int64_t declared_frames_ = 0;
+  std::size_t frames_line_ = 0, frames_column_ = 0;  // where the frame count is written
 };
 
 }  // namespace

@@ -1,5 +1,6 @@
 // BVH writing: std::to_chars (shortest round-trip by default), one buffer, atomic file writes;
 // and the model-to-file conversion with continuous Euler angles.
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <string>
@@ -168,6 +169,52 @@ BvhDocument BvhFrameRange(const BvhDocument& doc, int begin, int end) {
   out.values.assign(doc.values.begin() + static_cast<std::ptrdiff_t>(begin * C),
                     doc.values.begin() + static_cast<std::ptrdiff_t>(end * C));
   return out;
+}
+
+namespace {
+
+// Decimal places of the shortest exact text of v ("86.4584" 4, "1e-05" 5, "1.5e+20" 0).
+int Decimals(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  const char* p = buf;
+  const char* end = r.ptr;
+  int frac = 0, exponent = 0;
+  while (p < end && *p != '.' && *p != 'e') ++p;
+  if (p < end && *p == '.') {
+    ++p;
+    while (p < end && *p != 'e') {
+      ++frac;
+      ++p;
+    }
+  }
+  if (p < end && *p == 'e') std::from_chars(p + 1 + (p[1] == '+'), end, exponent);
+  return std::max(0, frac - exponent);
+}
+
+}  // namespace
+
+int BvhValueDecimals(const BvhDocument& doc) {
+  if (doc.values.empty()) return -1;
+  int most = 0;
+  for (const double v : doc.values) {
+    if (!std::isfinite(v)) return -1;
+    most = std::max(most, Decimals(v));
+    if (most > 9) return -1;
+  }
+  return most;
+}
+
+void RoundBvhValues(BvhDocument* doc, int decimals) {
+  if (decimals < 0 || decimals > 9) return;
+  const double scale = std::pow(10.0, decimals);
+  for (double& v : doc->values) {
+    // round(v * 10^d) is an exact integer below 2^53 for |v| <= kBvhMaxValue, and its
+    // quotient by 10^d the double nearest the decimal (IEEE division is correctly rounded).
+    if (!(std::abs(v) <= kBvhMaxValue)) continue;
+    const double r = std::round(v * scale) / scale;
+    v = r == 0 ? 0.0 : r;  // no "-0"
+  }
 }
 
 BvhDocument FromSkeletonMotion(const Skeleton& skeleton, const Motion& motion,

@@ -101,7 +101,7 @@ void CheckInput(const Skeleton& skeleton, const std::vector<GltfClip>& clips,
   for (std::size_t i = 0; i < clips.size(); ++i) {
     const Motion& m = clips[i].motion;
     const std::string name = "glTF export: clip '" + ClipName(clips[i], i) + "'";
-    if (m.num_frames <= 0) throw UsageError(name + " has no frames");
+    if (m.num_frames <= 0) throw Error(name + " has no frames");
     if (m.num_joints != skeleton.num_joints())
       throw UsageError(name + " has " + std::to_string(m.num_joints) + " joints, the skeleton " +
                        std::to_string(skeleton.num_joints()));
@@ -109,7 +109,7 @@ void CheckInput(const Skeleton& skeleton, const std::vector<GltfClip>& clips,
     if (m.rotations.size() != n || m.translations.size() != n)
       throw UsageError(name + ": motion arrays do not match its frame and joint counts");
     if (!(m.frame_time > 0) || !std::isfinite(m.frame_time))
-      throw UsageError(name + ": frame time must be positive and finite");
+      throw Error(name + ": frame time must be positive and finite");
     if (!(m.frame_time * (m.num_frames - 1) < 1e7))
       throw UsageError(name + ": clip longer than float key times can hold");
     for (std::size_t k = 0; k < n; ++k) {
@@ -367,6 +367,114 @@ tinygltf::Model BuildModel(const Skeleton& skeleton, const std::vector<GltfClip>
   return model;
 }
 
+// What an accessor holds, for messages ("mesh 'Body' POSITION", "animation 'walk' input").
+std::vector<std::string> AccessorRoles(const tinygltf::Model& model) {
+  std::vector<std::string> roles(model.accessors.size());
+  auto set = [&](int a, const std::string& role) {
+    if (a >= 0 && static_cast<std::size_t>(a) < roles.size() && roles[a].empty()) roles[a] = role;
+  };
+  for (const auto& mesh : model.meshes)
+    for (const auto& prim : mesh.primitives) {
+      for (const auto& [name, a] : prim.attributes) set(a, "mesh '" + mesh.name + "' " + name);
+      set(prim.indices, "mesh '" + mesh.name + "' indices");
+    }
+  for (const auto& skin : model.skins)
+    set(skin.inverseBindMatrices, "skin '" + skin.name + "' inverse bind matrices");
+  for (const auto& anim : model.animations) {
+    for (const auto& ch : anim.channels) {
+      if (ch.sampler < 0 || static_cast<std::size_t>(ch.sampler) >= anim.samplers.size()) continue;
+      const auto& sampler = anim.samplers[ch.sampler];
+      const std::string node =
+          ch.target_node >= 0 && static_cast<std::size_t>(ch.target_node) < model.nodes.size()
+              ? model.nodes[ch.target_node].name
+              : std::to_string(ch.target_node);
+      set(sampler.input, "animation '" + anim.name + "' key times");
+      set(sampler.output, "animation '" + anim.name + "' node '" + node + "' " + ch.target_path);
+    }
+  }
+  return roles;
+}
+
+// Checks what glTF 2.0 requires of the model before a byte of it is written, so that no
+// invalid file is ever written: every node transform finite; every accessor with a count of at
+// least 1, inside its buffer view, with finite float data and finite min / max of the right
+// size that bound the data; min / max present on POSITION attributes and animation inputs,
+// where the specification requires them. Throws mocap::Error naming the accessor.
+void ValidateModel(const tinygltf::Model& model) {
+  // Node transforms are read as 32-bit floats by viewers: finite, and within a float's range.
+  const double float_max = std::numeric_limits<float>::max();
+  for (const auto& node : model.nodes) {
+    for (const double x : node.translation)
+      if (!(std::abs(x) <= float_max))
+        throw Error("glTF export: node '" + node.name +
+                    "' has a non-finite translation (beyond the range of a 32-bit float)");
+    for (const double x : node.rotation)
+      if (!std::isfinite(x))
+        throw Error("glTF export: node '" + node.name + "' has a non-finite rotation");
+  }
+  const std::vector<std::string> roles = AccessorRoles(model);
+  std::vector<bool> needs_bounds(model.accessors.size(), false);
+  for (const auto& mesh : model.meshes)
+    for (const auto& prim : mesh.primitives) {
+      const auto it = prim.attributes.find("POSITION");
+      if (it != prim.attributes.end() && it->second >= 0 &&
+          static_cast<std::size_t>(it->second) < needs_bounds.size())
+        needs_bounds[it->second] = true;
+    }
+  for (const auto& anim : model.animations)
+    for (const auto& sampler : anim.samplers)
+      if (sampler.input >= 0 && static_cast<std::size_t>(sampler.input) < needs_bounds.size())
+        needs_bounds[sampler.input] = true;
+
+  for (std::size_t i = 0; i < model.accessors.size(); ++i) {
+    const tinygltf::Accessor& a = model.accessors[i];
+    const std::string name = "glTF export: accessor " + std::to_string(i) +
+                             (roles[i].empty() ? std::string() : " (" + roles[i] + ")");
+    if (a.count < 1) throw Error(name + " is empty; glTF needs at least one element");
+    const int comps = tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(a.type));
+    const int size = tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(a.componentType));
+    if (comps <= 0 || size <= 0) throw Error(name + " has an unknown type");
+    if (a.bufferView < 0 || static_cast<std::size_t>(a.bufferView) >= model.bufferViews.size())
+      throw Error(name + " has no buffer view");
+    const tinygltf::BufferView& view = model.bufferViews[a.bufferView];
+    if (view.buffer < 0 || static_cast<std::size_t>(view.buffer) >= model.buffers.size())
+      throw Error(name + ": its buffer view has no buffer");
+    const auto& data = model.buffers[view.buffer].data;
+    const std::size_t bytes = a.count * static_cast<std::size_t>(comps) * size;
+    if (view.byteStride != 0 || a.byteOffset + bytes > view.byteLength ||
+        view.byteOffset + view.byteLength > data.size())
+      throw Error(name + " does not fit its buffer view");
+    const std::size_t n = a.count * static_cast<std::size_t>(comps);
+    std::vector<double> lo(comps, std::numeric_limits<double>::infinity()), hi(comps, -lo[0]);
+    if (a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT) {
+      const unsigned char* base = data.data() + view.byteOffset + a.byteOffset;
+      for (std::size_t k = 0; k < n; ++k) {
+        float x;
+        std::memcpy(&x, base + k * sizeof(float), sizeof(float));
+        if (!std::isfinite(x))
+          throw Error(name + " holds a non-finite value (element " + std::to_string(k / comps) +
+                      ", component " + std::to_string(k % comps) +
+                      "): a value of the source beyond the range of a 32-bit float?");
+        lo[k % comps] = std::min(lo[k % comps], static_cast<double>(x));
+        hi[k % comps] = std::max(hi[k % comps], static_cast<double>(x));
+      }
+    }
+    const bool has_bounds = !a.minValues.empty() || !a.maxValues.empty();
+    if (needs_bounds[i] && !has_bounds) throw Error(name + " lacks the min and max glTF requires");
+    if (!has_bounds) continue;
+    if (a.minValues.size() != static_cast<std::size_t>(comps) ||
+        a.maxValues.size() != static_cast<std::size_t>(comps))
+      throw Error(name + ": min and max need " + std::to_string(comps) + " values each");
+    for (int c = 0; c < comps; ++c) {
+      if (!std::isfinite(a.minValues[c]) || !std::isfinite(a.maxValues[c]))
+        throw Error(name + " has a non-finite min or max");
+      if (a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT &&
+          (a.minValues[c] != lo[c] || a.maxValues[c] != hi[c]))
+        throw Error(name + ": its min and max are not those of its data");
+    }
+  }
+}
+
 // The GLB bytes tinygltf writes: header, JSON chunk, BIN chunk.
 std::string ToGlb(const tinygltf::Model& model) {
   std::ostringstream out(std::ios::binary);
@@ -432,6 +540,7 @@ std::string ExportGltfString(const Skeleton& skeleton, const std::vector<GltfCli
                              const GltfOptions& options, bool binary, const std::string& bin_uri,
                              std::string* bin) {
   const tinygltf::Model model = BuildModel(skeleton, clips, options);
+  ValidateModel(model);  // before any byte is serialized or written
   if (binary) return ToGlb(model);
   if (bin == nullptr) {
     // Self-contained .gltf: the buffer as a base64 data URI.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -74,9 +75,15 @@ bool IsLeftName(const std::string& n) {
 
 }  // namespace
 
+bool SameFrameRate(double frame_time, double fps) {
+  return std::abs(frame_time * fps - 1.0) <= 1e-4;
+}
+
 Motion Resample(const Motion& motion, double fps) {
   if (!(fps > 0) || !std::isfinite(fps)) throw UsageError("resample: fps must be positive");
   if (motion.num_frames <= 0) throw UsageError("resample: empty motion");
+  // The motion's own rate: the identity, not a re-interpolation of every frame.
+  if (SameFrameRate(motion.frame_time, fps)) return motion;
   const double duration = motion.num_frames * motion.frame_time;
   // Frame times are often written rounded (0.0333333): allow for that relative error.
   const int n = std::max(1, static_cast<int>(std::floor(duration * fps * (1 + 1e-5) + 1e-9)));
@@ -230,6 +237,33 @@ double FloorHeight(const Skeleton& skeleton, const Motion& motion, double quanti
   const auto k = static_cast<std::size_t>(std::floor(quantile * (lows.size() - 1)));
   std::nth_element(lows.begin(), lows.begin() + k, lows.end());
   return lows[k];
+}
+
+double FigureHeight(const WorldPose& pose, const Eigen::Vector3d& up) {
+  if (pose.num_frames <= 0 || pose.num_joints <= 0) return 0.0;
+  if (pose.positions.size() !=
+      static_cast<std::size_t>(pose.num_frames) * static_cast<std::size_t>(pose.num_joints))
+    throw Error("height: world pose arrays do not match its frame and joint counts");
+  std::vector<double> extents(static_cast<std::size_t>(pose.num_frames));
+  const Eigen::Vector3d* p = pose.positions.data();
+  for (int f = 0; f < pose.num_frames; ++f) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (int j = 0; j < pose.num_joints; ++j, ++p) {
+      const double h = p->dot(up);
+      lo = std::min(lo, h);
+      hi = std::max(hi, h);
+    }
+    extents[f] = hi - lo;
+  }
+  const auto k = extents.size() / 2;  // the upper median for an even count
+  std::nth_element(extents.begin(), extents.begin() + static_cast<std::ptrdiff_t>(k),
+                   extents.end());
+  return extents[k];
+}
+
+double FigureHeight(const Skeleton& skeleton, const Motion& motion, const Eigen::Vector3d& up) {
+  if (motion.num_frames <= 0) return 0.0;
+  return FigureHeight(ForwardKinematics(skeleton, motion), up);
 }
 
 }  // namespace mocap

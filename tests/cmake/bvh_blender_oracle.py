@@ -45,7 +45,7 @@ worst_overall = 0.0
 failures = 0
 compared = 0
 for path in files:
-    info = run_json(["info", "--json", path])
+    info = run_json(["info", "--json", path])[0]  # always an array
     n = info["frames"]
     frames = sorted({1, max(1, n // 2), n})
     ours = run_json(["positions", path, "--json", "--frames", ",".join(map(str, frames))])

@@ -134,13 +134,13 @@ TEST(BvhRead, NumberForms) {
   const std::string t =
       "HIERARCHY\nROOT a\n{\nOFFSET -0.000000 1e-05 8.3333E-03\nCHANNELS 6 Xposition Yposition "
       "Zposition Xrotation Yrotation Zrotation\n}\nMOTION\nFrames: 1\nFrame Time: 8.3333E-03\n"
-      ".5 -.25 +3 1E2 -0 12345678901234567890\n";
+      ".5 -.25 +3 1E2 -0 123456.78901234567890\n";
   const BvhDocument d = ReadBvhString(t);
   EXPECT_TRUE(std::signbit(d.joints[0].offset.x()));
   EXPECT_EQ(d.joints[0].offset.y(), 1e-05);
   EXPECT_EQ(d.joints[0].offset.z(), 8.3333E-03);
   EXPECT_EQ(d.frame_time, 8.3333e-03);
-  EXPECT_EQ(d.values, (std::vector<double>{0.5, -0.25, 3, 100, -0.0, 12345678901234567890.0}));
+  EXPECT_EQ(d.values, (std::vector<double>{0.5, -0.25, 3, 100, -0.0, 123456.78901234567890}));
 }
 
 TEST(BvhRead, ValuesAreBitIdenticalToFastFloat) {
@@ -179,6 +179,26 @@ TEST(BvhRead, ValuesAreBitIdenticalToFastFloat) {
     }
     tokens.push_back(t);
   }
+  // Values beyond the reader's bound (kBvhMaxValue) are refused, each where it is written; the
+  // rest must read bit-identically.
+  const std::string head =
+      "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xposition\n}\nMOTION\nFrames: 1\n"
+      "Frame Time: 1\n";
+  std::vector<std::string> within;
+  int beyond = 0;
+  for (const auto& t : tokens) {
+    double v = 0;
+    fast_float::from_chars(t.data(), t.data() + t.size(), v);
+    if (std::fabs(v) <= mocap::kBvhMaxValue) {
+      within.push_back(t);
+      continue;
+    }
+    ++beyond;
+    ExpectError(head + t + "\n", 10, 1, "beyond the bound");
+  }
+  EXPECT_GT(beyond, 1000);
+  EXPECT_GT(within.size(), 10000u);
+  tokens = within;
   for (const auto& t : tokens) row += t + " ";
   const std::string text =
       "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xposition\n}\nMOTION\n"
@@ -198,13 +218,14 @@ TEST(BvhRead, ValuesAreBitIdenticalToFastFloat) {
 }
 
 TEST(BvhRead, RotationsMatchEulerToQuatForAnyAngle) {
-  // ToSkeletonMotion's own sine/cosine against Eigen's AngleAxis product, angles up to 1e15.
+  // ToSkeletonMotion's own sine/cosine against Eigen's AngleAxis product, angles up to the
+  // reader's bound (kBvhMaxValue, 1e6 degrees).
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(-1, 1);
   std::string rows;
   std::vector<Eigen::Vector3d> angles;
   for (int i = 0; i < 3000; ++i) {
-    const double scale = i < 1000 ? 180 : i < 2000 ? 1e5 : 1e15;
+    const double scale = i < 1000 ? 180 : i < 2000 ? 1e5 : mocap::kBvhMaxValue;
     Eigen::Vector3d a(u(rng) * scale, u(rng) * scale, u(rng) * scale);
     if (i < 24) a = Eigen::Vector3d(90.0 * i, -45.0 * i, 180.0 * i);  // exact quarter turns
     angles.push_back(a);
@@ -300,13 +321,119 @@ TEST(BvhRead, ChannelsZeroToSixInAnyOrderPerJoint) {
   EXPECT_EQ(d.num_channels, 8);
 }
 
-TEST(BvhRead, ZeroFrameTimeWarns) {
+TEST(BvhRead, ZeroFramesWarnOrFailWhereFramesAreNeeded) {
+  // A hierarchy without motion reads, with a warning at the Frames: line...
+  const std::string t = WithMotion("MOTION\nFrames: 0\nFrame Time: 0.1\n");
   mocap::Warnings w;
   mocap::BvhReadOptions o;
   o.warnings = &w;
-  ReadBvhString(WithMotion("MOTION\nFrames: 0\nFrame Time: 0\n"), "t.bvh", o);
+  EXPECT_EQ(ReadBvhString(t, "t.bvh", o).num_frames, 0);
   ASSERT_EQ(w.size(), 1u);
-  EXPECT_NE(w[0].message.find("zero"), std::string::npos);
+  EXPECT_EQ(w[0].line, 17u);
+  EXPECT_NE(w[0].message.find("no frames"), std::string::npos) << w[0].ToString();
+  // ... and is a located error for a caller that needs frames, also when truncation is allowed
+  // and no complete row came.
+  o.require_frames = true;
+  ExpectError(t, 17, 9, "no frames (Frames: 0)", o);
+  o.allow_truncated = true;
+  ExpectError(WithMotion("MOTION\nFrames: 3\nFrame Time: 0.1\n1 2 3"), 17, 9,
+              "no frames (no complete motion row)", o);
+  EXPECT_EQ(ReadBvhString(kSmall, "t.bvh", o).num_frames, 2);
+}
+
+TEST(BvhReadError, FrameTimeMustGiveAFrameRate) {
+  // Not positive, not finite, or more than 10,000 fps: refused at the frame time.
+  for (const char* ft :
+       {"0", "-0", "0.0", "1e-320", "-0.1", "0.00009", "inf", "nan", "-inf", "1e7", "1e999"}) {
+    SCOPED_TRACE(ft);
+    ExpectError(WithMotion(std::string("MOTION\nFrames: 0\nFrame Time: ") + ft + "\n"), 18, 13,
+                "frame time");
+  }
+  // The bounds themselves are fine: 10,000 fps, and a frame every 1e6 s.
+  for (const char* ft : {"0.0001", "1e-4", "1000000", ".0083333"}) {
+    SCOPED_TRACE(ft);
+    EXPECT_EQ(ReadBvhString(WithMotion(std::string("MOTION\nFrames: 2\nFrame Time: ") + ft + "\n" +
+                                       "1 2 3 0 0 0 0 0 0\n4 5 6 10 20 30 40 50 60\n"))
+                  .num_frames,
+              2);
+  }
+}
+
+TEST(BvhReadError, ValuesBeyondTheBound) {
+  // OFFSETs and channel values beyond kBvhMaxValue (1e6) in magnitude are refused where they
+  // are written, on the fast path (plain decimals) and the slow one (exponents) alike.
+  std::string t = kSmall;
+  t.replace(t.find("OFFSET 0 10 0"), 13, "OFFSET 0 1e308 0");
+  ExpectError(t, 8, 14, "OFFSET value '1e308' is beyond the bound");
+  t = kSmall;
+  t.replace(t.find("OFFSET 1 2 3"), 12, "OFFSET 1 2 -1000000.5");
+  ExpectError(t, 4, 14, "beyond the bound");
+  const std::string h = "MOTION\nFrames: 2\nFrame Time: 0.1\n1 2 3 0 0 0 0 0 0\n";
+  ExpectError(WithMotion(h + "4 5 6 10 20 12345678 40 50 60\n"), 20, 13,
+              "motion row 2: value '12345678' is beyond the bound");
+  ExpectError(WithMotion(h + "4 5 6 10 20 30 40 50 -1.5e6\n"), 20, 22,
+              "motion row 2: value '-1.5e6' is beyond the bound");
+  ExpectError(WithMotion(h + "9007199254740993 5 6 10 20 30 40 50 60\n"), 20, 1, "beyond");
+  // The bound itself is read.
+  const BvhDocument d = ReadBvhString(WithMotion(h + "4 5 6 10 20 30 40 1e6 -1000000\n"));
+  EXPECT_EQ(d.value(1, 7), 1e6);
+  EXPECT_EQ(d.value(1, 8), -1e6);
+}
+
+TEST(BvhReadError, JointNamesMustBeUtf8AndAreEscapedInMessages) {
+  struct Case {
+    const char* name;  // the bytes after "ROOT "
+    std::size_t column;
+    const char* what;
+  };
+  const Case cases[] = {
+      {"Hips\xFF", 10, "joint name 'Hips\\xFF' is not valid UTF-8"},  // Latin-1 byte
+      {"H\xFC"
+       "fte",
+       7, "'H\\xFCfte' is not valid UTF-8"},
+      {"a\xC0\xAF", 7, "'a\\xC0\\xAF' is not valid UTF-8"},           // overlong '/'
+      {"a\xED\xA0\x80", 7, "'a\\xED\\xA0\\x80' is not valid UTF-8"},  // a surrogate
+      {"a\xE2\x82", 7, "is not valid UTF-8"},                         // cut short
+      {"Hi\x01ps", 8, "'Hi\\x01ps' holds a control character"},
+      {"Hi\x1B[31mps", 8, "'Hi\\x1B[31mps' holds a control character"},  // terminal escape
+      {"a\xC2\x9B", 7, "holds a control character"},                     // C1 CSI
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    std::string t = kSmall;
+    t.replace(t.find("ROOT Hips"), 9, std::string("ROOT ") + c.name);
+    ExpectError(t, 2, c.column, c.what);
+    try {
+      ReadBvhString(t, "t.bvh");
+    } catch (const ParseError& e) {
+      for (const char ch : std::string(e.what())) {
+        const auto b = static_cast<unsigned char>(ch);
+        EXPECT_TRUE(b >= 0x20 && b < 0x7F)
+            << "raw byte " << static_cast<int>(b) << " in " << e.what();
+      }
+    }
+  }
+}
+
+TEST(BvhReadError, OtherFormatsAreNamed) {
+  const std::pair<std::string, std::string> files[] = {
+      {std::string("glTF\x02\0\0\0\x10\x02\0\0JSON{\"asset\"", 20), "glTF binary"},
+      {"{\n  \"asset\": {\"version\": \"2.0\"}\n}\n", "glTF JSON"},
+      {"\x89PNG\r\n\x1A\n", "a PNG image"},
+      {std::string("\x93NUMPY\x01\0v\0{'descr'", 18), "a NumPy array"},
+      {"PK\x03\x04\x14\0", "a ZIP archive"},
+      {"Kaydara FBX Binary  \0", "FBX binary"},
+      {"\x1F\x8B\x08\0", "gzip-compressed data"},
+      {std::string("\x01\x02\x03\x04\0\x05", 6), "binary data"},
+  };
+  for (const auto& [text, kind] : files) {
+    SCOPED_TRACE(kind);
+    ExpectError(text, 1, 1, "not a BVH file (it looks like " + kind + ")");
+  }
+  // Text that is simply not BVH keeps the message that quotes it, control bytes escaped.
+  ExpectError("ROOT a\n", 1, 1, "expected HIERARCHY, found 'ROOT'");
+  ExpectError("HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 0\n}\nMOTION\nFrames: \x7F\x01\n", 8, 9,
+              "found '\\x7F\\x01'");
 }
 
 TEST(BvhRead, FromStreamAndFile) {

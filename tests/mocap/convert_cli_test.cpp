@@ -4,10 +4,14 @@
 #include <gtest/gtest.h>
 #include <tiny_gltf.h>
 
+#include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "mocap/io.h"
+#include "mocap/npy.h"
 #include "support/test_support.h"
 
 namespace {
@@ -64,6 +68,79 @@ TEST(ConvertCli, RefusesMismatchedHierarchiesAndBvhWithSeveralInputs) {
                             &out),
             2)
       << out;
+}
+
+// Output formats by extension, in any case; a name that is none of them is a usage error
+// (exit 2) that lists what the command writes, and nothing is written.
+TEST(ConvertCli, OutputFormatIsTheExtensionInAnyCase) {
+  const std::string dir = mocap_test::TempDir("convert-formats");
+  const std::string m = mocap_test::MocapBinary();
+  mocap::WriteFileAtomic(dir + "/walk.bvh", TinyBvh(5));
+  std::string out;
+  for (const char* name : {"a.GLB", "b.Glb", "c.glb"}) {
+    ASSERT_EQ(
+        mocap_test::Run(m + " convert " + dir + "/walk.bvh " + dir + "/" + name + " -q", &out), 0)
+        << out;
+    EXPECT_EQ(mocap::ReadFileToString(dir + "/" + name).substr(0, 4), "glTF") << name;
+  }
+  ASSERT_EQ(mocap_test::Run(m + " convert " + dir + "/walk.bvh " + dir + "/d.GLTF -q", &out), 0)
+      << out;
+  EXPECT_EQ(mocap::ReadFileToString(dir + "/d.GLTF").substr(0, 1), "{");
+  EXPECT_TRUE(std::filesystem::exists(dir + "/d.bin"));
+  ASSERT_EQ(mocap_test::Run(m + " convert " + dir + "/walk.bvh " + dir + "/e.BVH", &out), 0) << out;
+  EXPECT_EQ(mocap::ReadFileToString(dir + "/e.BVH").substr(0, 9), "HIERARCHY");
+}
+
+TEST(ConvertCli, UnknownOutputFormatsAreUsageErrorsThatListTheFormats) {
+  const std::string dir = mocap_test::TempDir("formats-unknown");
+  const std::string m = mocap_test::MocapBinary();
+  const std::string in = dir + "/walk.bvh";
+  mocap::WriteFileAtomic(in, TinyBvh(5));
+  const std::pair<std::string, std::string> cases[] = {
+      {"convert " + in + " " + dir + "/out.fbx", "it writes .bvh, .glb, .gltf"},
+      {"convert " + in + " " + dir + "/out", "(no extension); it writes .bvh, .glb, .gltf"},
+      {"convert " + in + " " + in + " " + dir + "/out.dae", "it writes .bvh, .glb, .gltf"},
+      {"positions " + in + " -o " + dir + "/out.csv", "it writes .txt, .json, .npy"},
+      {"positions " + in + " --json -o " + dir + "/out.txt", "--json writes JSON"},
+      {"render " + in + " -o " + dir + "/out.jpg", "it writes .png"},
+      {"resample " + in + " -o " + dir + "/out.glb --fps 15", "it writes .bvh"},
+      {"mirror " + in + " -o " + dir + "/out.fbx", "it writes .bvh"},
+  };
+  for (const auto& [command, what] : cases) {
+    SCOPED_TRACE(command);
+    std::string out;
+    EXPECT_EQ(mocap_test::Run(m + " " + command, &out), 2) << out;
+    EXPECT_NE(out.find(what), std::string::npos) << out;
+  }
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().rfind("out", 0), std::string::npos) << e.path();
+}
+
+TEST(PositionsCli, NpyHoldsFramesByJointsByXyz) {
+  const std::string dir = mocap_test::TempDir("positions-npy");
+  const std::string m = mocap_test::MocapBinary();
+  mocap::WriteFileAtomic(dir + "/walk.bvh", TinyBvh(5));
+  std::string out;
+  ASSERT_EQ(mocap_test::Run(m + " positions " + dir + "/walk.bvh -o " + dir + "/p.NPY", &out), 0)
+      << out;
+  const mocap::NpyArray a = mocap::ReadNpy(dir + "/p.NPY");
+  ASSERT_EQ(a.type, mocap::NpyType::Float64);
+  ASSERT_EQ(a.shape, (std::vector<std::int64_t>{3, 3, 3}));
+  // By hand: Hips at (5f, 90, 0); Spine 10 above; its End Site 10 further along the Spine,
+  // which turns 10f degrees about Z.
+  const double* p = a.f64();
+  for (int f = 0; f < 3; ++f) {
+    const double t = 10.0 * f * 3.14159265358979323846 / 180;
+    const double expect[3][3] = {{5.0 * f, 90, 0},
+                                 {5.0 * f, 100, 0},
+                                 {5.0 * f - 10 * std::sin(t), 100 + 10 * std::cos(t), 0}};
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k) EXPECT_NEAR(p[(f * 3 + j) * 3 + k], expect[j][k], 1e-12);
+  }
+  // .json by its name too, and --json to standard output.
+  ASSERT_EQ(mocap_test::Run(m + " positions " + dir + "/walk.bvh -o " + dir + "/p.Json", &out), 0)
+      << out;
+  EXPECT_EQ(mocap::ReadFileToString(dir + "/p.Json").substr(0, 10), "{\"frames\":");
 }
 
 }  // namespace

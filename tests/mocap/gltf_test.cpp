@@ -536,6 +536,14 @@ TEST(GltfExport, BadInputIsAClearError) {
   expect_message({}, "no clips");
   expect_message({{"empty", mocap::Motion::Zero(0, s.num_joints(), 1.0 / 30)}},
                  "clip 'empty' has no frames");
+  // No frames and a bad frame time are bad data (exit 1 in the CLI), not bad usage.
+  try {
+    mocap::ExportGltfString(s, {{"empty", mocap::Motion::Zero(0, s.num_joints(), 1.0)}}, opt, true);
+    ADD_FAILURE() << "no error";
+  } catch (const mocap::UsageError& e) {
+    ADD_FAILURE() << "a usage error: " << e.what();
+  } catch (const mocap::Error&) {
+  }
   expect_message({{"few", mocap::Motion::Zero(3, 2, 1.0 / 30)}}, "has 2 joints");
   auto nan = BodyMotion(s, 5, 7);
   nan.translation(3, 2).y() = std::nan("");
@@ -550,6 +558,79 @@ TEST(GltfExport, BadInputIsAClearError) {
   bad.units_to_metres = -1;
   EXPECT_THROW(mocap::ExportGltfString(s, {{"a", BodyMotion(s, 2, 1)}}, bad, true),
                mocap::UsageError);
+}
+
+// Values that fit a double but not a 32-bit float (a BVH OFFSET of 1e308 before the reader
+// bounded them): the export stops, says what holds them, and writes nothing, instead of a file
+// with infinite floats and null accessor bounds. In the skeleton (the node's rest translation)
+// and in the motion only (an animation's output accessor).
+TEST(GltfExport, ValuesAFloatCannotHoldAreRefusedAndNothingIsWritten) {
+  for (const double huge : {1e41, 1e300}) {
+    for (const bool in_skeleton : {true, false}) {
+      SCOPED_TRACE(std::to_string(huge) + (in_skeleton ? " in the skeleton" : " in the motion"));
+      mocap::Skeleton s = Body();
+      const int end = s.Find("Head_end");
+      if (in_skeleton) s.offsets[end] = Vector3d(0, huge, 0);
+      mocap::Motion m = BodyMotion(s, 5, 3);
+      for (int f = 0; f < m.num_frames; ++f) m.translation(f, end) = s.offsets[end];
+      if (!in_skeleton) m.translation(3, end).y() = huge;
+      const std::string where =
+          in_skeleton ? "node 'Head_end' has a non-finite translation" : "accessor";
+      mocap::GltfOptions opt;
+      opt.units_to_metres = 0.01;
+      for (const bool mesh : {true, false}) {
+        opt.mesh = mesh;
+        try {
+          mocap::ExportGltfString(s, {{"walk", m}}, opt, true);
+          ADD_FAILURE() << "no error (mesh " << mesh << ")";
+        } catch (const mocap::UsageError& e) {
+          ADD_FAILURE() << "a usage error for bad data: " << e.what();
+        } catch (const mocap::Error& e) {
+          EXPECT_NE(std::string(e.what()).find("non-finite"), std::string::npos) << e.what();
+          EXPECT_NE(std::string(e.what()).find(where), std::string::npos) << e.what();
+          if (!in_skeleton) {
+            EXPECT_NE(std::string(e.what()).find("node 'Head_end' translation"), std::string::npos)
+                << e.what();
+          }
+        }
+      }
+      opt.mesh = true;
+      const std::string dir = mocap_test::TempDir("gltf-huge");
+      EXPECT_THROW(mocap::ExportGltfFile(dir + "/x.glb", s, {{"walk", m}}, opt), mocap::Error);
+      EXPECT_THROW(mocap::ExportGltfFile(dir + "/x.gltf", s, {{"walk", m}}, opt), mocap::Error);
+      EXPECT_TRUE(fs::is_empty(dir)) << "something was written";
+    }
+  }
+}
+
+// Every accessor of a normal export: finite data, and finite min / max of the right size on
+// the POSITION attribute and every animation's key times, equal to the data's extremes.
+TEST(GltfExport, AccessorBoundsArePresentAndFinite) {
+  const auto s = Body();
+  mocap::GltfOptions opt;
+  opt.units_to_metres = 0.01;
+  const auto model =
+      LoadGlb(mocap::ExportGltfString(s, {{"walk", BodyMotion(s, 12, 4)}}, opt, true));
+  std::vector<int> bounded = {model.meshes.at(0).primitives.at(0).attributes.at("POSITION")};
+  for (const auto& sampler : model.animations.at(0).samplers) bounded.push_back(sampler.input);
+  for (const int a : bounded) {
+    SCOPED_TRACE(a);
+    const auto& acc = model.accessors.at(a);
+    int n = 0;
+    const std::vector<float> data = ReadFloats(model, a, &n);
+    ASSERT_EQ(acc.minValues.size(), static_cast<std::size_t>(n));
+    ASSERT_EQ(acc.maxValues.size(), static_cast<std::size_t>(n));
+    for (int c = 0; c < n; ++c) {
+      float lo = INFINITY, hi = -INFINITY;
+      for (std::size_t i = c; i < data.size(); i += n) {
+        lo = std::min(lo, data[i]);
+        hi = std::max(hi, data[i]);
+      }
+      EXPECT_TRUE(std::isfinite(acc.minValues[c]) && std::isfinite(acc.maxValues[c]));
+      EXPECT_EQ(acc.minValues[c], lo);
+      EXPECT_EQ(acc.maxValues[c], hi);
+    }
+  }
 }
 
 TEST(GltfExport, GuessUnits) {

@@ -92,6 +92,107 @@ TEST(Ops, ResampleThereAndBackIsClose) {
   EXPECT_QUAT_NEAR(up.rotation(1, 5), c.rotation(0, 5).slerp(0.5, c.rotation(1, 5)), 1e-4);
 }
 
+// A motion whose rotations are not on any grid, so any re-interpolation would show.
+mocap::Motion Wobbly(int frames, double frame_time) {
+  auto m = mocap::Motion::Zero(frames, 3, frame_time);
+  for (int f = 0; f < frames; ++f)
+    for (int j = 0; j < 3; ++j) {
+      m.rotation(f, j) =
+          Quaterniond(Eigen::AngleAxisd(0.3 * f + 0.7 * j + 0.123, Vector3d(1, 2, 3).normalized()));
+      m.translation(f, j) = Vector3d(0.1 * f + j, 86.4584, -0.5);
+    }
+  return m;
+}
+
+TEST(Ops, ResampleAtTheMotionsOwnRateIsTheIdentity) {
+  // 30 fps written exactly, and 120 fps written rounded (0.008333 s, as Bandai-Namco writes it).
+  for (const auto& [frame_time, fps] : {std::pair<double, double>(1.0 / 30, 30),
+                                        {0.0333333, 30},
+                                        {0.008333, 120},
+                                        {0.0083333, 120}}) {
+    SCOPED_TRACE(frame_time);
+    const auto m = Wobbly(7, frame_time);
+    EXPECT_TRUE(mocap::SameFrameRate(frame_time, fps));
+    const auto r = mocap::Resample(m, fps);
+    ASSERT_EQ(r.num_frames, m.num_frames);
+    EXPECT_EQ(r.frame_time, frame_time);  // as it was, not 1 / fps
+    for (std::size_t i = 0; i < m.rotations.size(); ++i) {
+      EXPECT_EQ(r.rotations[i].coeffs(), m.rotations[i].coeffs()) << i;
+      EXPECT_EQ(r.translations[i], m.translations[i]) << i;
+    }
+  }
+  // Rates that are not the motion's own still resample.
+  EXPECT_FALSE(mocap::SameFrameRate(0.0333, 30));  // 30.03 fps
+  EXPECT_FALSE(mocap::SameFrameRate(0.04, 24));
+  EXPECT_EQ(mocap::Resample(Wobbly(8, 1.0 / 30), 15).num_frames, 4);
+}
+
+TEST(Ops, BvhValueDecimalsAndRounding) {
+  mocap::BvhDocument d;
+  d.num_channels = 3;
+  d.num_frames = 2;
+  d.values = {86.4584, -0.5, 12, 1e-05, 3.25, -7};
+  EXPECT_EQ(mocap::BvhValueDecimals(d), 5);  // 1e-05
+  d.values[3] = 0.1;
+  EXPECT_EQ(mocap::BvhValueDecimals(d), 4);  // 86.4584
+  d.values[0] = 1.0 / 3;
+  EXPECT_EQ(mocap::BvhValueDecimals(d), -1);  // full precision: nothing to round to
+  // Float noise of a recomputed angle goes; the written text is the input's.
+  d.values = {86.45840000000001, -0.49999999999999994, 12.000000000000002, 0, 3.25, -7.0001};
+  mocap::RoundBvhValues(&d, 4);
+  EXPECT_EQ(d.values, (std::vector<double>{86.4584, -0.5, 12, 0, 3.25, -7.0001}));
+  const std::string text = mocap::WriteBvhString([&] {
+    mocap::BvhDocument w;
+    w.joints.resize(1);
+    w.joints[0].name = "a";
+    w.joints[0].channels = {mocap::Channel::Xrotation, mocap::Channel::Yrotation,
+                            mocap::Channel::Zrotation};
+    w.num_channels = 3;
+    w.num_frames = 2;
+    w.frame_time = 0.1;
+    w.values = d.values;
+    return w;
+  }());
+  EXPECT_NE(text.find("\n86.4584 -0.5 12\n0 3.25 -7.0001\n"), std::string::npos) << text;
+}
+
+TEST(Ops, FigureHeightIsTheMedianExtentOverFrames) {
+  // A root and a head 100 above it; frame 1 crouches (50), frame 3 lies down (head 1 above the
+  // root, a reach of 10 along Z): per-frame Y extents 50, 100, 1, 100, 100 -> median 100.
+  mocap::Skeleton s;
+  s.Add("Hips", -1, Vector3d::Zero());
+  s.Add("Head", 0, Vector3d(0, 100, 0));
+  s.Add("Head_end", 1, Vector3d(0, 0, 0), true);
+  auto m = mocap::Motion::Zero(5, 3, 1.0 / 30);
+  const double heads[] = {50, 100, 1, 100, 100};
+  for (int f = 0; f < 5; ++f) {
+    m.translation(f, 0) = Vector3d(f, 7, 0);  // where the figure stands does not matter
+    m.translation(f, 1) = Vector3d(0, heads[f], f == 2 ? 10 : 0);
+    m.translation(f, 2) = Vector3d::Zero();
+  }
+  EXPECT_EQ(mocap::FigureHeight(s, m), 100.0);
+  EXPECT_EQ(mocap::FigureHeight(mocap::ForwardKinematics(s, m)), 100.0);
+  // Along another axis: Z extents 0, 0, 10, 0, 0.
+  EXPECT_EQ(mocap::FigureHeight(s, m, Vector3d::UnitZ()), 0.0);
+  // Extents 50, 100, 1 -> 50; an even count takes the upper of the middle two: 100, 1 -> 100.
+  EXPECT_EQ(mocap::FigureHeight(s, mocap::Cut(m, 0, 3)), 50.0);
+  EXPECT_EQ(mocap::FigureHeight(s, mocap::Cut(m, 1, 2)), 100.0);
+  EXPECT_EQ(mocap::FigureHeight(s, mocap::Motion::Zero(0, 3, 1.0)), 0.0);
+}
+
+// `mocap info` and the retarget report give one height for a clip (issue 16: 133.2 against
+// 162.8 on a Bandai-Namco clip). Enabled once Retarget reports FigureHeight(source world
+// pose, detected up axis) as RetargetReport::source_height (retarget.cpp).
+TEST(Ops, DISABLED_RetargetReportsTheFigureHeight) {
+  MOCAP_REQUIRE_DATA(mocap_test::BandaiDir(), "Bandai-Namco clips");
+  mocap::Skeleton s;
+  mocap::Motion m;
+  Load(BandaiClip("dataset-2_walk_normal_001.bvh"), &s, &m);
+  mocap::RetargetReport r;
+  mocap::Retarget(s, m, {}, &r);
+  EXPECT_DOUBLE_EQ(r.source_height, mocap::FigureHeight(s, m));
+}
+
 TEST(Ops, CutRootToOriginAndFloorByHand) {
   const auto s = mocap::Mocap21Skeleton();
   auto m = mocap::Motion::Zero(10, s.num_joints(), 1.0 / 30);

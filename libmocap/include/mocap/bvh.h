@@ -18,6 +18,20 @@
 // (1024). End Sites become leaf joints named "<parent>_end" ("<parent>_end2", ... when that
 // name is taken by a joint of the file or another End Site). Full conventions:
 // docs/conventions.md.
+//
+// What no later stage could use is refused while reading, with a ParseError at its line and
+// column:
+//  - an OFFSET or channel value beyond kBvhMaxValue (1e6) in magnitude, or not finite;
+//  - a Frame Time that is not from kBvhMinFrameTime (0.0001 s, i.e. at most 10,000 fps) to
+//    kBvhMaxValue seconds: 0, -0, subnormals, negative, inf and nan included;
+//  - a joint name that is not UTF-8 text (bytes that are not well-formed UTF-8, or control
+//    characters other than tab); the message shows such bytes escaped as \xNN;
+//  - a file that is something else (glTF, PNG, NumPy, ZIP, FBX, compressed or binary data):
+//    "not a BVH file (it looks like glTF binary)" at 1:1.
+// Messages never carry raw control bytes: excerpts of the input escape them as \xNN.
+// `Frames: 0` (a hierarchy without motion) is read, with a warning, unless the caller needs
+// frames (BvhReadOptions::require_frames): then it is a ParseError at the frame count. Every
+// `mocap` command that uses or writes motion asks for frames; `mocap info` does not.
 #pragma once
 
 #include <cstdint>
@@ -32,6 +46,12 @@
 #include "mocap/skeleton.h"
 
 namespace mocap {
+
+// Largest magnitude of an OFFSET value, a channel value (file units or degrees) and a frame
+// time (seconds) the reader accepts: a kilometre in millimetres, 2,778 turns in degrees.
+inline constexpr double kBvhMaxValue = 1e6;
+// Smallest frame time the reader accepts, in seconds: 10,000 frames per second.
+inline constexpr double kBvhMinFrameTime = 1e-4;
 
 enum class Channel : std::uint8_t {
   Xposition,
@@ -70,7 +90,10 @@ struct BvhReadOptions {
   // Accept a file with fewer motion rows than `Frames:` declares (keep the rows that are
   // complete) and record a warning, instead of failing. Default: fail.
   bool allow_truncated = false;
-  // Where to collect warnings (extra rows, truncation accepted, zero frame time); may be null.
+  // Refuse a document with no frames (`Frames: 0`, or no complete row where truncation is
+  // allowed) with a ParseError at the frame count, instead of a warning. Default: accept.
+  bool require_frames = false;
+  // Where to collect warnings (extra rows, truncation accepted, no frames); may be null.
   Warnings* warnings = nullptr;
 };
 
@@ -99,6 +122,14 @@ void WriteBvhFile(const BvhDocument& doc, const std::string& path,
 void ScaleBvh(BvhDocument* doc, double factor);
 // Frames [begin, end) (0-based) of a document; throws mocap::UsageError if out of range.
 BvhDocument BvhFrameRange(const BvhDocument& doc, int begin, int end);
+// The input precision of a document's channel values: the fewest decimal places (0 to 9)
+// with which every value's shortest exact text is written (4 for "86.4584 -0.5 12"), or -1
+// when some value needs more than 9 or there are none.
+int BvhValueDecimals(const BvhDocument& doc);
+// Rounds every channel value to `decimals` places (0 to 9; others leave the document as it is),
+// so that values recomputed from the model (Euler angles from quaternions: 86.45840000000001)
+// are written with the precision the source had (86.4584).
+void RoundBvhValues(BvhDocument* doc, int decimals);
 
 // File form to model. Rotations to quaternions, angles from degrees.
 void ToSkeletonMotion(const BvhDocument& doc, Skeleton* skeleton, Motion* motion);

@@ -3,7 +3,7 @@
 // One policy for the whole library: bad input throws a typed mocap::Error (never an assert),
 // parse errors carry the source name and the 1-based line and column where reading stopped,
 // and a message that says what was expected. Recoverable oddities (a frame count that does not
-// match the rows, a zero frame time) are collected as Warning values for the caller to print;
+// match the rows, a file of no frames) are collected as Warning values for the caller to print;
 // the library itself prints nothing.
 #pragma once
 

@@ -67,9 +67,14 @@ Eigen::Quaterniond GltfZUpToYUp();
 
 // Builds the file in memory. binary = true gives the .glb bytes; binary = false gives the
 // .gltf JSON whose buffer refers to `bin_uri` and fills *bin with that buffer's bytes.
-// Throws mocap::UsageError on no clips, a clip with no frames, a non-positive frame time, a
-// joint count that differs from the skeleton or a bad option; mocap::Error on a non-finite
-// value (the message names the clip, frame and joint).
+// Throws mocap::UsageError on no clips, a joint count that differs from the skeleton or a bad
+// option; mocap::Error on a clip with no frames, a frame time that is not positive and finite,
+// or a non-finite value (the message names the clip, frame and joint). Before anything is
+// returned or written, the whole model is checked against what glTF 2.0 requires: node
+// transforms finite; every accessor non-empty, inside its buffer, its float data finite (a
+// source value too large for a 32-bit float is caught here), min and max present on POSITION
+// attributes and animation key times and, wherever given, finite and equal to the data's. A
+// failure throws mocap::Error naming the accessor, so no invalid file is ever written.
 std::string ExportGltfString(const Skeleton& skeleton, const std::vector<GltfClip>& clips,
                              const GltfOptions& options, bool binary,
                              const std::string& bin_uri = "", std::string* bin = nullptr);
