@@ -22,12 +22,22 @@ int RunRetarget(const RetargetCliOptions& o, const Common& common) {
   ro.target = mocap::ParseRetargetTarget(o.target);
   mocap::BvhChannelLayout layout;
   layout.rotation_order = mocap::EulerOrder::Parse(o.order);
+  OutputFormat("retarget", o.output, {".bvh"}, ".bvh");
   if (!o.map.empty()) ro.map = mocap::LoadJointMap(o.map);
   mocap::Skeleton s;
   mocap::Motion m;
-  mocap::ToSkeletonMotion(mocap::ReadBvhFile(o.input), &s, &m);
+  mocap::BvhReadOptions read;
+  read.require_frames = true;  // no motion, nothing to retarget: refused at the frame count
+  mocap::ToSkeletonMotion(mocap::ReadBvhFile(o.input, read), &s, &m);
   mocap::RetargetReport r;
-  const mocap::Motion out = mocap::Retarget(s, m, ro, &r);
+  mocap::Motion out;
+  try {
+    out = mocap::Retarget(s, m, ro, &r);
+  } catch (const mocap::UsageError&) {
+    throw;
+  } catch (const mocap::Error& e) {
+    throw mocap::Error(o.input + ": " + e.what());  // which file the skeleton did not fit
+  }
   mocap::WriteBvhFile(mocap::FromSkeletonMotion(mocap::TargetSkeleton(ro.target), out, layout),
                       o.output);
   if (common.json) {
@@ -45,30 +55,62 @@ int RunRetarget(const RetargetCliOptions& o, const Common& common) {
     j["worst_deg"] = r.worst_deg;
     j["worst_joint"] = r.worst_joint;
     j["worst_frame"] = r.worst_frame;
+    j["raw_mean_deg"] = r.raw_mean_deg;
+    j["raw_worst_deg"] = r.raw_worst_deg;
+    const mocap::Skeleton target = mocap::TargetSkeleton(ro.target);
+    nlohmann::ordered_json map = nlohmann::ordered_json::object();
+    for (std::size_t t = 0; t < r.sources.size(); ++t)
+      map[target.names[t]] = r.sources[t].empty() ? nlohmann::ordered_json(nullptr)
+                                                  : nlohmann::ordered_json(r.sources[t]);
+    j["map"] = map;
+    j["synthesized"] = r.synthesized;
+    j["shape_fitted"] = r.shape_fitted;
     auto& joints = j["joints"];
     for (const auto& e : r.joints)
       joints.push_back({{"joint", e.joint},
+                        {"rest_deg", e.rest_deg},
                         {"mean_deg", e.mean_deg},
                         {"worst_deg", e.worst_deg},
-                        {"worst_frame", e.worst_frame}});
+                        {"worst_frame", e.worst_frame},
+                        {"raw_mean_deg", e.raw_mean_deg},
+                        {"raw_worst_deg", e.raw_worst_deg},
+                        {"synthesized", e.synthesized}});
     std::cout << j.dump() << "\n";
+    FlushStandardOutput();
   } else if (!common.quiet) {
     std::ostringstream out_text;
     out_text << std::fixed << std::setprecision(3);
     out_text << o.input << " -> " << o.output << " (" << o.target << ", map " << r.preset
              << ", source up " << r.source_up << ", units " << r.source_units << ", height "
              << std::setprecision(2) << r.source_height << ", root scale " << std::setprecision(4)
-             << r.root_scale << ", aligned at " << r.alignment << ")\n"
-             << "bone direction error, degrees (target bone parent -> joint vs source):\n";
-    out_text << "  " << std::left << std::setw(16) << "joint" << std::right << std::setw(10)
-             << "mean" << std::setw(10) << "worst" << std::setw(8) << "frame\n";
-    for (const auto& e : r.joints)
-      out_text << "  " << std::left << std::setw(16) << e.joint << std::right << std::setw(10)
-               << std::setprecision(3) << e.mean_deg << std::setw(10) << e.worst_deg << std::setw(8)
-               << e.worst_frame << "\n";
+             << r.root_scale << ", aligned at " << r.alignment << ")\n";
+    for (const auto& line : r.synthesized) out_text << "synthesized " << line << "\n";
+    for (const auto& line : r.shape_fitted) out_text << "shape fit " << line << "\n";
+    out_text << "bone direction error, degrees (source bone seen from the target parent):\n"
+             << "  rest = constant difference of proportions (mean over the clip); mean, worst =\n"
+             << "  the motion's departure from it; raw = plain angle, proportions included\n";
+    out_text << "  " << std::left << std::setw(16) << "joint" << std::right << std::setw(9)
+             << "rest" << std::setw(9) << "mean" << std::setw(9) << "worst" << std::setw(7)
+             << "frame" << std::setw(10) << "raw mean"
+             << "\n";
+    for (const auto& e : r.joints) {
+      out_text << "  " << std::left << std::setw(16) << e.joint << std::right
+               << std::setprecision(3);
+      if (e.synthesized) {
+        out_text << std::setw(9) << "-" << std::setw(9) << "-" << std::setw(9) << "-"
+                 << std::setw(7) << "-" << std::setw(10) << "-"
+                 << "  (synthesized)\n";
+        continue;
+      }
+      out_text << std::setw(9) << e.rest_deg << std::setw(9) << e.mean_deg << std::setw(9)
+               << e.worst_deg << std::setw(7) << e.worst_frame << std::setw(10) << e.raw_mean_deg
+               << "\n";
+    }
     out_text << "  all bones: mean " << r.mean_deg << ", worst " << r.worst_deg << " ("
-             << r.worst_joint << ", frame " << r.worst_frame << ")\n";
+             << r.worst_joint << ", frame " << r.worst_frame << "); raw mean " << r.raw_mean_deg
+             << ", worst " << r.raw_worst_deg << "\n";
     std::cout << out_text.str();
+    FlushStandardOutput();
   }
   return kOk;
 }
@@ -91,8 +133,11 @@ const Registrar reg(30, [](CLI::App& app, Common& common) {
       "Examples:\n  mocap retarget dataset-2_walk_happy_001.bvh walk21.bvh\n"
       "  mocap retarget --map mymap.json --json char.bvh out.bvh\n"
       "Presets: bandai-namco, cmu, xia, mixamo (any mixamorigN: prefix), zzzark, xsens-mvn,\n"
-      "cmu-3dsmax, mocap21. The report gives, per joint, the angle between the canonical bone\n"
-      "and the source bone it follows (mean, worst, worst frame).");
+      "cmu-3dsmax, mocap21; any other human skeleton is matched by meaning (thigh / upleg /\n"
+      "hip, shin / knee, collar, lShldr, ...; twist and roll bones passed over). Joints the\n"
+      "source lacks (toes, a Chest, a Neck) are synthesized and listed. The report gives, per\n"
+      "bone, the source bone seen from the canonical parent joint: its constant difference of\n"
+      "proportions (rest) and how far the motion departs from it (mean, worst, worst frame).");
   return Command{sub, [opts, &common] {
                    if (opts->output.empty()) throw mocap::UsageError("retarget: no output file");
                    return RunRetarget(*opts, common);

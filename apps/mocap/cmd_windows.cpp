@@ -1,7 +1,9 @@
 // mocap windows DIR_OR_FILES... -o OUT/ : BVH clips to labelled feature windows on disk.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
@@ -26,6 +28,7 @@ struct WindowsCli {
   int stride = 20;
   double fps = 0;
   std::uint64_t seed = 1;
+  std::string split = "60/20/20";
   std::string pattern;
   bool no_json_labels = false;
 };
@@ -58,6 +61,43 @@ class ProgressBar {
   int last_ = -1;
 };
 
+// "TRAIN/VAL/TEST" in percent (summing to 100) or as fractions (summing to 1).
+void ParseSplitFractions(const std::string& text, mocap::SplitOptions* split) {
+  const auto bad = [&](const std::string& why) {
+    return mocap::UsageError("--split '" + text + "': " + why +
+                             " (want TRAIN/VAL/TEST percentages summing to 100, e.g. 60/20/20, "
+                             "or 80/20/0 for no test split)");
+  };
+  double v[3];
+  std::size_t pos = 0;
+  for (int i = 0; i < 3; ++i) {
+    const std::size_t end = i < 2 ? text.find('/', pos) : text.size();
+    if (end == std::string::npos) throw bad("three numbers needed");
+    const std::string part = text.substr(pos, end - pos);
+    std::size_t used = 0;
+    try {
+      v[i] = std::stod(part, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (part.empty() || used != part.size() || !std::isfinite(v[i]) || v[i] < 0)
+      throw bad("'" + part + "' is not a number >= 0");
+    pos = end + 1;
+  }
+  const double sum = v[0] + v[1] + v[2];
+  double scale = 0;
+  if (std::fabs(sum - 100) < 1e-6)
+    scale = 100;
+  else if (std::fabs(sum - 1) < 1e-9)
+    scale = 1;
+  else
+    throw bad("the parts sum to " + std::to_string(sum));
+  if (!(v[0] > 0)) throw bad("the training split cannot be empty");
+  split->train = v[0] / scale;
+  split->val = v[1] / scale;
+  if (v[2] == 0) split->val = 1.0 - split->train;  // exactly no test split
+}
+
 std::string Rate(double frames, double seconds) {
   std::ostringstream s;
   if (seconds <= 0) return "-";
@@ -73,6 +113,7 @@ int RunWindows(const WindowsCli& o, const Common& common) {
   opts.windows.stride = o.stride;
   opts.windows.fps = o.fps;
   opts.split.seed = o.seed;
+  ParseSplitFractions(o.split, &opts.split);
   opts.labels.pattern = o.pattern;
   opts.labels.json_labels = !o.no_json_labels;
   opts.threads = common.threads;
@@ -83,6 +124,21 @@ int RunWindows(const WindowsCli& o, const Common& common) {
   const Dataset ds = BuildDataset(o.inputs, opts);
   const auto t1 = std::chrono::steady_clock::now();
   const bool usable = ds.UsedClips() > 0;
+  const SplitReport& sr = ds.split_report;
+  if (usable && !sr.warning.empty() && !common.quiet)
+    std::cerr << "mocap windows: warning: split: " << sr.warning << "\n";
+  if (usable && !sr.empty.empty()) {
+    // A wanted split without a clip would give a folder that trains or evaluates on nothing.
+    std::string names;
+    for (Split s : sr.empty) names += std::string(names.empty() ? "" : " and ") + SplitName(s);
+    std::cerr << "mocap windows: the " << names << " split" << (sr.empty.size() > 1 ? "s" : "")
+              << " would be empty: " << ds.UsedClips() << " usable clip"
+              << (ds.UsedClips() == 1 ? "" : "s") << " gave train " << sr.clips[0] << ", val "
+              << sr.clips[1] << ", test " << sr.clips[2]
+              << " clips; add clips, or ask for no such split with --split (e.g. --split 80/20/0 "
+                 "for no test split); nothing written\n";
+    return kBadInput;
+  }
   if (usable) WriteWindows(ds, o.out);
   const auto t2 = std::chrono::steady_clock::now();
   const double build_s = std::chrono::duration<double>(t1 - t0).count();
@@ -131,6 +187,15 @@ int RunWindows(const WindowsCli& o, const Common& common) {
                     {"test", ds.Count(Split::Test)}};
     j["clips_per_split"] = {
         {"train", clips_per_split[0]}, {"val", clips_per_split[1]}, {"test", clips_per_split[2]}};
+    j["split"] = {{"train", opts.split.train},
+                  {"val", opts.split.val},
+                  {"test", std::max(0.0, 1.0 - opts.split.train - opts.split.val)},
+                  {"strata", sr.strata},
+                  {"small_strata", sr.small_strata},
+                  {"clips_by_content", sr.content_clips},
+                  {"plain_clips", sr.plain_clips}};
+    j["warnings"] = nlohmann::ordered_json::array();
+    if (!sr.warning.empty()) j["warnings"].push_back("split: " + sr.warning);
     nlohmann::ordered_json lc, ls;
     for (int i = 0; i <= nc; ++i) {
       const auto& v = by_content[static_cast<std::size_t>(i)];
@@ -216,7 +281,11 @@ const Registrar reg(40, [](CLI::App& app, Common& common) {
   sub->add_option("--stride", o->stride, "frames between window starts")->capture_default_str();
   sub->add_option("--fps", o->fps, "resample to this rate first (0 = each file's own)")
       ->capture_default_str();
-  sub->add_option("--seed", o->seed, "seed of the 60/20/20 split")->capture_default_str();
+  sub->add_option("--seed", o->seed, "seed of the split")->capture_default_str();
+  sub->add_option("--split", o->split,
+                  "TRAIN/VAL/TEST percentages of the clips; a 0 asks for that split to be empty "
+                  "(e.g. 80/20/0), otherwise an empty split is an error")
+      ->capture_default_str();
   sub->add_option("--pattern", o->pattern,
                   "label pattern instead of the built-in rules, e.g. '{content}_{style}_{take}' "
                   "or '{content}/{style}/{actor}/{*}'");
@@ -235,8 +304,11 @@ const Registrar reg(40, [](CLI::App& app, Common& common) {
       "Labels come from the file name (Bandai-Namco dataset-2_{content}_{style}_{take}, synth_*,\n"
       "Xia {style}_{content}_{take}), Emilya folders {Activity}/{Emotion}/{Actor}/, a .json label\n"
       "file beside the clip, or --pattern. Windows never cross clips; the split is by clip,\n"
-      "stratified by (content, style); statistics come from the training split only.\n"
-      "Exit status 1 when no clip is usable.");
+      "stratified by (content, style); where a stratum has too few clips to give every split\n"
+      "one, its clips are split by content, then as plain clips (with a warning). Statistics\n"
+      "come from the training split only.\n"
+      "Exit status 1 when no clip is usable, or when a split not asked to be empty (--split)\n"
+      "would get no clip.");
   return Command{sub, [o, &common] { return RunWindows(*o, common); }};
 });
 

@@ -1,20 +1,158 @@
 #include "mocap/io.h"
 
+#include <dirent.h>
 #include <fcntl.h>
+#include <pthread.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <iostream>
 #include <iterator>
+#include <mutex>
 #include <random>
 #include <string>
 
 #include "mocap/error.h"
 
 namespace mocap {
+namespace {
+
+// --- Registered temporaries, unlinked by the signal handler ---------------------------------
+//
+// Fixed storage, so that the handler touches nothing but lock-free atomics and plain bytes:
+// a slot is free (0), being filled (1) or registered (2); its path is written before the
+// state becomes 2 and is left alone until the state leaves 2.
+static_assert(ATOMIC_INT_LOCK_FREE == 2, "the signal handler needs lock-free atomics");
+constexpr int kSlots = 64;
+constexpr std::size_t kSlotPath = 4096;
+struct TempSlot {
+  std::atomic<int> state{0};
+  char path[kSlotPath];
+};
+TempSlot g_slots[kSlots];
+constexpr int kCleanSignals[] = {SIGINT, SIGTERM, SIGHUP};
+std::mutex g_install_mutex;
+
+extern "C" void UnlinkTemporariesAndReraise(int sig) {
+  for (auto& slot : g_slots)
+    if (slot.state.load(std::memory_order_acquire) == 2) ::unlink(slot.path);
+  struct sigaction dfl {};
+  dfl.sa_handler = SIG_DFL;
+  sigemptyset(&dfl.sa_mask);
+  ::sigaction(sig, &dfl, nullptr);
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, sig);
+  ::pthread_sigmask(SIG_UNBLOCK, &set, nullptr);
+  ::raise(sig);  // the default action: the process ends by this signal, as it would have
+}
+
+// Puts the handler on each signal whose action is still the default one; a handler someone
+// else installed, or an ignored signal, is left as it is.
+void InstallCleanupHandlers() {
+  std::lock_guard<std::mutex> lock(g_install_mutex);
+  for (int sig : kCleanSignals) {
+    struct sigaction old {};
+    if (::sigaction(sig, nullptr, &old) != 0) continue;
+    if ((old.sa_flags & SA_SIGINFO) != 0 || old.sa_handler != SIG_DFL) continue;
+    struct sigaction sa {};
+    sa.sa_handler = UnlinkTemporariesAndReraise;
+    sigfillset(&sa.sa_mask);  // one handler at a time
+    sa.sa_flags = SA_RESTART;
+    ::sigaction(sig, &sa, nullptr);
+  }
+}
+
+// Test hook: MOCAP_TEST_WRITE_PAUSE_MS=N makes WriteFileAtomic wait N milliseconds after its
+// temporary is written and before it is renamed (so a test can signal a writer mid-write).
+void TestPauseAfterTemporary() {
+  const char* env = std::getenv("MOCAP_TEST_WRITE_PAUSE_MS");
+  if (!env || !*env) return;
+  const long ms = std::strtol(env, nullptr, 10);
+  if (ms <= 0) return;
+  struct timespec ts {
+    ms / 1000, (ms % 1000) * 1000000L
+  };
+  while (::nanosleep(&ts, &ts) != 0 && errno == EINTR) {
+  }
+}
+
+bool AllDigits(const char* s, std::size_t n) {
+  if (n == 0) return false;
+  for (std::size_t i = 0; i < n; ++i)
+    if (s[i] < '0' || s[i] > '9') return false;
+  return true;
+}
+
+// Unregisters a slot when it goes out of scope.
+struct SlotGuard {
+  int slot;
+  ~SlotGuard() { UnregisterTemporary(slot); }
+};
+
+}  // namespace
+
+std::string TemporaryPath(const std::string& path) {
+  std::random_device rd;
+  return path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(rd());
+}
+
+int RegisterTemporary(const std::string& path) {
+  if (path.size() + 1 > kSlotPath) return -1;
+  InstallCleanupHandlers();
+  for (int i = 0; i < kSlots; ++i) {
+    int expected = 0;
+    if (!g_slots[i].state.compare_exchange_strong(expected, 1, std::memory_order_acq_rel)) continue;
+    std::memcpy(g_slots[i].path, path.c_str(), path.size() + 1);
+    g_slots[i].state.store(2, std::memory_order_release);
+    return i;
+  }
+  return -1;
+}
+
+void UnregisterTemporary(int slot) {
+  if (slot < 0 || slot >= kSlots) return;
+  g_slots[slot].state.store(0, std::memory_order_release);
+}
+
+int RemoveStaleTemporaries(const std::string& path) {
+  if (path.empty() || path == "-") return 0;
+  const std::size_t slash = path.rfind('/');
+  const std::string dir =
+      slash == std::string::npos ? std::string(".") : (slash == 0 ? "/" : path.substr(0, slash));
+  const std::string prefix = (slash == std::string::npos ? path : path.substr(slash + 1)) + ".tmp-";
+  if (prefix.size() == 5) return 0;  // PATH names a folder
+  DIR* d = ::opendir(dir.c_str());
+  if (!d) return 0;
+  const pid_t self = ::getpid();
+  int removed = 0;
+  while (const struct dirent* e = ::readdir(d)) {
+    const char* name = e->d_name;
+    if (std::strncmp(name, prefix.c_str(), prefix.size()) != 0) continue;
+    const char* rest = name + prefix.size();  // PID-RAND
+    const char* dash = std::strchr(rest, '-');
+    if (!dash) continue;
+    const std::size_t pid_len = static_cast<std::size_t>(dash - rest);
+    if (!AllDigits(rest, pid_len) || pid_len > 9 || !AllDigits(dash + 1, std::strlen(dash + 1)))
+      continue;
+    const long pid = std::strtol(std::string(rest, pid_len).c_str(), nullptr, 10);
+    if (pid <= 0 || pid == static_cast<long>(self)) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // alive, or unknown
+    struct stat st {};
+    if (::fstatat(::dirfd(d), name, &st, AT_SYMLINK_NOFOLLOW) != 0 || !S_ISREG(st.st_mode))
+      continue;
+    if (::unlinkat(::dirfd(d), name, 0) == 0) ++removed;
+  }
+  ::closedir(d);
+  return removed;
+}
 
 std::string ReadFileToString(const std::string& path) {
   if (path == "-") {
@@ -56,8 +194,10 @@ void WriteFileAtomic(const std::string& path, std::string_view bytes) {
     if (!std::cout) throw IoError("-: cannot write standard output");
     return;
   }
-  std::random_device rd;
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(rd());
+  RemoveStaleTemporaries(path);
+  const std::string tmp = TemporaryPath(path);
+  // Registered before it exists, so that no moment leaves it unwatched.
+  const SlotGuard guard{RegisterTemporary(tmp)};
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
   if (fd < 0) throw IoError(path + ": cannot create: " + std::strerror(errno));
   std::size_t done = 0;
@@ -72,6 +212,7 @@ void WriteFileAtomic(const std::string& path, std::string_view bytes) {
     }
     done += static_cast<std::size_t>(n);
   }
+  TestPauseAfterTemporary();
   if (::fsync(fd) != 0 && errno != EINVAL) {
     // fsync can fail on odd file systems; the close/rename still decide success.
   }

@@ -183,7 +183,7 @@ TEST(Ops, FigureHeightIsTheMedianExtentOverFrames) {
 // `mocap info` and the retarget report give one height for a clip (issue 16: 133.2 against
 // 162.8 on a Bandai-Namco clip). Enabled once Retarget reports FigureHeight(source world
 // pose, detected up axis) as RetargetReport::source_height (retarget.cpp).
-TEST(Ops, DISABLED_RetargetReportsTheFigureHeight) {
+TEST(Ops, RetargetReportsTheFigureHeight) {
   MOCAP_REQUIRE_DATA(mocap_test::BandaiDir(), "Bandai-Namco clips");
   mocap::Skeleton s;
   mocap::Motion m;

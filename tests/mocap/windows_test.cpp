@@ -9,6 +9,9 @@
 #include <string>
 #include <vector>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include "mocap/bvh.h"
 #include "mocap/canonical.h"
 #include "mocap/error.h"
@@ -203,6 +206,152 @@ TEST(WindowsSplit, StratifiedDeterministicAndDisjoint) {
   for (std::size_t i = 0; i < perm.size(); ++i) EXPECT_EQ(p[i], a[perm[i]]);
 }
 
+// One clip per (content, style) pair, 16 contents x 15 styles: no stratum can give every split
+// a clip. Before the fall-backs every clip went to train and test was empty.
+TEST(WindowsSplit, OneTakePerPairFallsBackToContentStrata) {
+  std::vector<std::pair<int, int>> keys;
+  std::vector<std::string> names;
+  for (int c = 0; c < 16; ++c)
+    for (int s = 0; s < 15; ++s) {
+      keys.emplace_back(c, s);
+      names.push_back("c" + std::to_string(c) + "_s" + std::to_string(s) + "_001");
+    }
+  mocap::SplitOptions o;
+  mocap::SplitReport r;
+  const auto a = mocap::SplitClips(keys, names, o, &r);
+  EXPECT_EQ(r.strata, 240);
+  EXPECT_EQ(r.small_strata, 240);
+  EXPECT_EQ(r.small_strata_clips, 240);
+  EXPECT_EQ(r.content_groups, 16);
+  EXPECT_EQ(r.content_clips, 240);
+  EXPECT_EQ(r.plain_clips, 0);
+  EXPECT_TRUE(r.empty.empty());
+  // Every content's 15 clips cut 60/20/20: 9 / 3 / 3.
+  std::map<int, std::array<int, 3>> per_content;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_NE(a[i], Split::None);
+    per_content[keys[i].first][static_cast<int>(a[i])]++;
+  }
+  for (const auto& [c, n] : per_content) {
+    EXPECT_EQ(n[0], 9) << "content " << c;
+    EXPECT_EQ(n[1], 3) << "content " << c;
+    EXPECT_EQ(n[2], 3) << "content " << c;
+  }
+  EXPECT_EQ(r.clips, (std::array<int, 3>{144, 48, 48}));
+  EXPECT_NE(r.warning.find("240 of 240 (content, style) strata have too few clips"),
+            std::string::npos)
+      << r.warning;
+  EXPECT_NE(r.warning.find("240 clips were split by content alone (16 contents)"),
+            std::string::npos)
+      << r.warning;
+  // Deterministic and independent of the input order.
+  EXPECT_EQ(mocap::SplitClips(keys, names, o), a);
+  std::vector<std::pair<int, int>> rk(keys.rbegin(), keys.rend());
+  std::vector<std::string> rn(names.rbegin(), names.rend());
+  const auto b = mocap::SplitClips(rk, rn, o);
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(b[a.size() - 1 - i], a[i]);
+}
+
+TEST(WindowsSplit, ContentsTooSmallFallBackToPlainClipsAndLargeStrataStay) {
+  // A stratum of 10 (large enough), two contents of one clip each, one content of two clips in
+  // two strata: the large stratum is cut exactly as on its own; the four small clips cannot be
+  // stratified by content (each content has fewer than 3) and are cut as plain clips, 2/1/1.
+  std::vector<std::pair<int, int>> keys;
+  std::vector<std::string> names;
+  for (int i = 0; i < 10; ++i) keys.emplace_back(0, 0), names.push_back("big_" + std::to_string(i));
+  const std::vector<std::pair<int, int>> small = {{1, 0}, {2, 1}, {3, 0}, {3, 1}};
+  for (std::size_t i = 0; i < small.size(); ++i)
+    keys.push_back(small[i]), names.push_back("small_" + std::to_string(i));
+  mocap::SplitOptions o;
+  mocap::SplitReport r;
+  const auto a = mocap::SplitClips(keys, names, o, &r);
+  const auto alone =
+      mocap::SplitClips(std::vector<std::pair<int, int>>(keys.begin(), keys.begin() + 10),
+                        std::vector<std::string>(names.begin(), names.begin() + 10), o);
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(a[i], alone[i]);
+  std::array<int, 3> small_count{};
+  for (std::size_t i = 10; i < a.size(); ++i) small_count[static_cast<int>(a[i])]++;
+  EXPECT_EQ(small_count, (std::array<int, 3>{2, 1, 1}));
+  EXPECT_EQ(r.small_strata, 4);
+  EXPECT_EQ(r.content_clips, 0);
+  EXPECT_EQ(r.plain_clips, 4);
+  EXPECT_NE(r.warning.find("4 clips were split as plain clips"), std::string::npos) << r.warning;
+  // Strata all large enough: no warning.
+  mocap::SplitReport r2;
+  mocap::SplitClips(std::vector<std::pair<int, int>>(keys.begin(), keys.begin() + 10),
+                    std::vector<std::string>(names.begin(), names.begin() + 10), o, &r2);
+  EXPECT_EQ(r2.warning, "");
+  EXPECT_EQ(r2.small_strata, 0);
+}
+
+TEST(WindowsSplit, TooFewClipsLeaveASplitEmptyAndSayIt) {
+  const std::vector<std::pair<int, int>> keys = {{0, 0}, {1, 1}};
+  const std::vector<std::string> names = {"a", "b"};
+  mocap::SplitOptions o;
+  mocap::SplitReport r;
+  const auto a = mocap::SplitClips(keys, names, o, &r);
+  EXPECT_EQ(std::set<Split>(a.begin(), a.end()), (std::set<Split>{Split::Train, Split::Val}));
+  EXPECT_EQ(r.clips, (std::array<int, 3>{1, 1, 0}));
+  ASSERT_EQ(r.empty, (std::vector<Split>{Split::Test}));
+  EXPECT_NE(r.warning.find("test is empty"), std::string::npos) << r.warning;
+  // Asked for no test split (train + val = 1): nothing is missing.
+  o.train = 0.5;
+  o.val = 0.5;
+  mocap::SplitClips(keys, names, o, &r);
+  EXPECT_TRUE(r.empty.empty());
+  EXPECT_EQ(r.clips, (std::array<int, 3>{1, 1, 0}));
+  EXPECT_NE(r.warning.find("too few clips to give train and val one each"), std::string::npos)
+      << r.warning;
+  EXPECT_EQ(r.warning.find("empty"), std::string::npos) << r.warning;
+  // Three clips in three strata: one in each split.
+  o = {};
+  mocap::SplitClips({{0, 0}, {0, 1}, {1, 0}}, {"x", "y", "z"}, o, &r);
+  EXPECT_EQ(r.clips, (std::array<int, 3>{1, 1, 1}));
+  EXPECT_TRUE(r.empty.empty());
+}
+
+// The split of the real Bandai-Namco data set stays what it was before the fall-backs: the
+// README's figures (test split of 569 clips) depend on it. The hash is FNV-1a over the lines
+// "FILE SPLIT\n" of the manifest `mocap windows --window 1` wrote before the change (2,902 clips;
+// train 1,741, val 592, test 569).
+TEST(WindowsSplit, BandaiSplitUnchanged) {
+  const auto files = mocap_test::BandaiFiles();
+  MOCAP_REQUIRE_DATA(files.empty() ? std::string() : files[0], "Bandai-Namco clips");
+  std::vector<mocap::ClipLabels> labels;
+  std::set<std::string> contents, styles;
+  std::vector<std::string> names;
+  for (const auto& f : files) {
+    labels.push_back(mocap::ParseLabels(f));
+    contents.insert(labels.back().content);
+    styles.insert(labels.back().style);
+    names.push_back(fs::path(f).filename().string());
+  }
+  ASSERT_EQ(files.size(), 2902u);
+  const std::vector<std::string> cn(contents.begin(), contents.end()),
+      sn(styles.begin(), styles.end());
+  std::vector<std::pair<int, int>> keys;
+  for (const auto& l : labels)
+    keys.emplace_back(
+        static_cast<int>(std::lower_bound(cn.begin(), cn.end(), l.content) - cn.begin()),
+        static_cast<int>(std::lower_bound(sn.begin(), sn.end(), l.style) - sn.begin()));
+  mocap::SplitReport r;
+  const auto split = mocap::SplitClips(keys, names, {}, &r);
+  std::vector<std::size_t> order(files.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return names[a] < names[b]; });
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (std::size_t i : order)
+    for (char ch : names[i] + " " + mocap::SplitName(split[i]) + "\n") {
+      h ^= static_cast<unsigned char>(ch);
+      h *= 0x100000001b3ull;
+    }
+  EXPECT_EQ(r.clips, (std::array<int, 3>{1741, 592, 569}));
+  EXPECT_EQ(h, 0x326ce5f1d0b4a142ull);
+  EXPECT_EQ(r.small_strata, 0);
+  EXPECT_EQ(r.warning, "");
+}
+
 TEST(WindowsSplit, OptionsValidate) {
   mocap::WindowOptions w;
   EXPECT_EQ(w.length, 200);
@@ -390,6 +539,27 @@ TEST_F(WindowsDataset, FolderOnDiskWindowsWithinClipsStatsFromTrain) {
   for (int d = 66; d < 70; ++d) EXPECT_EQ(sd[d], 1.0);
 }
 
+TEST_F(WindowsDataset, StaleTemporariesInTheFolderAreRemoved) {
+  // A run killed while writing leaves NAME.tmp-PID-RAND files; the next run removes those of
+  // dead processes beside every file it writes, and keeps a live process's.
+  const pid_t dead = ::fork();
+  if (dead == 0) ::_exit(0);
+  int status = 0;
+  ::waitpid(dead, &status, 0);
+  const std::string out = mocap_test::TempDir("windows-stale");
+  fs::create_directories(out + "/train");
+  const std::string d = std::to_string(dead), self = std::to_string(::getpid());
+  const std::vector<std::string> stale = {"/manifest.json.tmp-" + d + "-1",
+                                          "/train/windows.npy.tmp-" + d + "-2",
+                                          "/train/labels.npy.tmp-" + d + "-3"};
+  const std::string live = "/train/windows.npy.tmp-" + self + "-4";
+  for (const auto& f : stale) std::ofstream(out + f) << "x";
+  std::ofstream(out + live) << "x";
+  mocap::WriteWindows(mocap::BuildDataset({*dir_}, Options(1)), out);
+  for (const auto& f : stale) EXPECT_FALSE(fs::exists(out + f)) << f;
+  EXPECT_TRUE(fs::exists(out + live));
+}
+
 TEST_F(WindowsDataset, LoadWindowsRejectsDamagedFolders) {
   const std::string out = mocap_test::TempDir("windows-damaged");
   mocap::WriteWindows(mocap::BuildDataset({*dir_}, Options(2)), out);
@@ -487,6 +657,94 @@ TEST_F(WindowsDataset, CliSummaryDecodeAndNothingUsable) {
   EXPECT_NE(text.find("no usable clips"), std::string::npos) << text;
   EXPECT_EQ(mocap_test::Run(bin + " windows /no/such/dir -o " + out + "/none -q", &text), 1);
   EXPECT_EQ(mocap_test::Run(bin + " windows " + empty + " -o x --window 0", &text), 2);
+}
+
+// A library with one take per (content, style) pair (16 contents x 15 styles) through
+// `mocap windows`: a warning saying what was done, a non-empty test split, no clip in two splits.
+TEST(WindowsCliSplit, OneTakePerPairGetsATestSplit) {
+  const std::string dir = mocap_test::TempDir("windows-one-take");
+  mocap::SynthOptions so;
+  so.frames = 40;
+  const std::string bvh = mocap::WriteBvhString(mocap::FromSkeletonMotion(
+      mocap::Mocap21Skeleton(), mocap::SynthesizeClip("walk", "sad", 1, so).motion));
+  char name[64];
+  for (int c = 0; c < 16; ++c)
+    for (int s = 0; s < 15; ++s) {
+      std::snprintf(name, sizeof name, "/synth_c%02d_s%02d_001.bvh", c, s);
+      std::ofstream(dir + name, std::ios::binary) << bvh;
+    }
+  const std::string bin = mocap_test::MocapBinary();
+  const std::string out = dir + "/w";
+  std::string text;
+  ASSERT_EQ(mocap_test::Run(bin + " windows " + dir + " -o " + out +
+                                " --window 30 --stride 10 -j 2 --json 2>" + dir + "/err.txt",
+                            &text, false),
+            0)
+      << text << ReadAll(dir + "/err.txt");
+  const std::string err = ReadAll(dir + "/err.txt");
+  EXPECT_NE(err.find("mocap windows: warning: split: 240 of 240 (content, style) strata have too "
+                     "few clips"),
+            std::string::npos)
+      << err;
+  const auto j = nlohmann::json::parse(text);
+  EXPECT_EQ(j["clips"], 240);
+  EXPECT_EQ(j["clips_per_split"]["train"], 144);
+  EXPECT_EQ(j["clips_per_split"]["val"], 48);
+  EXPECT_EQ(j["clips_per_split"]["test"], 48);
+  EXPECT_EQ(j["windows"]["test"], 48 * 2);  // 40 frames: windows at 0 and 10
+  ASSERT_EQ(j["warnings"].size(), 1u);
+  // The folder: each clip in one split, and every window of a split from a clip of that split.
+  const auto manifest = nlohmann::json::parse(ReadAll(out + "/manifest.json"));
+  ASSERT_EQ(manifest["clips"].size(), 240u);
+  std::set<std::string> files;
+  for (const auto& c : manifest["clips"]) files.insert(c["file"].get<std::string>());
+  EXPECT_EQ(files.size(), 240u);
+  std::map<int, std::set<std::string>> contents_in;  // split -> contents seen
+  for (Split sp : mocap::kSplits) {
+    const mocap::WindowSet w = mocap::LoadWindows(out, sp);
+    EXPECT_GT(w.count, 0) << mocap::SplitName(sp);
+    for (int i = 0; i < w.count; ++i) {
+      const auto& clip = manifest["clips"][w.provenance[2 * i]];
+      EXPECT_EQ(clip["split"], mocap::SplitName(sp));
+      contents_in[static_cast<int>(sp)].insert(w.content_names[w.labels[2 * i]]);
+    }
+  }
+  for (const auto& [sp, cs] : contents_in) EXPECT_EQ(cs.size(), 16u) << "split " << sp;
+}
+
+TEST(WindowsCliSplit, AnEmptySplitIsAnErrorUnlessAskedFor) {
+  const std::string dir = mocap_test::TempDir("windows-two-clips");
+  mocap::SynthOptions so;
+  so.frames = 40;
+  const mocap::Skeleton sk = mocap::Mocap21Skeleton();
+  mocap::WriteBvhFile(
+      mocap::FromSkeletonMotion(sk, mocap::SynthesizeClip("walk", "sad", 1, so).motion),
+      dir + "/synth_walk_sad_001.bvh");
+  mocap::WriteBvhFile(
+      mocap::FromSkeletonMotion(sk, mocap::SynthesizeClip("run", "proud", 1, so).motion),
+      dir + "/synth_run_proud_001.bvh");
+  const std::string bin = mocap_test::MocapBinary();
+  const std::string base = bin + " windows " + dir + " --window 30 --stride 10 -q -o " + dir;
+  std::string text;
+  EXPECT_EQ(mocap_test::Run(base + "/a", &text), 1) << text;
+  EXPECT_NE(text.find("the test split would be empty: 2 usable clips gave train 1, val 1, test 0"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("--split 80/20/0"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(dir + "/a/manifest.json"));
+  // Asked for: no test split.
+  EXPECT_EQ(mocap_test::Run(base + "/b --split 50/50/0", &text), 0) << text;
+  const auto m = nlohmann::json::parse(ReadAll(dir + "/b/manifest.json"));
+  EXPECT_EQ(m["counts"]["test"], 0);
+  EXPECT_EQ(m["counts"]["train"], 2);
+  EXPECT_EQ(m["counts"]["val"], 2);
+  EXPECT_EQ(mocap_test::Run(base + "/c --split 0.5/0.5/0", &text), 0) << text;
+  // Bad fractions are usage errors.
+  EXPECT_EQ(mocap_test::Run(base + "/d --split 60/20", &text), 2) << text;
+  EXPECT_EQ(mocap_test::Run(base + "/d --split 60/20/30", &text), 2) << text;
+  EXPECT_NE(text.find("sum to"), std::string::npos) << text;
+  EXPECT_EQ(mocap_test::Run(base + "/d --split 0/50/50", &text), 2) << text;
+  EXPECT_EQ(mocap_test::Run(base + "/d --split x/50/50", &text), 2) << text;
 }
 
 TEST(WindowsDatasetEmilya, FoldersGiveLabelsAndZyxCopiesAreSkipped) {

@@ -1,4 +1,4 @@
-// File helpers shared by every writer: whole-file reads and atomic writes.
+// File helpers shared by every writer: whole-file reads, atomic writes, and their temporaries.
 #pragma once
 
 #include <string>
@@ -9,7 +9,32 @@ namespace mocap {
 // Reads a whole file ("-" reads standard input). Throws mocap::IoError.
 std::string ReadFileToString(const std::string& path);
 // Writes PATH atomically: a temporary file in the same folder, flushed, then renamed over PATH,
-// so a failure never leaves a half-written PATH. "-" writes to standard output.
+// so a failure never leaves a half-written PATH. "-" writes to standard output. The temporary
+// (TemporaryPath) is removed on every exit path the writer sees: a failed write, close or
+// rename, and SIGINT, SIGTERM or SIGHUP while it exists (RegisterTemporary). Before writing,
+// stale temporaries of PATH left by dead processes are removed (RemoveStaleTemporaries).
 void WriteFileAtomic(const std::string& path, std::string_view bytes);
+
+// --- Temporaries of atomic writers ----------------------------------------------------------
+
+// A new temporary name beside PATH: "PATH.tmp-PID-RAND" (PID this process, RAND random).
+std::string TemporaryPath(const std::string& path);
+
+// Registers a temporary so that SIGINT, SIGTERM or SIGHUP, arriving while it is registered,
+// unlinks it: the handler (async-signal-safe) unlinks every registered temporary, restores the
+// signal's default action and raises it again, so the process still ends by that signal. A
+// signal whose handler was set by someone else (not the default action, e.g. a training loop
+// that stops on Ctrl-C) is left alone, and so is an ignored one. Up to 64 temporaries at a
+// time; beyond that a temporary is simply not registered. Returns a slot for
+// UnregisterTemporary (-1 when not registered). Thread-safe.
+int RegisterTemporary(const std::string& path);
+// Forgets a slot (after the temporary was renamed into place or removed). -1 is ignored.
+void UnregisterTemporary(int slot);
+
+// Removes stale temporaries of PATH: files in PATH's folder named "NAME.tmp-PID-RAND" (NAME
+// PATH's file name, PID and RAND decimal) whose process no longer exists (kill(PID, 0) fails
+// with ESRCH). A live process's temporary, this process's own, and anything else are kept.
+// Returns how many were removed; never throws.
+int RemoveStaleTemporaries(const std::string& path);
 
 }  // namespace mocap

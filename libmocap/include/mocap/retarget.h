@@ -2,8 +2,18 @@
 //
 // A JointMap names, for every joint of the target skeleton, the source joint that drives it
 // ("" = unmapped). Presets are recognized from joint names (Bandai-Namco, CMU cgspeed, Xsens
-// MVN, Mixamo with any `mixamorigN:` prefix, Xia / deep-motion-editing, zzzark); anything else
-// takes a user map file (JSON, see LoadJointMap).
+// MVN, Mixamo with any `mixamorigN:` prefix, Xia / deep-motion-editing, zzzark); a skeleton no
+// preset names completely is matched by meaning ("by-meaning": words of the names such as
+// thigh / upleg / hip, shin / knee, collar / clavicle, left / l / _L, and the hierarchy: the
+// chest is where the arms branch off; twist and roll bones are passed over), which covers Daz
+// (lThigh, lShin, abdomen, lCollar, lShldr, lForeArm), Aalto (Ab, Chest), Perception Neuron
+// and 3ds Max Biped names; anything else takes a user map file (JSON, see LoadJointMap).
+//
+// Joints the source lacks: a joint between two mapped ones (a Spine, a Chest or a Neck the
+// source does not have, mvn23's Chest2 and Chest3) lies on the straight line between them and
+// takes a share of their twist; a toe is placed at the canonical rest offset from its foot and
+// turns with the source foot (aligned so that the ankle is at rest in the alignment pose).
+// RetargetReport::synthesized says which joints were made and how.
 //
 // Method (docs/features.md): the source is posed by forward kinematics; its world frame is
 // turned so that its up axis (hips to head, averaged over the clip, snapped to an axis) is +Y.
@@ -13,11 +23,16 @@
 // joint's own world rotation times a constant alignment rotation measured once, in the
 // source's rest pose when that pose is a standing body (T-pose, A-pose) and at the first frame
 // otherwise (Bandai-Namco's identity pose has bones along X), so differing rest conventions do
-// not leak into the result. Unmapped target joints between mapped ones (mvn23's Chest2 and
-// Chest3 from a two-segment spine) lie on the straight line of the source segment and take an
-// equal share of its twist. Bone lengths are the target's. The root (Hips) translation is the
-// source's, scaled by target leg length / source leg length (this also converts units), and
-// shifted so that the floor (found from the feet, see FloorHeight) is at y = 0.
+// not leak into the result. A joint with several children whose source bones move against the
+// source joint (CMU's and Xia's Hips -> Spine through LowerBack and legs through LHipJoint,
+// MVN's spine through Chest) is fitted to the source's own shape instead: the bones' mean
+// directions over the clip, in the source joint's frame, are posed rigidly onto each frame's
+// (least squares; centre-line bones weigh a quarter, so the pelvis follows the legs more than
+// a bending lower back), and the canonical bones take the pose that best fits that mean shape.
+// For rigid bones this is the same rotation as the plain fit; sources whose bones are all
+// rigid (Bandai-Namco) are fitted exactly as before. Bone lengths are the target's. The root (Hips)
+// translation is the source's, scaled by target leg length / source leg length (this also converts
+// units), and shifted so that the floor (found from the feet, see FloorHeight) is at y = 0.
 #pragma once
 
 #include <string>
@@ -42,12 +57,14 @@ struct JointMap {
 };
 
 // Names of the built-in presets: "bandai-namco", "cmu", "xsens-mvn", "mixamo", "xia",
-// "zzzark", "mocap21" (a skeleton already canonical, e.g. the output of `mocap retarget`).
+// "zzzark", "cmu-3dsmax", "mocap21" (a skeleton already canonical, e.g. the output of
+// `mocap retarget`), and "by-meaning" (matched by meaning, see above).
 std::vector<std::string> JointMapPresetNames();
 
 // The preset whose names fit `source` best (for Mixamo the `mixamorigN:` prefix found in the
-// file is kept in the map). Throws mocap::Error listing the unmapped target joints of the
-// closest preset when none maps every required joint.
+// file is kept in the map); when none maps every required joint, the map by meaning. Throws
+// mocap::Error listing the unmapped target joints of the closest preset and of the map by
+// meaning when neither fits.
 JointMap DetectJointMap(const Skeleton& source, RetargetTarget target = RetargetTarget::Mocap21);
 // A named preset, resolved against `source` (prefix detection); throws when joints are missing.
 JointMap PresetJointMap(std::string_view preset, const Skeleton& source,
@@ -59,9 +76,9 @@ JointMap PresetJointMap(std::string_view preset, const Skeleton& source,
 // keys are target joint names; joints not listed are unmapped. Throws ParseError / IoError.
 JointMap LoadJointMap(const std::string& path);
 JointMap ParseJointMap(std::string_view json, std::string_view source_name = "<string>");
-// Checks the map against a source skeleton: every source name exists, every required target
-// joint is mapped (for mvn23, Chest2 and Chest3 may be unmapped). Throws mocap::Error listing
-// the unmapped or unknown joints.
+// Checks the map against a source skeleton: every source name exists, every target joint is
+// mapped or can be made (in between two mapped joints, or a toe below a mapped foot). Throws
+// mocap::Error listing the unmapped or unknown joints.
 void CheckJointMap(const JointMap& map, const Skeleton& source);
 
 struct RetargetOptions {
@@ -76,24 +93,44 @@ struct RetargetOptions {
 };
 
 struct RetargetJointError {
-  std::string joint;      // target joint; the bone from its parent to it
-  double mean_deg = 0.0;  // mean angle between target and source bone directions
+  std::string joint;  // target joint; the bone from its parent to it
+  // The bone seen from the target parent joint: the source bone's direction in the target
+  // parent's frame, each frame. rest_deg is its constant part, the angle between its mean
+  // direction over the clip and the canonical bone (a difference of proportions or rest pose:
+  // a pelvis shaped otherwise, hip joints held off their rest all clip long). mean_deg and
+  // worst_deg are each frame's departure from that mean: what the retargeted motion misses.
+  // 0 where the target follows the source's bone exactly (every chain bone).
+  double rest_deg = 0.0;
+  double mean_deg = 0.0;
   double worst_deg = 0.0;
   int worst_frame = 0;
+  // The plain angle between target and source bone directions, proportions included.
+  double raw_mean_deg = 0.0;
+  double raw_worst_deg = 0.0;
+  bool synthesized = false;  // a joint with no source joint at either end (a synthesized toe)
 };
 
 struct RetargetReport {
-  std::string preset;                      // map used
-  std::string source_units;                // "m", "cm", "mm" or "in", guessed from the height
-  double source_height = 0.0;              // rest height head to feet, source units
-  double root_scale = 0.0;                 // target leg length / source leg length
-  std::string source_up;                   // "+Y", "+Z", ...
-  std::string alignment;                   // "rest" or "frame0"
+  std::string preset;                // map used ("by-meaning" when matched by meaning)
+  std::string source_units;          // "m", "cm", "mm" or "in", guessed from the height
+  double source_height = 0.0;        // FigureHeight along the source's up axis, source units
+  double root_scale = 0.0;           // target leg length / source leg length
+  std::string source_up;             // "+Y", "+Z", ...
+  std::string alignment;             // "rest" or "frame0"
+  std::vector<std::string> sources;  // per target joint, the source joint ("" = none)
+  // Target joints the source lacks and how each was made (one line each), e.g. a toe placed at
+  // the canonical rest offset from the foot, or a Chest on the line from Spine to Neck.
+  std::vector<std::string> synthesized;
+  // Joints fitted to the source's own shape because some of their source bones move against
+  // the source joint (see Retarget), one line each.
+  std::vector<std::string> shape_fitted;
   std::vector<RetargetJointError> joints;  // target order, root excluded
-  double mean_deg = 0.0;                   // over all bones and frames
+  double mean_deg = 0.0;                   // over all bones (not synthesized) and frames
   double worst_deg = 0.0;
   std::string worst_joint;
   int worst_frame = 0;
+  double raw_mean_deg = 0.0;  // the same for the plain angles
+  double raw_worst_deg = 0.0;
 };
 
 // Source motion onto the target skeleton (TargetSkeleton(options.target)). Frame time is kept.

@@ -6,7 +6,8 @@
 // frames (features.h). Windows of `length` frames start every `stride` frames inside one clip
 // and never cross clips; a clip shorter than one window is skipped. Clips are split 60/20/20
 // into train / val / test by clip (no clip gives windows to two splits), stratified by
-// (content, style) and seeded. Normalization statistics come from the training windows only.
+// (content, style), falling back to content and then to plain clips where a stratum is too
+// small (SplitClips), and seeded. Normalization statistics come from the training windows only.
 //
 // On disk (docs/formats.md, format "mocap-windows" version 1): OUT/manifest.json and
 // OUT/{train,val,test}/{windows,labels,provenance}.npy, float32 N x T x 70 windows in physical
@@ -91,12 +92,31 @@ struct SplitOptions {
   void Validate() const;
 };
 
-// Assigns each clip to a split. Clips with the same key (content, style) form a stratum;
-// within it, clips are ordered by `names` (so the input order does not matter), shuffled by
-// the seed, and cut by the fractions with largest-remainder rounding; a stratum of at least 5
-// clips puts one or more in every split.
+// What SplitClips did: how many clips fell back from (content, style) strata.
+struct SplitReport {
+  int strata = 0;              // (content, style) strata
+  int small_strata = 0;        // strata too small to give every wanted split a clip
+  int small_strata_clips = 0;  // their clips
+  int content_groups = 0;      // contents whose clips from small strata were split together
+  int content_clips = 0;       // clips split that way
+  int plain_clips = 0;         // clips split without strata (contents still too small)
+  std::array<int, 3> clips{};  // clips per split (train, val, test)
+  std::vector<Split> empty;    // wanted splits (fraction > 0) left without a clip
+  std::string warning;         // one line saying what was done; "" when nothing fell back
+};
+
+// Assigns each clip to a split; a split is wanted when its fraction is positive. Clips with
+// the same key (content, style) form a stratum; within it, clips are ordered by `names` (so
+// the input order does not matter), shuffled by the seed, and cut by the fractions with
+// largest-remainder rounding; a stratum of at least 5 clips puts one or more in every split.
+// A stratum whose cut leaves a wanted split without a clip falls back: the clips of such
+// strata are pooled by content and cut again (one or more in every wanted split when the pool
+// has enough clips), and pools still too small are pooled into one group of plain clips, cut
+// the same way. Data sets whose strata are all large enough are split exactly as they were
+// before the fall-backs. `report` (may be null) says what was done.
 std::vector<Split> SplitClips(const std::vector<std::pair<int, int>>& keys,
-                              const std::vector<std::string>& names, const SplitOptions& options);
+                              const std::vector<std::string>& names, const SplitOptions& options,
+                              SplitReport* report = nullptr);
 
 // --- Statistics ---------------------------------------------------------------------------
 
@@ -164,6 +184,7 @@ struct Dataset {
   std::vector<DatasetClip> clips;          // every file found, sorted by `file`
   NormStats stats;
   StageTimes times;
+  SplitReport split_report;  // how the split fell back from (content, style) strata, if it did
   int Count(Split s) const;  // windows in a split
   int UsedClips() const;
 };
