@@ -1,0 +1,14 @@
+# A short run of the CLI mutation fuzzer (fuzz/mutate_cli.py, issue 16): 120 mutants of four
+# corpus files through every command that reads BVH and writes BVH, glTF, .npy or PNG; no crash,
+# hang, stray exit code, unnamed failure, invalid output or leftover temporary. The long run
+# (bench/fuzz_cli.sh, 5,000 mutants and more) is reported in docs/robustness.md. Skips (77)
+# without the corpus.
+set(_fz_corpus ${MOCAP_SHARED_DATA_DIR}/corpus)
+set(_fz_seeds ${_fz_corpus}/zzzark_semi_mst/t.bvh ${_fz_corpus}/assimp/01_01.bvh
+              ${_fz_corpus}/bvh_toolbox/source__walk01.bvh ${_fz_corpus}/pymo/AV_8Walk_Meredith_HVHA_Rep1.bvh)
+add_test(NAME cli_mutation_fuzz_short
+         COMMAND sh -c "[ -d '${_fz_corpus}' ] || { echo 'corpus not found: skipped'; exit 77; }; \
+exec /usr/bin/python3 '${CMAKE_SOURCE_DIR}/fuzz/mutate_cli.py' --mocap '$<TARGET_FILE:mocap_cli>' \
+--mutants 120 --seed 7 --max-seed-bytes 40000 --keep '${CMAKE_BINARY_DIR}/test-tmp/mutants-failed' \
+$(ls ${_fz_seeds} 2>/dev/null)")
+set_tests_properties(cli_mutation_fuzz_short PROPERTIES LABELS cli SKIP_RETURN_CODE 77 TIMEOUT 300)
