@@ -114,9 +114,12 @@ class Bar {
 int RunTrain(TrainCli& o, const Common& common) {
   style::TrainHooks hooks;
   hooks.in_memory = o.in_memory;
-  if (o.distributed)
+  if (o.distributed) {
+    // A peer that dies mid-step closes its socket; writing to it must be an error this rank
+    // reports (exit 1), not a SIGPIPE that kills it (exit 141) when the write comes first.
+    std::signal(SIGPIPE, SIG_IGN);
     hooks.dist = style::DistFromEnvironment(o.rank, o.world, o.addr, o.port, o.dist_timeout);
-  else if (o.rank >= 0 || o.world >= 0 || !o.addr.empty() || o.port >= 0)
+  } else if (o.rank >= 0 || o.world >= 0 || !o.addr.empty() || o.port >= 0)
     throw mocap::UsageError(
         "--rank, --world-size, --master-addr and --master-port need --distributed");
   const int rank = hooks.dist.enabled ? hooks.dist.rank : 0;
