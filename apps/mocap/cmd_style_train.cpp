@@ -316,6 +316,10 @@ const Registrar reg(kTrainCommand.order, [](CLI::App& app, Common& common) {
       sub->add_flag("--cycle-residual", o->m.cycle_residual,
                     "Model2 with --w-cycle: the cycle transfers residually, as transfer --residual "
                     "does (beyond the paper)"));
+  model_field(&style::ModelOptions::content_norm,
+              sub->add_option("--content-norm", o->m.content_norm,
+                              "adain: normalize the content code over time by instance (mean "
+                              "and scale), mean (mean only) or none"));
   train_field(&style::TrainOptions::lr_late,
               sub->add_option("--lr-late", o->t.lr_late,
                               "learning-rate factor late in training (1 = none; transfer preset "

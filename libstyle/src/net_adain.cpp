@@ -115,6 +115,12 @@ struct AdainNet : Net {
       c_content = register_module("c_content", TemporalHead(o.code, h, s.contents));
   }
 
+  torch::Tensor NormalizeCode(const torch::Tensor& h) const {
+    if (options.content_norm == "none") return h;
+    if (options.content_norm == "mean") return h - h.mean(2, true);
+    return InstanceNorm(h);
+  }
+
   std::int64_t code_size() const override { return static_cast<std::int64_t>(options.code) * t2; }
 
   Codes Encode(const torch::Tensor& x, bool, at::Generator*, std::int64_t, std::int64_t) override {
@@ -122,7 +128,7 @@ struct AdainNet : Net {
     auto h = Act(e0->forward(xt));
     h = Act(InstanceNorm(e1->forward(h)));
     Codes c;
-    c.code = InstanceNorm(e2->forward(h)).flatten(1);
+    c.code = NormalizeCode(e2->forward(h)).flatten(1);
     auto g = Act(s0->forward(xt));
     g = Act(s1->forward(g));
     g = Act(s2->forward(g));

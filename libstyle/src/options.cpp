@@ -33,6 +33,9 @@ void ModelOptions::Validate() const {
     throw mocap::UsageError("loss weights must be >= 0");
   if (cycle_residual && !(w_cycle > 0))
     throw mocap::UsageError("--cycle-residual needs the cycle term (--w-cycle > 0)");
+  if (content_norm != "instance" && content_norm != "mean" && content_norm != "none")
+    throw mocap::UsageError("--content-norm must be instance, mean or none (got '" + content_norm +
+                            "')");
 }
 
 void TrainOptions::Validate() const {

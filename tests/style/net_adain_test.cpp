@@ -5,8 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
+#include <string>
 
 #include "checkpoint.h"
+#include "meta.h"
 #include "mocap/error.h"
 #include "net.h"
 #include "support/test_support.h"
@@ -74,6 +77,43 @@ TEST(Adain, ATemporalCodeEveryFourFramesAndAStyleVector) {
   EXPECT_FALSE(net->traits().generates);
   auto gen = at::make_generator<at::CPUGeneratorImpl>(1);
   EXPECT_THROW(net->PriorCodes(2, gen), mocap::UsageError);
+}
+
+// --content-norm: with the same weights, "none" is the encoder's raw code, "mean" that code less
+// its mean over time, and "instance" that code less its mean, divided by its standard deviation
+// over time; the choice is stored in the run and a wrong name is refused.
+TEST(Adain, ContentNormTakesOutWhatItSaysAndIsStored) {
+  const int window = 60;
+  const std::int64_t t2 = 15;
+  const auto x = torch::randn({2, window, 5});
+  std::map<std::string, torch::Tensor> code;
+  for (const std::string norm : {"instance", "mean", "none"}) {
+    SCOPED_TRACE(norm);
+    torch::manual_seed(3);  // the same weights for every choice
+    auto o = Tiny();
+    o.content_norm = norm;
+    auto net = style::nn::MakeNet(o, Shape(window));
+    code[norm] = net->Encode(x, false, nullptr).code.view({2, 4, t2});
+    style::RunMeta meta;
+    meta.model = o;
+    meta.shape = Shape(window);
+    meta.layout = "test";
+    meta.style_names = {"a", "b", "c"};
+    meta.content_names = {"x", "y"};
+    meta.normalizer.a.assign(5, 0.0f);
+    meta.normalizer.b.assign(5, 1.0f);
+    const auto back = style::RunMetaFromJson(style::ToJson(meta), "test");
+    EXPECT_EQ(back.model.content_norm, norm);
+  }
+  const auto raw = code["none"];
+  const auto centred = raw - raw.mean(2, true);
+  EXPECT_GT(raw.mean(2).abs().max().item<double>(), 1e-3) << "the raw code has a mean";
+  EXPECT_LT((code["mean"] - centred).abs().max().item<double>(), 1e-5);
+  const auto scaled = centred / torch::sqrt(centred.pow(2).mean(2, true) + 1e-5);
+  EXPECT_LT((code["instance"] - scaled).abs().max().item<double>(), 1e-4);
+  auto o = Tiny();
+  o.content_norm = "layer";
+  EXPECT_THROW(o.Validate(), mocap::UsageError);
 }
 
 TEST(Adain, LossNamesComeFromTheLossesAndTrainingLowersThem) {

@@ -62,6 +62,12 @@ struct ModelOptions {
   // d(c, s_partner) - d(c, s_own) (ResidualTransfer, model.h), so that training improves the
   // transfer that `transfer --residual` and `eval --residual` use. Default off.
   bool cycle_residual = false;
+  // adain: how the content code is normalized over time. "instance" takes out each channel's
+  // mean and scale over the window (the default); "mean" takes out the mean only, so that a
+  // code channel that barely moves (a held raise) is not blown up to unit variance; "none"
+  // keeps both and leaves the style to the adversary. The encoder's hidden layer is
+  // instance-normalized whatever the choice.
+  std::string content_norm = "instance";
   std::string target = "style";  // classifier only: "style" or "content"
   void Validate() const;         // throws mocap::UsageError
 };
