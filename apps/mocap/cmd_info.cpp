@@ -12,7 +12,10 @@
 #include <vector>
 
 #include "command.h"
+#include "mocap/activity.h"
 #include "mocap/bvh.h"
+#include "mocap/canonical.h"
+#include "mocap/features.h"
 #include "mocap/fk.h"
 #include "mocap/ops.h"
 
@@ -21,6 +24,7 @@ namespace {
 
 struct InfoOptions {
   std::vector<std::string> files;
+  bool activity = false;
 };
 
 struct FileInfo {
@@ -31,7 +35,26 @@ struct FileInfo {
   std::string text;
 };
 
-FileInfo Inspect(const std::string& path, bool quiet) {
+// What the clip does, read from its kinematics on mocap21 (retargeted and resampled as the
+// feature pipeline does).
+std::string ActivityText(const mocap::ActivityReading& r, nlohmann::ordered_json* j) {
+  (*j)["label"] = r.Label();
+  (*j)["speed"] = r.speed;
+  (*j)["flight"] = r.flight;
+  (*j)["turn_deg"] = r.turn_deg;
+  (*j)["hand_top"] = {r.hand_top[0], r.hand_top[1]};
+  (*j)["swings"] = {r.swings[0], r.swings[1]};
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(2) << "  activity   " << r.Label() << " (speed " << r.speed
+    << " m/s, both feet off the ground " << std::setprecision(0) << 100 * r.flight << "%, turn "
+    << std::showpos << std::setprecision(0) << r.turn_deg << std::noshowpos
+    << " deg; hands above the shoulder, left " << std::setprecision(2) << r.hand_top[0]
+    << " m, right " << r.hand_top[1] << " m; swings " << r.swings[0] << " / " << r.swings[1]
+    << ")\n";
+  return s.str();
+}
+
+FileInfo Inspect(const std::string& path, bool quiet, bool activity) {
   FileInfo out;
   try {
     mocap::BvhReadOptions ro;
@@ -40,8 +63,10 @@ FileInfo Inspect(const std::string& path, bool quiet) {
     mocap::Skeleton sk;
     mocap::Motion m;
     mocap::ToSkeletonMotion(doc, &sk, &m);
-    out.ok = true;
-    if (quiet) return out;
+    if (quiet) {
+      out.ok = true;
+      return out;
+    }
     int joints = 0, end_sites = 0;
     std::vector<std::string> orders;
     for (const auto& j : doc.joints) {
@@ -96,7 +121,22 @@ FileInfo Inspect(const std::string& path, bool quiet) {
       << "  bbox       (" << lo.x() << ", " << lo.y() << ", " << lo.z() << ") .. (" << hi.x()
       << ", " << hi.y() << ", " << hi.z() << ")\n"
       << "  height     " << height << " (median over frames of the Y extent of all joints)\n";
+    if (activity) {
+      // A reading needs a body the retargeter can map: a file it cannot map is a failed file
+      // (exit 1), with the retargeter's reason.
+      try {
+        const auto canon = mocap::ToCanonical(sk, m, mocap::PipelineOptions{});
+        nlohmann::ordered_json a;
+        s << ActivityText(mocap::ReadActivity(mocap::Mocap21Skeleton(), canon), &a);
+        js["activity"] = a;
+      } catch (const mocap::Error& e) {
+        const std::string what = e.what();
+        out.error = (what.rfind(path, 0) == 0 ? what : path + ": " + what) + " (--activity)";
+        return out;
+      }
+    }
     out.text = s.str();
+    out.ok = true;  // only now: a step above that throws makes the file a failed one
   } catch (const mocap::Error& e) {
     out.error = e.what();
   } catch (const std::bad_alloc&) {
@@ -118,7 +158,7 @@ int RunInfo(const InfoOptions& o, const Common& common) {
   std::atomic<std::size_t> next{0};
   auto work = [&] {
     for (std::size_t i; (i = next.fetch_add(1)) < o.files.size();)
-      infos[i] = Inspect(o.files[i], common.quiet);
+      infos[i] = Inspect(o.files[i], common.quiet, o.activity);
   };
   std::vector<std::thread> pool;
   for (int t = 1; t < threads; ++t) pool.emplace_back(work);
@@ -166,6 +206,10 @@ const Registrar reg(10, [](CLI::App& app, Common& common) {
                 "file); a file that failed is {\"file\": ..., \"error\": ...}");
   sub->add_flag("-q,--quiet", common.quiet,
                 "only read and check; print nothing but errors; exit 0 only if every file read");
+  sub->add_flag("--activity", opts->activity,
+                "also read what the clip does from its kinematics alone (walk, run, turn left or "
+                "right, raise or wave which hands; mocap/activity.h), after retargeting to "
+                "mocap21");
   sub->add_option("-j,--threads", common.threads, "files read in parallel (default 1)")
       ->check(CLI::Range(1, 256));
   sub->footer(

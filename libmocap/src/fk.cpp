@@ -31,11 +31,10 @@ void ForwardKinematics(const Skeleton& skeleton, const Motion& motion, WorldPose
   w.num_frames = motion.num_frames;
   w.num_joints = motion.num_joints;
   const std::size_t total = static_cast<std::size_t>(w.num_frames) * w.num_joints;
-  // Grow only: a buffer reused across clips keeps its pages (resize down frees nothing anyway).
-  if (w.positions.size() < total) {
-    w.positions.resize(total);
-    w.rotations.resize(total);
-  }
+  // Exactly the clip's size: resizing down keeps the capacity, so a buffer reused across clips
+  // keeps its pages, and a shorter clip after a longer one leaves no stale frames behind.
+  w.positions.resize(total);
+  w.rotations.resize(total);
   for (int f = 0; f < motion.num_frames; ++f)
     ForwardKinematicsFrame(skeleton, motion, f, &w.positions[motion.Index(f, 0)],
                            &w.rotations[motion.Index(f, 0)]);

@@ -23,6 +23,12 @@ bvh_cli_test(bvh_cli_info_quiet_bad_file "^mocap: [^\n]*bad.bvh:11:1: motion row
              sh -c "${_bvh_cli} info --quiet ${_bvh_tmp}/good.bvh ${_bvh_tmp}/bad.bvh 2>&1 && echo rc=0 || echo rc=$?")
 bvh_cli_test(bvh_cli_info_quiet_ok "^rc=0\n$"
              sh -c "${_bvh_cli} info --quiet ${_bvh_tmp}/good.bvh ${_bvh_tmp}/good.bvh 2>&1 && echo rc=0 || echo rc=$?")
+# A shorter file after a longer one (the reused FK buffer once kept the longer one's frames, and
+# the file dropped out of the output with exit 0).
+file(WRITE ${_bvh_tmp}/good3.bvh
+     "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n End Site\n {\n  OFFSET 0 10 0\n }\n}\nMOTION\nFrames: 3\nFrame Time: 0.5\n1 2 3 0 0 0\n4 5 6 90 0 0\n4 5 6 90 0 0\n")
+bvh_cli_test(bvh_cli_info_longer_then_shorter "frames +3 at 2 fps.*frames +2 at 2 fps.*rc=0"
+             sh -c "${_bvh_cli} info ${_bvh_tmp}/good3.bvh ${_bvh_tmp}/good.bvh && echo rc=0 || echo rc=$?")
 bvh_cli_test(bvh_cli_info_missing_file "cannot open.*rc=1"
              sh -c "${_bvh_cli} info ${_bvh_tmp}/none.bvh 2>&1 && echo rc=0 || echo rc=$?")
 bvh_cli_test(bvh_cli_info_usage "rc=2" sh -c "${_bvh_cli} info 2>&1 && echo rc=0 || echo rc=$?")
@@ -57,3 +63,12 @@ else()
   add_test(NAME bvh_blender_oracle COMMAND sh -c "echo 'blender not found: BVH oracle skipped'; exit 77")
 endif()
 set_tests_properties(bvh_blender_oracle PROPERTIES LABELS oracle SKIP_RETURN_CODE 77 TIMEOUT 600)
+
+# info --activity: a skeleton the retargeter cannot map is a failed file that says why; a real
+# wave reads as one (skips without the Bandai clips).
+bvh_cli_test(bvh_cli_info_activity_unmappable "good.bvh: .*\\(--activity\\)\nrc=1"
+             sh -c "${_bvh_cli} info --activity ${_bvh_tmp}/good.bvh 2>&1 >/dev/null && echo rc=0 || echo rc=$?")
+add_test(NAME bvh_cli_info_activity_wave
+         COMMAND sh -c "f='${MOCAP_BANDAI_DIR}/dataset-2_wave-left-hand_elderly_003.bvh'; [ -f \"$f\" ] || { echo 'Bandai clips not found: skipped'; exit 77; }; ${_bvh_cli} info --activity --json \"$f\" && echo rc=0")
+set_tests_properties(bvh_cli_info_activity_wave PROPERTIES LABELS cli SKIP_RETURN_CODE 77 TIMEOUT 60
+                     PASS_REGULAR_EXPRESSION "\"label\": \"wave-left\".*rc=0")
