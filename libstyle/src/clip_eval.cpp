@@ -85,7 +85,7 @@ int ClassifyClip(const Model& classifier, const std::vector<float>& clip, int fr
 }
 
 std::vector<float> WrittenClip(const std::vector<float>& clip, int frames, const ModelInfo& info,
-                               double* skating) {
+                               double* skating, mocap::ActivityReading* activity) {
   if (info.layout != "positions70" || info.dims != 70) {
     if (skating) *skating = NAN;
     return clip;
@@ -106,6 +106,7 @@ std::vector<float> WrittenClip(const std::vector<float>& clip, int frames, const
   const auto motion = mocap::FeaturesToMotion(fc, fo);
   const auto sk = mocap::TargetSkeleton(mocap::LayoutTarget(layout));
   if (skating) *skating = mocap::FootSkating(sk, motion).share();
+  if (activity) *activity = mocap::ReadActivity(sk, motion);
   // The written motion read back as features, as `mocap classify OUT.bvh` would.
   const auto back = mocap::ExtractFeatureClip(sk, motion, fo);
   std::vector<float> out(static_cast<std::size_t>(frames) * info.dims);
@@ -136,9 +137,13 @@ ClipEvaluation EvaluateClips(const Model& model, const std::vector<SplitClip>& c
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
   for (std::size_t i = order.size() - 1; i > 0; --i)
     std::swap(order[i], order[SplitMix(state) % (i + 1)]);
-  std::map<int, double> skate_cache;  // content clip -> its own skating
-  double hits = 0, kept = 0, both = 0, sk_c = 0, sk_r = 0;
-  int sk_n = 0;
+  struct Own {
+    double skating = NAN;
+    std::string activity;
+  };
+  std::map<int, Own> own_cache;  // content clip -> its own skating and reading, as written
+  double hits = 0, kept = 0, both = 0, sk_c = 0, sk_r = 0, act_kept = 0, act_both = 0;
+  int sk_n = 0, act_n = 0;
   for (int k = 0; k < o.clip_pairs; ++k) {
     const auto& c = clips[order[static_cast<std::size_t>(k) % order.size()]];
     std::vector<int> cands, other_style;
@@ -165,7 +170,9 @@ ClipEvaluation EvaluateClips(const Model& model, const std::vector<SplitClip>& c
     // Judged as written: decoded to the skeleton with the feet pinned (the BVH `mocap
     // transfer` writes), skating measured there, and read back as features.
     double skate = NAN;
-    const auto written = WrittenClip(y, c.frames, info, &skate);
+    mocap::ActivityReading reading;
+    const auto written = WrittenClip(y, c.frames, info, &skate, &reading);
+    r.activity_result = reading.gait.empty() ? "" : reading.Label();
     std::vector<float> ps, pc;
     r.predicted_style = ClassifyClip(style_clf, written, c.frames, &ps);
     r.predicted_content = ClassifyClip(content_clf, written, c.frames, &pc);
@@ -173,17 +180,26 @@ ClipEvaluation EvaluateClips(const Model& model, const std::vector<SplitClip>& c
     r.p_content = pc[r.content];
     r.style_hit = r.predicted_style == r.target_style;
     r.content_kept = r.predicted_content == r.content;
-    auto it = skate_cache.find(c.index);
-    if (it == skate_cache.end()) {
-      double own = NAN;
-      WrittenClip(c.values, c.frames, info, &own);
-      it = skate_cache.emplace(c.index, own).first;
+    auto it = own_cache.find(c.index);
+    if (it == own_cache.end()) {
+      Own own;
+      mocap::ActivityReading own_reading;
+      WrittenClip(c.values, c.frames, info, &own.skating, &own_reading);
+      own.activity = own_reading.gait.empty() ? "" : own_reading.Label();
+      it = own_cache.emplace(c.index, own).first;
     }
-    r.skate_content = it->second;
+    r.skate_content = it->second.skating;
     r.skate_result = skate;
+    r.activity_content = it->second.activity;
+    r.activity_kept = !r.activity_content.empty() && r.activity_result == r.activity_content;
     hits += r.style_hit;
     kept += r.content_kept;
     both += r.style_hit && r.content_kept;
+    if (!r.activity_content.empty()) {
+      ++act_n;
+      act_kept += r.activity_kept;
+      act_both += r.activity_kept && r.style_hit;
+    }
     if (std::isfinite(r.skate_content) && std::isfinite(r.skate_result)) {
       sk_c += r.skate_content;
       sk_r += r.skate_result;
@@ -200,6 +216,10 @@ ClipEvaluation EvaluateClips(const Model& model, const std::vector<SplitClip>& c
   ev.style_hit = hits / ev.pairs;
   ev.content_kept = kept / ev.pairs;
   ev.both = both / ev.pairs;
+  if (act_n > 0) {
+    ev.activity_kept = act_kept / act_n;
+    ev.both_activity = act_both / act_n;
+  }
   if (sk_n > 0) {
     ev.skate_content = sk_c / sk_n;
     ev.skate_result = sk_r / sk_n;

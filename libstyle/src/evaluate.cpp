@@ -113,6 +113,8 @@ nlohmann::ordered_json ClipsJson(const ClipEvaluation& c, const Evaluation& e) {
   j["content_kept"] = Num(c.content_kept);
   j["content_kept_over_true"] = Num(c.content_kept / e.content_true_clips);
   j["both"] = Num(c.both);
+  j["activity_kept"] = Num(c.activity_kept);
+  j["both_activity"] = Num(c.both_activity);
   j["skating_result"] = Num(c.skate_result);
   j["skating_content"] = Num(c.skate_content);
   j["skating_ratio"] = Num(c.skate_result / c.skate_content);
@@ -127,6 +129,8 @@ nlohmann::ordered_json ClipsJson(const ClipEvaluation& c, const Evaluation& e) {
                      {"read_content", e.content_names[r.predicted_content]},
                      {"p_target_style", r.p_target_style},
                      {"p_content", r.p_content},
+                     {"activity_content", r.activity_content},
+                     {"activity_result", r.activity_result},
                      {"skating_content", Num(r.skate_content)},
                      {"skating_result", Num(r.skate_result)}});
   j["pairs_detail"] = pairs;
@@ -146,8 +150,10 @@ std::string ClipTable(const Evaluation& e) {
       << " pairs): style " << Fmt("%.3f", c.style_hit) << " ("
       << Fmt("%.2f", c.style_hit / e.style_true_clips) << "x), content "
       << Fmt("%.3f", c.content_kept) << " (" << Fmt("%.2f", c.content_kept / e.content_true_clips)
-      << "x), both " << Fmt("%.3f", c.both) << ", skating " << Fmt("%.3f", c.skate_result) << " vs "
-      << Fmt("%.3f", c.skate_content) << "\n";
+      << "x), both " << Fmt("%.3f", c.both) << "; kinematic activity kept "
+      << Fmt("%.3f", c.activity_kept) << ", with the style " << Fmt("%.3f", c.both_activity)
+      << "; skating " << Fmt("%.3f", c.skate_result) << " vs " << Fmt("%.3f", c.skate_content)
+      << "\n";
   }
   return s.str();
 }
@@ -532,9 +538,12 @@ std::string EvaluationMarkdown(const Evaluation& e) {
          "transfer` runs) and judged on the whole clip. True clips: style "
       << Fmt("%.3f", e.style_true_clips) << ", content " << Fmt("%.3f", e.content_true_clips)
       << ". Skating: share of contact frame pairs moving faster than 0.75 m/s (contact: the foot "
-         "within 5 cm of its lowest point), on the decoded BVH with feet pinned.\n\n"
+         "within 5 cm of its lowest point), on the decoded BVH with feet pinned. Kinematic: the "
+         "result read by its speed, turn, raised hands and hand swings (mocap/activity.h, no "
+         "learned model) as its content clip is read; 'with style' also needs the style hit.\n\n"
       << "| run | transfer | pairs | style hit | / true | content kept | / true | both | "
-         "skating (result / content) |\n|---|---|---|---|---|---|---|---|---|\n";
+         "kinematic kept | with style | skating (result / content) |\n"
+         "|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& m : e.models) {
       if (!m.clips.done) continue;
       const auto& c = m.clips;
@@ -542,20 +551,22 @@ std::string EvaluationMarkdown(const Evaluation& e) {
         << " | " << Fmt("%.3f", c.style_hit) << " | "
         << Fmt("%.2f", c.style_hit / e.style_true_clips) << " | " << Fmt("%.3f", c.content_kept)
         << " | " << Fmt("%.2f", c.content_kept / e.content_true_clips) << " | "
-        << Fmt("%.3f", c.both) << " | " << Fmt("%.3f", c.skate_result) << " / "
+        << Fmt("%.3f", c.both) << " | " << Fmt("%.3f", c.activity_kept) << " | "
+        << Fmt("%.3f", c.both_activity) << " | " << Fmt("%.3f", c.skate_result) << " / "
         << Fmt("%.3f", c.skate_content) << " |\n";
     }
     for (const auto& m : e.models) {
       if (!m.clips.done) continue;
       s << "\nWorst pairs of " << m.name << " (lowest p(target style) + p(own activity)):\n\n"
         << "| content clip | style clip | target | read as | activity read as | p style | p "
-           "activity |\n|---|---|---|---|---|---|---|\n";
+           "activity | kinematic: content / result |\n|---|---|---|---|---|---|---|---|\n";
       for (int i : m.clips.worst) {
         const auto& r = m.clips.results[i];
         s << "| " << r.content_file << " | " << r.style_file << " | "
           << e.style_names[r.target_style] << " | " << e.style_names[r.predicted_style] << " | "
           << e.content_names[r.predicted_content] << " | " << Fmt("%.2f", r.p_target_style) << " | "
-          << Fmt("%.2f", r.p_content) << " |\n";
+          << Fmt("%.2f", r.p_content) << " | " << r.activity_content << " / " << r.activity_result
+          << " |\n";
       }
     }
   }

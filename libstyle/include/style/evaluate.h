@@ -56,6 +56,10 @@ struct ClipPairResult {
   double p_target_style = 0, p_content = 0;                 // the classifiers' mean probabilities
   bool style_hit = false, content_kept = false;
   double skate_content = NAN, skate_result = NAN;  // shares of contact frame pairs
+  // The kinematic reading (mocap/activity.h: speed, turn, hands up, swings; no learned model)
+  // of the content clip and of the result, both as written; positions70 only, else "".
+  std::string activity_content, activity_result;
+  bool activity_kept = false;
 };
 struct ClipEvaluation {
   bool done = false;
@@ -66,6 +70,10 @@ struct ClipEvaluation {
   double style_hit = NAN;     // share of pairs read as the style clip's style
   double content_kept = NAN;  // share read as the content clip's activity
   double both = NAN;
+  // By the kinematic reading instead of the content classifier: the share of pairs whose result
+  // reads as its content clip does, and of those also read as the target style.
+  double activity_kept = NAN;
+  double both_activity = NAN;
   double skate_content = NAN, skate_result = NAN;  // mean skating shares over the pairs
   std::vector<ClipPairResult> results;             // per pair, in pair order
   std::vector<int> worst;                          // up to 10 pairs, lowest p_target + p_content
