@@ -22,16 +22,20 @@ def main(out):
              first["clips"]["clips"], first["style_classifier"]["true"]["accuracy"],
              first["content_classifier"]["true"]["accuracy"]))
     print()
-    print("| model | steps | transfer | clips: style / true | content / true | both | skating result / content | windows: style / true | content / true |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| model | steps | transfer | clips: style / true | content / true | both | kinematic kept | kinematic with style | skating result / content | windows: style / true | content / true |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for i, m in enumerate(first["models"]):
         rows = [e["models"][i] for e in evals]
         c = [r["clips"] for r in rows]
-        print("| %s | %d | %s %.2f | %s | %s | %s | %s / %s | %s | %s |" % (
+        kin = [x.get("activity_kept") for x in c]
+        kin_both = [x.get("both_activity") for x in c]
+        have_kin = all(v is not None for v in kin)
+        print("| %s | %d | %s %.2f | %s | %s | %s | %s | %s | %s / %s | %s | %s |" % (
             m["name"], m["steps"], c[0]["transfer"], c[0]["strength"],
             rng([x["style_hit_over_true"] for x in c], "%.2f"),
             rng([x["content_kept_over_true"] for x in c], "%.2f"),
             rng([x["both"] for x in c]),
+            rng(kin) if have_kin else "-", rng(kin_both) if have_kin else "-",
             rng([x["skating_result"] for x in c]), rng([x["skating_content"] for x in c]),
             rng([r["style_accuracy_transfer"] / r["style_accuracy_true"] for r in rows], "%.2f"),
             rng([r["content_accuracy_transfer"] / r["content_accuracy_true"] for r in rows], "%.2f")))
