@@ -64,8 +64,11 @@ step "train the content classifier"
 step "train adain, the transfer model ($what)"
 # The transfer preset (the default): it also chooses the run's transfer mode and strength on the
 # validation split, which `mocap transfer` then uses.
+# Instance norm on the content code: on these small synthetic samples in a few hundred steps
+# it keeps the activities the preset's mean-only norm loses (the sad walk made proud runs);
+# on Bandai-Namco in an hour the preset's is better (docs/RESULTS.md).
 "$mocap" train --model adain --data "$out/windows" -o "$out/runs/adain" \
-  --batch 32 --lr 0.003 --hidden 64 --patience 0 \
+  --batch 32 --lr 0.003 --hidden 64 --patience 0 --content-norm instance \
   --epochs 1000 "${m2_limit[@]}" --seed 1 --threads "$threads" --quiet
 
 # Pairs: (content clip, style clip, target style) from the test split of the windows folder.

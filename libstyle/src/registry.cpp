@@ -40,6 +40,11 @@ void AdainTransfer(ModelOptions* m) {
   m->w_style_cls = 1;
   m->w_cycle = 1;
   m->w_content_cls = 1;
+  // The content code less its mean over time only (docs/RESULTS.md, "The content code's
+  // normalization"): at the same budget and step count, whole clips take the style 0.91x as
+  // often as true clips against 0.88x with instance norm, and keep the kinematic activity with
+  // the style for 0.88 of the pairs against 0.83.
+  m->content_norm = "mean";
 }
 
 nn::NetPtr MakeRecurrent(const ModelOptions& o, const DataShape& s) {
