@@ -130,8 +130,7 @@ FileInfo Inspect(const std::string& path, bool quiet, bool activity) {
         s << ActivityText(mocap::ReadActivity(mocap::Mocap21Skeleton(), canon), &a);
         js["activity"] = a;
       } catch (const mocap::Error& e) {
-        const std::string what = e.what();
-        out.error = (what.rfind(path, 0) == 0 ? what : path + ": " + what) + " (--activity)";
+        out.error = NamingFile(path, e.what()) + " (--activity)";
         return out;
       }
     }

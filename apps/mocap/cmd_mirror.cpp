@@ -23,13 +23,7 @@ int RunMirror(const MirrorOptions& o, const Common& common) {
   mocap::Skeleton s, ms;
   mocap::Motion m, mm;
   mocap::ToSkeletonMotion(doc, &s, &m);
-  try {
-    mocap::Mirror(s, m, &ms, &mm);
-  } catch (const mocap::UsageError&) {
-    throw;
-  } catch (const mocap::Error& e) {  // a skeleton that cannot be mirrored: say which file
-    throw mocap::Error(o.input + ": " + e.what());
-  }
+  NamingFileOnError(o.input, [&] { mocap::Mirror(s, m, &ms, &mm); });
   mocap::BvhDocument out = mocap::FromSkeletonMotion(ms, mm, LayoutOf(doc));
   mocap::RoundBvhValues(&out, mocap::BvhValueDecimals(doc));  // no float noise past the input's
   mocap::WriteBvhFile(out, o.output);

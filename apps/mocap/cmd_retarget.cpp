@@ -31,13 +31,7 @@ int RunRetarget(const RetargetCliOptions& o, const Common& common) {
   mocap::ToSkeletonMotion(mocap::ReadBvhFile(o.input, read), &s, &m);
   mocap::RetargetReport r;
   mocap::Motion out;
-  try {
-    out = mocap::Retarget(s, m, ro, &r);
-  } catch (const mocap::UsageError&) {
-    throw;
-  } catch (const mocap::Error& e) {
-    throw mocap::Error(o.input + ": " + e.what());  // which file the skeleton did not fit
-  }
+  NamingFileOnError(o.input, [&] { out = mocap::Retarget(s, m, ro, &r); });
   mocap::WriteBvhFile(mocap::FromSkeletonMotion(mocap::TargetSkeleton(ro.target), out, layout),
                       o.output);
   if (common.json) {

@@ -56,6 +56,26 @@ inline std::string OutputFormat(const std::string& command, const std::string& p
       "; it writes " + list);
 }
 
+// A library message about a file's content, naming the file: the libraries that fit skeletons
+// and motions do not know which file they came from. A message that already starts with the
+// path is left as it is.
+inline std::string NamingFile(const std::string& path, const std::string& what) {
+  return what.rfind(path, 0) == 0 ? what : path + ": " + what;
+}
+
+// Runs `step` on what was read from `path`; a mocap::Error it throws (a usage error aside, which
+// is the caller's, not the file's) comes back as one that names the file.
+template <class Step>
+void NamingFileOnError(const std::string& path, Step&& step) {
+  try {
+    step();
+  } catch (const mocap::UsageError&) {
+    throw;
+  } catch (const mocap::Error& e) {
+    throw mocap::Error(NamingFile(path, e.what()));
+  }
+}
+
 // Flushes standard output and throws mocap::IoError (exit 1) if anything written to it was
 // lost (a full disk, /dev/full, a closed pipe): a command never reports success for output
 // that did not arrive.
