@@ -5,6 +5,7 @@
 #include <cmath>
 #include <vector>
 
+#include "detail/order_stats.h"
 #include "mocap/canonical.h"
 #include "mocap/error.h"
 #include "mocap/fk.h"
@@ -72,10 +73,7 @@ ActivityReading ReadActivity(const Skeleton& s, const Motion& m, const ActivityO
     d.y() = 0;
     v.push_back(d.norm() * fps);
   }
-  if (!v.empty()) {
-    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-    r.speed = v[v.size() / 2];
-  }
+  if (!v.empty()) r.speed = detail::UpperMedian(&v);
 
   // Flight: the lowest foot joint off the floor.
   {
@@ -87,9 +85,7 @@ ActivityReading ReadActivity(const Skeleton& s, const Motion& m, const ActivityO
       low[static_cast<std::size_t>(f)] = y;
     }
     std::vector<double> sorted = low;
-    const auto k = static_cast<std::ptrdiff_t>(0.05 * static_cast<double>(n - 1));
-    std::nth_element(sorted.begin(), sorted.begin() + k, sorted.end());
-    const double floor = sorted[static_cast<std::size_t>(k)];
+    const double floor = detail::LowerQuantile(&sorted, 0.05);  // as FloorHeight, of the feet
     int air = 0;
     for (double y : low) air += y > floor + o.flight_m;
     r.flight = static_cast<double>(air) / n;
@@ -118,7 +114,7 @@ ActivityReading ReadActivity(const Skeleton& s, const Motion& m, const ActivityO
   // Hands.
   const int hand[2] = {LeftHand, RightHand}, elbow[2] = {LeftLowerArm, RightLowerArm},
             shoulder[2] = {LeftUpperArm, RightUpperArm};
-  for (int h = 0; h < 2; ++h) {
+  for (std::size_t h = 0; h < 2; ++h) {
     SwingCounter c;
     c.swing = o.swing_m;
     double top = -1e300;
@@ -132,9 +128,9 @@ ActivityReading ReadActivity(const Skeleton& s, const Motion& m, const ActivityO
       c.Add((pose.position(f, hand[h]) - pose.position(f, elbow[h]))
                 .dot(side[static_cast<std::size_t>(f)]));
     }
-    r.hand_top[static_cast<std::size_t>(h)] = top;
-    r.swings[static_cast<std::size_t>(h)] = c.count;
-    r.hand_up[static_cast<std::size_t>(h)] = top >= -o.up_m;
+    r.hand_top[h] = top;
+    r.swings[h] = c.count;
+    r.hand_up[h] = top >= -o.up_m;
   }
 
   if (r.speed > o.moving_m_per_s) {
@@ -146,9 +142,7 @@ ActivityReading ReadActivity(const Skeleton& s, const Motion& m, const ActivityO
     const bool l = r.hand_up[0], rt = r.hand_up[1];
     r.hands = l && rt ? "both" : l ? "left" : rt ? "right" : "none";
     bool wave = false;
-    for (int h = 0; h < 2; ++h)
-      wave |= r.hand_up[static_cast<std::size_t>(h)] &&
-              r.swings[static_cast<std::size_t>(h)] >= o.wave_swings;
+    for (std::size_t h = 0; h < 2; ++h) wave |= r.hand_up[h] && r.swings[h] >= o.wave_swings;
     r.gesture = !l && !rt ? "none" : wave ? "wave" : "raise";
   }
   return r;

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "detail/order_stats.h"
 #include "mocap/error.h"
 #include "mocap/fk.h"
 
@@ -233,10 +234,7 @@ double FloorHeight(const Skeleton& skeleton, const Motion& motion, double quanti
     for (const auto& p : pos) low = std::min(low, p.y());
     lows[f] = low;
   }
-  quantile = std::clamp(quantile, 0.0, 1.0);
-  const auto k = static_cast<std::size_t>(std::floor(quantile * (lows.size() - 1)));
-  std::nth_element(lows.begin(), lows.begin() + k, lows.end());
-  return lows[k];
+  return detail::LowerQuantile(&lows, quantile);
 }
 
 double FigureHeight(const WorldPose& pose, const Eigen::Vector3d& up) {
@@ -255,10 +253,7 @@ double FigureHeight(const WorldPose& pose, const Eigen::Vector3d& up) {
     }
     extents[f] = hi - lo;
   }
-  const auto k = extents.size() / 2;  // the upper median for an even count
-  std::nth_element(extents.begin(), extents.begin() + static_cast<std::ptrdiff_t>(k),
-                   extents.end());
-  return extents[k];
+  return detail::UpperMedian(&extents);
 }
 
 double FigureHeight(const Skeleton& skeleton, const Motion& motion, const Eigen::Vector3d& up) {

@@ -7,6 +7,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "mocap/activity.h"
 #include "mocap/error.h"
 #include "mocap/features.h"
 #include "mocap/io.h"
@@ -85,9 +86,10 @@ int ClassifyClip(const Model& classifier, const std::vector<float>& clip, int fr
 }
 
 std::vector<float> WrittenClip(const std::vector<float>& clip, int frames, const ModelInfo& info,
-                               double* skating, mocap::ActivityReading* activity) {
+                               double* skating, std::string* activity) {
   if (info.layout != "positions70" || info.dims != 70) {
     if (skating) *skating = NAN;
+    if (activity) activity->clear();
     return clip;
   }
   const auto layout = mocap::Layout::Positions70;
@@ -106,7 +108,7 @@ std::vector<float> WrittenClip(const std::vector<float>& clip, int frames, const
   const auto motion = mocap::FeaturesToMotion(fc, fo);
   const auto sk = mocap::TargetSkeleton(mocap::LayoutTarget(layout));
   if (skating) *skating = mocap::FootSkating(sk, motion).share();
-  if (activity) *activity = mocap::ReadActivity(sk, motion);
+  if (activity) *activity = mocap::ReadActivity(sk, motion).Label();
   // The written motion read back as features, as `mocap classify OUT.bvh` would.
   const auto back = mocap::ExtractFeatureClip(sk, motion, fo);
   std::vector<float> out(static_cast<std::size_t>(frames) * info.dims);
@@ -170,9 +172,7 @@ ClipEvaluation EvaluateClips(const Model& model, const std::vector<SplitClip>& c
     // Judged as written: decoded to the skeleton with the feet pinned (the BVH `mocap
     // transfer` writes), skating measured there, and read back as features.
     double skate = NAN;
-    mocap::ActivityReading reading;
-    const auto written = WrittenClip(y, c.frames, info, &skate, &reading);
-    r.activity_result = reading.gait.empty() ? "" : reading.Label();
+    const auto written = WrittenClip(y, c.frames, info, &skate, &r.activity_result);
     std::vector<float> ps, pc;
     r.predicted_style = ClassifyClip(style_clf, written, c.frames, &ps);
     r.predicted_content = ClassifyClip(content_clf, written, c.frames, &pc);
@@ -183,9 +183,7 @@ ClipEvaluation EvaluateClips(const Model& model, const std::vector<SplitClip>& c
     auto it = own_cache.find(c.index);
     if (it == own_cache.end()) {
       Own own;
-      mocap::ActivityReading own_reading;
-      WrittenClip(c.values, c.frames, info, &own.skating, &own_reading);
-      own.activity = own_reading.gait.empty() ? "" : own_reading.Label();
+      WrittenClip(c.values, c.frames, info, &own.skating, &own.activity);
       it = own_cache.emplace(c.index, own).first;
     }
     r.skate_content = it->second.skating;

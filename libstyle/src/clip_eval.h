@@ -5,7 +5,6 @@
 #include <string>
 #include <vector>
 
-#include "mocap/activity.h"
 #include "style/data.h"
 #include "style/evaluate.h"
 #include "style/model.h"
@@ -38,9 +37,9 @@ ClipEvaluation EvaluateClips(const Model& model, const std::vector<SplitClip>& c
 // A clip of positions70 features as `mocap transfer` writes it (decoded to mocap21 with the feet
 // pinned at the model pin reach) and read back as features, which is what a classifier of the
 // written BVH sees; `skating` gets its foot skating (mocap::FootSkating). Other layouts: the
-// clip itself and NaN. `activity` (may be null) gets the written motion's kinematic reading
-// (mocap::ReadActivity; left as it is for other layouts).
+// clip itself and NaN. `activity` (may be null) gets the label of the written motion's kinematic
+// reading (mocap::ReadActivity(...).Label()); "" for other layouts.
 std::vector<float> WrittenClip(const std::vector<float>& clip, int frames, const ModelInfo& info,
-                               double* skating, mocap::ActivityReading* activity = nullptr);
+                               double* skating, std::string* activity = nullptr);
 
 }  // namespace style
