@@ -319,7 +319,7 @@ const Registrar reg(kTrainCommand.order, [](CLI::App& app, Common& common) {
   model_field(&style::ModelOptions::content_norm,
               sub->add_option("--content-norm", o->m.content_norm,
                               "adain: normalize the content code over time by instance (mean "
-                              "and scale), mean (mean only) or none"));
+                              "and scale), mean (mean only; the transfer preset) or none"));
   train_field(&style::TrainOptions::lr_late,
               sub->add_option("--lr-late", o->t.lr_late,
                               "learning-rate factor late in training (1 = none; transfer preset "
