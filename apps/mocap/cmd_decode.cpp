@@ -62,49 +62,44 @@ std::vector<float> Pick(const mocap::NpyArray& a, int index, int dims, const std
 
 int RunDecode(const DecodeCli& o, const Common& common) {
   using namespace mocap;
-  Layout layout = Layout::Positions70;
-  double fps = 0;
+  OutputFormat("decode", o.out, {".bvh", ".glb", ".gltf"}, ".bvh");  // refuses another extension
+  FeatureClip clip;
   std::vector<float> rows, extra_rows;
   int frames = 0, count = 0;
   std::string from;
   std::error_code ec;
   if (fs::is_directory(o.input, ec)) {
     const WindowSet w = LoadWindows(o.input, ParseSplit(o.split));
-    layout = w.layout;
-    fps = w.fps;
+    const WindowsManifest& m = w.manifest;
+    clip.layout = m.layout;
+    clip.fps = m.fps;
     count = w.count;
     if (o.index < 0 || o.index >= w.count)
       throw UsageError("--index " + std::to_string(o.index) + " is out of range (" +
                        std::to_string(w.count) + " windows in " + o.split + ")");
-    frames = w.length;
-    rows.assign(w.window(o.index),
-                w.window(o.index) + static_cast<std::size_t>(frames) * kFeatureDims);
-    const int ex = RootExtraDims(layout);
+    frames = m.length;
+    rows.assign(w.window(o.index), w.window(o.index) + static_cast<std::size_t>(frames) * m.dims);
+    const int ex = RootExtraDims(m.layout);
     if (ex > 0 && !w.root_extra.empty())
       extra_rows.assign(
           w.root_extra.begin() + static_cast<std::ptrdiff_t>(o.index) * frames * ex,
           w.root_extra.begin() + static_cast<std::ptrdiff_t>(o.index + 1) * frames * ex);
-    const int clip = w.provenance[static_cast<std::size_t>(o.index) * 2];
-    from = (clip >= 0 && clip < static_cast<int>(w.clip_files.size()) ? w.clip_files[clip] : "?") +
+    const int c = w.provenance[static_cast<std::size_t>(o.index) * 2];
+    from = (c >= 0 && c < static_cast<int>(m.clip_files.size()) ? m.clip_files[c] : "?") +
            " frame " + std::to_string(w.provenance[static_cast<std::size_t>(o.index) * 2 + 1]);
   } else {
     // A bare .npy: layout and rate from a manifest one or two folders up, or the flags.
     const fs::path p(o.input);
-    for (const fs::path& m :
-         {p.parent_path() / "manifest.json", p.parent_path().parent_path() / "manifest.json"}) {
-      if (!fs::is_regular_file(m, ec)) continue;
-      try {
-        const auto j = nlohmann::json::parse(ReadFileToString(m.string()));
-        layout = ParseLayout(j.at("layout").get<std::string>());
-        fps = j.value("fps", 0.0);
-      } catch (const nlohmann::json::exception& e) {
-        throw ParseError(m.string(), 0, 0, std::string("manifest: ") + e.what());
-      }
+    for (const fs::path& dir : {p.parent_path(), p.parent_path().parent_path()}) {
+      if (!fs::is_regular_file(dir / "manifest.json", ec)) continue;
+      const WindowsManifest m = ReadWindowsManifest(dir.string());
+      clip.layout = m.layout;
+      clip.fps = m.fps;
       break;
     }
     rows = Pick(ReadNpy(o.input), o.index, kFeatureDims, o.input, &frames, &count);
     const fs::path extra = p.parent_path() / "root_extra.npy";
-    const int ex = RootExtraDims(layout);
+    const int ex = RootExtraDims(clip.layout);
     if (ex > 0 && fs::is_regular_file(extra, ec)) {
       int f2 = 0, c2 = 0;
       extra_rows = Pick(ReadNpy(extra.string()), o.index, ex, extra.string(), &f2, &c2);
@@ -112,35 +107,21 @@ int RunDecode(const DecodeCli& o, const Common& common) {
     }
     from = o.input + " window " + std::to_string(o.index);
   }
-  if (!o.layout.empty()) layout = ParseLayout(o.layout);
-  if (o.fps > 0) fps = o.fps;
-  if (!(fps > 0)) fps = 30.0;
-  Eigen::MatrixXf m(frames, kFeatureDims);
-  for (int f = 0; f < frames; ++f)
-    for (int d = 0; d < kFeatureDims; ++d)
-      m(f, d) = rows[static_cast<std::size_t>(f) * kFeatureDims + d];
+  if (!o.layout.empty()) clip.layout = ParseLayout(o.layout);
+  if (o.fps > 0) clip.fps = o.fps;
+  if (!(clip.fps > 0)) clip.fps = 30.0;
+  const Layout layout = clip.layout;
+  const double fps = clip.fps;
+  if (!HasSkeleton(layout))
+    throw UsageError(from + ": the custom layout has no skeleton to decode onto");
+  clip.frames = Eigen::Map<const FeatureMatrix>(rows.data(), frames, kFeatureDims);
   const int ex = RootExtraDims(layout);
-  Eigen::MatrixXf extra;
-  if (ex > 0 && extra_rows.size() == static_cast<std::size_t>(frames) * ex) {
-    extra.resize(frames, ex);
-    for (int f = 0; f < frames; ++f)
-      for (int d = 0; d < ex; ++d) extra(f, d) = extra_rows[static_cast<std::size_t>(f) * ex + d];
-  }
+  if (ex > 0 && extra_rows.size() == static_cast<std::size_t>(frames) * ex)
+    clip.root_extra = Eigen::Map<const FeatureMatrix>(extra_rows.data(), frames, ex);
   FeatureOptions fo;
-  fo.layout = layout;
   fo.pin_feet = !o.no_pin;
   DecodeReport report;
-  const Motion motion = DecodeFeatures(m, fps, fo, &report, extra.size() > 0 ? &extra : nullptr);
-  const Skeleton sk = TargetSkeleton(LayoutTarget(layout));
-  BvhChannelLayout bl;
-  if (layout == Layout::Euler70) bl.rotation_order = fo.euler_order;
-  const std::string format = OutputFormat("decode", o.out, {".bvh", ".glb", ".gltf"}, ".bvh");
-  if (format != ".bvh") {
-    // The canonical skeletons are in metres, Y up, as glTF wants.
-    ExportGltfFile(o.out, sk, {GltfClip{fs::path(o.out).stem().string(), motion}}, GltfOptions{});
-  } else {
-    WriteBvhFile(FromSkeletonMotion(sk, motion, bl), o.out);
-  }
+  WriteFeatureClip(clip, fo, o.out, &report);
   if (common.json) {
     nlohmann::ordered_json j;
     j["out"] = o.out;

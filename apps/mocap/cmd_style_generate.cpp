@@ -40,29 +40,16 @@ int RunGenerate(const GenerateCli& o, const Common& common) {
   mocap::WriteNpy((fs::path(o.out) / "labels.npy").string(), mocap::NpyType::Int32, {o.n, 2},
                   labels.data());
   int bvh = 0;
-  bool decodable = info.dims == mocap::kFeatureDims;
-  mocap::Layout layout = mocap::Layout::Positions70;
-  try {
-    layout = mocap::ParseLayout(info.layout);
-  } catch (const mocap::Error&) {
-    decodable = false;
-  }
-  if (decodable && !o.no_bvh) {
-    mocap::FeatureOptions fo;
-    fo.layout = layout;
-    const auto sk = mocap::TargetSkeleton(mocap::LayoutTarget(layout));
-    mocap::BvhChannelLayout bl;
-    if (layout == mocap::Layout::Euler70) bl.rotation_order = fo.euler_order;
+  if (mocap::HasSkeleton(info.layout) && !o.no_bvh) {
     for (int i = 0; i < o.n; ++i) {
-      Eigen::MatrixXf f(info.window, info.dims);
-      for (int t = 0; t < info.window; ++t)
-        for (int d = 0; d < info.dims; ++d)
-          f(t, d) = w[(static_cast<std::size_t>(i) * info.window + t) * info.dims + d];
-      const auto motion = mocap::DecodeFeatures(f, info.fps, fo);
+      mocap::FeatureClip fc;
+      fc.layout = info.layout;
+      fc.fps = info.fps;
+      fc.frames = Eigen::Map<const mocap::FeatureMatrix>(
+          w.data() + static_cast<std::size_t>(i) * info.window * info.dims, info.window, info.dims);
       char name[32];
       std::snprintf(name, sizeof name, "gen_%03d.bvh", i);
-      mocap::WriteBvhFile(mocap::FromSkeletonMotion(sk, motion, bl),
-                          (fs::path(o.out) / name).string());
+      mocap::WriteFeatureClip(fc, mocap::FeatureOptions{}, (fs::path(o.out) / name).string());
       ++bvh;
     }
   }

@@ -73,30 +73,16 @@ int RunTransfer(const TransferCli& o, const Common& common) {
     mocap::WriteNpy(o.out, mocap::NpyType::Float32, {content.frames, info.dims}, out.data());
   } else {
     mocap::FeatureClip fc;
-    fc.layout = mocap::ParseLayout(info.layout);
+    fc.layout = info.layout;
     fc.fps = info.fps;
-    fc.frames.resize(content.frames, info.dims);
-    for (int f = 0; f < content.frames; ++f)
-      for (int d = 0; d < info.dims; ++d)
-        fc.frames(f, d) = out[static_cast<std::size_t>(f) * info.dims + d];
+    fc.frames = Eigen::Map<const mocap::FeatureMatrix>(out.data(), content.frames, info.dims);
     // The root path of the content clip (euler70 keeps it beside the features).
     fc.root_extra = content.features.root_extra;
-    if (fc.root_extra.rows() != content.frames)
-      fc.root_extra = Eigen::MatrixXf::Zero(content.frames, mocap::RootExtraDims(fc.layout));
     fc.start = content.features.start;
     mocap::FeatureOptions fo;
-    fo.layout = fc.layout;
     fo.pin_feet = !o.no_pin;
     fo.pin_max_correction = mocap::kModelPinReach;
-    const auto motion = mocap::FeaturesToMotion(fc, fo);
-    const auto sk = mocap::TargetSkeleton(mocap::LayoutTarget(fc.layout));
-    if (format != ".bvh") {
-      mocap::ExportGltf(o.out, sk, motion);
-    } else {
-      mocap::BvhChannelLayout bl;
-      if (fc.layout == mocap::Layout::Euler70) bl.rotation_order = fo.euler_order;
-      mocap::WriteBvhFile(mocap::FromSkeletonMotion(sk, motion, bl), o.out);
-    }
+    mocap::WriteFeatureClip(fc, fo, o.out);
   }
   if (common.json) {
     nlohmann::ordered_json j;

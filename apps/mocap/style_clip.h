@@ -30,15 +30,17 @@ inline Clip ReadClip(const std::string& path, const style::ModelInfo& info) {
     c.values.assign(a.f32(), a.f32() + a.size());
     return c;
   }
+  if (!mocap::HasSkeleton(info.layout))
+    throw mocap::UsageError(path +
+                            ": the run's features are of the custom layout, which is not "
+                            "made from BVH; give a frames x " +
+                            std::to_string(info.dims) + " .npy");
   mocap::PipelineOptions po;
-  po.features.layout = mocap::ParseLayout(info.layout);
+  po.features.layout = info.layout;
   po.fps = info.fps;
   c.features = mocap::BvhToFeatures(path, po);
   c.frames = c.features.num_frames();
-  c.values.resize(static_cast<std::size_t>(c.frames) * info.dims);
-  for (int f = 0; f < c.frames; ++f)
-    for (int d = 0; d < info.dims; ++d)
-      c.values[static_cast<std::size_t>(f) * info.dims + d] = c.features.frames(f, d);
+  c.values.assign(c.features.frames.data(), c.features.frames.data() + c.features.frames.size());
   return c;
 }
 

@@ -31,6 +31,7 @@ inline Vector3d TurnY(double c, double s, const Vector3d& p) {
 }
 
 void CheckSkeleton(const Skeleton& s, Layout layout) {
+  LayoutTarget(layout);  // throws for a layout with no skeleton
   const bool pos = layout == Layout::Positions70;
   const int n = pos ? mocap21::kCount : mvn23::kCount;
   bool ok = s.num_joints() == n;
@@ -87,10 +88,7 @@ void ExtractPositions(const Skeleton& skel, const Motion& m, const FeatureOption
     const Vector3d r(hips.x(), 0, hips.z());
     const double c = std::cos(heading[f]), s = std::sin(heading[f]);
     // Inverse turn: R(-h).
-    float* row = clip->frames.data();  // column-major: index row f, column k at k * nf + f
-    auto put = [&](int k, double value) {
-      row[static_cast<std::size_t>(k) * nf + f] = static_cast<float>(value);
-    };
+    auto put = [&](int k, double value) { clip->frames(f, k) = static_cast<float>(value); };
     for (int j = 0; j < kCount; ++j) {
       const Vector3d p = TurnY(c, -s, w.position(f, j) - r);
       put(3 * j, p.x());
@@ -156,7 +154,7 @@ void ExtractEuler(const Skeleton& skel, const Motion& m, const FeatureOptions& o
   clip->start.heading = 0;
 }
 
-void CheckFrames(const Eigen::MatrixXf& frames, double fps) {
+void CheckFrames(const FeatureMatrix& frames, double fps) {
   if (frames.cols() != kFeatureDims)
     throw Error("decode: frames have " + std::to_string(frames.cols()) + " columns, not 70");
   if (frames.rows() == 0) throw Error("decode: no frames");
@@ -167,20 +165,34 @@ void CheckFrames(const Eigen::MatrixXf& frames, double fps) {
 }  // namespace
 
 std::string_view LayoutName(Layout layout) {
-  return layout == Layout::Positions70 ? "positions70" : "euler70";
+  switch (layout) {
+    case Layout::Positions70:
+      return "positions70";
+    case Layout::Euler70:
+      return "euler70";
+    case Layout::Custom:
+      break;
+  }
+  return "custom";
 }
 
 Layout ParseLayout(std::string_view name) {
   if (name == "positions70") return Layout::Positions70;
   if (name == "euler70") return Layout::Euler70;
-  throw UsageError("unknown layout '" + std::string(name) + "' (positions70, euler70)");
+  if (name == "custom") return Layout::Custom;
+  throw UsageError("unknown layout '" + std::string(name) + "' (positions70, euler70, custom)");
 }
 
 int LayoutVersion(Layout) { return 1; }
+bool HasSkeleton(Layout layout) { return layout != Layout::Custom; }
 RetargetTarget LayoutTarget(Layout layout) {
+  if (!HasSkeleton(layout))
+    throw UsageError(
+        "the custom layout has no skeleton: its features cannot be made from or "
+        "decoded to a motion");
   return layout == Layout::Positions70 ? RetargetTarget::Mocap21 : RetargetTarget::Mvn23;
 }
-int RootExtraDims(Layout layout) { return layout == Layout::Positions70 ? 0 : 2; }
+int RootExtraDims(Layout layout) { return layout == Layout::Euler70 ? 2 : 0; }
 
 FeatureClip ExtractFeatureClip(const Skeleton& canonical, const Motion& motion,
                                const FeatureOptions& options) {
@@ -197,14 +209,15 @@ FeatureClip ExtractFeatureClip(const Skeleton& canonical, const Motion& motion,
   return clip;
 }
 
-Eigen::MatrixXf ExtractFeatures(const Skeleton& canonical, const Motion& motion,
-                                const FeatureOptions& options) {
+FeatureMatrix ExtractFeatures(const Skeleton& canonical, const Motion& motion,
+                              const FeatureOptions& options) {
   return ExtractFeatureClip(canonical, motion, options).frames;
 }
 
-Motion DecodeFeatures(const Eigen::MatrixXf& frames, double fps, const FeatureOptions& options,
-                      DecodeReport* report, const Eigen::MatrixXf* root_extra,
+Motion DecodeFeatures(const FeatureMatrix& frames, double fps, const FeatureOptions& options,
+                      DecodeReport* report, const FeatureMatrix* root_extra,
                       const RootStart& start) {
+  LayoutTarget(options.layout);  // throws for a layout with no skeleton
   CheckFrames(frames, fps);
   const int nf = static_cast<int>(frames.rows());
   const double dt = 1.0 / fps;
@@ -283,8 +296,10 @@ Motion DecodeFeatures(const Eigen::MatrixXf& frames, double fps, const FeatureOp
 Motion DecodeFeatureClip(const FeatureClip& clip, const FeatureOptions& options,
                          DecodeReport* report) {
   if (clip.layout != options.layout) throw UsageError("decode: clip and options layouts differ");
-  return DecodeFeatures(clip.frames, clip.fps, options, report,
-                        clip.layout == Layout::Euler70 ? &clip.root_extra : nullptr, clip.start);
+  return DecodeFeatures(
+      clip.frames, clip.fps, options, report,
+      clip.layout == Layout::Euler70 && clip.root_extra.size() > 0 ? &clip.root_extra : nullptr,
+      clip.start);
 }
 
 Motion ToCanonical(const Skeleton& source, const Motion& motion, const PipelineOptions& options,

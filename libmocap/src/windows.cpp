@@ -713,15 +713,9 @@ Dataset BuildDataset(const std::vector<std::string>& inputs, const DatasetOption
           const double t3 = ThreadCpuSeconds();
           c.frames = fc.num_frames();
           tm.frames += c.frames;
-          c.features.resize(static_cast<std::size_t>(c.frames) * kFeatureDims);
-          for (int f = 0; f < c.frames; ++f)
-            for (int d = 0; d < kFeatureDims; ++d)
-              c.features[static_cast<std::size_t>(f) * kFeatureDims + d] = fc.frames(f, d);
+          c.features.assign(fc.frames.data(), fc.frames.data() + fc.frames.size());
           if (extra > 0 && fc.root_extra.cols() == extra && fc.root_extra.rows() == c.frames) {
-            c.root_extra.resize(static_cast<std::size_t>(c.frames) * extra);
-            for (int f = 0; f < c.frames; ++f)
-              for (int d = 0; d < extra; ++d)
-                c.root_extra[static_cast<std::size_t>(f) * extra + d] = fc.root_extra(f, d);
+            c.root_extra.assign(fc.root_extra.data(), fc.root_extra.data() + fc.root_extra.size());
           } else if (extra > 0) {
             c.root_extra.assign(static_cast<std::size_t>(c.frames) * extra, 0.0f);
           }
@@ -892,85 +886,6 @@ void WriteWindows(const Dataset& ds, const std::string& out_dir) {
   m["seed"] = ds.seed;
   m["stats"] = StatsJson(ds.stats);
   WriteFileAtomic((fs::path(out_dir) / "manifest.json").string(), m.dump(1) + "\n");
-}
-
-// --- Reading ------------------------------------------------------------------------------
-
-WindowSet LoadWindows(const std::string& dir, Split split) {
-  const std::string manifest_path = (fs::path(dir) / "manifest.json").string();
-  json m;
-  try {
-    m = json::parse(ReadFileToString(manifest_path));
-  } catch (const json::parse_error& e) {
-    throw ParseError(manifest_path, 0, 0, std::string("not valid JSON: ") + e.what());
-  }
-  WindowSet w;
-  try {
-    if (m.value("format", "") != "mocap-windows")
-      throw ParseError(manifest_path, 0, 0, "not a mocap-windows manifest");
-    w.layout = ParseLayout(m.at("layout").get<std::string>());
-    w.layout_version = m.value("layout_version", 1);
-    w.fps = m.value("fps", 0.0);
-    w.length = m.at("window").get<int>();
-    w.stride = m.value("stride", 0);
-    w.seed = m.value("seed", std::uint64_t{1});
-    w.split = split;
-    w.content_names = m.at("labels").at("content").get<std::vector<std::string>>();
-    w.style_names = m.at("labels").at("style").get<std::vector<std::string>>();
-    for (const auto& c : m.at("clips")) w.clip_files.push_back(c.at("file").get<std::string>());
-    const json& st = m.at("stats");
-    w.stats.kind = st.at("kind").get<std::string>();
-    if (w.stats.kind == "minmax") {
-      w.stats.a = st.at("min").get<std::vector<double>>();
-      w.stats.b = st.at("max").get<std::vector<double>>();
-    } else {
-      w.stats.a = st.at("mean").get<std::vector<double>>();
-      w.stats.b = st.at("std").get<std::vector<double>>();
-    }
-  } catch (const json::exception& e) {
-    throw ParseError(manifest_path, 0, 0, std::string("manifest: ") + e.what());
-  }
-  if (w.length < 1) throw ParseError(manifest_path, 0, 0, "manifest: window must be >= 1");
-  const std::string sdir = (fs::path(dir) / SplitName(split)).string();
-  // The windows go straight from the file into place (no whole-file copy: a training set can be
-  // hundreds of megabytes).
-  const std::string wpath = sdir + "/windows.npy";
-  const NpyHeader wh = ReadNpyHeader(wpath);
-  if (wh.type != NpyType::Float32 || wh.shape.size() != 3 || wh.shape[1] != w.length ||
-      wh.shape[2] != kFeatureDims)
-    throw ParseError(wpath, 0, 0, "want float32 N x " + std::to_string(w.length) + " x 70");
-  w.count = static_cast<int>(wh.shape[0]);
-  const std::size_t values = static_cast<std::size_t>(wh.shape[0]) * w.length * kFeatureDims;
-  {
-    std::error_code size_ec;
-    const auto bytes = fs::file_size(wpath, size_ec);
-    if (size_ec || bytes != wh.data_offset + values * sizeof(float))
-      throw ParseError(wpath, 0, 0, "npy data size does not match its shape");
-    std::ifstream in(wpath, std::ios::binary);
-    in.seekg(static_cast<std::streamoff>(wh.data_offset));
-    w.windows.resize(values);
-    in.read(reinterpret_cast<char*>(w.windows.data()),
-            static_cast<std::streamsize>(values * sizeof(float)));
-    if (!in) throw IoError(wpath + ": read failed");
-  }
-  auto pairs = [&](const std::string& name, std::vector<std::int32_t>* out) {
-    const NpyArray a = ReadNpy(sdir + "/" + name);
-    if (a.type != NpyType::Int32 || a.shape.size() != 2 || a.shape[0] != w.count || a.shape[1] != 2)
-      throw ParseError(sdir + "/" + name, 0, 0, "want int32 " + std::to_string(w.count) + " x 2");
-    out->assign(a.i32(), a.i32() + a.size());
-  };
-  pairs("labels.npy", &w.labels);
-  pairs("provenance.npy", &w.provenance);
-  const int extra = RootExtraDims(w.layout);
-  std::error_code ec;
-  if (extra > 0 && fs::is_regular_file(sdir + "/root_extra.npy", ec)) {
-    const NpyArray x = ReadNpy(sdir + "/root_extra.npy");
-    if (x.type != NpyType::Float32 || x.shape.size() != 3 || x.shape[0] != w.count ||
-        x.shape[1] != w.length || x.shape[2] != extra)
-      throw ParseError(sdir + "/root_extra.npy", 0, 0, "shape does not match windows.npy");
-    w.root_extra.assign(x.f32(), x.f32() + x.size());
-  }
-  return w;
 }
 
 }  // namespace mocap

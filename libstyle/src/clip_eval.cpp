@@ -87,7 +87,7 @@ int ClassifyClip(const Model& classifier, const std::vector<float>& clip, int fr
 
 std::vector<float> WrittenClip(const std::vector<float>& clip, int frames, const ModelInfo& info,
                                double* skating, std::string* activity) {
-  if (info.layout != "positions70" || info.dims != 70) {
+  if (info.layout != mocap::Layout::Positions70) {
     if (skating) *skating = NAN;
     if (activity) activity->clear();
     return clip;
@@ -96,11 +96,7 @@ std::vector<float> WrittenClip(const std::vector<float>& clip, int frames, const
   mocap::FeatureClip fc;
   fc.layout = layout;
   fc.fps = info.fps > 0 ? info.fps : 30.0;
-  fc.frames.resize(frames, info.dims);
-  for (int f = 0; f < frames; ++f)
-    for (int d = 0; d < info.dims; ++d)
-      fc.frames(f, d) = clip[static_cast<std::size_t>(f) * info.dims + d];
-  fc.root_extra = Eigen::MatrixXf::Zero(frames, mocap::RootExtraDims(layout));
+  fc.frames = Eigen::Map<const mocap::FeatureMatrix>(clip.data(), frames, info.dims);
   mocap::FeatureOptions fo;
   fo.layout = layout;
   fo.pin_feet = true;
@@ -111,11 +107,7 @@ std::vector<float> WrittenClip(const std::vector<float>& clip, int frames, const
   if (activity) *activity = mocap::ReadActivity(sk, motion).Label();
   // The written motion read back as features, as `mocap classify OUT.bvh` would.
   const auto back = mocap::ExtractFeatureClip(sk, motion, fo);
-  std::vector<float> out(static_cast<std::size_t>(frames) * info.dims);
-  for (int f = 0; f < frames; ++f)
-    for (int d = 0; d < info.dims; ++d)
-      out[static_cast<std::size_t>(f) * info.dims + d] = back.frames(f, d);
-  return out;
+  return std::vector<float>(back.frames.data(), back.frames.data() + back.frames.size());
 }
 
 ClipEvaluation EvaluateClips(const Model& model, const std::vector<SplitClip>& clips,

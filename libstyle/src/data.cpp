@@ -3,11 +3,11 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <nlohmann/json.hpp>
 
 #include "mocap/error.h"
 #include "mocap/io.h"
 #include "mocap/npy.h"
+#include "mocap/windows.h"
 
 namespace style {
 
@@ -26,16 +26,6 @@ void Normalizer::Denormalize(float* x, std::int64_t frames) const {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::vector<float> Floats(const nlohmann::json& j, const char* key, int dims,
-                          const std::string& file) {
-  if (!j.contains(key) || !j[key].is_array() || static_cast<int>(j[key].size()) != dims)
-    throw mocap::Error(file + ": stats." + key + " must be an array of " + std::to_string(dims) +
-                       " numbers");
-  std::vector<float> v;
-  for (const auto& e : j[key]) v.push_back(e.get<float>());
-  return v;
-}
 
 // DIR/SPLIT/labels.npy into content and style (-1 everywhere when the file is absent).
 void LoadLabels(const fs::path& base, const WindowsData& d, std::int64_t count,
@@ -92,48 +82,31 @@ WindowsData LoadWindows(const std::string& dir) {
 }
 
 WindowsData LoadWindowsManifest(const std::string& dir) {
+  const mocap::WindowsManifest m = mocap::ReadWindowsManifest(dir);
   WindowsData d;
   d.dir = dir;
-  const std::string mpath = (fs::path(dir) / "manifest.json").string();
-  if (!fs::exists(mpath))
-    throw mocap::Error(dir + ": not a windows folder (no manifest.json; see `mocap windows`)");
-  nlohmann::json m;
-  try {
-    m = nlohmann::json::parse(mocap::ReadFileToString(mpath));
-    if (m.value("format", std::string()) != "mocap-windows")
-      throw mocap::Error(mpath + ": format is not \"mocap-windows\"");
-    if (m.value("version", 0) != 1)
-      throw mocap::Error(mpath + ": unsupported version (expected 1)");
-    d.layout = m.at("layout").get<std::string>();
-    d.layout_version = m.value("layout_version", 1);
-    d.fps = m.value("fps", 30.0);
-    d.window = m.at("window").get<int>();
-    d.stride = m.value("stride", 0);
-    d.dims = m.at("dims").get<int>();
-    if (d.window < 2 || d.dims < 1) throw mocap::Error(mpath + ": window must be >= 2, dims >= 1");
-    if (m.contains("labels")) {
-      for (const auto& s : m["labels"].value("content", nlohmann::json::array()))
-        d.content_names.push_back(s.get<std::string>());
-      for (const auto& s : m["labels"].value("style", nlohmann::json::array()))
-        d.style_names.push_back(s.get<std::string>());
-    }
-    const auto& st = m.at("stats");
-    d.normalizer.kind = st.at("kind").get<std::string>();
-    if (d.normalizer.kind == "standard") {
-      d.normalizer.a = Floats(st, "mean", d.dims, mpath);
-      d.normalizer.b = Floats(st, "std", d.dims, mpath);
-    } else if (d.normalizer.kind == "minmax") {
-      d.normalizer.a = Floats(st, "min", d.dims, mpath);
-      d.normalizer.b = Floats(st, "max", d.dims, mpath);
-      for (int j = 0; j < d.dims; ++j) d.normalizer.b[j] -= d.normalizer.a[j];
-    } else {
-      throw mocap::Error(mpath + ": unknown stats kind '" + d.normalizer.kind + "'");
-    }
-    for (auto& s : d.normalizer.b) s = std::max(s, 1e-4f);
-  } catch (const nlohmann::json::exception& e) {
-    throw mocap::Error(mpath + ": " + e.what());
-  }
+  d.layout = m.layout;
+  d.layout_version = m.layout_version;
+  // A model writes its clips at one rate: a folder of mixed rates (fps 0) is taken as 30.
+  d.fps = m.fps > 0 ? m.fps : 30.0;
+  d.window = m.length;
+  d.stride = m.stride;
+  d.dims = m.dims;
+  d.content_names = m.content_names;
+  d.style_names = m.style_names;
+  d.normalizer = Normalizer::FromStats(m.stats);
   return d;
+}
+
+Normalizer Normalizer::FromStats(const mocap::NormStats& stats) {
+  Normalizer n;
+  n.kind = stats.kind;
+  n.a.assign(stats.a.begin(), stats.a.end());
+  n.b.assign(stats.b.begin(), stats.b.end());
+  if (n.kind == "minmax")
+    for (std::size_t j = 0; j < n.b.size(); ++j) n.b[j] -= n.a[j];
+  for (auto& s : n.b) s = std::max(s, 1e-4f);
+  return n;
 }
 
 struct WindowSource::Storage {

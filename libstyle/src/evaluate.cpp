@@ -49,7 +49,9 @@ void CheckShape(const Model& m, const WindowsData& d, const std::string& run) {
   auto fail = [&](const std::string& what) {
     throw mocap::Error(run + ": " + what + " differs from the data (" + d.dir + ")");
   };
-  if (i.layout != d.layout) fail("layout '" + i.layout + "' vs '" + d.layout + "'");
+  if (i.layout != d.layout)
+    fail("layout '" + std::string(mocap::LayoutName(i.layout)) + "' vs '" +
+         std::string(mocap::LayoutName(d.layout)) + "'");
   if (i.window != d.window)
     fail("window " + std::to_string(i.window) + " vs " + std::to_string(d.window));
   if (i.dims != d.dims) fail("dims " + std::to_string(i.dims) + " vs " + std::to_string(d.dims));
@@ -194,7 +196,7 @@ Evaluation Evaluate(const WindowsData& data, const std::vector<std::string>& run
   const std::size_t fv = static_cast<std::size_t>(T) * D;
   Evaluation ev;
   ev.data_dir = data.dir;
-  ev.layout = data.layout;
+  ev.layout = mocap::LayoutName(data.layout);
   ev.split = options.split;
   ev.fps = data.fps;
   ev.window = T;

@@ -59,7 +59,7 @@ std::string ToJson(const RunMeta& m) {
                 {"contents", m.shape.contents}};
   j["data_dir"] = m.data_dir;
   if (!m.init_from.empty()) j["init_from"] = m.init_from;
-  j["layout"] = m.layout;
+  j["layout"] = std::string(mocap::LayoutName(m.layout));
   j["layout_version"] = m.layout_version;
   j["fps"] = m.fps;
   j["stride"] = m.stride;
@@ -140,7 +140,7 @@ RunMeta RunMetaFromJson(const std::string& text, const std::string& source) {
     m.shape.contents = s.at("contents").get<int>();
     m.data_dir = j.at("data_dir").get<std::string>();
     m.init_from = j.value("init_from", std::string());
-    m.layout = j.at("layout").get<std::string>();
+    m.layout = mocap::ParseLayout(j.at("layout").get<std::string>());
     m.layout_version = j.at("layout_version").get<int>();
     m.fps = j.at("fps").get<double>();
     m.stride = j.at("stride").get<int>();

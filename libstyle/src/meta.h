@@ -27,7 +27,8 @@ struct RunMeta {
   ModelOptions model;
   TrainOptions train;
   DataShape shape;
-  std::string data_dir, layout;
+  std::string data_dir;
+  mocap::Layout layout = mocap::Layout::Positions70;
   std::string init_from;  // the checkpoint whose weights started the run (train --init), if any
   int layout_version = 1;
   double fps = 30;

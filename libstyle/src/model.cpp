@@ -33,7 +33,7 @@ struct Model::Impl {
     info.normalizer.Denormalize(out.data(), frames);
     // positions70 defines the Hips' x and z in the root frame as 0; the statistics give those
     // constant channels a std of 1, so a network's output there is noise of about 0.1 m.
-    if (info.layout == "positions70" && info.dims == mocap::kFeatureDims)
+    if (info.layout == mocap::Layout::Positions70)
       for (std::int64_t f = 0; f < frames; ++f) {
         out[static_cast<std::size_t>(f) * info.dims + 0] = 0.0f;
         out[static_cast<std::size_t>(f) * info.dims + 2] = 0.0f;

@@ -112,7 +112,7 @@ std::vector<float> TransferClip(const Model& model, const std::vector<float>& co
     out = ResidualTransfer(o.residual ? content : own, out, own, o.strength);
   }
   auto clip = BlendWindows(out, n, content_frames, info.dims, info.window, hop);
-  if (o.stance_root && info.layout == "positions70" && info.dims == 70)
+  if (o.stance_root && info.layout == mocap::Layout::Positions70)
     mocap::RootFromStance(clip.data(), content_frames, info.fps > 0 ? info.fps : 30.0);
   return clip;
 }

@@ -544,10 +544,12 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
 void CheckData(const WindowsData& d, const RunMeta& m, const std::string& dir) {
   if (d.dims != m.shape.dims || d.window != m.shape.window || d.layout != m.layout ||
       d.style_names != m.style_names || d.content_names != m.content_names)
-    throw mocap::Error(dir + ": windows do not match the checkpoint (layout " + d.layout + ", " +
-                       std::to_string(d.window) + " x " + std::to_string(d.dims) +
-                       "; the run has " + m.layout + ", " + std::to_string(m.shape.window) + " x " +
-                       std::to_string(m.shape.dims) + " and its own label lists)");
+    throw mocap::Error(dir + ": windows do not match the checkpoint (layout " +
+                       std::string(mocap::LayoutName(d.layout)) + ", " + std::to_string(d.window) +
+                       " x " + std::to_string(d.dims) + "; the run has " +
+                       std::string(mocap::LayoutName(m.layout)) + ", " +
+                       std::to_string(m.shape.window) + " x " + std::to_string(m.shape.dims) +
+                       " and its own label lists)");
 }
 
 // train --init: copies the parameters of FROM (a run folder or a checkpoint file, as everywhere)
@@ -591,6 +593,11 @@ TrainResult Train(const std::string& data_dir, const std::string& run_dir,
     if (group.rank() == 0 && fs::exists(fs::path(run_dir) / "checkpoint.pt"))
       throw mocap::UsageError(run_dir + " already holds a run (use --resume, or another -o)");
     const WindowsData d = LoadWindowsManifest(data_dir);
+    if (d.window < 2)
+      throw mocap::UsageError(data_dir +
+                              ": the models need windows of at least 2 frames (these "
+                              "have " +
+                              std::to_string(d.window) + ")");
     auto& m = s.meta;
     m.model = model;
     m.train = train;

@@ -40,6 +40,51 @@ TEST(Features, LayoutNames) {
   EXPECT_THROW(mocap::ParseLayout("positions73"), mocap::UsageError);
 }
 
+TEST(Features, CustomLayoutHasNoSkeleton) {
+  EXPECT_EQ(mocap::ParseLayout("custom"), mocap::Layout::Custom);
+  EXPECT_EQ(mocap::LayoutName(mocap::Layout::Custom), "custom");
+  EXPECT_FALSE(mocap::HasSkeleton(mocap::Layout::Custom));
+  EXPECT_TRUE(mocap::HasSkeleton(mocap::Layout::Euler70));
+  EXPECT_EQ(mocap::RootExtraDims(mocap::Layout::Custom), 0);
+  EXPECT_THROW(mocap::LayoutTarget(mocap::Layout::Custom), mocap::UsageError);
+  mocap::FeatureOptions o;
+  o.layout = mocap::Layout::Custom;
+  EXPECT_THROW(mocap::ExtractFeatureClip(mocap::Mocap21Skeleton(), Walker(5, 1.0), o),
+               mocap::UsageError);
+  EXPECT_THROW(mocap::DecodeFeatures(mocap::FeatureMatrix::Zero(5, 70), 30, o), mocap::UsageError);
+}
+
+// The file WriteFeatureClip writes holds the motion it returns, and that motion is the
+// hand-built walker the features were made from.
+TEST(Features, WriteFeatureClipWritesWhatItDecodes) {
+  const auto s = mocap::Mocap21Skeleton();
+  const auto walker = Walker(30, 1.0);
+  const auto clip = mocap::ExtractFeatureClip(s, walker);
+  const auto dir = mocap_test::TempDir("features-write");
+  mocap::FeatureOptions o;
+  o.pin_feet = false;
+  const auto motion = mocap::WriteFeatureClip(clip, o, dir + "/walk.bvh");
+  mocap::Skeleton rs;
+  mocap::Motion rm;
+  mocap::ToSkeletonMotion(mocap::ReadBvhFile(dir + "/walk.bvh"), &rs, &rm);
+  ASSERT_EQ(rm.num_frames, 30);
+  const auto truth = mocap::ForwardKinematics(s, walker);
+  const auto decoded = mocap::ForwardKinematics(s, motion);
+  const auto written = mocap::ForwardKinematics(rs, rm);
+  for (int f = 0; f < 30; ++f)
+    for (int j = 0; j < s.num_joints(); ++j) {
+      EXPECT_LE((written.position(f, j) - decoded.position(f, j)).norm(), 1e-4) << f << " " << j;
+      EXPECT_LE((decoded.position(f, j) - truth.position(f, j)).norm(), 1e-3) << f << " " << j;
+    }
+  mocap::WriteFeatureClip(clip, o, dir + "/walk.GLB");
+  const std::string glb = mocap::ReadFileToString(dir + "/walk.GLB");
+  ASSERT_GE(glb.size(), 4u);
+  EXPECT_EQ(glb.substr(0, 4), "glTF");
+  EXPECT_NE(glb.find("\"name\":\"walk\""), std::string::npos) << "animation named after the file";
+  EXPECT_THROW(mocap::WriteFeatureClip(clip, o, dir + "/walk.fbx"), mocap::UsageError);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/walk.fbx"));
+}
+
 TEST(Features, HandBuiltWalkerFrame) {
   const auto s = mocap::Mocap21Skeleton();
   const auto clip = mocap::ExtractFeatureClip(s, Walker(30, 1.0));

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -496,7 +497,7 @@ TEST_F(WindowsDataset, FolderOnDiskWindowsWithinClipsStatsFromTrain) {
     const mocap::WindowSet w = mocap::LoadWindows(out, s);
     EXPECT_EQ(w.count, ds.Count(s));
     EXPECT_EQ(manifest["counts"][mocap::SplitName(s)], w.count);
-    EXPECT_EQ(w.length, 30);
+    EXPECT_EQ(w.manifest.length, 30);
     for (int i = 0; i < w.count; ++i) {
       const int clip = w.provenance[i * 2], start = w.provenance[i * 2 + 1];
       ASSERT_GE(clip, 0);
@@ -572,6 +573,55 @@ TEST_F(WindowsDataset, LoadWindowsRejectsDamagedFolders) {
   std::ofstream(out + "/manifest.json") << "{\"format\": \"mocap-windows\"";
   EXPECT_THROW(mocap::LoadWindows(out, Split::Train), mocap::ParseError);
   EXPECT_THROW(mocap::LoadWindows(out + "/nowhere", Split::Train), mocap::IoError);
+}
+
+// One set of manifest rules for every reader (libmocap, libstyle, decode): each edit of a
+// good manifest below is refused with the file named, and a custom layout of any width reads.
+TEST_F(WindowsDataset, ManifestRules) {
+  const std::string out = mocap_test::TempDir("windows-manifest");
+  mocap::WriteWindows(mocap::BuildDataset({*dir_}, Options(2)), out);
+  const auto good = nlohmann::json::parse(ReadAll(out + "/manifest.json"));
+  const auto m = mocap::ReadWindowsManifest(out);
+  EXPECT_EQ(m.layout, mocap::Layout::Positions70);
+  EXPECT_EQ(m.dims, 70);
+  EXPECT_EQ(m.length, good["window"].get<int>());
+  EXPECT_EQ(m.clip_files.size(), good["clips"].size());
+  EXPECT_EQ(m.stats.a.size(), 70u);
+  auto refused = [&](const char* what, const std::function<void(nlohmann::json&)>& edit) {
+    auto j = good;
+    edit(j);
+    std::ofstream(out + "/manifest.json") << j.dump();
+    try {
+      mocap::ReadWindowsManifest(out);
+      ADD_FAILURE() << what << ": accepted";
+    } catch (const mocap::ParseError& e) {
+      EXPECT_NE(std::string(e.what()).find("manifest.json"), std::string::npos) << e.what();
+    }
+  };
+  refused("version 2", [](auto& j) { j["version"] = 2; });
+  refused("unknown format", [](auto& j) { j["format"] = "npz"; });
+  refused("unknown layout", [](auto& j) { j["layout"] = "positions73"; });
+  refused("positions70 of 69 dims", [](auto& j) { j["dims"] = 69; });
+  refused("window 0", [](auto& j) { j["window"] = 0; });
+  refused("69 means", [](auto& j) { j["stats"]["mean"].erase(0); });
+  refused("unknown stats", [](auto& j) { j["stats"]["kind"] = "zscore"; });
+  refused("negative fps", [](auto& j) { j["fps"] = -30; });
+  refused("no stats", [](auto& j) { j.erase("stats"); });
+  auto custom = good;
+  custom["layout"] = "custom";
+  custom["dims"] = 3;
+  custom["stats"] = {{"kind", "minmax"}, {"min", {0, 0, 0}}, {"max", {1, 2, 3}}};
+  custom.erase("labels");
+  custom.erase("clips");
+  custom.erase("fps");
+  std::ofstream(out + "/manifest.json") << custom.dump();
+  const auto c = mocap::ReadWindowsManifest(out);
+  EXPECT_EQ(c.layout, mocap::Layout::Custom);
+  EXPECT_EQ(c.dims, 3);
+  EXPECT_EQ(c.fps, 0.0);
+  EXPECT_TRUE(c.content_names.empty() && c.clip_files.empty());
+  EXPECT_EQ(c.stats.b, (std::vector<double>{1, 2, 3}));
+  EXPECT_THROW(mocap::ReadWindowsManifest(out + "/nowhere"), mocap::IoError);
 }
 
 TEST_F(WindowsDataset, SameBytesForAnyThreadCount) {
@@ -706,7 +756,7 @@ TEST(WindowsCliSplit, OneTakePerPairGetsATestSplit) {
     for (int i = 0; i < w.count; ++i) {
       const auto& clip = manifest["clips"][w.provenance[2 * i]];
       EXPECT_EQ(clip["split"], mocap::SplitName(sp));
-      contents_in[static_cast<int>(sp)].insert(w.content_names[w.labels[2 * i]]);
+      contents_in[static_cast<int>(sp)].insert(w.manifest.content_names[w.labels[2 * i]]);
     }
   }
   for (const auto& [sp, cs] : contents_in) EXPECT_EQ(cs.size(), 16u) << "split " << sp;

@@ -368,7 +368,7 @@ TEST(Checkpoint, SaveLoadGivesIdenticalOutputs) {
   style::RunMeta meta;
   meta.model = o;
   meta.shape = Shape();
-  meta.layout = "test";
+  meta.layout = mocap::Layout::Custom;
   meta.style_names = {"a", "b", "c"};
   meta.content_names = {"x", "y"};
   meta.normalizer.a.assign(5, 0.0f);

@@ -97,7 +97,7 @@ TEST(Adain, ContentNormTakesOutWhatItSaysAndIsStored) {
     style::RunMeta meta;
     meta.model = o;
     meta.shape = Shape(window);
-    meta.layout = "test";
+    meta.layout = mocap::Layout::Custom;
     meta.style_names = {"a", "b", "c"};
     meta.content_names = {"x", "y"};
     meta.normalizer.a.assign(5, 0.0f);
@@ -160,7 +160,7 @@ TEST(Adain, CheckpointRoundTripGivesIdenticalOutputs) {
   style::RunMeta meta;
   meta.model = Tiny();
   meta.shape = Shape();
-  meta.layout = "test";
+  meta.layout = mocap::Layout::Custom;
   meta.style_names = {"a", "b", "c"};
   meta.content_names = {"x", "y"};
   meta.normalizer.a.assign(5, 0.0f);

@@ -44,7 +44,7 @@ std::string MakeSinusoidWindows(const std::string& name, int n_train, int n_val,
   if (n_test > 0) WriteSinusoidSplit(dir, "test", n_test, 2, phase_step);
   nlohmann::json m = {{"format", "mocap-windows"},
                       {"version", 1},
-                      {"layout", "synthetic"},
+                      {"layout", "custom"},
                       {"layout_version", 1},
                       {"fps", 30.0},
                       {"window", window},

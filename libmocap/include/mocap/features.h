@@ -20,9 +20,9 @@
 //
 // Decoding positions70: integrate heading and root from FeatureClip::start (origin facing +Z
 // by default), place the joints (the Hips' x and z in the root frame are taken as 0, what they
-// are by definition, whatever the frames hold), fit mocap21 rotations with bone lengths fixed (ik.h), then
-// pin feet where the contact flags are set (optional). Decoding euler70: angles are the local
-// rotations; the root path is integrated from root_extra.
+// are by definition, whatever the frames hold), fit mocap21 rotations with bone lengths fixed
+// (ik.h), then pin feet where the contact flags are set (optional). Decoding euler70: angles are
+// the local rotations; the root path is integrated from root_extra.
 #pragma once
 
 #include <Eigen/Core>
@@ -37,13 +37,20 @@
 
 namespace mocap {
 
-enum class Layout { Positions70, Euler70 };
+// The feature layouts. positions70 and euler70 are this project's (70 numbers a frame, made
+// from and decoded to BVH); custom is any D numbers a frame of the user's own that the models
+// train on as they are, with no skeleton behind them (nothing extracts or decodes it).
+enum class Layout { Positions70, Euler70, Custom };
 constexpr int kFeatureDims = 70;
-std::string_view LayoutName(Layout layout);  // "positions70", "euler70"
+// Frames x values, row-major like .npy files, windows and torch tensors: a buffer of frames
+// maps onto it (Eigen::Map<const FeatureMatrix>) without a copy loop.
+using FeatureMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+std::string_view LayoutName(Layout layout);  // "positions70", "euler70", "custom"
 Layout ParseLayout(std::string_view name);   // throws UsageError listing the names
-int LayoutVersion(Layout layout);            // 1 for both
-RetargetTarget LayoutTarget(Layout layout);  // Mocap21 / Mvn23
-int RootExtraDims(Layout layout);            // 0 / 2
+int LayoutVersion(Layout layout);            // 1 for all
+bool HasSkeleton(Layout layout);             // true but for custom
+RetargetTarget LayoutTarget(Layout layout);  // Mocap21 / Mvn23; custom throws UsageError
+int RootExtraDims(Layout layout);            // 0 / 2 / 0
 
 namespace positions70 {
 constexpr int kJointsBegin = 0;  // 21 x 3
@@ -93,9 +100,9 @@ struct RootStart {
 struct FeatureClip {
   Layout layout = Layout::Positions70;
   double fps = 30.0;
-  Eigen::MatrixXf frames;      // num_frames x 70 (Eigen's default column-major storage)
-  Eigen::MatrixXf root_extra;  // num_frames x RootExtraDims(layout)
-  RootStart start;             // where frame 0 was in the world
+  FeatureMatrix frames;      // num_frames x 70
+  FeatureMatrix root_extra;  // num_frames x RootExtraDims(layout)
+  RootStart start;           // where frame 0 was in the world
   int num_frames() const { return static_cast<int>(frames.rows()); }
 };
 
@@ -103,8 +110,8 @@ struct FeatureClip {
 // mocap::Error when the skeleton is not the layout's (joint count or names differ).
 FeatureClip ExtractFeatureClip(const Skeleton& canonical, const Motion& canonical_motion,
                                const FeatureOptions& options = {});
-Eigen::MatrixXf ExtractFeatures(const Skeleton& canonical, const Motion& canonical_motion,
-                                const FeatureOptions& options = {});
+FeatureMatrix ExtractFeatures(const Skeleton& canonical, const Motion& canonical_motion,
+                              const FeatureOptions& options = {});
 
 struct DecodeReport {
   int contact_frames = 0;        // joint-frames flagged in contact (4 joints)
@@ -117,8 +124,8 @@ struct DecodeReport {
 // Frames back to a Motion on the layout's canonical skeleton at `fps`. euler70 needs
 // root_extra (frames x 2; null = standing still). Throws mocap::Error on a column count
 // other than 70 or a non-finite value.
-Motion DecodeFeatures(const Eigen::MatrixXf& frames, double fps, const FeatureOptions& options,
-                      DecodeReport* report = nullptr, const Eigen::MatrixXf* root_extra = nullptr,
+Motion DecodeFeatures(const FeatureMatrix& frames, double fps, const FeatureOptions& options,
+                      DecodeReport* report = nullptr, const FeatureMatrix* root_extra = nullptr,
                       const RootStart& start = {});
 Motion DecodeFeatureClip(const FeatureClip& clip, const FeatureOptions& options,
                          DecodeReport* report = nullptr);
@@ -144,6 +151,14 @@ FeatureClip BvhToFeatures(const std::string& path, const PipelineOptions& option
 // The way back, on the layout's canonical skeleton.
 Motion FeaturesToMotion(const FeatureClip& clip, const FeatureOptions& options,
                         DecodeReport* report = nullptr);
+
+// The way back to a file: decodes the clip (FeaturesToMotion) and writes it on the layout's
+// canonical skeleton (metres, Y up): BVH for a path ending in .bvh (any case) or "-" (standard
+// output), in the layout's rotation order; glTF for .glb or .gltf, one animation named after
+// the file's stem. Written atomically (ExportGltfFile, WriteBvhFile). Returns the motion
+// written. Throws UsageError for another extension, and what decoding and writing throw.
+Motion WriteFeatureClip(const FeatureClip& clip, const FeatureOptions& options,
+                        const std::string& path, DecodeReport* report = nullptr);
 
 // BVH to features to Motion to world positions, against the retargeted input (ToCanonical):
 // per joint and frame position error of the decoded motion with the options' pinning, and

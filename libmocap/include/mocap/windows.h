@@ -203,29 +203,45 @@ void WriteWindows(const Dataset& dataset, const std::string& out_dir);
 
 // --- Reading a windows folder -------------------------------------------------------------
 
-struct WindowSet {
+// DIR/manifest.json, read by the one set of rules every reader of a windows folder shares
+// (docs/formats.md): format "mocap-windows", version 1, a layout ParseLayout knows, dims 70
+// for positions70 and euler70 (any for custom), window >= 1 frames, stats of kind "standard"
+// (mean, std) or "minmax" (min, max) of `dims` finite numbers each. Label names and clips may
+// be absent (empty); fps is 0 where it is absent or the files' rates were mixed.
+struct WindowsManifest {
+  std::string dir;
+  std::string path;  // DIR/manifest.json
   Layout layout = Layout::Positions70;
   int layout_version = 1;
   double fps = 0.0;
-  int length = 0;  // T
+  int length = 0;  // T, frames a window
   int stride = 0;
+  int dims = kFeatureDims;  // D, numbers a frame
   std::uint64_t seed = 1;
-  Split split = Split::Train;
   std::vector<std::string> content_names;
   std::vector<std::string> style_names;
-  std::vector<std::string> clip_files;  // manifest "clips" order
+  std::vector<std::string> clip_files;  // "clips" order, as provenance refers to them
   NormStats stats;
+};
+// Throws IoError when DIR has no manifest.json, ParseError (naming the file) for anything the
+// rules above refuse.
+WindowsManifest ReadWindowsManifest(const std::string& dir);
+
+struct WindowSet {
+  WindowsManifest manifest;
+  Split split = Split::Train;
   int count = 0;                         // N
-  std::vector<float> windows;            // N x T x 70
+  std::vector<float> windows;            // N x T x D
   std::vector<float> root_extra;         // N x T x RootExtraDims (euler70), else empty
-  std::vector<std::int32_t> labels;      // N x 2
-  std::vector<std::int32_t> provenance;  // N x 2
+  std::vector<std::int32_t> labels;      // N x 2 (content, style; -1 unknown)
+  std::vector<std::int32_t> provenance;  // N x 2 (clip, start frame)
   const float* window(int i) const {
-    return windows.data() + static_cast<std::size_t>(i) * length * kFeatureDims;
+    return windows.data() + static_cast<std::size_t>(i) * manifest.length * manifest.dims;
   }
 };
 
-// Reads manifest.json and DIR/<split>/*.npy. Throws IoError / ParseError.
+// Reads the manifest and DIR/<split>/windows.npy, labels.npy and provenance.npy (and
+// root_extra.npy for euler70 where present). Throws IoError / ParseError.
 WindowSet LoadWindows(const std::string& dir, Split split);
 
 }  // namespace mocap

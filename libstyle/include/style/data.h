@@ -10,6 +10,12 @@
 #include <string>
 #include <vector>
 
+#include "mocap/features.h"
+
+namespace mocap {
+struct NormStats;
+}
+
 namespace style {
 
 // Per-feature normalization from the manifest's "stats": "standard" maps x to (x - a) / b
@@ -21,6 +27,8 @@ struct Normalizer {
   void Normalize(float* x, std::int64_t frames) const;    // in place, frames x D
   void Denormalize(float* x, std::int64_t frames) const;  // in place, frames x D
   int dims() const { return static_cast<int>(a.size()); }
+  // From the manifest's statistics (mocap::ReadWindowsManifest).
+  static Normalizer FromStats(const mocap::NormStats& stats);
 };
 
 struct WindowSplit {
@@ -32,7 +40,7 @@ struct WindowSplit {
 
 struct WindowsData {
   std::string dir;
-  std::string layout;  // e.g. "positions70"
+  mocap::Layout layout = mocap::Layout::Positions70;
   int layout_version = 1;
   double fps = 30;
   int window = 0;  // T
@@ -43,6 +51,8 @@ struct WindowsData {
   WindowSplit train, val, test;
 };
 
+// The manifest is read by mocap::ReadWindowsManifest (the rules every reader shares); a model
+// additionally needs windows of at least 2 frames (the trainer checks).
 // Reads DIR/manifest.json and the train/val/test arrays (a missing val or test split is
 // empty). Throws mocap::Error with the file and what was wrong.
 WindowsData LoadWindows(const std::string& dir);

@@ -19,7 +19,7 @@ namespace style {
 
 struct ModelInfo {
   ModelOptions options;
-  std::string layout;
+  mocap::Layout layout = mocap::Layout::Positions70;
   int layout_version = 1;
   double fps = 30;
   int window = 0;  // T

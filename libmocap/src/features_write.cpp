@@ -1,0 +1,36 @@
+// WriteFeatureClip: canonical features back to a BVH or glTF file (mocap/features.h).
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+
+#include "mocap/error.h"
+#include "mocap/features.h"
+#include "mocap/gltf.h"
+
+namespace mocap {
+
+Motion WriteFeatureClip(const FeatureClip& clip, const FeatureOptions& options,
+                        const std::string& path, DecodeReport* report) {
+  const std::filesystem::path p(path);
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  const bool bvh = path == "-" || ext == ".bvh";
+  if (!bvh && ext != ".glb" && ext != ".gltf")
+    throw UsageError(path + ": write features as .bvh, .glb or .gltf (or '-' for BVH on stdout)");
+  FeatureOptions fo = options;
+  fo.layout = clip.layout;
+  Motion motion = FeaturesToMotion(clip, fo, report);
+  const Skeleton skeleton = TargetSkeleton(LayoutTarget(clip.layout));
+  if (bvh) {
+    BvhChannelLayout channels;
+    if (clip.layout == Layout::Euler70) channels.rotation_order = fo.euler_order;
+    WriteBvhFile(FromSkeletonMotion(skeleton, motion, channels), path);
+  } else {
+    // The canonical skeletons are in metres, Y up, as glTF wants.
+    ExportGltfFile(path, skeleton, {GltfClip{p.stem().string(), motion}}, GltfOptions{});
+  }
+  return motion;
+}
+
+}  // namespace mocap
