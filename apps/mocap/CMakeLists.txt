@@ -11,7 +11,8 @@ set(STYLE_SOURCES ${CLI_SOURCES})
 list(FILTER STYLE_SOURCES INCLUDE REGEX "cmd_style_[^/]*\\.cpp$")
 
 function(mocap_cli_target name output)
-  add_executable(${name} ${ARGN} ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+  add_executable(${name} ${ARGN} ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp
+                         ${CMAKE_CURRENT_SOURCE_DIR}/cli_kit.cpp)
   set_target_properties(${name} PROPERTIES OUTPUT_NAME ${output}
                         RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

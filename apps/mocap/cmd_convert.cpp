@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_kit.h"
 #include "command.h"
 #include "mocap/bvh.h"
 #include "mocap/error.h"
@@ -15,7 +16,8 @@ namespace mocap_cli {
 namespace {
 
 struct ConvertOptions {
-  std::vector<std::string> files;  // inputs, then the output last
+  std::vector<std::string> files;  // inputs, then the output last (unless -o names it)
+  std::string out;                 // -o/--out
   bool step = false;               // glTF: STEP interpolation
   bool no_mesh = false;            // glTF: joints only
   double units = 0;                // glTF: metres per file unit (0 = guess from the skeleton)
@@ -24,20 +26,6 @@ struct ConvertOptions {
   double scale = 1.0;
   std::string frames;  // "A:B", 1-based inclusive; "A:" or ":B" open-ended
 };
-
-int ParseFrameNumber(const std::string& s, int fallback) {
-  if (s.empty()) return fallback;
-  std::size_t used = 0;
-  int v = 0;
-  try {
-    v = std::stoi(s, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != s.size())
-    throw mocap::UsageError("--frames: '" + s + "' is not a frame number");
-  return v;
-}
 
 // Reads one input and applies the frame range, scale and order options.
 mocap::BvhDocument ReadAndEdit(const std::string& input, const ConvertOptions& o,
@@ -50,12 +38,8 @@ mocap::BvhDocument ReadAndEdit(const std::string& input, const ConvertOptions& o
   if (!common.quiet)
     for (const auto& w : warnings) std::cerr << "mocap: " << w.ToString() << "\n";
   if (!o.frames.empty()) {
-    const auto colon = o.frames.find(':');
-    if (colon == std::string::npos) throw mocap::UsageError("--frames takes A:B, e.g. 10:200");
-    const int a = ParseFrameNumber(o.frames.substr(0, colon), 1);
-    const int b = ParseFrameNumber(o.frames.substr(colon + 1), doc.num_frames);
-    if (b < a) throw mocap::UsageError("--frames " + o.frames + " selects no frames");
-    doc = mocap::BvhFrameRange(doc, a - 1, b);
+    const FrameRange r = ParseFrameRange(o.frames, doc.num_frames);
+    doc = mocap::BvhFrameRange(doc, r.first, r.first + r.count);
   }
   if (o.scale != 1.0) mocap::ScaleBvh(&doc, o.scale);
   if (!o.order.empty()) {
@@ -78,16 +62,27 @@ bool SameHierarchy(const mocap::Skeleton& a, const mocap::Skeleton& b) {
 }
 
 int RunConvert(const ConvertOptions& o, const Common& common) {
-  const std::vector<std::string> inputs(o.files.begin(), o.files.end() - 1);
-  const std::string& output = o.files.back();
+  if (o.out.empty() && o.files.size() < 2)
+    throw mocap::UsageError("convert: give an output, as the last file or with -o");
+  const std::vector<std::string> inputs(o.files.begin(),
+                                        o.out.empty() ? o.files.end() - 1 : o.files.end());
+  const std::string& output = o.out.empty() ? o.files.back() : o.out;
   const std::string format = OutputFormat("convert", output, {".bvh", ".glb", ".gltf"}, ".bvh");
   const bool gltf = format != ".bvh";
   if (!gltf && inputs.size() != 1)
     throw mocap::UsageError("convert: several inputs need a .glb or .gltf output");
+  nlohmann::ordered_json report;
+  report["out"] = output;
+  report["inputs"] = inputs;
+  report["format"] = format.substr(1);
   if (!gltf) {
     mocap::BvhWriteOptions wo;
     wo.precision = o.precision;
-    mocap::WriteBvhFile(ReadAndEdit(inputs[0], o, common), output, wo);
+    const mocap::BvhDocument doc = ReadAndEdit(inputs[0], o, common);
+    mocap::WriteBvhFile(doc, output, wo);
+    report["frames"] = doc.num_frames;
+    report["joints"] = doc.joints.size();
+    Report(common, report, "", output);
     return kOk;
   }
   // glTF: one skeleton, one animation per input (named after the file).
@@ -111,10 +106,14 @@ int RunConvert(const ConvertOptions& o, const Common& common) {
   if (o.step) go.interpolation = mocap::GltfInterpolation::kStep;
   go.mesh = !o.no_mesh;
   mocap::ExportGltfFile(output, skeleton, clips, go);
-  if (!common.quiet)
-    std::cerr << "wrote " << output << ": " << clips.size() << " animation"
-              << (clips.size() == 1 ? "" : "s") << ", " << skeleton.num_joints()
-              << " joints, units x" << go.units_to_metres << " to metres\n";
+  report["animations"] = clips.size();
+  report["frames"] = clips.front().motion.num_frames;
+  report["joints"] = skeleton.num_joints();
+  report["units_to_metres"] = go.units_to_metres;
+  Report(common, report,
+         "wrote " + output + ": " + std::to_string(clips.size()) + " animation" +
+             (clips.size() == 1 ? "" : "s") + ", " + std::to_string(skeleton.num_joints()) +
+             " joints, units x" + NumberText(go.units_to_metres) + " to metres");
   return kOk;
 }
 
@@ -128,7 +127,8 @@ const Registrar reg(12, [](CLI::App& app, Common& common) {
                   "its extension in any case: .bvh ('-' = standard output), .glb or .gltf "
                   "(several inputs: one animation each)")
       ->required()
-      ->expected(2, 1 << 20);
+      ->expected(1, 1 << 20);
+  AddOut(sub, &opts->out, "the output (instead of the last file)");
   sub->add_option("--order", opts->order,
                   "rewrite every joint's rotation channels in this Euler order (XYZ, XZY, YXZ, "
                   "YZX, ZXY, ZYX); angles stay continuous between frames");
@@ -144,11 +144,13 @@ const Registrar reg(12, [](CLI::App& app, Common& common) {
   sub->add_option("--units", opts->units,
                   "glTF: metres per file unit (default: guessed, 0.01 for centimetre skeletons)")
       ->check(CLI::PositiveNumber);
-  sub->add_flag("-q,--quiet", common.quiet, "no warnings");
+  AddReportFlags(sub, common, "print a JSON report (out, inputs, format, frames, joints, ...)",
+                 "no warnings, no message");
   sub->footer(
       "Examples:\n  mocap convert in.bvh out.bvh --order ZXY --precision 6\n"
       "  mocap convert in.bvh - --frames 1:100 --scale 0.01 | mocap info -\n"
       "  mocap convert walk.bvh run.bvh character.glb   # one animation per input\n"
+      "  mocap convert walk.bvh -o walk.glb --json\n"
       "glTF output: metres, Y up, a skinned body per bone, one node per joint.");
   return Command{sub, [opts, &common] { return RunConvert(*opts, common); }};
 });

@@ -3,6 +3,7 @@
 #include <string>
 
 #include "bvh_layout_of.h"
+#include "cli_kit.h"
 #include "command.h"
 #include "mocap/bvh.h"
 #include "mocap/ops.h"
@@ -27,14 +28,20 @@ int RunMirror(const MirrorOptions& o, const Common& common) {
   mocap::BvhDocument out = mocap::FromSkeletonMotion(ms, mm, LayoutOf(doc));
   mocap::RoundBvhValues(&out, mocap::BvhValueDecimals(doc));  // no float noise past the input's
   mocap::WriteBvhFile(out, o.output);
-  if (!common.quiet && o.output != "-") {
-    const auto partners = mocap::MirrorPartners(s);
-    int pairs = 0;
-    for (int j = 0; j < s.num_joints(); ++j) pairs += partners[j] > j;
-    std::cout << o.input << " -> " << o.output << ": " << m.num_frames << " frames, " << pairs
-              << " left/right joint pairs swapped, mirrored across X = 0\n";
-    FlushStandardOutput();
-  }
+  const auto partners = mocap::MirrorPartners(s);
+  int pairs = 0;
+  for (int j = 0; j < s.num_joints(); ++j) pairs += partners[j] > j;
+  nlohmann::ordered_json report;
+  report["in"] = o.input;
+  report["out"] = o.output;
+  report["frames"] = m.num_frames;
+  report["pairs"] = pairs;
+  Report(common, report,
+         o.output == "-"
+             ? std::string()
+             : o.input + " -> " + o.output + ": " + std::to_string(m.num_frames) + " frames, " +
+                   std::to_string(pairs) + " left/right joint pairs swapped, mirrored across X = 0",
+         o.output);
   return kOk;
 }
 
@@ -42,8 +49,8 @@ const Registrar reg(50, [](CLI::App& app, Common& common) {
   auto opts = std::make_shared<MirrorOptions>();
   auto* sub = app.add_subcommand("mirror", "Mirror a BVH left/right (joint names and geometry)");
   sub->add_option("input", opts->input, "BVH file")->required();
-  sub->add_option("-o,--output", opts->output, "mirrored BVH ('-' = standard output)");
-  sub->add_flag("-q,--quiet", common.quiet, "print nothing but errors");
+  AddOut(sub, &opts->output, "mirrored BVH ('-' = standard output)");
+  AddReportFlags(sub, common, "print a JSON report (in, out, frames, pairs)");
   sub->footer(
       "Example:\n  mocap mirror walk-turn-left.bvh -o walk-turn-right.bvh\n"
       "Joints pair up by name (Left/Right, _L/_R, L/R prefixes); each takes its partner's\n"

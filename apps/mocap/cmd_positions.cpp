@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_kit.h"
 #include "command.h"
 #include "mocap/bvh.h"
 #include "mocap/error.h"
@@ -22,33 +23,6 @@ struct PositionsOptions {
   std::string frames;  // "1,50,100"; empty = all
   std::string output = "-";
 };
-
-// "1,50,100" (1-based) to 0-based indices; throws UsageError.
-std::vector<int> ParseFrames(const std::string& list, int num_frames) {
-  std::vector<int> out;
-  if (list.empty()) {
-    for (int f = 0; f < num_frames; ++f) out.push_back(f);
-    return out;
-  }
-  std::stringstream ss(list);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    std::size_t used = 0;
-    long v = 0;
-    try {
-      v = std::stol(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size())
-      throw mocap::UsageError("--frames: '" + item + "' is not a frame number");
-    if (v < 1 || v > num_frames)
-      throw mocap::UsageError("--frames: frame " + item + " is outside 1.." +
-                              std::to_string(num_frames));
-    out.push_back(static_cast<int>(v - 1));
-  }
-  return out;
-}
 
 int RunPositions(const PositionsOptions& o, const Common& common) {
   // The format by the output's extension; standard output gets text, or JSON with --json.
@@ -120,14 +94,16 @@ const Registrar reg(11, [](CLI::App& app, Common& common) {
   auto* sub = app.add_subcommand(
       "positions", "World position of every joint (End Sites too, named <parent>_end)");
   sub->add_option("file", opts->file, "BVH file ('-' = standard input)")->required();
-  sub->add_option("--frames", opts->frames, "1-based frames, comma-separated (default: all)");
-  sub->add_option("-o,--output", opts->output,
-                  "output file, its format by its extension in any case: .txt (text), .json, "
-                  ".npy (frames x joints x 3 float64, joints in file order); '-' = standard "
-                  "output (default: text, or JSON with --json)");
-  sub->add_flag("--json", common.json,
-                "JSON: {\"frames\": [1, 50], \"joints\": {\"Hips\": [[x, y, z], ...], ...}}");
-  sub->add_flag("-q,--quiet", common.quiet, "no warnings");
+  sub->add_option("--frames", opts->frames,
+                  "1-based frames and A:B ranges, comma-separated, e.g. 1,50,100:120 "
+                  "(default: all)");
+  AddOut(sub, &opts->output,
+         "output file, its format by its extension in any case: .txt (text), .json, "
+         ".npy (frames x joints x 3 float64, joints in file order); '-' = standard "
+         "output (default: text, or JSON with --json)");
+  AddReportFlags(sub, common,
+                 "JSON: {\"frames\": [1, 50], \"joints\": {\"Hips\": [[x, y, z], ...], ...}}",
+                 "no warnings");
   sub->footer(
       "Examples:\n  mocap positions walk.bvh --frames 1,50,100 --json\n"
       "  cat walk.bvh | mocap positions - --frames 1\n"

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_kit.h"
 #include "command.h"
 #include "mocap/bvh.h"
 #include "mocap/render.h"
@@ -42,8 +43,17 @@ int RunRender(const RenderCli& o, const Common& common) {
   }
   const mocap::Image img = mocap::RenderFilmstrip(rows, o.render);
   mocap::WritePng(o.out, img);
-  if (!common.quiet)
-    std::cerr << "wrote " << o.out << " (" << img.width << " x " << img.height << ")\n";
+  nlohmann::ordered_json report;
+  report["out"] = o.out;
+  report["inputs"] = o.inputs;
+  report["width"] = img.width;
+  report["height"] = img.height;
+  report["figures_per_row"] = o.render.frames;
+  Report(common, report,
+         o.out == "-" ? std::string()
+                      : "wrote " + o.out + " (" + std::to_string(img.width) + " x " +
+                            std::to_string(img.height) + ")",
+         o.out);
   return kOk;
 }
 
@@ -60,7 +70,7 @@ const Registrar reg(50, [](CLI::App& app, Common& common) {
       ->capture_default_str();
   sub->add_option("--label", o->labels, "row labels (default: file names when several)");
   sub->add_flag("--no-labels", o->no_labels, "no row labels");
-  sub->add_flag("-q,--quiet", common.quiet, "print nothing");
+  AddReportFlags(sub, common, "print a JSON report (out, inputs, width, height)", "print nothing");
   sub->footer(
       "Examples:\n"
       "  mocap render walk.bvh -o walk.png\n"

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "bvh_layout_of.h"
+#include "cli_kit.h"
 #include "command.h"
 #include "mocap/bvh.h"
 #include "mocap/ops.h"
@@ -14,7 +15,8 @@ namespace {
 struct ResampleOptions {
   std::string input, output;
   double fps = 0;
-  int first = 0, count = -1;
+  std::string frames;         // 1-based A:B, before resampling
+  int first = 0, count = -1;  // the older 0-based spelling (hidden)
 };
 
 int RunResample(const ResampleOptions& o, const Common& common) {
@@ -28,12 +30,21 @@ int RunResample(const ResampleOptions& o, const Common& common) {
   mocap::Skeleton s;
   mocap::Motion m;
   mocap::ToSkeletonMotion(doc, &s, &m);
-  if (o.first != 0 || o.count >= 0) m = mocap::Cut(m, o.first, o.count);
+  int first = o.first;
+  if (!o.frames.empty()) {
+    if (o.first != 0 || o.count >= 0)
+      throw mocap::UsageError("resample: --frames replaces --first and --count; give one");
+    const FrameRange r = ParseFrameRange(o.frames, m.num_frames);
+    first = r.first;
+    m = mocap::Cut(m, r.first, r.count);
+  } else if (o.first != 0 || o.count >= 0) {
+    m = mocap::Cut(m, o.first, o.count);
+  }
   int frames_out = m.num_frames;
   if (mocap::SameFrameRate(doc.frame_time, o.fps)) {
     // The file's own rate: the identity, so the rows (and the frame time) are written as read,
     // not recomputed through quaternions (which would write 86.45840000000001 for 86.4584).
-    mocap::WriteBvhFile(mocap::BvhFrameRange(doc, o.first, o.first + m.num_frames), o.output);
+    mocap::WriteBvhFile(mocap::BvhFrameRange(doc, first, first + m.num_frames), o.output);
   } else {
     const mocap::Motion r = mocap::Resample(m, o.fps);
     frames_out = r.num_frames;
@@ -41,11 +52,20 @@ int RunResample(const ResampleOptions& o, const Common& common) {
     mocap::RoundBvhValues(&out, mocap::BvhValueDecimals(doc));  // the input's precision
     mocap::WriteBvhFile(out, o.output);
   }
-  if (!common.quiet && o.output != "-") {
-    std::cout << o.input << " -> " << o.output << ": " << m.num_frames << " frames at " << m.fps()
-              << " fps -> " << frames_out << " frames at " << o.fps << " fps\n";
-    FlushStandardOutput();
-  }
+  nlohmann::ordered_json report;
+  report["in"] = o.input;
+  report["out"] = o.output;
+  report["frames_in"] = m.num_frames;
+  report["fps_in"] = m.fps();
+  report["frames"] = frames_out;
+  report["fps"] = o.fps;
+  Report(common, report,
+         o.output == "-"
+             ? std::string()
+             : o.input + " -> " + o.output + ": " + std::to_string(m.num_frames) + " frames at " +
+                   NumberText(m.fps()) + " fps -> " + std::to_string(frames_out) + " frames at " +
+                   NumberText(o.fps) + " fps",
+         o.output);
   return kOk;
 }
 
@@ -53,14 +73,17 @@ const Registrar reg(51, [](CLI::App& app, Common& common) {
   auto opts = std::make_shared<ResampleOptions>();
   auto* sub = app.add_subcommand("resample", "Resample a BVH to another frame rate (and cut)");
   sub->add_option("input", opts->input, "BVH file")->required();
-  sub->add_option("-o,--output", opts->output, "resampled BVH ('-' = standard output)");
+  AddOut(sub, &opts->output, "resampled BVH ('-' = standard output)");
   sub->add_option("--fps", opts->fps, "target frame rate")->required();
-  sub->add_option("--first", opts->first, "first frame kept before resampling (default 0)");
-  sub->add_option("--count", opts->count, "frames kept before resampling (default: all)");
-  sub->add_flag("-q,--quiet", common.quiet, "print nothing but errors");
+  sub->add_option("--frames", opts->frames,
+                  "keep frames A:B before resampling (1-based, inclusive; A: or :B)");
+  // The older 0-based spelling, kept for scripts that use it.
+  sub->add_option("--first", opts->first, "0-based first frame (use --frames)")->group("");
+  sub->add_option("--count", opts->count, "frames kept (use --frames)")->group("");
+  AddReportFlags(sub, common, "print a JSON report (in, out, frames and rates)");
   sub->footer(
       "Examples:\n  mocap resample 01_01.bvh -o 01_01_30fps.bvh --fps 30\n"
-      "  mocap resample clip.bvh -o part.bvh --fps 60 --first 100 --count 200\n"
+      "  mocap resample clip.bvh -o part.bvh --fps 60 --frames 101:300\n"
       "Rotations are interpolated by quaternion slerp, translations linearly; the output\n"
       "covers the same duration, its values written with the input's decimals. At the file's\n"
       "own rate (within 0.01%, for rounded frame times) the frames are copied as they are.");

@@ -5,6 +5,7 @@
 #include <sstream>
 #include <string>
 
+#include "cli_kit.h"
 #include "command.h"
 #include "mocap/bvh.h"
 #include "mocap/canonical.h"
@@ -115,14 +116,13 @@ const Registrar reg(30, [](CLI::App& app, Common& common) {
                                  "Retarget a BVH onto the canonical mocap21 (or mvn23) skeleton");
   sub->add_option("input", opts->input, "source BVH")->required();
   sub->add_option("output", opts->output, "retargeted BVH ('-' = standard output)");
-  sub->add_option("-o,--output", opts->output, "same as the second argument");
+  AddOut(sub, &opts->output, "same as the second argument");
   sub->add_option("--map", opts->map,
                   "joint map JSON {\"target\": \"mocap21\", \"joints\": {\"Hips\": \"pelvis\", "
                   "...}} (default: a preset detected from the joint names)");
   sub->add_option("--target", opts->target, "mocap21 (default) or mvn23");
   sub->add_option("--order", opts->order, "Euler order of the written channels (default ZXY)");
-  sub->add_flag("--json", common.json, "print the report as JSON");
-  sub->add_flag("-q,--quiet", common.quiet, "print nothing but errors");
+  AddReportFlags(sub, common, "print the report as JSON");
   sub->footer(
       "Examples:\n  mocap retarget dataset-2_walk_happy_001.bvh walk21.bvh\n"
       "  mocap retarget --map mymap.json --json char.bvh out.bvh\n"

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_kit.h"
 #include "command.h"
 #include "mocap/bvh.h"
 #include "mocap/canonical.h"
@@ -27,15 +28,24 @@ int RunSynth(const SynthCli& o, const Common& common) {
   const std::vector<mocap::SynthClip> clips = mocap::Synthesize(o.synth);
   const mocap::Skeleton sk = mocap::Mocap21Skeleton();
   long long frames = 0;
+  std::vector<std::string> names;
   for (const auto& c : clips) {
+    names.push_back(c.name);
     const mocap::BvhDocument doc = mocap::FromSkeletonMotion(sk, c.motion);
     mocap::WriteBvhFile(doc, (std::filesystem::path(o.out) / c.name).string());
     frames += c.motion.num_frames;
   }
-  if (!common.quiet)
-    std::cout << "wrote " << clips.size() << " clips (" << frames << " frames, "
-              << frames / o.synth.fps << " s at " << o.synth.fps << " fps) to " << o.out
-              << "/ as synth_{content}_{style}_{take}.bvh, seed " << o.synth.seed << "\n";
+  nlohmann::ordered_json report;
+  report["out"] = o.out;
+  report["clips"] = names;
+  report["frames"] = frames;
+  report["fps"] = o.synth.fps;
+  report["seed"] = o.synth.seed;
+  Report(common, report,
+         "wrote " + std::to_string(clips.size()) + " clips (" + std::to_string(frames) +
+             " frames, " + NumberText(frames / o.synth.fps) + " s at " + NumberText(o.synth.fps) +
+             " fps) to " + o.out + "/ as synth_{content}_{style}_{take}.bvh, seed " +
+             std::to_string(o.synth.seed));
   return kOk;
 }
 
@@ -53,7 +63,8 @@ const Registrar reg(60, [](CLI::App& app, Common& common) {
   sub->add_option("--fps", o->synth.fps, "frame rate")->capture_default_str();
   sub->add_option("--contents", o->synth.contents, "subset of walk, run, wave, turn");
   sub->add_option("--styles", o->synth.styles, "subset of proud, sad, tired, angry");
-  sub->add_flag("-q,--quiet", common.quiet, "print nothing");
+  AddReportFlags(sub, common, "print a JSON report (out, clips, frames, fps, seed)",
+                 "print nothing");
   sub->footer(
       "Examples:\n"
       "  mocap synth -o samples/generated/\n"

@@ -61,12 +61,13 @@ Model LoadClassifier(const std::string& run, const std::string& target, const Wi
   auto m = Model::Load(run);
   const auto& o = m.info().options;
   if (!m.info().traits.classifier)
-    throw mocap::Error(run + ": not a classifier (a " + ToString(o.kind) +
+    throw mocap::UsageError(run + ": not a classifier (a " + ToString(o.kind) +
                        " run); train one with "
                        "`mocap train --model classifier --target " +
                        target + "`");
   if (o.target != target)
-    throw mocap::Error(run + ": a " + o.target + " classifier, not a " + target + " classifier");
+    throw mocap::UsageError(run + ": a " + o.target + " classifier, not a " + target +
+                            " classifier");
   CheckShape(m, d, run);
   const auto& names = target == "style" ? m.info().style_names : m.info().content_names;
   const auto& want = target == "style" ? d.style_names : d.content_names;
@@ -277,9 +278,9 @@ Evaluation Evaluate(const WindowsData& data, const std::vector<std::string>& run
     auto model = Model::Load(run);
     const auto& info = model.info();
     if (info.traits.classifier)
-      throw mocap::Error(run +
-                         ": a classifier, not a generative model (pass it with "
-                         "--style-classifier / --content-classifier)");
+      throw mocap::UsageError(run +
+                              ": a classifier, not a generative model (pass it with "
+                              "--style-classifier / --content-classifier)");
     CheckShape(model, data, run);
     me.kind = ToString(info.options.kind);
     me.transfers = info.traits.transfers();

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -170,6 +171,82 @@ TEST(DecodeCli, AWindowDecodesToAGlbOnTheCanonicalSkeleton) {
   ASSERT_EQ(model.animations.size(), 1u);
   ASSERT_EQ(model.skins.size(), 1u);
   EXPECT_EQ(model.skins[0].joints.size(), 21u);  // mocap21
+}
+
+}  // namespace
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// The CLI kit (apps/mocap/cli_kit.h): one frame syntax, -o/--out (and --output), --json with
+// only JSON on standard output, messages on standard error, usage errors exit 2, a lost
+// standard output exits 1; the same in every command that takes them.
+TEST(CliKit, OneFrameSyntaxOutputOptionAndReportEverywhere) {
+  const std::string dir = mocap_test::TempDir("cli-kit");
+  const std::string m = mocap_test::MocapBinary();
+  std::string out;
+  ASSERT_EQ(mocap_test::Run(m + " synth -o " + dir +
+                                "/s --takes 1 --frames 60 --contents walk "
+                                "--styles sad --json",
+                            &out, false),
+            0);
+  EXPECT_EQ(nlohmann::json::parse(out)["clips"].size(), 1u) << out;
+  const std::string clip = dir + "/s/synth_walk_sad_001.bvh";
+  auto frames_of = [&](const std::string& file) {
+    std::string info;
+    EXPECT_EQ(mocap_test::Run(m + " info " + file + " --json", &info, false), 0) << info;
+    return nlohmann::json::parse(info)[0]["frames"].get<int>();
+  };
+  // Frames 11 to 40, 1-based and inclusive, in convert and resample alike.
+  ASSERT_EQ(mocap_test::Run(m + " convert " + clip + " -o " + dir + "/c.bvh --frames 11:40", &out),
+            0)
+      << out;
+  EXPECT_EQ(frames_of(dir + "/c.bvh"), 30);
+  ASSERT_EQ(mocap_test::Run(m + " resample " + clip + " --out " + dir +
+                                "/r.bvh --fps 30 --frames "
+                                "11:40 -q",
+                            &out),
+            0)
+      << out;
+  EXPECT_EQ(frames_of(dir + "/r.bvh"), 30);
+  EXPECT_EQ(mocap::ReadFileToString(dir + "/r.bvh"), mocap::ReadFileToString(dir + "/c.bvh"))
+      << "the same frames, copied as read";
+  // Lists and ranges: frames 1, 3, 4 and 58 to 60.
+  ASSERT_EQ(mocap_test::Run(
+                m + " positions " + clip + " --frames 1,3:4,58: --output " + dir + "/p.json", &out),
+            0)
+      << out;
+  EXPECT_EQ(nlohmann::json::parse(mocap::ReadFileToString(dir + "/p.json"))["frames"],
+            (std::vector<int>{1, 3, 4, 58, 59, 60}));
+  for (const std::string bad : {"0:3", "5:4", "a", "1,,2", "59:61"}) {
+    SCOPED_TRACE(bad);
+    EXPECT_EQ(
+        mocap_test::Run(m + " convert " + clip + " -o " + dir + "/x.bvh --frames " + bad, &out), 2)
+        << out;
+    EXPECT_EQ(mocap_test::Run(m + " positions " + clip + " --frames " + bad, &out), 2) << out;
+    EXPECT_EQ(mocap_test::Run(
+                  m + " resample " + clip + " -o " + dir + "/x.bvh --fps 30 --frames " + bad, &out),
+              2)
+        << out;
+  }
+  EXPECT_FALSE(fs::exists(dir + "/x.bvh"));
+  // --json: one JSON object on standard output naming the output, the message (if any) on
+  // standard error only.
+  const std::vector<std::string> commands = {
+      "convert " + clip + " -o " + dir + "/j.glb", "mirror " + clip + " -o " + dir + "/j.bvh",
+      "resample " + clip + " -o " + dir + "/j2.bvh --fps 15",
+      "render " + clip + " -o " + dir + "/j.png",
+      "synth -o " + dir + "/j --takes 1 --contents run --styles proud"};
+  for (const auto& c : commands) {
+    SCOPED_TRACE(c);
+    ASSERT_EQ(mocap_test::Run(m + " " + c + " --json", &out, false), 0) << out;
+    const auto j = nlohmann::json::parse(out);
+    EXPECT_TRUE(j.contains("out")) << out;
+    ASSERT_EQ(mocap_test::Run(m + " " + c, &out, false), 0);
+    EXPECT_EQ(out, "") << "messages go to standard error";
+    EXPECT_EQ(mocap_test::Run(m + " " + c + " --json > /dev/full", &out), 1) << out;
+  }
 }
 
 }  // namespace

@@ -329,11 +329,12 @@ TEST(EvalCli, TableJsonFilesAndExitCodes) {
   EXPECT_TRUE(fs::exists(out + "/eval.md"));
   ASSERT_EQ(mocap_test::Run(bin + " eval " + f.model1 + args + " --json", &text, false), 0);
   EXPECT_EQ(nlohmann::json::parse(text)["models"][0]["kind"], "model1");
-  // Bad input (1), one line: a generative run as the style classifier.
+  // Usage (2), as `transfer` of a run of the wrong kind, in one line: a generative run as the
+  // style classifier.
   EXPECT_EQ(mocap_test::Run(bin + " eval " + f.svae + " --data " + f.data + " --style-classifier " +
                                 f.svae + " --content-classifier " + f.content_clf + " -q",
                             &text),
-            1);
+            2);
   EXPECT_NE(text.find("not a classifier"), std::string::npos) << text;
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << text;
   // Usage (2): a missing classifier, a bad split.
