@@ -298,12 +298,11 @@ const Registrar reg(kTrainCommand.order, [](CLI::App& app, Common& common) {
       sub->add_option("--w-cycle", o->m.w_cycle,
                       "Model2 transfer-consistency weight (beyond the paper; default 0 = off)")
           ->check(CLI::NonNegativeNumber));
-  model_field(
-      &style::ModelOptions::w_content_adv,
-      sub->add_option("--w-content-adv", o->m.w_content_adv,
-                      "Model2 reversed content discriminator on the style code (beyond the paper; "
-                      "default 0 = off; needs content labels)")
-          ->check(CLI::NonNegativeNumber));
+  model_field(&style::ModelOptions::w_content_adv,
+              sub->add_option("--w-content-adv", o->m.w_content_adv,
+                              "Model2 and adain: reversed content discriminator on the style code "
+                              "(beyond the paper; default 0 = off; needs content labels)")
+                  ->check(CLI::NonNegativeNumber));
   model_field(
       &style::ModelOptions::w_content_cls,
       sub->add_option(

@@ -13,7 +13,8 @@
 // code and the style code of another window of its style and another activity (so that the
 // activity has to come through the content code), a style classifier on the style code,
 // a style discriminator on the content code with a reversed gradient, a content classifier on
-// the content code (w_content_cls), and the transfer cycle (w_cycle): decode each window's
+// the content code (w_content_cls), an activity discriminator on the style code with a reversed
+// gradient (w_content_adv), and the transfer cycle (w_cycle): decode each window's
 // content with another window's style, encode again, and ask for the same content code, the
 // partner's style from the style classifier and the source's activity from the content head.
 #include <cmath>
@@ -113,6 +114,8 @@ struct AdainNet : Net {
     d_style = register_module("d_style", TemporalHead(o.code, h, s.styles));
     if (o.w_content_cls > 0 && s.contents > 0)
       c_content = register_module("c_content", TemporalHead(o.code, h, s.contents));
+    if (o.w_content_adv > 0 && s.contents > 0)
+      d_content = register_module("d_content", Mlp(o.style_code, o.style_hidden, s.contents));
   }
 
   torch::Tensor NormalizeCode(const torch::Tensor& h) const {
@@ -190,6 +193,13 @@ struct AdainNet : Net {
     if (c_content)
       l.Add("c_content", LabelledCrossEntropy(c_content->forward(Temporal(codes.code)), content),
             o.w_content_cls);
+    // The activity discriminator reads the activity from the style code; the style encoder gets
+    // the reversed gradient, scaled by w_content_adv, so that a wave's style clip cannot hand
+    // its raised, bent arm to the content it is applied to.
+    if (d_content)
+      l.Add("d_content",
+            LabelledCrossEntropy(d_content->forward(GradReverse(codes.style, o.w_content_adv)),
+                                 content));
     if (o.w_cycle > 0) {
       const auto perm = CyclePartners(x.size(0), shard, gen);
       const auto y = Decode(codes.code, codes.style.index_select(0, perm), steps);
@@ -212,7 +222,7 @@ struct AdainNet : Net {
   Linear s_out{nullptr};
   torch::nn::Conv1d d0{nullptr}, d1{nullptr}, d2{nullptr}, d_out{nullptr};  // decoder
   Linear film{nullptr};  // style code -> scale and shift of the three decoder stages
-  Mlp c_style{nullptr};
+  Mlp c_style{nullptr}, d_content{nullptr};
   TemporalHead d_style{nullptr}, c_content{nullptr};
 };
 

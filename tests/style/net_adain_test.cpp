@@ -4,6 +4,7 @@
 #include <ATen/CPUGeneratorImpl.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <string>
@@ -153,6 +154,40 @@ TEST(Adain, LossNamesComeFromTheLossesAndTrainingLowersThem) {
   const auto own = net->Decode(codes.code, codes.style, 12);
   const auto other = net->Decode(codes.code, codes.style.roll(1, 0), 12);
   EXPECT_GT((own - other).abs().mean().item<double>(), 1e-3);
+}
+
+// --w-content-adv: an activity discriminator on the style code, whose reversed gradient
+// reaches the style encoder; off (no such term, no such module) by default.
+TEST(Adain, ContentAdversaryOnTheStyleCode) {
+  torch::manual_seed(7);
+  auto o = Tiny();
+  o.w_content_adv = 0.5;
+  auto net = style::nn::MakeNet(o, Shape());
+  EXPECT_EQ(style::nn::LossNames(*net),
+            (std::vector<std::string>{"rec", "vel", "c_style", "d_style", "c_content", "d_content",
+                                      "cycle", "cycle_content"}));
+  torch::Tensor x, s, c;
+  Batch(&x, &s, &c);
+  auto gen = at::make_generator<at::CPUGeneratorImpl>(2);
+  const auto l = style::nn::ComputeLosses(net, x, s, c, &gen, true);
+  const auto term = std::find_if(l.terms.begin(), l.terms.end(),
+                                 [](const auto& t) { return t.first == "d_content"; });
+  ASSERT_NE(term, l.terms.end());
+  // A 2-way guess from a random code: near log 2 at the start.
+  EXPECT_NEAR(term->second.item<double>(), std::log(2.0), 0.5);
+  term->second.backward();
+  bool discriminator = false, style_encoder = false, content_encoder = false;
+  for (const auto& p : net->named_parameters()) {
+    const bool got = p.value().grad().defined() && p.value().grad().abs().sum().item<double>() > 0;
+    if (p.key().rfind("d_content", 0) == 0) discriminator |= got;
+    if (p.key().rfind("s_out", 0) == 0) style_encoder |= got;
+    if (p.key().rfind("e0", 0) == 0) content_encoder |= got;
+  }
+  EXPECT_TRUE(discriminator);
+  EXPECT_TRUE(style_encoder) << "the reversed gradient reaches the style encoder";
+  EXPECT_FALSE(content_encoder) << "and nothing else";
+  auto names = style::nn::LossNames(*style::nn::MakeNet(Tiny(), Shape()));
+  EXPECT_EQ(std::count(names.begin(), names.end(), "d_content"), 0);
 }
 
 TEST(Adain, CheckpointRoundTripGivesIdenticalOutputs) {
