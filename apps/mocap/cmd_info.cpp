@@ -18,6 +18,7 @@
 #include "mocap/features.h"
 #include "mocap/fk.h"
 #include "mocap/ops.h"
+#include "mocap/parallel.h"
 
 namespace mocap_cli {
 namespace {
@@ -154,15 +155,9 @@ int RunInfo(const InfoOptions& o, const Common& common) {
   std::vector<FileInfo> infos(o.files.size());
   const int threads = std::max(
       1, std::min<int>(common.threads > 0 ? common.threads : 1, static_cast<int>(o.files.size())));
-  std::atomic<std::size_t> next{0};
-  auto work = [&] {
-    for (std::size_t i; (i = next.fetch_add(1)) < o.files.size();)
-      infos[i] = Inspect(o.files[i], common.quiet, o.activity);
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
+  mocap::ParallelFor(threads, o.files.size(), [&](std::size_t i, int) {
+    infos[i] = Inspect(o.files[i], common.quiet, o.activity);
+  });
 
   // JSON is always an array, one entry per file in the order given; a file that failed is
   // an entry {"file": ..., "error": ...} (the message also goes to standard error).

@@ -1,4 +1,5 @@
 #include "mocap/synth.h"
+#include "mocap/random.h"
 
 #include <algorithm>
 #include <cmath>
@@ -17,23 +18,7 @@ using Eigen::Quaterniond;
 using Eigen::Vector3d;
 namespace J = mocap21;
 
-// SplitMix64: tiny, fast, and the same on every platform.
-class Rng {
- public:
-  explicit Rng(std::uint64_t seed) : s_(seed) {}
-  std::uint64_t Next() {
-    std::uint64_t z = (s_ += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  double Uniform() { return static_cast<double>(Next() >> 11) * (1.0 / 9007199254740992.0); }
-  // Uniform in [-1, 1].
-  double Sym() { return 2.0 * Uniform() - 1.0; }
-
- private:
-  std::uint64_t s_;
-};
+using Rng = SplitMix64;
 
 double Rad(double deg) { return DegToRad(deg); }
 Quaterniond Rx(double a) { return Quaterniond(Eigen::AngleAxisd(a, Vector3d::UnitX())); }
@@ -149,13 +134,13 @@ SynthClip SynthesizeClip(const std::string& content, const std::string& style, i
               static_cast<std::uint64_t>(IndexOf(SynthStyles(), style)) + 1,
               static_cast<std::uint64_t>(take)));
   // Per-take variation: small next to the differences between styles.
-  const double tempo = st.tempo * (1.0 + 0.06 * rng.Sym());
-  const double amp = 1.0 + 0.08 * rng.Sym();
-  const double posture = 2.0 * rng.Sym();  // degrees added to the trunk pitch
-  const double head_var = 3.0 * rng.Sym();
+  const double tempo = st.tempo * (1.0 + 0.06 * rng.Symmetric());
+  const double amp = 1.0 + 0.08 * rng.Symmetric();
+  const double posture = 2.0 * rng.Symmetric();  // degrees added to the trunk pitch
+  const double head_var = 3.0 * rng.Symmetric();
   const double phase0 = 2 * kPi * rng.Uniform();
-  const double yaw_rate = ct.yaw_rate * (1.0 + 0.15 * rng.Sym());
-  const double arm_var = 1.0 + 0.12 * rng.Sym();
+  const double yaw_rate = ct.yaw_rate * (1.0 + 0.15 * rng.Symmetric());
+  const double arm_var = 1.0 + 0.12 * rng.Symmetric();
 
   const Skeleton sk = Mocap21Skeleton();
   SynthClip clip;

@@ -20,6 +20,8 @@
 #include "mocap/error.h"
 #include "mocap/io.h"
 #include "mocap/npy.h"
+#include "mocap/parallel.h"
+#include "mocap/random.h"
 #include "mocap/retarget.h"
 
 namespace mocap {
@@ -237,18 +239,6 @@ bool JsonLabels(const std::string& path, ClipLabels* out) {
   return out->labelled();
 }
 
-// SplitMix64.
-struct Rng {
-  std::uint64_t s;
-  std::uint64_t Next() {
-    std::uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  std::size_t Below(std::size_t n) { return static_cast<std::size_t>(Next() % n); }
-};
-
 double Seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
@@ -431,11 +421,11 @@ bool Deficient(const std::size_t count[3], const SplitOptions& o) {
 
 // Orders a group by name (so that the input order does not matter), then shuffles it.
 void OrderAndShuffle(std::vector<std::size_t>* idx, const std::vector<std::string>& names,
-                     Rng* rng) {
+                     SplitMix64* rng) {
   std::sort(idx->begin(), idx->end(), [&](std::size_t a, std::size_t b) {
     return names[a] != names[b] ? names[a] < names[b] : a < b;
   });
-  for (std::size_t i = idx->size(); i > 1; --i) std::swap((*idx)[i - 1], (*idx)[rng->Below(i)]);
+  for (std::size_t i = idx->size(); i > 1; --i) std::swap((*idx)[i - 1], (*idx)[rng->Modulo(i)]);
 }
 
 void Assign(const std::vector<std::size_t>& idx, const std::size_t count[3],
@@ -465,7 +455,7 @@ std::vector<Split> SplitClips(const std::vector<std::pair<int, int>>& keys,
   // 1. (content, style) strata. Every stratum is shuffled from one stream in key order, as
   // before the fall-backs existed, so that data sets whose strata are all large enough keep
   // their split exactly.
-  Rng rng{o.seed * 0xD1B54A32D192ED03ull + 0x2545F4914F6CDD1Dull};
+  SplitMix64 rng{o.seed * 0xD1B54A32D192ED03ull + 0x2545F4914F6CDD1Dull};
   const bool force_strata = o.val > 0 && o.train + o.val < 1.0;
   std::map<int, std::vector<std::size_t>> by_content;  // clips of the strata too small
   for (auto& [key, idx] : strata) {
@@ -484,7 +474,7 @@ std::vector<Split> SplitClips(const std::vector<std::pair<int, int>>& keys,
   // 2. Those clips by content alone; 3. what is still too small, as plain clips. Each level
   // has its own stream, so it never disturbs the levels above.
   std::vector<std::size_t> plain;
-  Rng rng_content{o.seed * 0x9E6C63D0676A9A99ull + 0x7F4A7C159E3779B9ull};
+  SplitMix64 rng_content{o.seed * 0x9E6C63D0676A9A99ull + 0x7F4A7C159E3779B9ull};
   for (auto& [content, idx] : by_content) {
     OrderAndShuffle(&idx, names, &rng_content);
     std::size_t count[3];
@@ -498,7 +488,7 @@ std::vector<Split> SplitClips(const std::vector<std::pair<int, int>>& keys,
     plain.insert(plain.end(), idx.begin(), idx.end());
   }
   if (!plain.empty()) {
-    Rng rng_plain{o.seed * 0xC2B2AE3D27D4EB4Full + 0x165667B19E3779F9ull};
+    SplitMix64 rng_plain{o.seed * 0xC2B2AE3D27D4EB4Full + 0x165667B19E3779F9ull};
     OrderAndShuffle(&plain, names, &rng_plain);
     std::size_t count[3];
     CutCounts(plain.size(), o, true, count);
@@ -681,19 +671,14 @@ Dataset BuildDataset(const std::vector<std::string>& inputs, const DatasetOption
       c.skipped = "Emilya *zyx.bvh duplicate (skipped as the authors did)";
   }
 
-  int threads = options.threads > 0
-                    ? options.threads
-                    : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  int threads = ResolveThreads(options.threads);
   threads = std::max(1, std::min<int>(threads, static_cast<int>(files.size())));
-  std::atomic<std::size_t> next{0};
   std::atomic<int> done{0};
   std::mutex progress_mutex;
   std::vector<StageTimes> per_thread(static_cast<std::size_t>(threads));
-  auto worker = [&](int tid) {
+  ParallelFor(threads, ds.clips.size(), [&](std::size_t i, int tid) {
     StageTimes& tm = per_thread[static_cast<std::size_t>(tid)];
-    for (;;) {
-      const std::size_t i = next.fetch_add(1);
-      if (i >= ds.clips.size()) break;
+    {
       DatasetClip& c = ds.clips[i];
       if (c.skipped.empty()) {
         try {
@@ -734,14 +719,7 @@ Dataset BuildDataset(const std::vector<std::string>& inputs, const DatasetOption
         options.progress(d, static_cast<int>(ds.clips.size()));
       }
     }
-  };
-  if (threads == 1) {
-    worker(0);
-  } else {
-    std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t) pool.emplace_back(worker, t);
-    for (auto& th : pool) th.join();
-  }
+  });
   for (const auto& t : per_thread) {
     ds.times.read_s += t.read_s;
     ds.times.retarget_s += t.retarget_s;

@@ -12,8 +12,8 @@
 #include "mocap/features.h"
 #include "mocap/io.h"
 #include "mocap/npy.h"
+#include "mocap/random.h"
 #include "mocap/retarget.h"
-#include "splitmix.h"
 
 namespace style {
 namespace {
@@ -130,7 +130,7 @@ ClipEvaluation EvaluateClips(const Model& model, const std::vector<SplitClip>& c
   std::vector<int> order(clips.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
   for (std::size_t i = order.size() - 1; i > 0; --i)
-    std::swap(order[i], order[SplitMix(state) % (i + 1)]);
+    std::swap(order[i], order[mocap::SplitMix(state) % (i + 1)]);
   struct Own {
     double skating = NAN;
     std::string activity;
@@ -148,7 +148,7 @@ ClipEvaluation EvaluateClips(const Model& model, const std::vector<SplitClip>& c
     }
     if (other_style.empty()) continue;
     if (k % 2 == 1 || cands.empty()) cands = other_style;
-    const auto& s = clips[cands[SplitMix(state) % cands.size()]];
+    const auto& s = clips[cands[mocap::SplitMix(state) % cands.size()]];
     ClipPairResult r;
     r.content_clip = c.index;
     r.style_clip = s.index;

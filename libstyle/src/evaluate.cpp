@@ -11,7 +11,7 @@
 #include "clip_eval.h"
 #include "mocap/error.h"
 #include "mocap/io.h"
-#include "splitmix.h"
+#include "mocap/random.h"
 #include "style/model.h"
 
 namespace style {
@@ -62,9 +62,9 @@ Model LoadClassifier(const std::string& run, const std::string& target, const Wi
   const auto& o = m.info().options;
   if (!m.info().traits.classifier)
     throw mocap::UsageError(run + ": not a classifier (a " + ToString(o.kind) +
-                       " run); train one with "
-                       "`mocap train --model classifier --target " +
-                       target + "`");
+                            " run); train one with "
+                            "`mocap train --model classifier --target " +
+                            target + "`");
   if (o.target != target)
     throw mocap::UsageError(run + ": a " + o.target + " classifier, not a " + target +
                             " classifier");
@@ -306,7 +306,7 @@ Evaluation Evaluate(const WindowsData& data, const std::vector<std::string>& run
         std::vector<int> drawn(n);
         std::vector<std::vector<int>> slots(styles);
         for (int i = 0; i < n; ++i) {
-          drawn[i] = train_styles[SplitMix(state) % train_styles.size()];
+          drawn[i] = train_styles[mocap::SplitMix(state) % train_styles.size()];
           slots[drawn[i]].push_back(i);
         }
         for (int s = 0; s < styles; ++s) {

@@ -15,7 +15,8 @@
 #include <thread>
 
 #include "mocap/error.h"
-#include "splitmix.h"
+#include "mocap/parallel.h"
+#include "mocap/random.h"
 
 namespace style {
 namespace {
@@ -23,44 +24,13 @@ namespace {
 using Index = Eigen::Index;
 constexpr double kPi = 3.14159265358979323846;
 
-int ResolveThreads(int threads) {
-  if (threads > 0) return threads;
-  const unsigned hardware = std::thread::hardware_concurrency();
-  return hardware > 0 ? static_cast<int>(hardware) : 1;
-}
+using mocap::ParallelFor;
+using mocap::ResolveThreads;
 
 Index BlockCount(Index n, Index block) { return (n + block - 1) / block; }
 
 int WorkerCount(int threads, Index tasks) {
   return static_cast<int>(std::max<Index>(1, std::min<Index>(ResolveThreads(threads), tasks)));
-}
-
-// Runs body(task, worker) for task in [0, tasks) on `workers` threads, tasks handed out in
-// increasing order. Which worker runs a task never changes what the task computes.
-template <typename Body>
-void ParallelFor(int workers, Index tasks, const Body& body) {
-  if (workers <= 1) {
-    for (Index t = 0; t < tasks; ++t) body(t, 0);
-    return;
-  }
-  std::atomic<Index> next{0};
-  std::exception_ptr error;
-  std::mutex mutex;
-  auto work = [&](int worker) {
-    try {
-      for (Index t = next.fetch_add(1); t < tasks; t = next.fetch_add(1)) body(t, worker);
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(mutex);
-      if (!error) error = std::current_exception();
-      next.store(tasks);
-    }
-  };
-  std::vector<std::thread> pool;
-  pool.reserve(static_cast<std::size_t>(workers - 1));
-  for (int w = 1; w < workers; ++w) pool.emplace_back(work, w);
-  work(0);
-  for (auto& thread : pool) thread.join();
-  if (error) std::rethrow_exception(error);
 }
 
 // Sizes only: non-finite values are caught where the squared row norms are taken (a NaN or an
@@ -714,27 +684,6 @@ void WriteBarChartPng(const std::string& path, const std::vector<std::string>& c
 
 // ---- Transfer pairing ------------------------------------------------------------------------
 
-namespace {
-
-class SplitMix64 {
- public:
-  explicit SplitMix64(std::uint64_t seed) : state_(seed) {}
-  std::uint64_t Next() { return SplitMix(state_); }
-  // Uniform in [0, n): reject the lowest 2^64 mod n values, then reduce.
-  std::uint64_t Below(std::uint64_t n) {
-    const std::uint64_t threshold = (0 - n) % n;
-    for (;;) {
-      const std::uint64_t x = Next();
-      if (x >= threshold) return x % n;
-    }
-  }
-
- private:
-  std::uint64_t state_;
-};
-
-}  // namespace
-
 std::vector<std::int64_t> TransferPartners(const std::vector<int>& styles, std::uint64_t seed) {
   int max_style = -1;
   for (std::size_t i = 0; i < styles.size(); ++i) {
@@ -760,7 +709,7 @@ std::vector<std::int64_t> TransferPartners(const std::vector<int>& styles, std::
     throw mocap::UsageError("transfer pairing needs windows of at least two styles, got " +
                             std::to_string(present.size()));
   }
-  SplitMix64 rng(seed);
+  mocap::SplitMix64 rng(seed);
   std::vector<std::int64_t> partners(styles.size());
   for (std::size_t i = 0; i < styles.size(); ++i) {
     const int own = position[static_cast<std::size_t>(styles[i])];
