@@ -1,43 +1,205 @@
-// Loss-curve plotting on mocap::Image.
+// libstyle's PNG plots, all on the one canvas of canvas.h: the loss curves of a run
+// (plot.h) and the evaluation's confusion matrices and bar charts (style/metrics.h).
 #include "plot.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdio>
 
+#include "canvas.h"
+#include "mocap/error.h"
 #include "mocap/render.h"
+#include "style/metrics.h"
 
 namespace style {
+
+using plot::Canvas;
+using plot::kBlack;
+using plot::kGlyphHeight;
+using plot::kGrid;
+using plot::kLine;
+using plot::kPalette;
+using plot::kWhite;
+using plot::Rgb;
+
 namespace {
 
-void Put(mocap::Image& im, int x, int y, unsigned char r, unsigned char g, unsigned char b) {
-  if (x < 0 || y < 0 || x >= im.width || y >= im.height) return;
-  auto* p = &im.rgb[(static_cast<std::size_t>(y) * im.width + x) * 3];
-  p[0] = r;
-  p[1] = g;
-  p[2] = b;
+std::uint8_t Lerp(int a, int b, double t) {
+  return static_cast<std::uint8_t>(std::lround(a + (b - a) * t));
 }
 
-void Line(mocap::Image& im, double x0, double y0, double x1, double y1, unsigned char r,
-          unsigned char g, unsigned char b) {
-  const int n = static_cast<int>(std::max(std::abs(x1 - x0), std::abs(y1 - y0))) + 1;
-  for (int i = 0; i <= n; ++i) {
-    const double t = static_cast<double>(i) / n;
-    const int x = static_cast<int>(std::lround(x0 + t * (x1 - x0)));
-    const int y = static_cast<int>(std::lround(y0 + t * (y1 - y0)));
-    Put(im, x, y, r, g, b);
-    Put(im, x, y + 1, r, g, b);
+std::string Percent(double v) { return std::to_string(static_cast<int>(std::lround(100.0 * v))); }
+
+}  // namespace
+
+void PlotOptions::Validate() const {
+  if (cell < 8) throw mocap::UsageError("plot: cell must be >= 8 pixels");
+  if (bar < 2) throw mocap::UsageError("plot: bar must be >= 2 pixels");
+  if (height < 20) throw mocap::UsageError("plot: height must be >= 20 pixels");
+  if (text_scale < 1 || text_scale > 8) throw mocap::UsageError("plot: text_scale must be 1..8");
+}
+
+std::array<std::uint8_t, 3> ConfusionColor(double fraction) {
+  const double t = std::min(1.0, std::max(0.0, fraction));
+  return {Lerp(255, 8, t), Lerp(255, 48, t), Lerp(255, 107, t)};
+}
+
+mocap::Image RenderConfusion(const ClassificationReport& report,
+                             const std::vector<std::string>& names, const PlotOptions& options) {
+  options.Validate();
+  const int classes = static_cast<int>(report.confusion.rows());
+  if (classes < 1 || report.confusion.cols() != classes) {
+    throw mocap::UsageError("confusion plot: the matrix is not square or is empty");
   }
+  if (static_cast<int>(names.size()) != classes) {
+    throw mocap::UsageError("confusion plot: " + std::to_string(names.size()) + " names for " +
+                            std::to_string(classes) + " classes");
+  }
+  const int s = options.text_scale, cell = options.cell, margin = 8;
+  int label = 0;
+  for (const auto& n : names) label = std::max(label, Canvas::TextWidth(n, s));
+  const std::string caption = "rows: true class, columns: predicted (% of row)";
+  const int small = std::max(1, s - 1);
+  const int top = margin + (options.title.empty() ? 0 : kLine * s) + kLine * small;
+  const int left = margin + label + 6;
+  const int grid = classes * cell;
+  const int width =
+      std::max(left + grid + margin, margin + Canvas::TextWidth(caption, small) + margin);
+  Canvas canvas(std::max(width, margin + Canvas::TextWidth(options.title, s) + margin),
+                top + grid + 6 + label + margin);
+  if (!options.title.empty()) canvas.Text(margin, margin, options.title, kBlack, s);
+  canvas.Text(margin, top - kLine * small, caption, kBlack, small);
+  for (int t = 0; t < classes; ++t) {
+    const Eigen::Index support = report.confusion.row(t).sum();
+    for (int p = 0; p < classes; ++p) {
+      const int x = left + p * cell, y = top + t * cell;
+      std::string text = "-";
+      Rgb color{235, 235, 235}, ink = kBlack;
+      if (support > 0) {
+        const double f = static_cast<double>(report.confusion(t, p)) / static_cast<double>(support);
+        const auto c = ConfusionColor(f);
+        color = {c[0], c[1], c[2]};
+        if (f > 0.5) ink = kWhite;
+        text = Percent(f);
+      }
+      canvas.Fill(x, y, x + cell, y + cell, color);
+      int ts = s;
+      while (ts > 1 && Canvas::TextWidth(text, ts) > cell - 4) --ts;
+      canvas.Text(x + (cell - Canvas::TextWidth(text, ts)) / 2, y + (cell - 7 * ts) / 2, text, ink,
+                  ts);
+    }
+    const int w = Canvas::TextWidth(names[static_cast<std::size_t>(t)], s);
+    canvas.Text(left - 6 - w, top + t * cell + (cell - 7 * s) / 2,
+                names[static_cast<std::size_t>(t)], kBlack, s);
+    canvas.Text(left + t * cell + (cell - kGlyphHeight * s) / 2, top + grid + 6,
+                names[static_cast<std::size_t>(t)], kBlack, s, /*vertical=*/true);
+  }
+  for (int k = 0; k <= classes; ++k) {  // cell borders
+    canvas.Fill(left + k * cell, top, left + k * cell + 1, top + grid, kGrid);
+    canvas.Fill(left, top + k * cell, left + grid + 1, top + k * cell + 1, kGrid);
+  }
+  return canvas.Take();
+}
+
+void WriteConfusionPng(const std::string& path, const ClassificationReport& report,
+                       const std::vector<std::string>& names, const PlotOptions& options) {
+  mocap::WritePng(path, RenderConfusion(report, names, options));
+}
+
+mocap::Image RenderBarChart(const std::vector<std::string>& categories,
+                            const std::vector<BarSeries>& series, const PlotOptions& options) {
+  options.Validate();
+  const int nk = static_cast<int>(categories.size()), ns = static_cast<int>(series.size());
+  if (nk < 1 || ns < 1) throw mocap::UsageError("bar chart: no categories or no series");
+  if (ns > static_cast<int>(sizeof(kPalette) / sizeof(kPalette[0]))) {
+    throw mocap::UsageError("bar chart: at most 6 series");
+  }
+  for (const auto& one : series) {
+    if (static_cast<int>(one.values.size()) != nk) {
+      throw mocap::UsageError("bar chart: series '" + one.name + "' has " +
+                              std::to_string(one.values.size()) + " values for " +
+                              std::to_string(nk) + " categories");
+    }
+  }
+  const int s = options.text_scale, bar = options.bar, height = options.height, margin = 8;
+  int label = 0;
+  for (const auto& c : categories) label = std::max(label, Canvas::TextWidth(c, s));
+  int legend = 0;
+  for (const auto& one : series) legend += 10 * s + 4 + Canvas::TextWidth(one.name, s) + 12;
+  const int group = ns * bar + bar;
+  const int left = margin + Canvas::TextWidth("1.0", s) + 6;
+  const int top = margin + (options.title.empty() ? 0 : kLine * s) + kLine * s + kLine;
+  const int plot_width = nk * group + bar;
+  const int width = std::max({left + plot_width + margin, margin + legend + margin,
+                              margin + Canvas::TextWidth(options.title, s) + margin});
+  Canvas canvas(width, top + height + 6 + label + margin);
+  int y = margin;
+  if (!options.title.empty()) {
+    canvas.Text(margin, y, options.title, kBlack, s);
+    y += kLine * s;
+  }
+  int x = margin;
+  for (int j = 0; j < ns; ++j) {
+    canvas.Fill(x, y, x + 8 * s, y + 7 * s, kPalette[j]);
+    x += 10 * s + 4;
+    canvas.Text(x, y, series[static_cast<std::size_t>(j)].name, kBlack, s);
+    x += Canvas::TextWidth(series[static_cast<std::size_t>(j)].name, s) + 12;
+  }
+  const int base = top + height;
+  for (int g = 0; g <= 5; ++g) {  // grid every 0.2
+    const int gy = base - static_cast<int>(std::lround(height * g / 5.0));
+    canvas.Fill(left, gy, left + plot_width, gy + 1, g == 0 ? kBlack : kGrid);
+    const std::string tick = g == 5 ? "1.0" : "0." + std::to_string(2 * g);
+    canvas.Text(left - 6 - Canvas::TextWidth(tick, s), gy - 7 * s / 2, tick, kBlack, s);
+  }
+  for (int k = 0; k < nk; ++k) {
+    const int gx = left + bar / 2 + k * group;
+    for (int j = 0; j < ns; ++j) {
+      const double v = series[static_cast<std::size_t>(j)].values[static_cast<std::size_t>(k)];
+      if (std::isnan(v)) continue;
+      const int h = static_cast<int>(std::lround(height * std::min(1.0, std::max(0.0, v))));
+      const int bx = gx + j * bar;
+      canvas.Fill(bx, base - h, bx + bar - 1, base, kPalette[j]);
+      const std::string text = Percent(v);
+      canvas.Text(bx + (bar - 1 - Canvas::TextWidth(text, 1)) / 2, base - h - 9, text, kBlack, 1);
+    }
+    canvas.Text(gx + (ns * bar - kGlyphHeight * s) / 2, base + 6,
+                categories[static_cast<std::size_t>(k)], kBlack, s, /*vertical=*/true);
+  }
+  return canvas.Take();
+}
+
+void WriteBarChartPng(const std::string& path, const std::vector<std::string>& categories,
+                      const std::vector<BarSeries>& series, const PlotOptions& options) {
+  mocap::WritePng(path, RenderBarChart(categories, series, options));
+}
+
+namespace {
+
+// "1e-2", "0.1", "1", "10", "1e3": a decade's label.
+std::string Decade(int d) {
+  if (d == -1) return "0.1";
+  if (d == 0) return "1";
+  if (d == 1) return "10";
+  return "1e" + std::to_string(d);
+}
+
+std::string StepLabel(double x) {
+  char buf[32];
+  if (x >= 10000)
+    std::snprintf(buf, sizeof buf, "%.0fk", x / 1000);
+  else
+    std::snprintf(buf, sizeof buf, "%.0f", x);
+  return buf;
 }
 
 }  // namespace
 
 void WriteLossPng(const std::string& path, const std::vector<Curve>& curves, int width,
                   int height) {
-  mocap::Image im;
-  im.width = width;
-  im.height = height;
-  im.rgb.assign(static_cast<std::size_t>(width) * height * 3, 255);
-  const int left = 50, right = width - 20, top = 20, bottom = height - 40;
+  Canvas im(width, height);
+  const int left = 60, right = width - 20, top = 34, bottom = height - 44;
   double xmax = 1, ymin = 1e300, ymax = -1e300;
   for (const auto& c : curves)
     for (std::size_t i = 0; i < c.y.size(); ++i) {
@@ -51,30 +213,46 @@ void WriteLossPng(const std::string& path, const std::vector<Curve>& curves, int
   ymax = std::max(std::ceil(ymax), ymin + 1);
   auto px = [&](double x) { return left + (right - left) * x / xmax; };
   auto py = [&](double ly) { return bottom - (bottom - top) * (ly - ymin) / (ymax - ymin); };
-  for (double d = ymin; d <= ymax + 1e-9; d += 1)
-    Line(im, left, py(d), right, py(d), 220, 220, 220);
-  Line(im, left, top, left, bottom, 0, 0, 0);
-  Line(im, left, bottom, right, bottom, 0, 0, 0);
+  im.Text(left, 8, "Training losses (log scale) against optimizer steps", kBlack, 2);
+  for (double d = ymin; d <= ymax + 1e-9; d += 1) {
+    const int y = static_cast<int>(std::lround(py(d)));
+    im.Line(left, y, right, y, kGrid, 1);
+    const std::string label = Decade(static_cast<int>(d));
+    im.Text(left - 6 - Canvas::TextWidth(label, 1), y - 3, label, kBlack, 1);
+  }
+  for (int k = 0; k <= 4; ++k) {
+    const double x = xmax * k / 4;
+    const std::string label = StepLabel(x);
+    im.Line(px(x), bottom, px(x), bottom + 4, kBlack, 1);
+    im.Text(static_cast<int>(px(x)) - Canvas::TextWidth(label, 1) / 2, bottom + 8, label, kBlack,
+            1);
+  }
+  im.Text((left + right) / 2 - Canvas::TextWidth("step", 1) / 2, bottom + 22, "step", kBlack, 1);
+  im.Text(8, (top + bottom) / 2 - 20, "loss", kBlack, 1, true);
+  im.Line(left, top, left, bottom, kBlack);
+  im.Line(left, bottom, right, bottom, kBlack);
   for (std::size_t k = 0; k < curves.size(); ++k) {
     const auto& c = curves[k];
+    const Rgb colour{c.r, c.g, c.b};
     bool have = false;
     double lx = 0, ly = 0;
     for (std::size_t i = 0; i < c.y.size(); ++i) {
       if (!(c.y[i] > 0) || !std::isfinite(c.y[i])) continue;
       const double x = px(c.x[i]), y = py(std::log10(c.y[i]));
-      if (have) Line(im, lx, ly, x, y, c.r, c.g, c.b);
+      if (have) im.Line(lx, ly, x, y, colour);
       if (c.y.size() < 200) {
-        for (int dx = -2; dx <= 2; ++dx)
-          for (int dy = -2; dy <= 2; ++dy)
-            Put(im, static_cast<int>(x) + dx, static_cast<int>(y) + dy, c.r, c.g, c.b);
+        const int cx = static_cast<int>(x), cy = static_cast<int>(y);
+        im.Fill(cx - 2, cy - 2, cx + 3, cy + 3, colour);
       }
       lx = x, ly = y, have = true;
     }
-    for (int dx = 0; dx < 12; ++dx)
-      for (int dy = 0; dy < 12; ++dy)
-        Put(im, right - 20 + dx, top + 5 + static_cast<int>(k) * 18 + dy, c.r, c.g, c.b);
+    // The key, top right: a square in the curve's colour and its name.
+    const int ky = top + 5 + static_cast<int>(k) * 16;
+    const int kw = Canvas::TextWidth(c.name, 1);
+    im.Fill(right - kw - 26, ky, right - kw - 14, ky + 12, colour);
+    im.Text(right - kw - 8, ky + 2, c.name, kBlack, 1);
   }
-  mocap::WritePng(path, im);
+  mocap::WritePng(path, im.Take());
 }
 
 }  // namespace style

@@ -184,6 +184,7 @@ class CsvLog {
     c[0] = curves_.count("train_total") ? curves_.at("train_total") : Curve{};
     c[1] = curves_.count("train_rec") ? curves_.at("train_rec") : Curve{};
     c[2] = curves_.count("val_rec") ? curves_.at("val_rec") : Curve{};
+    c[0].name = "train total", c[1].name = "train rec", c[2].name = "val rec";
     c[0].r = 40, c[0].g = 90, c[0].b = 200;
     c[1].r = 240, c[1].g = 140, c[1].b = 20;
     c[2].r = 200, c[2].g = 30, c[2].b = 30;
