@@ -1,6 +1,5 @@
 # Every dependency comes from a Debian 12 package (scripts/deps.sh installs them).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(glm REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)

@@ -3,7 +3,7 @@
 # Usage: scripts/deps.sh
 set -euo pipefail
 pkgs=(build-essential cmake ninja-build pkg-config zstd python3 python3-numpy
-      libeigen3-dev libglm-dev libtinygltf-dev libcli11-dev libgtest-dev nlohmann-json3-dev
+      libeigen3-dev libtinygltf-dev libcli11-dev libgtest-dev nlohmann-json3-dev
       libfast-float-dev libstb-dev libtorch-dev
       # gloo headers: torch's c10d ProcessGroupGloo.hpp includes them (mocap train --distributed)
       libgloo-dev

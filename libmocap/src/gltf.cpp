@@ -11,9 +11,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <glm/glm.hpp>
-#include <glm/gtc/quaternion.hpp>
-#include <glm/gtc/type_ptr.hpp>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -128,13 +125,11 @@ std::vector<double> Vec(const Quaterniond& q) { return {q.x(), q.y(), q.z(), q.w
 // Column-major inverse of the rest world transform (rotation C, position p), built from the
 // transposed rotation so the last row is exactly (0, 0, 0, 1).
 void InverseBind(const Quaterniond& c, const Vector3d& p, float* out16) {
-  const glm::dmat3 r = glm::mat3_cast(glm::dquat(c.w(), c.x(), c.y(), c.z()));
-  const glm::dmat3 rt = glm::transpose(r);
-  const glm::dvec3 t = -(rt * glm::dvec3(p.x(), p.y(), p.z()));
-  glm::dmat4 m(rt);
-  m[3] = glm::dvec4(t, 1.0);  // glm indexes columns: m[3] is the translation column
-  const double* src = glm::value_ptr(m);
-  for (int i = 0; i < 16; ++i) out16[i] = static_cast<float>(src[i]);
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();  // column-major, as glTF stores it
+  const Eigen::Matrix3d rt = c.normalized().toRotationMatrix().transpose();
+  m.topLeftCorner<3, 3>() = rt;
+  m.topRightCorner<3, 1>() = -(rt * p);
+  for (int i = 0; i < 16; ++i) out16[i] = static_cast<float>(m.data()[i]);
 }
 
 void AddAnimation(const Skeleton& skeleton, const GltfClip& clip, std::size_t clip_index,
