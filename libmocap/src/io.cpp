@@ -91,12 +91,6 @@ bool AllDigits(const char* s, std::size_t n) {
   return true;
 }
 
-// Unregisters a slot when it goes out of scope.
-struct SlotGuard {
-  int slot;
-  ~SlotGuard() { UnregisterTemporary(slot); }
-};
-
 }  // namespace
 
 std::string TemporaryPath(const std::string& path) {
@@ -194,38 +188,92 @@ void WriteFileAtomic(const std::string& path, std::string_view bytes) {
     if (!std::cout) throw IoError("-: cannot write standard output");
     return;
   }
+  AtomicFile f(path);
+  f.Write(bytes.data(), bytes.size());
+  f.Commit();
+}
+
+AtomicFile::AtomicFile(const std::string& path) : path_(path) {
+  if (path == "-") throw UsageError("-: an atomic file needs a path, not standard output");
   RemoveStaleTemporaries(path);
-  const std::string tmp = TemporaryPath(path);
+  tmp_ = TemporaryPath(path);
   // Registered before it exists, so that no moment leaves it unwatched.
-  const SlotGuard guard{RegisterTemporary(tmp)};
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-  if (fd < 0) throw IoError(path + ": cannot create: " + std::strerror(errno));
+  slot_ = RegisterTemporary(tmp_);
+  fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd_ < 0) {
+    const int e = errno;
+    UnregisterTemporary(slot_);
+    throw IoError(path + ": cannot create: " + std::strerror(e));
+  }
+}
+
+AtomicFile::~AtomicFile() { Abandon(); }
+
+void AtomicFile::Abandon() noexcept {
+  if (fd_ >= 0) {
+    ::close(fd_);
+    ::unlink(tmp_.c_str());
+    fd_ = -1;
+  }
+  UnregisterTemporary(slot_);
+  slot_ = -1;
+}
+
+void AtomicFile::Raw(const char* p, std::size_t bytes) {
   std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+  while (done < bytes) {
+    const ssize_t n = ::write(fd_, p + done, bytes - done);
     if (n < 0) {
       if (errno == EINTR) continue;
       const int e = errno;
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw IoError(path + ": write failed: " + std::strerror(e));
+      Abandon();
+      throw IoError(path_ + ": write failed: " + std::strerror(e));
     }
     done += static_cast<std::size_t>(n);
   }
+}
+
+void AtomicFile::Flush() {
+  Raw(buffer_.data(), buffer_.size());
+  buffer_.clear();
+}
+
+void AtomicFile::Write(const void* data, std::size_t bytes) {
+  if (fd_ < 0) throw Error(path_ + ": written after it was committed or abandoned");
+  constexpr std::size_t kBuffer = 1 << 20;
+  const char* p = static_cast<const char*>(data);
+  if (buffer_.size() + bytes > kBuffer) Flush();
+  if (bytes >= kBuffer)
+    Raw(p, bytes);  // a large piece goes straight through
+  else
+    buffer_.append(p, bytes);
+}
+
+void AtomicFile::Commit() {
+  if (fd_ < 0) throw Error(path_ + ": committed twice, or after a failed write");
+  Flush();
   TestPauseAfterTemporary();
-  if (::fsync(fd) != 0 && errno != EINVAL) {
+  if (::fsync(fd_) != 0 && errno != EINVAL) {
     // fsync can fail on odd file systems; the close/rename still decide success.
   }
+  const int fd = fd_;
+  fd_ = -1;
   if (::close(fd) != 0) {
     const int e = errno;
-    ::unlink(tmp.c_str());
-    throw IoError(path + ": close failed: " + std::strerror(e));
+    ::unlink(tmp_.c_str());
+    UnregisterTemporary(slot_);
+    slot_ = -1;
+    throw IoError(path_ + ": close failed: " + std::strerror(e));
   }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+  if (::rename(tmp_.c_str(), path_.c_str()) != 0) {
     const int e = errno;
-    ::unlink(tmp.c_str());
-    throw IoError(path + ": cannot rename into place: " + std::strerror(e));
+    ::unlink(tmp_.c_str());
+    UnregisterTemporary(slot_);
+    slot_ = -1;
+    throw IoError(path_ + ": cannot rename into place: " + std::strerror(e));
   }
+  UnregisterTemporary(slot_);
+  slot_ = -1;
 }
 
 }  // namespace mocap

@@ -164,31 +164,18 @@ std::string NpyHeaderBytes(NpyType type, const std::vector<std::int64_t>& shape)
 
 NpyStreamWriter::NpyStreamWriter(const std::string& path, NpyType type,
                                  const std::vector<std::int64_t>& shape)
-    : path_(path) {
+    : path_(path), file_(std::make_unique<AtomicFile>(path)) {
   const std::string header = NpyHeaderBytes(type, shape);
   expected_ = static_cast<std::size_t>(Product(shape)) * ItemSize(type);
-  std::random_device rd;
-  tmp_ = path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(rd());
-  FILE* f = std::fopen(tmp_.c_str(), "wbx");
-  if (!f) throw IoError(path + ": cannot create: " + std::strerror(errno));
-  file_ = f;
-  std::setvbuf(f, nullptr, _IOFBF, 1 << 20);
-  if (std::fwrite(header.data(), 1, header.size(), f) != header.size())
-    throw IoError(path + ": write failed: " + std::strerror(errno));
+  file_->Write(header.data(), header.size());
 }
 
-NpyStreamWriter::~NpyStreamWriter() {
-  if (file_) {
-    std::fclose(static_cast<FILE*>(file_));
-    std::remove(tmp_.c_str());
-  }
-}
+NpyStreamWriter::~NpyStreamWriter() = default;
 
 void NpyStreamWriter::Write(const void* data, std::size_t bytes) {
   if (!file_) throw Error(path_ + ": npy writer already committed");
   if (written_ + bytes > expected_) throw Error(path_ + ": more npy data than its shape holds");
-  if (bytes && std::fwrite(data, 1, bytes, static_cast<FILE*>(file_)) != bytes)
-    throw IoError(path_ + ": write failed: " + std::strerror(errno));
+  file_->Write(data, bytes);
   written_ += bytes;
 }
 
@@ -197,18 +184,8 @@ void NpyStreamWriter::Commit() {
   if (written_ != expected_)
     throw Error(path_ + ": npy data is " + std::to_string(written_) + " bytes, shape needs " +
                 std::to_string(expected_));
-  FILE* f = static_cast<FILE*>(file_);
-  const bool ok = std::fflush(f) == 0;
-  file_ = nullptr;
-  if (std::fclose(f) != 0 || !ok) {
-    std::remove(tmp_.c_str());
-    throw IoError(path_ + ": write failed: " + std::strerror(errno));
-  }
-  if (std::rename(tmp_.c_str(), path_.c_str()) != 0) {
-    const int e = errno;
-    std::remove(tmp_.c_str());
-    throw IoError(path_ + ": cannot rename into place: " + std::strerror(e));
-  }
+  file_->Commit();
+  file_.reset();
 }
 
 void WriteNpy(const std::string& path, NpyType type, const std::vector<std::int64_t>& shape,

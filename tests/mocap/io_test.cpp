@@ -1,5 +1,6 @@
 // Atomic writes and their temporaries: cleaned on signals, stale ones of dead processes removed.
 #include "mocap/io.h"
+#include "mocap/npy.h"
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -57,7 +58,7 @@ pid_t DeadPid() {
 
 // A child that writes `out` with the test pause, killed by `sig` while its temporary exists:
 // it ends by that signal, leaves no temporary, and the old contents of `out` stay.
-void KillMidWrite(int sig) {
+void KillMidWrite(int sig, bool npy = false) {
   const std::string dir = mocap_test::TempDir("io-kill");
   const std::string out = dir + "/out.glb";
   std::ofstream(out) << "old";
@@ -66,7 +67,12 @@ void KillMidWrite(int sig) {
   if (child == 0) {
     ::setenv("MOCAP_TEST_WRITE_PAUSE_MS", "20000", 1);
     try {
-      mocap::WriteFileAtomic(out, std::string(100000, 'x'));
+      if (npy) {
+        const std::vector<float> v(25000, 1.0f);
+        mocap::WriteNpy(out, mocap::NpyType::Float32, {25000}, v.data());
+      } else {
+        mocap::WriteFileAtomic(out, std::string(100000, 'x'));
+      }
     } catch (...) {
       ::_exit(3);
     }
@@ -88,6 +94,40 @@ void KillMidWrite(int sig) {
 TEST(AtomicWrite, SigtermMidWriteLeavesNoTemporary) { KillMidWrite(SIGTERM); }
 TEST(AtomicWrite, SigintMidWriteLeavesNoTemporary) { KillMidWrite(SIGINT); }
 TEST(AtomicWrite, SighupMidWriteLeavesNoTemporary) { KillMidWrite(SIGHUP); }
+// The .npy writer goes through the same AtomicFile, so its temporaries are watched too.
+TEST(AtomicWrite, SigtermMidNpyWriteLeavesNoTemporary) { KillMidWrite(SIGTERM, true); }
+
+// Written in pieces (small ones buffered, a large one straight through), the file is their
+// concatenation; abandoned (no Commit), the old file stays and no temporary is left.
+TEST(AtomicWrite, PiecesCommittedOrAbandoned) {
+  const std::string dir = mocap_test::TempDir("io-pieces");
+  const std::string out = dir + "/out.bin";
+  std::ofstream(out) << "old";
+  std::string want;
+  {
+    mocap::AtomicFile f(out);
+    for (int i = 0; i < 1000; ++i) {
+      const std::string piece(static_cast<std::size_t>(i % 7 + 1), static_cast<char>('a' + i % 26));
+      f.Write(piece.data(), piece.size());
+      want += piece;
+    }
+    const std::string big(3 << 20, 'z');
+    f.Write(big.data(), big.size());
+    want += big;
+    f.Write("end", 3);
+    want += "end";
+    EXPECT_EQ(ReadAll(out), "old") << "nothing in place before Commit";
+    f.Commit();
+    EXPECT_THROW(f.Write("x", 1), mocap::Error);
+  }
+  EXPECT_TRUE(ReadAll(out) == want);
+  {
+    mocap::AtomicFile f(out);
+    f.Write("new", 3);
+  }
+  EXPECT_TRUE(ReadAll(out) == want) << "abandoned: the file as it was";
+  EXPECT_EQ(Names(dir), (std::set<std::string>{"out.bin"}));
+}
 
 std::atomic<int> g_interrupts{0};
 extern "C" void CountInterrupt(int) { ++g_interrupts; }

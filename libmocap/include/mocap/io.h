@@ -1,6 +1,7 @@
 // File helpers shared by every writer: whole-file reads, atomic writes, and their temporaries.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <string_view>
 
@@ -14,6 +15,31 @@ std::string ReadFileToString(const std::string& path);
 // rename, and SIGINT, SIGTERM or SIGHUP while it exists (RegisterTemporary). Before writing,
 // stale temporaries of PATH left by dead processes are removed (RemoveStaleTemporaries).
 void WriteFileAtomic(const std::string& path, std::string_view bytes);
+
+// The one atomic writer, for output written in pieces (WriteFileAtomic and the .npy writer use
+// it): the constructor removes stale temporaries of PATH and creates a registered temporary
+// beside it; Write appends (buffered, 1 MiB); Commit flushes, syncs, closes and renames it over
+// PATH. Destroyed without Commit (an error, an exception), it removes the temporary, and PATH is
+// as it was. Not for "-". Throws IoError naming PATH.
+class AtomicFile {
+ public:
+  explicit AtomicFile(const std::string& path);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+  void Write(const void* data, std::size_t bytes);
+  void Commit();
+  const std::string& path() const { return path_; }
+
+ private:
+  void Raw(const char* data, std::size_t bytes);
+  void Flush();
+  void Abandon() noexcept;
+  std::string path_, tmp_;
+  int fd_ = -1;
+  int slot_ = -1;
+  std::string buffer_;
+};
 
 // --- Temporaries of atomic writers ----------------------------------------------------------
 

@@ -6,10 +6,13 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace mocap {
+
+class AtomicFile;  // mocap/io.h
 
 enum class NpyType { Float32, Float64, Int32, Int64 };
 
@@ -45,8 +48,8 @@ class NpyStreamWriter {
   void Commit();
 
  private:
-  std::string path_, tmp_;
-  void* file_ = nullptr;  // FILE*
+  std::string path_;
+  std::unique_ptr<AtomicFile> file_;  // null once committed
   std::size_t expected_ = 0, written_ = 0;
 };
 // Header only: dtype, shape and the byte offset of the data (for memory mapping).
