@@ -53,6 +53,9 @@ struct LabelOptions {
   // "style": j}, names from cfg/content_label.txt and cfg/style_label.txt one or two folders
   // up, else "content<i>") when the name gives no labels. Default: true.
   bool json_labels = true;
+  // Throws UsageError when `pattern` is not a valid pattern (an unknown or unclosed field, two
+  // fields with nothing between them).
+  void Validate() const;
 };
 
 // Built-in rules, in order:
