@@ -10,8 +10,7 @@ endforeach()
 # libstyle's metrics are plain Eigen: their benchmark builds with or without torch.
 if(TARGET bench_metrics)
   target_sources(bench_metrics PRIVATE ${CMAKE_SOURCE_DIR}/libstyle/src/metrics.cpp
-                                       ${CMAKE_SOURCE_DIR}/libstyle/src/plot.cpp
-                                       ${CMAKE_SOURCE_DIR}/libstyle/src/canvas.cpp)
+                                       ${CMAKE_SOURCE_DIR}/libstyle/src/plot.cpp)
   target_include_directories(bench_metrics PRIVATE ${CMAKE_SOURCE_DIR}/libstyle/include)
   target_include_directories(bench_metrics SYSTEM PRIVATE ${STB_INCLUDE_DIR})
 endif()

@@ -5,21 +5,18 @@
 #include <cmath>
 #include <string>
 
+#include "detail/text.h"
+#include "mocap/canvas.h"
 #include "mocap/error.h"
 #include "mocap/fk.h"
 #include "mocap/io.h"
 
 #define STB_IMAGE_WRITE_IMPLEMENTATION
-#include <stb/stb_easy_font.h>
 #include <stb/stb_image_write.h>
 
 namespace mocap {
 
 namespace {
-
-struct Rgb {
-  double r, g, b;
-};
 
 const Rgb kBackground{250, 250, 247};
 const Rgb kLeft{40, 90, 200};
@@ -29,102 +26,9 @@ const Rgb kContact{20, 170, 60};
 const Rgb kFloor{150, 150, 150};
 const Rgb kText{30, 30, 30};
 
-// A canvas with coverage-blended drawing primitives.
-class Canvas {
- public:
-  Canvas(int w, int h) {
-    img_.width = w;
-    img_.height = h;
-    img_.rgb.resize(static_cast<std::size_t>(w) * h * 3);
-    for (std::size_t i = 0; i < img_.rgb.size(); i += 3) {
-      img_.rgb[i] = static_cast<std::uint8_t>(kBackground.r);
-      img_.rgb[i + 1] = static_cast<std::uint8_t>(kBackground.g);
-      img_.rgb[i + 2] = static_cast<std::uint8_t>(kBackground.b);
-    }
-  }
-
-  void Blend(int x, int y, const Rgb& c, double a) {
-    if (x < clip_x0_ || y < clip_y0_ || x >= clip_x1_ || y >= clip_y1_ || a <= 0) return;
-    if (a > 1) a = 1;
-    std::uint8_t* p = &img_.rgb[(static_cast<std::size_t>(y) * img_.width + x) * 3];
-    p[0] = static_cast<std::uint8_t>(std::lround(p[0] + (c.r - p[0]) * a));
-    p[1] = static_cast<std::uint8_t>(std::lround(p[1] + (c.g - p[1]) * a));
-    p[2] = static_cast<std::uint8_t>(std::lround(p[2] + (c.b - p[2]) * a));
-  }
-
-  // A capsule of radius r from (x0, y0) to (x1, y1), anti-aliased by one pixel of coverage.
-  void Line(double x0, double y0, double x1, double y1, double r, const Rgb& c) {
-    const int bx0 = static_cast<int>(std::floor(std::min(x0, x1) - r - 1));
-    const int bx1 = static_cast<int>(std::ceil(std::max(x0, x1) + r + 1));
-    const int by0 = static_cast<int>(std::floor(std::min(y0, y1) - r - 1));
-    const int by1 = static_cast<int>(std::ceil(std::max(y0, y1) + r + 1));
-    const double dx = x1 - x0, dy = y1 - y0;
-    const double len2 = dx * dx + dy * dy;
-    for (int y = std::max(by0, clip_y0_); y <= std::min(by1, clip_y1_ - 1); ++y) {
-      for (int x = std::max(bx0, clip_x0_); x <= std::min(bx1, clip_x1_ - 1); ++x) {
-        const double px = x + 0.5 - x0, py = y + 0.5 - y0;
-        double t = len2 > 0 ? (px * dx + py * dy) / len2 : 0.0;
-        t = std::clamp(t, 0.0, 1.0);
-        const double ex = px - t * dx, ey = py - t * dy;
-        const double d = std::sqrt(ex * ex + ey * ey);
-        Blend(x, y, c, r + 0.5 - d);
-      }
-    }
-  }
-
-  void Disk(double x, double y, double r, const Rgb& c) { Line(x, y, x, y, r, c); }
-
-  void Rect(int x0, int y0, int x1, int y1, const Rgb& c, double a = 1.0) {
-    for (int y = std::max(y0, clip_y0_); y < std::min(y1, clip_y1_); ++y)
-      for (int x = std::max(x0, clip_x0_); x < std::min(x1, clip_x1_); ++x) Blend(x, y, c, a);
-  }
-
-  // Text with stb_easy_font (its glyphs are quads on a 1-pixel grid), scaled.
-  void Text(double x, double y, const std::string& text, double scale, const Rgb& c) {
-    if (text.empty()) return;
-    std::string s = text;
-    std::vector<char> buffer(s.size() * 300 + 1000);
-    const int quads =
-        stb_easy_font_print(0, 0, &s[0], nullptr, buffer.data(), static_cast<int>(buffer.size()));
-    const float* v = reinterpret_cast<const float*>(buffer.data());
-    for (int q = 0; q < quads; ++q) {
-      // Four vertices of 16 bytes (x, y, z, colour); corners 0 and 2 span the quad.
-      const float* a = v + q * 16;
-      const float* b = a + 8;
-      Rect(static_cast<int>(std::lround(x + a[0] * scale)),
-           static_cast<int>(std::lround(y + a[1] * scale)),
-           static_cast<int>(std::lround(x + b[0] * scale)),
-           static_cast<int>(std::lround(y + b[1] * scale)), c);
-    }
-  }
-
-  static double TextWidth(const std::string& text) {
-    std::string s = text;
-    return stb_easy_font_width(&s[0]);
-  }
-
-  void SetClip(int x0, int y0, int x1, int y1) {
-    clip_x0_ = std::max(0, x0);
-    clip_y0_ = std::max(0, y0);
-    clip_x1_ = std::min(img_.width, x1);
-    clip_y1_ = std::min(img_.height, y1);
-  }
-  void ResetClip() { SetClip(0, 0, img_.width, img_.height); }
-
-  Image Take() { return std::move(img_); }
-
- private:
-  Image img_;
-  int clip_x0_ = 0, clip_y0_ = 0, clip_x1_ = 1 << 30, clip_y1_ = 1 << 30;
-};
-
 enum class Side { Left, Right, Centre };
 
-std::string Lower(const std::string& s) {
-  std::string out = s;
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
+using detail::Lower;
 
 // Side of a joint from its name: "LeftArm", "Arm_L", "l_arm", "mixamorig:LeftArm", "lHand".
 Side SideOf(const std::string& name) {
@@ -335,7 +239,7 @@ Image RenderFilmstrip(const std::vector<RenderRow>& rows, const RenderOptions& o
   const int lw = static_cast<int>(std::ceil(label_w));
   const int caption = static_cast<int>(std::ceil(12 * text_scale));
   const int row_h = views * ph + caption;
-  Canvas cv(lw + columns * pw, static_cast<int>(rows.size()) * row_h);
+  Canvas cv(lw + columns * pw, static_cast<int>(rows.size()) * row_h, kBackground);
   for (std::size_t ri = 0; ri < rows.size(); ++ri) {
     const Skeleton& sk = *rows[ri].skeleton;
     const Motion& m = *rows[ri].motion;

@@ -7,21 +7,30 @@
 #include <cmath>
 #include <cstdio>
 
-#include "canvas.h"
+#include "mocap/canvas.h"
 #include "mocap/error.h"
 #include "mocap/render.h"
 #include "style/metrics.h"
 
 namespace style {
 
-using plot::Canvas;
-using plot::kBlack;
-using plot::kGlyphHeight;
-using plot::kGrid;
-using plot::kLine;
-using plot::kPalette;
-using plot::kWhite;
-using plot::Rgb;
+using mocap::Canvas;
+using mocap::Rgb;
+
+namespace {
+
+const Rgb kBlack{0, 0, 0};
+const Rgb kWhite{255, 255, 255};
+const Rgb kGrid{210, 210, 210};
+const Rgb kPalette[] = {{31, 119, 180}, {255, 127, 14},  {44, 160, 44},
+                        {214, 39, 40},  {148, 103, 189}, {140, 86, 75}};
+
+// Text widths in whole pixels, as the layouts below add them up.
+int TextWidth(const std::string& text, int scale) {
+  return static_cast<int>(Canvas::TextWidth(text, scale));
+}
+
+}  // namespace
 
 namespace {
 
@@ -58,18 +67,18 @@ mocap::Image RenderConfusion(const ClassificationReport& report,
   }
   const int s = options.text_scale, cell = options.cell, margin = 8;
   int label = 0;
-  for (const auto& n : names) label = std::max(label, Canvas::TextWidth(n, s));
+  for (const auto& n : names) label = std::max(label, TextWidth(n, s));
   const std::string caption = "rows: true class, columns: predicted (% of row)";
   const int small = std::max(1, s - 1);
-  const int top = margin + (options.title.empty() ? 0 : kLine * s) + kLine * small;
+  const int top = margin + (options.title.empty() ? 0 : Canvas::kLineAdvance * s) +
+                  Canvas::kLineAdvance * small;
   const int left = margin + label + 6;
   const int grid = classes * cell;
-  const int width =
-      std::max(left + grid + margin, margin + Canvas::TextWidth(caption, small) + margin);
-  Canvas canvas(std::max(width, margin + Canvas::TextWidth(options.title, s) + margin),
+  const int width = std::max(left + grid + margin, margin + TextWidth(caption, small) + margin);
+  Canvas canvas(std::max(width, margin + TextWidth(options.title, s) + margin),
                 top + grid + 6 + label + margin);
-  if (!options.title.empty()) canvas.Text(margin, margin, options.title, kBlack, s);
-  canvas.Text(margin, top - kLine * small, caption, kBlack, small);
+  if (!options.title.empty()) canvas.Text(margin, margin, options.title, s, kBlack);
+  canvas.Text(margin, top - Canvas::kLineAdvance * small, caption, small, kBlack);
   for (int t = 0; t < classes; ++t) {
     const Eigen::Index support = report.confusion.row(t).sum();
     for (int p = 0; p < classes; ++p) {
@@ -79,25 +88,24 @@ mocap::Image RenderConfusion(const ClassificationReport& report,
       if (support > 0) {
         const double f = static_cast<double>(report.confusion(t, p)) / static_cast<double>(support);
         const auto c = ConfusionColor(f);
-        color = {c[0], c[1], c[2]};
+        color = {static_cast<double>(c[0]), static_cast<double>(c[1]), static_cast<double>(c[2])};
         if (f > 0.5) ink = kWhite;
         text = Percent(f);
       }
-      canvas.Fill(x, y, x + cell, y + cell, color);
+      canvas.Rect(x, y, x + cell, y + cell, color);
       int ts = s;
-      while (ts > 1 && Canvas::TextWidth(text, ts) > cell - 4) --ts;
-      canvas.Text(x + (cell - Canvas::TextWidth(text, ts)) / 2, y + (cell - 7 * ts) / 2, text, ink,
-                  ts);
+      while (ts > 1 && TextWidth(text, ts) > cell - 4) --ts;
+      canvas.Text(x + (cell - TextWidth(text, ts)) / 2, y + (cell - 7 * ts) / 2, text, ts, ink);
     }
-    const int w = Canvas::TextWidth(names[static_cast<std::size_t>(t)], s);
+    const int w = TextWidth(names[static_cast<std::size_t>(t)], s);
     canvas.Text(left - 6 - w, top + t * cell + (cell - 7 * s) / 2,
-                names[static_cast<std::size_t>(t)], kBlack, s);
-    canvas.Text(left + t * cell + (cell - kGlyphHeight * s) / 2, top + grid + 6,
-                names[static_cast<std::size_t>(t)], kBlack, s, /*vertical=*/true);
+                names[static_cast<std::size_t>(t)], s, kBlack);
+    canvas.Text(left + t * cell + (cell - Canvas::kTextHeight * s) / 2, top + grid + 6,
+                names[static_cast<std::size_t>(t)], s, kBlack, /*vertical=*/true);
   }
   for (int k = 0; k <= classes; ++k) {  // cell borders
-    canvas.Fill(left + k * cell, top, left + k * cell + 1, top + grid, kGrid);
-    canvas.Fill(left, top + k * cell, left + grid + 1, top + k * cell + 1, kGrid);
+    canvas.Rect(left + k * cell, top, left + k * cell + 1, top + grid, kGrid);
+    canvas.Rect(left, top + k * cell, left + grid + 1, top + k * cell + 1, kGrid);
   }
   return canvas.Take();
 }
@@ -124,34 +132,35 @@ mocap::Image RenderBarChart(const std::vector<std::string>& categories,
   }
   const int s = options.text_scale, bar = options.bar, height = options.height, margin = 8;
   int label = 0;
-  for (const auto& c : categories) label = std::max(label, Canvas::TextWidth(c, s));
+  for (const auto& c : categories) label = std::max(label, TextWidth(c, s));
   int legend = 0;
-  for (const auto& one : series) legend += 10 * s + 4 + Canvas::TextWidth(one.name, s) + 12;
+  for (const auto& one : series) legend += 10 * s + 4 + TextWidth(one.name, s) + 12;
   const int group = ns * bar + bar;
-  const int left = margin + Canvas::TextWidth("1.0", s) + 6;
-  const int top = margin + (options.title.empty() ? 0 : kLine * s) + kLine * s + kLine;
+  const int left = margin + TextWidth("1.0", s) + 6;
+  const int top = margin + (options.title.empty() ? 0 : Canvas::kLineAdvance * s) +
+                  Canvas::kLineAdvance * s + Canvas::kLineAdvance;
   const int plot_width = nk * group + bar;
   const int width = std::max({left + plot_width + margin, margin + legend + margin,
-                              margin + Canvas::TextWidth(options.title, s) + margin});
+                              margin + TextWidth(options.title, s) + margin});
   Canvas canvas(width, top + height + 6 + label + margin);
   int y = margin;
   if (!options.title.empty()) {
-    canvas.Text(margin, y, options.title, kBlack, s);
-    y += kLine * s;
+    canvas.Text(margin, y, options.title, s, kBlack);
+    y += Canvas::kLineAdvance * s;
   }
   int x = margin;
   for (int j = 0; j < ns; ++j) {
-    canvas.Fill(x, y, x + 8 * s, y + 7 * s, kPalette[j]);
+    canvas.Rect(x, y, x + 8 * s, y + 7 * s, kPalette[j]);
     x += 10 * s + 4;
-    canvas.Text(x, y, series[static_cast<std::size_t>(j)].name, kBlack, s);
-    x += Canvas::TextWidth(series[static_cast<std::size_t>(j)].name, s) + 12;
+    canvas.Text(x, y, series[static_cast<std::size_t>(j)].name, s, kBlack);
+    x += TextWidth(series[static_cast<std::size_t>(j)].name, s) + 12;
   }
   const int base = top + height;
   for (int g = 0; g <= 5; ++g) {  // grid every 0.2
     const int gy = base - static_cast<int>(std::lround(height * g / 5.0));
-    canvas.Fill(left, gy, left + plot_width, gy + 1, g == 0 ? kBlack : kGrid);
+    canvas.Rect(left, gy, left + plot_width, gy + 1, g == 0 ? kBlack : kGrid);
     const std::string tick = g == 5 ? "1.0" : "0." + std::to_string(2 * g);
-    canvas.Text(left - 6 - Canvas::TextWidth(tick, s), gy - 7 * s / 2, tick, kBlack, s);
+    canvas.Text(left - 6 - TextWidth(tick, s), gy - 7 * s / 2, tick, s, kBlack);
   }
   for (int k = 0; k < nk; ++k) {
     const int gx = left + bar / 2 + k * group;
@@ -160,12 +169,12 @@ mocap::Image RenderBarChart(const std::vector<std::string>& categories,
       if (std::isnan(v)) continue;
       const int h = static_cast<int>(std::lround(height * std::min(1.0, std::max(0.0, v))));
       const int bx = gx + j * bar;
-      canvas.Fill(bx, base - h, bx + bar - 1, base, kPalette[j]);
+      canvas.Rect(bx, base - h, bx + bar - 1, base, kPalette[j]);
       const std::string text = Percent(v);
-      canvas.Text(bx + (bar - 1 - Canvas::TextWidth(text, 1)) / 2, base - h - 9, text, kBlack, 1);
+      canvas.Text(bx + (bar - 1 - TextWidth(text, 1)) / 2, base - h - 9, text, 1, kBlack);
     }
-    canvas.Text(gx + (ns * bar - kGlyphHeight * s) / 2, base + 6,
-                categories[static_cast<std::size_t>(k)], kBlack, s, /*vertical=*/true);
+    canvas.Text(gx + (ns * bar - Canvas::kTextHeight * s) / 2, base + 6,
+                categories[static_cast<std::size_t>(k)], s, kBlack, /*vertical=*/true);
   }
   return canvas.Take();
 }
@@ -213,44 +222,43 @@ void WriteLossPng(const std::string& path, const std::vector<Curve>& curves, int
   ymax = std::max(std::ceil(ymax), ymin + 1);
   auto px = [&](double x) { return left + (right - left) * x / xmax; };
   auto py = [&](double ly) { return bottom - (bottom - top) * (ly - ymin) / (ymax - ymin); };
-  im.Text(left, 8, "Training losses (log scale) against optimizer steps", kBlack, 2);
+  im.Text(left, 8, "Training losses (log scale) against optimizer steps", 2, kBlack);
   for (double d = ymin; d <= ymax + 1e-9; d += 1) {
     const int y = static_cast<int>(std::lround(py(d)));
-    im.Line(left, y, right, y, kGrid, 1);
+    im.Line(left, y, right, y, 0.5, kGrid);
     const std::string label = Decade(static_cast<int>(d));
-    im.Text(left - 6 - Canvas::TextWidth(label, 1), y - 3, label, kBlack, 1);
+    im.Text(left - 6 - TextWidth(label, 1), y - 3, label, 1, kBlack);
   }
   for (int k = 0; k <= 4; ++k) {
     const double x = xmax * k / 4;
     const std::string label = StepLabel(x);
-    im.Line(px(x), bottom, px(x), bottom + 4, kBlack, 1);
-    im.Text(static_cast<int>(px(x)) - Canvas::TextWidth(label, 1) / 2, bottom + 8, label, kBlack,
-            1);
+    im.Line(px(x), bottom, px(x), bottom + 4, 0.5, kBlack);
+    im.Text(static_cast<int>(px(x)) - TextWidth(label, 1) / 2, bottom + 8, label, 1, kBlack);
   }
-  im.Text((left + right) / 2 - Canvas::TextWidth("step", 1) / 2, bottom + 22, "step", kBlack, 1);
-  im.Text(8, (top + bottom) / 2 - 20, "loss", kBlack, 1, true);
-  im.Line(left, top, left, bottom, kBlack);
-  im.Line(left, bottom, right, bottom, kBlack);
+  im.Text((left + right) / 2 - TextWidth("step", 1) / 2, bottom + 22, "step", 1, kBlack);
+  im.Text(8, (top + bottom) / 2 - 20, "loss", 1, kBlack, true);
+  im.Line(left, top, left, bottom, 1.0, kBlack);
+  im.Line(left, bottom, right, bottom, 1.0, kBlack);
   for (std::size_t k = 0; k < curves.size(); ++k) {
     const auto& c = curves[k];
-    const Rgb colour{c.r, c.g, c.b};
+    const Rgb colour{static_cast<double>(c.r), static_cast<double>(c.g), static_cast<double>(c.b)};
     bool have = false;
     double lx = 0, ly = 0;
     for (std::size_t i = 0; i < c.y.size(); ++i) {
       if (!(c.y[i] > 0) || !std::isfinite(c.y[i])) continue;
       const double x = px(c.x[i]), y = py(std::log10(c.y[i]));
-      if (have) im.Line(lx, ly, x, y, colour);
+      if (have) im.Line(lx, ly, x, y, 1.0, colour);
       if (c.y.size() < 200) {
         const int cx = static_cast<int>(x), cy = static_cast<int>(y);
-        im.Fill(cx - 2, cy - 2, cx + 3, cy + 3, colour);
+        im.Rect(cx - 2, cy - 2, cx + 3, cy + 3, colour);
       }
       lx = x, ly = y, have = true;
     }
     // The key, top right: a square in the curve's colour and its name.
     const int ky = top + 5 + static_cast<int>(k) * 16;
-    const int kw = Canvas::TextWidth(c.name, 1);
-    im.Fill(right - kw - 26, ky, right - kw - 14, ky + 12, colour);
-    im.Text(right - kw - 8, ky + 2, c.name, kBlack, 1);
+    const int kw = TextWidth(c.name, 1);
+    im.Rect(right - kw - 26, ky, right - kw - 14, ky + 12, colour);
+    im.Text(right - kw - 8, ky + 2, c.name, 1, kBlack);
   }
   mocap::WritePng(path, im.Take());
 }

@@ -1,10 +1,9 @@
-# libstyle's evaluation metrics (libstyle/src/metrics.cpp, their plots in plot.cpp on canvas.cpp)
+# libstyle's evaluation metrics (libstyle/src/metrics.cpp, their plots in plot.cpp)
 # are pure Eigen + std::thread: they
 # build and test without torch, as their own test program, and go into bench_metrics the same
 # way (bench/CMakeLists.txt). The test lives in tests/style_metrics/ so that the style_tests glob does not take it too.
 set(MOCAP_METRICS_SOURCE ${CMAKE_SOURCE_DIR}/libstyle/src/metrics.cpp
-                         ${CMAKE_SOURCE_DIR}/libstyle/src/plot.cpp
-                         ${CMAKE_SOURCE_DIR}/libstyle/src/canvas.cpp)
+                         ${CMAKE_SOURCE_DIR}/libstyle/src/plot.cpp)
 add_executable(metrics_tests ${CMAKE_CURRENT_SOURCE_DIR}/style_metrics/metrics_test.cpp
                              ${MOCAP_METRICS_SOURCE})
 target_include_directories(metrics_tests PRIVATE ${CMAKE_SOURCE_DIR}/libstyle/include)
