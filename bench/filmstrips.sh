@@ -39,7 +39,7 @@ while read -r cf sf style cname cstyle sname; do
     "${extra[@]}" \
     2>/dev/null || "$MOCAP" transfer "$run" --content "$DATA/$cf" --style "$style" \
     -o "$out/$base.bvh" -q
-  "$MOCAP" render "$DATA/$cf" "$DATA/$sf" "$out/$base.bvh" -o "$out/$base.png" --frames 8 \
+  "$MOCAP" render "$DATA/$cf" "$DATA/$sf" "$out/$base.bvh" -o "$out/$base.png" --figures 8 \
     --label "content: $cname ($cstyle)" --label "style: $style ($sname)" \
     --label "result: $cname made $style" -q
   label() { "$MOCAP" classify "$1" "$2" --json | python3 -c 'import json,sys; print(json.load(sys.stdin)[0]["label"])'; }

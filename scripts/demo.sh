@@ -113,7 +113,7 @@ while read -r content style target; do
   name="${content%.bvh}__to__${target}"
   "$mocap" transfer "$out/runs/adain" --content "$cpath" --style "$spath" -o "$out/out/$name.bvh" --quiet
   "$mocap" convert "$out/out/$name.bvh" "$out/out/$name.glb" --quiet
-  "$mocap" render "$cpath" "$spath" "$out/out/$name.bvh" -o "$out/out/$name.png" --frames 6 \
+  "$mocap" render "$cpath" "$spath" "$out/out/$name.bvh" -o "$out/out/$name.png" --figures 6 \
     --label content --label "style ($target)" --label result --quiet
   verdict=$("$mocap" classify "$out/runs/style-clf" "$out/out/$name.bvh" | sed 's/^[^:]*: //')
   kept=$("$mocap" classify "$out/runs/content-clf" "$out/out/$name.bvh" | sed 's/^[^:]*: //')

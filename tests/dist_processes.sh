@@ -9,7 +9,7 @@ set -euo pipefail
 mocap=$1; work=$2
 rm -rf "$work"; mkdir -p "$work"
 fail() { echo "FAIL: $*"; exit 1; }
-"$mocap" synth -o "$work/clips" --takes 2 --frames 40 --contents walk wave --styles proud sad -q
+"$mocap" synth -o "$work/clips" --takes 2 --length 40 --contents walk wave --styles proud sad -q
 "$mocap" windows "$work/clips" -o "$work/windows" --window 20 --stride 5 -q
 port() { echo $(( 20000 + (RANDOM * 7 + $$) % 40000 )); }
 common=(--model model2 --preset paper --data "$work/windows" --hidden 24 --code 8 --style-dim 2 --batch 10 --seed 3)

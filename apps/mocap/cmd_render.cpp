@@ -64,8 +64,10 @@ const Registrar reg(50, [](CLI::App& app, Common& common) {
   sub->add_option("inputs", o->inputs, "BVH files, one row each")->required();
   sub->add_option("-o,--out", o->out, "output PNG (.png in any case; '-' = standard output)")
       ->required();
-  sub->add_option("--frames", o->render.frames, "figures per row, evenly spaced")
+  sub->add_option("--figures", o->render.frames, "figures per row, evenly spaced over the clip")
       ->capture_default_str();
+  // Its older name, before --frames meant frame numbers everywhere else (hidden).
+  sub->add_option("--frames", o->render.frames, "use --figures")->group("");
   sub->add_option("--height", o->render.panel_height, "pixels of one view panel")
       ->capture_default_str();
   sub->add_option("--label", o->labels, "row labels (default: file names when several)");
@@ -74,7 +76,7 @@ const Registrar reg(50, [](CLI::App& app, Common& common) {
   sub->footer(
       "Examples:\n"
       "  mocap render walk.bvh -o walk.png\n"
-      "  mocap render content.bvh style.bvh result.bvh -o cmp.png --frames 8 "
+      "  mocap render content.bvh style.bvh result.bvh -o cmp.png --figures 8 "
       "--label content --label style --label result\n"
       "Left limbs blue, right red; green dots are foot contacts; the grey line is the floor.");
   return Command{sub, [o, &common] { return RunRender(*o, common); }};

@@ -59,7 +59,9 @@ const Registrar reg(60, [](CLI::App& app, Common& common) {
   sub->add_option("--seed", o->synth.seed, "random seed (same seed, same files)")
       ->capture_default_str();
   sub->add_option("--takes", o->synth.takes, "takes per (content, style)")->capture_default_str();
-  sub->add_option("--frames", o->synth.frames, "frames per clip")->capture_default_str();
+  sub->add_option("--length", o->synth.frames, "frames per clip")->capture_default_str();
+  // Its older name, before --frames meant frame numbers everywhere else (hidden).
+  sub->add_option("--frames", o->synth.frames, "use --length")->group("");
   sub->add_option("--fps", o->synth.fps, "frame rate")->capture_default_str();
   sub->add_option("--contents", o->synth.contents, "subset of walk, run, wave, turn");
   sub->add_option("--styles", o->synth.styles, "subset of proud, sad, tired, angry");

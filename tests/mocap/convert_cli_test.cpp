@@ -187,7 +187,7 @@ TEST(CliKit, OneFrameSyntaxOutputOptionAndReportEverywhere) {
   const std::string m = mocap_test::MocapBinary();
   std::string out;
   ASSERT_EQ(mocap_test::Run(m + " synth -o " + dir +
-                                "/s --takes 1 --frames 60 --contents walk "
+                                "/s --takes 1 --length 60 --contents walk "
                                 "--styles sad --json",
                             &out, false),
             0);

@@ -76,7 +76,7 @@ TEST(Render, CliSynthThenRender) {
   const std::string dir = mocap_test::TempDir("render-cli");
   std::string out;
   ASSERT_EQ(mocap_test::Run(bin + " synth -o " + dir +
-                                "/s --takes 1 --frames 45 --contents walk"
+                                "/s --takes 1 --length 45 --contents walk"
                                 " --styles sad proud",
                             &out),
             0)
@@ -84,7 +84,7 @@ TEST(Render, CliSynthThenRender) {
   EXPECT_TRUE(std::filesystem::exists(dir + "/s/synth_walk_sad_001.bvh"));
   EXPECT_TRUE(std::filesystem::exists(dir + "/s/synth_walk_proud_001.bvh"));
   ASSERT_EQ(mocap_test::Run(bin + " render " + dir + "/s/synth_walk_sad_001.bvh " + dir +
-                                "/s/synth_walk_proud_001.bvh -o " + dir + "/r.png --frames 4",
+                                "/s/synth_walk_proud_001.bvh -o " + dir + "/r.png --figures 4",
                             &out),
             0)
       << out;
