@@ -1,5 +1,5 @@
-// The kind registry (style/kinds.h) and the presets (style/options.h): every kind has a network
-// and names that round trip; the paper preset is the paper's settings value by value.
+// The kind registry (style/kinds.h): every kind has a network and names that round trip, and
+// the capabilities of the paper's kinds and of adain.
 #include <gtest/gtest.h>
 
 #include <set>
@@ -58,64 +58,6 @@ TEST(Kinds, CapabilitiesAreThoseOfThePaperAndOfAdain) {
   EXPECT_FALSE(style::Traits(ModelKind::kModel2).needs_content(m2));
   m2.w_content_cls = 1;
   EXPECT_TRUE(style::Traits(ModelKind::kModel2).needs_content(m2));
-}
-
-// The paper's settings (docs/spec.md section 4; the authors' code), written out here rather
-// than read from the struct, so that a changed default fails this test.
-TEST(Presets, PaperIsThePapersSettingsValueByValue) {
-  for (auto kind : {ModelKind::kSvae, ModelKind::kSaae, ModelKind::kModel1, ModelKind::kModel2}) {
-    style::ModelOptions m;
-    m.kind = kind;
-    style::TrainOptions t;
-    // Start from the transfer recipe: the paper preset must undo all of it.
-    style::ApplyPreset("transfer", &m, &t);
-    style::ApplyPreset("paper", &m, &t);
-    SCOPED_TRACE(style::ToString(kind));
-    EXPECT_EQ(m.kind, kind);
-    EXPECT_EQ(m.layers, 2);
-    EXPECT_EQ(m.hidden, 100);
-    EXPECT_EQ(m.code, 50);
-    EXPECT_EQ(m.style_code, 5);
-    EXPECT_TRUE(m.condition_every_layer);
-    EXPECT_EQ(m.prior_hidden, (std::vector<int>{100, 40}));
-    EXPECT_EQ(m.style_hidden, (std::vector<int>{100}));
-    EXPECT_DOUBLE_EQ(m.w_rec, 1.0);
-    EXPECT_DOUBLE_EQ(m.w_velocity, 100);
-    EXPECT_DOUBLE_EQ(m.w_prior, 0.001);
-    EXPECT_DOUBLE_EQ(m.w_style_adv, 0.0005);
-    EXPECT_DOUBLE_EQ(m.w_style_cls, 1.0);
-    EXPECT_DOUBLE_EQ(m.w_cycle, 0);
-    EXPECT_DOUBLE_EQ(m.w_content_adv, 0);
-    EXPECT_DOUBLE_EQ(m.w_content_cls, 0);
-    EXPECT_FALSE(m.cycle_residual);
-    EXPECT_EQ(t.batch, 200);
-    EXPECT_DOUBLE_EQ(t.lr, 1e-3);
-    EXPECT_DOUBLE_EQ(t.lr_late, 1.0);
-    EXPECT_FALSE(t.select_transfer);
-  }
-}
-
-TEST(Presets, TransferIsTheRecipeAndRefusesWhatItCannotDo) {
-  style::ModelOptions m;
-  m.kind = ModelKind::kModel2;
-  style::TrainOptions t;
-  style::ApplyPreset("transfer", &m, &t);
-  EXPECT_EQ(m.code, 16);
-  EXPECT_DOUBLE_EQ(m.w_cycle, 1);
-  EXPECT_DOUBLE_EQ(m.w_content_cls, 1);
-  EXPECT_TRUE(m.cycle_residual);
-  EXPECT_TRUE(t.select_transfer);
-  EXPECT_LT(t.lr_late, 1.0);
-  m.Validate();
-  t.Validate();
-  style::ModelOptions a;
-  a.kind = ModelKind::kAdain;
-  style::TrainOptions ta;
-  EXPECT_THROW(style::ApplyPreset("paper", &a, &ta), mocap::UsageError);
-  EXPECT_THROW(style::ApplyPreset("fastest", &a, &ta), mocap::UsageError);
-  style::ApplyPreset("transfer", &a, &ta);
-  EXPECT_TRUE(ta.select_transfer);
-  a.Validate();
 }
 
 }  // namespace

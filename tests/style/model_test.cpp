@@ -1,0 +1,203 @@
+// style/model.h: a loaded run generates, transfers (decoded and residual) and classifies, and
+// positions70 outputs keep the Hips under the root frame. No torch in this file.
+#include "style/model.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "mocap/error.h"
+#include "mocap/io.h"
+#include "mocap/npy.h"
+#include "style/data.h"
+#include "style/trainer.h"
+#include "support/sinusoid_windows.h"
+#include "support/test_support.h"
+#include "support/tiny_model.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using style::ModelKind;
+
+constexpr int kT = mocap_test::kSinusoidT, kD = mocap_test::kSinusoidD;
+using mocap_test::QuickTraining;
+using mocap_test::SmallTrainingWindows;
+using mocap_test::TinyModel;
+
+TEST(Model, GenerateTransferClassify) {
+  const auto data = SmallTrainingWindows("style_data_use");
+  const auto run2 = mocap_test::TempDir("style_run_use2");
+  style::Train(data, run2, TinyModel(ModelKind::kModel2), QuickTraining(2));
+  const auto m2 = style::Model::Load(run2);
+  EXPECT_EQ(m2.info().window, kT);
+  EXPECT_EQ(m2.StyleIndex("happy"), 1);
+  EXPECT_THROW(m2.StyleIndex("sad"), mocap::UsageError);
+  const auto g = m2.Generate(3, 1, 42);
+  EXPECT_EQ(g.size(), static_cast<std::size_t>(3 * kT * kD));
+  EXPECT_EQ(g, m2.Generate(3, 1, 42));
+  EXPECT_NE(g, m2.Generate(3, 1, 43));
+  // Whole-clip transfer over a clip of 27 frames (three overlapping windows).
+  std::vector<float> clip(27 * kD, 5.0f), sclip(15 * kD, 6.0f);
+  style::ClipTransferOptions hop5;
+  hop5.hop = 5;
+  const auto out = style::TransferClip(m2, clip, 27, sclip, 15, -1, hop5);
+  EXPECT_EQ(out.size(), clip.size());
+  for (float v : out) EXPECT_TRUE(std::isfinite(v));
+
+  const auto run1 = mocap_test::TempDir("style_run_use1");
+  style::Train(data, run1, TinyModel(ModelKind::kModel1), QuickTraining(1));
+  const auto m1 = style::Model::Load(run1);
+  EXPECT_EQ(style::TransferClip(m1, clip, 27, {}, 0, 2, hop5).size(), clip.size());
+  EXPECT_THROW(m1.StyleCodes(clip), mocap::UsageError);
+
+  const auto runc = mocap_test::TempDir("style_run_usec");
+  auto c = TinyModel(ModelKind::kClassifier);
+  c.target = "content";
+  style::Train(data, runc, c, QuickTraining(1));
+  const auto mc = style::Model::Load(runc);
+  std::vector<float> probs;
+  const auto cls = mc.Classify(std::vector<float>(2 * kT * kD, 5.0f), &probs);
+  EXPECT_EQ(cls.size(), 2u);
+  EXPECT_EQ(probs.size(), 4u);
+}
+
+// positions70 holds the Hips' x and z at 0 by definition; the statistics give those constant
+// channels a std of 1, so a network's raw output there is noise. Every model output (windows,
+// clips, transfers) comes back with them at 0, and the Hips height as the network says.
+TEST(Model, Positions70OutputsKeepTheHipsUnderTheRootFrame) {
+  constexpr int T = 8, D = 70, N = 12;
+  const auto dir = mocap_test::TempDir("style_data_p70");
+  std::vector<float> mean(D, 0.0f), sd(D, 1.0f);
+  for (const char* split : {"train", "val"}) {
+    fs::create_directories(dir + "/" + split);
+    std::vector<float> w(static_cast<std::size_t>(N) * T * D, 0.0f);
+    std::vector<std::int32_t> labels(2 * N), prov(2 * N, 0);
+    for (int i = 0; i < N; ++i) {
+      labels[2 * i] = i % 2;
+      labels[2 * i + 1] = (i / 2) % 3;
+      prov[2 * i] = i;
+      for (int t = 0; t < T; ++t)
+        for (int d = 3; d < 66; ++d)  // joints but the Hips' x and z, root speeds and turn
+          w[(static_cast<std::size_t>(i) * T + t) * D + d] =
+              static_cast<float>(std::sin(0.3 * t + 0.2 * d + i));
+    }
+    mocap::WriteNpy(dir + "/" + split + "/windows.npy", mocap::NpyType::Float32, {N, T, D},
+                    w.data());
+    mocap::WriteNpy(dir + "/" + split + "/labels.npy", mocap::NpyType::Int32, {N, 2},
+                    labels.data());
+    mocap::WriteNpy(dir + "/" + split + "/provenance.npy", mocap::NpyType::Int32, {N, 2},
+                    prov.data());
+  }
+  nlohmann::json m = {{"format", "mocap-windows"},
+                      {"version", 1},
+                      {"layout", "positions70"},
+                      {"layout_version", 1},
+                      {"fps", 30.0},
+                      {"window", T},
+                      {"stride", 4},
+                      {"dims", D},
+                      {"seed", 1}};
+  m["labels"] = {{"content", {"walk", "run"}}, {"style", {"calm", "happy", "angry"}}};
+  m["clips"] = nlohmann::json::array();
+  m["counts"] = {{"train", N}, {"val", N}, {"test", 0}};
+  m["stats"] = {{"kind", "standard"}, {"mean", mean}, {"std", sd}};
+  mocap::WriteFileAtomic(dir + "/manifest.json", m.dump());
+  const auto run = mocap_test::TempDir("style_run_p70");
+  style::Train(dir, run, TinyModel(ModelKind::kModel2), QuickTraining(1));
+  const auto model = style::Model::Load(run);
+  const auto data = style::LoadWindows(dir);
+  const auto rec = model.Reconstruct(data.val.windows);
+  const auto gen = model.Generate(2, 1, 5);
+  bool height_moves = false;
+  for (const auto* out : {&rec, &gen})
+    for (std::size_t f = 0; f < out->size() / D; ++f) {
+      EXPECT_EQ((*out)[f * D + 0], 0.0f);
+      EXPECT_EQ((*out)[f * D + 2], 0.0f);
+      height_moves = height_moves || (*out)[f * D + 1] != 0.0f;
+    }
+  EXPECT_TRUE(height_moves) << "only the Hips' x and z are defined as 0";
+}
+
+TEST(Model, ResidualTransferKeepsWhatTheStyleDoesNotChange) {
+  // By hand: x + (transferred - own).
+  EXPECT_EQ(style::ResidualTransfer({1, 2, 3}, {10, 20, 30}, {9, 18, 33}),
+            (std::vector<float>{2, 4, 0}));
+  EXPECT_THROW(style::ResidualTransfer({1, 2}, {1}, {1, 2}), mocap::UsageError);
+  // A clip put into its own style comes back unchanged, detail and all, though the model
+  // reconstructs it poorly (trained one epoch); the plain decode does not.
+  const auto data = SmallTrainingWindows("style_data_residual");
+  const auto run1 = mocap_test::TempDir("style_run_residual1");
+  style::Train(data, run1, TinyModel(ModelKind::kModel1), QuickTraining(1));
+  const auto m1 = style::Model::Load(run1);
+  const int frames = 27;
+  std::vector<float> clip(frames * kD);
+  for (int f = 0; f < frames; ++f)
+    for (int j = 0; j < kD; ++j)
+      clip[f * kD + j] = 5.0f + 2.0f * std::sin(0.3f * f + j) + 0.2f * std::sin(2.9f * f);
+  style::ClipTransferOptions plain_o, res_o;
+  plain_o.hop = res_o.hop = 5;
+  res_o.residual = true;
+  res_o.content_style = 2;
+  const auto same = style::TransferClip(m1, clip, frames, {}, 0, 2, res_o);
+  const auto plain = style::TransferClip(m1, clip, frames, {}, 0, 2, plain_o);
+  double err_same = 0, err_plain = 0;
+  for (std::size_t i = 0; i < clip.size(); ++i) {
+    err_same = std::max(err_same, std::abs(double(same[i] - clip[i])));
+    err_plain = std::max(err_plain, std::abs(double(plain[i] - clip[i])));
+  }
+  EXPECT_LT(err_same, 1e-4);
+  EXPECT_GT(err_plain, 0.1);
+  // To another style the residual differs from the clip by exactly the decoder's change, times
+  // the strength; the plain decode at strength s is own + s * change.
+  const auto to0 = style::TransferClip(m1, clip, frames, {}, 0, 0, plain_o);
+  for (double strength : {1.0, 0.0, 2.5}) {
+    SCOPED_TRACE(strength);
+    res_o.strength = strength;
+    auto scaled = plain_o;
+    scaled.strength = strength;
+    scaled.content_style = 2;
+    const auto other = style::TransferClip(m1, clip, frames, {}, 0, 0, res_o);
+    const auto part = style::TransferClip(m1, clip, frames, {}, 0, 0, scaled);
+    for (std::size_t i = 0; i < clip.size(); ++i) {
+      const double change = to0[i] - plain[i];
+      ASSERT_NEAR(other[i] - clip[i], strength * change, 1e-4) << i;
+      ASSERT_NEAR(part[i] - plain[i], strength * change, 1e-4) << i;
+    }
+  }
+  // Model1 needs the clip's own style for a residual transfer; strengths are >= 0.
+  res_o.content_style = -1;
+  EXPECT_THROW(style::TransferClip(m1, clip, frames, {}, 0, 0, res_o), mocap::UsageError);
+  res_o.content_style = 2;
+  res_o.strength = -1;
+  EXPECT_THROW(style::TransferClip(m1, clip, frames, {}, 0, 0, res_o), mocap::UsageError);
+}
+
+TEST(Model, FittedCodeGaussianOfOneWindowGeneratesItsReconstruction) {
+  // Codes fitted to copies of one window have (nearly) no spread, so every generated window is
+  // the decode of that window's code: its reconstruction. Without the fit, N(0, I) codes give
+  // other windows.
+  const auto data = SmallTrainingWindows("style_data_fit");
+  const auto run = mocap_test::TempDir("style_run_fit");
+  style::Train(data, run, TinyModel(ModelKind::kSaae), QuickTraining(1));
+  auto m = style::Model::Load(run);
+  std::vector<float> w(kT * kD), copies;
+  for (std::size_t i = 0; i < w.size(); ++i) w[i] = 5.0f + std::sin(0.37f * static_cast<float>(i));
+  for (int k = 0; k < 20; ++k) copies.insert(copies.end(), w.begin(), w.end());
+  const auto rec = m.Reconstruct(w);
+  auto gap = [&](const std::vector<float>& g) {
+    double d = 0;
+    for (std::size_t i = 0; i < g.size(); ++i)
+      d = std::max(d, std::abs(double(g[i] - rec[i % rec.size()])));
+    return d;
+  };
+  EXPECT_GT(gap(m.Generate(4, -1, 3)), 1e-2);
+  m.FitCodeGaussian(copies);
+  EXPECT_LT(gap(m.Generate(4, -1, 3)), 2e-2);
+  EXPECT_LT(gap(m.Generate(4, -1, 3)), 0.2 * gap(style::Model::Load(run).Generate(4, -1, 3)));
+}
+
+}  // namespace
