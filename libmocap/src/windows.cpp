@@ -1,20 +1,16 @@
 #include "mocap/windows.h"
 
+#include <time.h>
 #include <algorithm>
 #include <atomic>
-#include <cctype>
 #include <chrono>
-#include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <map>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
-#include <thread>
-
-#include <time.h>
+#include <string>
+#include <vector>
 
 #include "detail/text.h"
 #include "mocap/bvh.h"
@@ -22,7 +18,6 @@
 #include "mocap/io.h"
 #include "mocap/npy.h"
 #include "mocap/parallel.h"
-#include "mocap/random.h"
 #include "mocap/retarget.h"
 
 namespace mocap {
@@ -31,7 +26,6 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 using detail::EndsWithNoCase;
-using detail::Lower;
 
 namespace {
 

@@ -2,29 +2,16 @@
 #include "mocap/windows.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cctype>
-#include <chrono>
-#include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <map>
-#include <memory>
-#include <mutex>
 #include <nlohmann/json.hpp>
-#include <set>
-#include <thread>
-
-#include <time.h>
+#include <string>
+#include <vector>
 
 #include "detail/text.h"
-#include "mocap/bvh.h"
 #include "mocap/error.h"
 #include "mocap/io.h"
-#include "mocap/npy.h"
-#include "mocap/parallel.h"
-#include "mocap/random.h"
-#include "mocap/retarget.h"
 
 namespace mocap {
 

@@ -3,33 +3,16 @@
 #include "mocap/windows.h"
 
 #include <algorithm>
-#include <atomic>
-#include <cctype>
-#include <chrono>
+#include <array>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <map>
-#include <memory>
-#include <mutex>
-#include <nlohmann/json.hpp>
-#include <set>
-#include <thread>
+#include <string>
+#include <vector>
 
-#include <time.h>
-
-#include "mocap/bvh.h"
 #include "mocap/error.h"
-#include "mocap/io.h"
-#include "mocap/npy.h"
-#include "mocap/parallel.h"
 #include "mocap/random.h"
-#include "mocap/retarget.h"
 
 namespace mocap {
-
-namespace fs = std::filesystem;
-using json = nlohmann::json;
 
 const char* SplitName(Split s) {
   switch (s) {
