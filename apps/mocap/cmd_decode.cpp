@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_kit.h"
 #include "command.h"
 #include "mocap/bvh.h"
 #include "mocap/error.h"
@@ -110,37 +111,34 @@ int RunDecode(const DecodeCli& o, const Common& common) {
   if (!o.layout.empty()) clip.layout = ParseLayout(o.layout);
   if (o.fps > 0) clip.fps = o.fps;
   if (!(clip.fps > 0)) clip.fps = 30.0;
-  const Layout layout = clip.layout;
-  const double fps = clip.fps;
-  if (!HasSkeleton(layout))
+  if (!HasSkeleton(clip.layout))
     throw UsageError(from + ": the custom layout has no skeleton to decode onto");
   clip.frames = Eigen::Map<const FeatureMatrix>(rows.data(), frames, kFeatureDims);
-  const int ex = RootExtraDims(layout);
+  const int ex = RootExtraDims(clip.layout);
   if (ex > 0 && extra_rows.size() == static_cast<std::size_t>(frames) * ex)
     clip.root_extra = Eigen::Map<const FeatureMatrix>(extra_rows.data(), frames, ex);
   FeatureOptions fo;
   fo.pin_feet = !o.no_pin;
   DecodeReport report;
   WriteFeatureClip(clip, fo, o.out, &report);
-  if (common.json) {
-    nlohmann::ordered_json j;
-    j["out"] = o.out;
-    j["from"] = from;
-    j["layout"] = std::string(LayoutName(layout));
-    j["frames"] = frames;
-    j["fps"] = fps;
-    j["windows"] = count;
-    j["slide_before_cm"] = report.slide_before_cm;
-    j["slide_after_cm"] = report.slide_after_cm;
-    j["ik_mean_cm"] = report.ik_mean_cm;
-    j["ik_worst_cm"] = report.ik_worst_cm;
-    // With `-o -` the BVH is standard output, so the report goes to standard error.
-    (o.out == "-" ? std::cerr : std::cout) << j.dump(2) << "\n";
-  } else if (!common.quiet) {
-    std::cerr << "wrote " << o.out << ": " << frames << " frames at " << fps << " fps ("
-              << LayoutName(layout) << ", " << from << "); foot sliding " << report.slide_before_cm
-              << " -> " << report.slide_after_cm << " cm per contact frame\n";
-  }
+  nlohmann::ordered_json j;
+  j["out"] = o.out;
+  j["from"] = from;
+  j["layout"] = std::string(LayoutName(clip.layout));
+  j["frames"] = frames;
+  j["fps"] = clip.fps;
+  j["windows"] = count;
+  j["slide_before_cm"] = report.slide_before_cm;
+  j["slide_after_cm"] = report.slide_after_cm;
+  j["ik_mean_cm"] = report.ik_mean_cm;
+  j["ik_worst_cm"] = report.ik_worst_cm;
+  // With `-o -` the BVH is standard output, so Report puts the JSON on standard error.
+  Report(common, j,
+         "wrote " + o.out + ": " + std::to_string(frames) + " frames at " + NumberText(clip.fps) +
+             " fps (" + std::string(LayoutName(clip.layout)) + ", " + from + "); foot sliding " +
+             NumberText(report.slide_before_cm) + " -> " + NumberText(report.slide_after_cm) +
+             " cm per contact frame",
+         o.out);
   return kOk;
 }
 
