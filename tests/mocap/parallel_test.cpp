@@ -5,8 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <numeric>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 namespace {
@@ -34,14 +36,28 @@ TEST(ParallelFor, RunsEveryTaskOnceWhateverTheThreads) {
 }
 
 TEST(ParallelFor, RethrowsTheFirstErrorAndStopsHandingOut) {
+  // Every other task takes a millisecond, so that the worker which did not throw cannot run
+  // through all of them in the moment before the error is recorded (with instant tasks, a
+  // loaded machine that pauses the throwing thread let the other finish all 100,000).
+  constexpr int kTasks = 2000;
   std::atomic<int> started{0};
-  EXPECT_THROW(mocap::ParallelFor(2, 100000,
+  EXPECT_THROW(mocap::ParallelFor(2, kTasks,
+                                  [&](int t, int) {
+                                    ++started;
+                                    if (t == 10) throw std::runtime_error("task 10");
+                                    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+                                  }),
+               std::runtime_error);
+  EXPECT_LT(started.load(), kTasks) << "no task handed out after the error";
+  // One worker: the loop itself stops at the throw.
+  started = 0;
+  EXPECT_THROW(mocap::ParallelFor(1, kTasks,
                                   [&](int t, int) {
                                     ++started;
                                     if (t == 10) throw std::runtime_error("task 10");
                                   }),
                std::runtime_error);
-  EXPECT_LT(started.load(), 100000) << "no task handed out after the error";
+  EXPECT_EQ(started.load(), 11);
   EXPECT_EQ(mocap::ResolveThreads(3), 3);
   EXPECT_GE(mocap::ResolveThreads(0), 1);
 }
