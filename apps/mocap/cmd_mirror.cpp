@@ -24,7 +24,7 @@ int RunMirror(const MirrorOptions& o, const Common& common) {
   mocap::Skeleton s, ms;
   mocap::Motion m, mm;
   mocap::ToSkeletonMotion(doc, &s, &m);
-  NamingFileOnError(o.input, [&] { mocap::Mirror(s, m, &ms, &mm); });
+  NamingFileOnError(o.input, &doc, [&] { mocap::Mirror(s, m, &ms, &mm); });
   mocap::BvhDocument out = mocap::FromSkeletonMotion(ms, mm, LayoutOf(doc));
   mocap::RoundBvhValues(&out, mocap::BvhValueDecimals(doc));  // no float noise past the input's
   mocap::WriteBvhFile(out, o.output);

@@ -29,10 +29,11 @@ int RunRetarget(const RetargetCliOptions& o, const Common& common) {
   mocap::Motion m;
   mocap::BvhReadOptions read;
   read.require_frames = true;  // no motion, nothing to retarget: refused at the frame count
-  mocap::ToSkeletonMotion(mocap::ReadBvhFile(o.input, read), &s, &m);
+  const mocap::BvhDocument doc = mocap::ReadBvhFile(o.input, read);
+  mocap::ToSkeletonMotion(doc, &s, &m);
   mocap::RetargetReport r;
   mocap::Motion out;
-  NamingFileOnError(o.input, [&] { out = mocap::Retarget(s, m, ro, &r); });
+  NamingFileOnError(o.input, &doc, [&] { out = mocap::Retarget(s, m, ro, &r); });
   mocap::WriteBvhFile(mocap::FromSkeletonMotion(mocap::TargetSkeleton(ro.target), out, layout),
                       o.output);
   if (common.json) {

@@ -11,8 +11,10 @@
 #include <functional>
 #include <iostream>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "mocap/bvh.h"
 #include "mocap/error.h"
 
 namespace mocap_cli {
@@ -64,16 +66,28 @@ inline std::string NamingFile(const std::string& path, const std::string& what) 
 }
 
 // Runs `step` on what was read from `path`; a mocap::Error it throws (a usage error aside, which
-// is the caller's, not the file's) comes back as one that names the file.
+// is the caller's, not the file's) comes back as one that names the file. Given the document
+// the skeleton came from, a fault with the skeleton is located as FILE:LINE:COL at the joint it
+// is about, or at the ROOT where the fault is with the skeleton as a whole.
 template <class Step>
-void NamingFileOnError(const std::string& path, Step&& step) {
+void NamingFileOnError(const std::string& path, const mocap::BvhDocument* doc, Step&& step) {
   try {
     step();
   } catch (const mocap::UsageError&) {
     throw;
+  } catch (const mocap::SkeletonError& e) {
+    const int n = doc ? static_cast<int>(doc->joints.size()) : 0;
+    const int j = e.joint() >= 0 && e.joint() < n ? e.joint() : 0;
+    if (n > 0 && doc->joints[j].line > 0)
+      throw mocap::ParseError(path, doc->joints[j].line, doc->joints[j].column, e.what());
+    throw mocap::Error(NamingFile(path, e.what()));
   } catch (const mocap::Error& e) {
     throw mocap::Error(NamingFile(path, e.what()));
   }
+}
+template <class Step>
+void NamingFileOnError(const std::string& path, Step&& step) {
+  NamingFileOnError(path, nullptr, std::forward<Step>(step));
 }
 
 // Flushes standard output and throws mocap::IoError (exit 1) if anything written to it was

@@ -247,6 +247,8 @@ class Reader {
     j.parent = parent;
     j.is_end_site = end_site;
     j.first_channel = doc_.num_channels;
+    j.line = s_.line();
+    j.column = s_.ColumnOf(name_at);
     doc_.joints.push_back(std::move(j));
     return static_cast<int>(doc_.joints.size()) - 1;
   }

@@ -153,8 +153,9 @@ void Mirror(const Skeleton& skeleton, const Motion& motion, Skeleton* out_skelet
     const int p = skeleton.parents[j];
     const int pp = skeleton.parents[partner[j]];
     if ((p < 0) != (pp < 0) || (p >= 0 && partner[p] != pp))
-      throw Error("mirror: joints " + skeleton.names[j] + " and " + skeleton.names[partner[j]] +
-                  " have parents that are not partners");
+      throw SkeletonError(j, "mirror: joints " + skeleton.names[j] + " and " +
+                                 skeleton.names[partner[j]] +
+                                 " have parents that are not partners");
   }
   Skeleton s = skeleton;
   for (int j = 0; j < skeleton.num_joints(); ++j)

@@ -505,11 +505,11 @@ JointMap DetectJointMap(const Skeleton& source, RetargetTarget target) {
     if (!s.empty() && source.Find(s) < 0) unknown.push_back(s);
   const auto missing = MissingJoints(meaning, source, tgt);
   if (missing.empty() && unknown.empty()) return meaning;
-  throw Error("no joint map fits this skeleton: the closest preset (" +
-              std::string(kPresets[best].name) + ") leaves " +
-              std::string(RetargetTargetName(target)) + " joints unmapped: " + Join(best_missing) +
-              "; matching joint names by meaning finds no " + Join(missing) +
-              "; give a map file (--map)");
+  throw SkeletonError(-1, "no joint map fits this skeleton: the closest preset (" +
+                              std::string(kPresets[best].name) + ") leaves " +
+                              std::string(RetargetTargetName(target)) + " joints unmapped: " +
+                              Join(best_missing) + "; matching joint names by meaning finds no " +
+                              Join(missing) + "; give a map file (--map)");
 }
 
 JointMap ParseJointMap(std::string_view text, std::string_view source_name) {
@@ -661,7 +661,8 @@ Motion Retarget(const Skeleton& source, const Motion& motion, const RetargetOpti
   const double src_leg = 0.5 * (leg(0, key.left_upper_leg, key.left_lower_leg, key.left_foot) +
                                 leg(0, key.right_upper_leg, key.right_lower_leg, key.right_foot));
   const double tgt_leg = tgt.offsets[key.left_lower_leg].norm() + tgt.offsets[key.left_foot].norm();
-  if (!(src_leg > 0)) throw Error("retarget: the source legs have zero length");
+  if (!(src_leg > 0))
+    throw SkeletonError(key.left_upper_leg, "retarget: the source legs have zero length");
   const double scale = tgt_leg / src_leg;
 
   // Alignment pose: the rest pose (identity rotations, frame-0 translations) if it stands.

@@ -5,6 +5,7 @@
 // writes the rows as read; the height `info` prints is mocap::FigureHeight.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -109,6 +110,41 @@ TEST(CliBadInput, EveryCommandRefusesWithALocationAndWritesNothing) {
   }
   for (const auto& e : fs::directory_iterator(dir))
     EXPECT_EQ(e.path().filename().string().find("out-"), std::string::npos) << e.path();
+}
+
+// A file that reads but whose skeleton a command cannot use is located too: at the joint the
+// fault is about, or at the ROOT when it is the skeleton as a whole (issue 16: skeleton-level
+// faults named the file only).
+TEST(CliBadInput, SkeletonFaultsAreLocatedAtTheirJoint) {
+  const std::string dir = mocap_test::TempDir("cli-bad-skeleton");
+  const std::string m = mocap_test::MocapBinary();
+  std::string out;
+  // Not a body: no joint map fits; the location is the ROOT's name (line 2, after "ROOT ").
+  mocap::WriteFileAtomic(dir + "/chain.bvh", Bvh("2", "0.5", kRows, "base"));
+  EXPECT_EQ(mocap_test::Run(m + " retarget " + dir + "/chain.bvh " + dir + "/out.bvh", &out), 1);
+  EXPECT_NE(out.find("chain.bvh:2:6: no joint map fits this skeleton"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir + "/out.bvh"));
+
+  // LeftLeg and RightLeg pair by name but hang off joints that do not: mirror is refused at
+  // LeftLeg, the first joint of the pair in file order. Its line is found in the written text.
+  mocap::Skeleton s;
+  const int hips = s.Add("Hips", -1, Eigen::Vector3d::Zero());
+  const int up = s.Add("LeftUpLeg", hips, Eigen::Vector3d(1, 0, 0));
+  s.Add("LeftLeg", up, Eigen::Vector3d(0, -1, 0));
+  const int spine = s.Add("Spine", hips, Eigen::Vector3d(0, 1, 0));
+  s.Add("RightLeg", spine, Eigen::Vector3d(-1, 0, 0));
+  const mocap::Motion motion = mocap::Motion::Zero(2, s.num_joints(), 1.0 / 30);
+  mocap::WriteBvhFile(mocap::FromSkeletonMotion(s, motion), dir + "/odd.bvh");
+  const std::string text = mocap::ReadFileToString(dir + "/odd.bvh");
+  const auto at = text.find("JOINT LeftLeg");
+  ASSERT_NE(at, std::string::npos) << text;
+  const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(at), '\n');
+  const auto column = at - text.rfind('\n', at) + 6;  // 1-based, after "JOINT "
+  EXPECT_EQ(mocap_test::Run(m + " mirror " + dir + "/odd.bvh -o " + dir + "/m.bvh", &out), 1);
+  const std::string where =
+      "odd.bvh:" + std::to_string(line) + ":" + std::to_string(column) + ": mirror: joints LeftLeg";
+  EXPECT_NE(out.find(where), std::string::npos) << where << "\n" << out;
+  EXPECT_FALSE(fs::exists(dir + "/m.bvh"));
 }
 
 TEST(CliBadInput, InfoJsonIsAnArrayThatKeepsFailedFiles) {

@@ -71,6 +71,9 @@ struct BvhJoint {
   std::vector<Channel> channels;  // in file order
   bool is_end_site = false;
   int first_channel = 0;  // index of this joint's first channel in a frame row
+  // Where the reader met the joint (1-based; the name after ROOT/JOINT, or the End keyword);
+  // 0 for joints made in code. Lets a later stage that finds fault with a joint locate it.
+  std::size_t line = 0, column = 0;
 };
 
 struct BvhDocument {

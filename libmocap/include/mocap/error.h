@@ -49,6 +49,19 @@ class ParseError : public Error {
   std::string message_;
 };
 
+// A skeleton that a stage cannot work with (no joint map fits it, legs of zero length, joints
+// without left/right partners). joint() is the index of the joint the fault is about, or -1
+// for the skeleton as a whole; a caller that knows where the skeleton was read from turns
+// that into a located message (the joint's line, or the ROOT's).
+class SkeletonError : public Error {
+ public:
+  SkeletonError(int joint, const std::string& message) : Error(message), joint_(joint) {}
+  int joint() const { return joint_; }
+
+ private:
+  int joint_;
+};
+
 // A recoverable oddity found while reading; line is 0 where it is not tied to a line.
 struct Warning {
   std::string source;
