@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "cli_kit.h"
 #include "command.h"
 #include "mocap/bvh.h"
 #include "mocap/error.h"
@@ -53,19 +54,15 @@ int RunGenerate(const GenerateCli& o, const Common& common) {
       ++bvh;
     }
   }
-  if (common.json) {
-    nlohmann::ordered_json j;
-    j["out"] = o.out;
-    j["windows"] = o.n;
-    j["style"] = style >= 0 ? info.style_names[style] : std::string("random");
-    j["bvh"] = bvh;
-    std::cout << j.dump(2) << "\n";
-  } else if (!common.quiet) {
-    std::cerr << "wrote " << wpath << " (" << o.n << " x " << info.window << " x " << info.dims
-              << ")";
-    if (bvh) std::cerr << " and " << bvh << " BVH files";
-    std::cerr << "\n";
-  }
+  nlohmann::ordered_json j;
+  j["out"] = o.out;
+  j["windows"] = o.n;
+  j["style"] = style >= 0 ? info.style_names[style] : std::string("random");
+  j["bvh"] = bvh;
+  Report(common, j,
+         "wrote " + wpath + " (" + std::to_string(o.n) + " x " + std::to_string(info.window) +
+             " x " + std::to_string(info.dims) + ")" +
+             (bvh ? " and " + std::to_string(bvh) + " BVH files" : std::string()));
   return kOk;
 }
 
@@ -78,11 +75,9 @@ const Registrar reg(kGenerateCommand.order, [](CLI::App& app, Common& common) {
       ->check(CLI::Range(1, 1000000));
   sub->add_option("--style", o->style, "style name or index (Model1, Model2; default random)");
   sub->add_option("--seed", o->seed, "random seed")->capture_default_str();
-  sub->add_option("-o,--out", o->out, "output folder: windows.npy, labels.npy, gen_NNN.bvh")
-      ->required();
+  AddOut(sub, &o->out, "output folder: windows.npy, labels.npy, gen_NNN.bvh")->required();
   sub->add_flag("--no-bvh", o->no_bvh, "write the .npy windows only");
-  sub->add_flag("--json", common.json, "print a JSON report");
-  sub->add_flag("-q,--quiet", common.quiet, "print nothing");
+  AddReportFlags(sub, common, "print a JSON report");
   sub->footer(
       "Examples:\n"
       "  mocap generate runs/m2 -n 10 --style happy -o gen/\n"

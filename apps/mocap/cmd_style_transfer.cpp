@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_kit.h"
 #include "command.h"
 #include "mocap/bvh.h"
 #include "mocap/error.h"
@@ -84,25 +85,23 @@ int RunTransfer(const TransferCli& o, const Common& common) {
     fo.pin_max_correction = mocap::kModelPinReach;
     mocap::WriteFeatureClip(fc, fo, o.out);
   }
-  if (common.json) {
-    nlohmann::ordered_json j;
-    j["out"] = o.out;
-    j["frames"] = content.frames;
-    j["style"] = style >= 0 ? info.style_names[style] : o.style;
-    j["hop"] = hop;
-    j["transfer"] = to.residual ? "residual" : "decode";
-    j["strength"] = to.strength;
-    j["transfer_from"] =
-        from_run ? (info.transfer.chosen ? "run (chosen on validation)" : "run (defaults)")
-                 : "flags";
-    std::cout << j.dump(2) << "\n";
-  } else if (!common.quiet) {
-    std::cerr << "wrote " << o.out << ": " << content.frames << " frames, style "
-              << (style >= 0 ? info.style_names[style] : o.style) << ", "
-              << (to.residual ? "residual" : "decode") << " at strength " << to.strength
-              << (from_run ? " (the run's)" : "") << " (windows of " << info.window << " every "
-              << hop << " frames, blended)\n";
-  }
+  const std::string style_name = style >= 0 ? info.style_names[style] : o.style;
+  const char* mode = to.residual ? "residual" : "decode";
+  nlohmann::ordered_json j;
+  j["out"] = o.out;
+  j["frames"] = content.frames;
+  j["style"] = style_name;
+  j["hop"] = hop;
+  j["transfer"] = mode;
+  j["strength"] = to.strength;
+  j["transfer_from"] =
+      from_run ? (info.transfer.chosen ? "run (chosen on validation)" : "run (defaults)") : "flags";
+  Report(common, j,
+         "wrote " + o.out + ": " + std::to_string(content.frames) + " frames, style " + style_name +
+             ", " + mode + " at strength " + NumberText(to.strength) +
+             (from_run ? " (the run's)" : "") + " (windows of " + std::to_string(info.window) +
+             " every " + std::to_string(hop) + " frames, blended)",
+         o.out);
   return kOk;
 }
 
@@ -118,7 +117,8 @@ const Registrar reg(kTransferCommand.order, [](CLI::App& app, Common& common) {
          "--style", o->style,
          "Model2: clip whose style is used (.bvh/.npy) or a style name; Model1: a style name")
       ->required();
-  sub->add_option("-o,--out", o->out, "output .bvh, .glb, .gltf or .npy (feature frames)")
+  AddOut(sub, &o->out,
+         "output .bvh, .glb, .gltf or .npy (feature frames); - for BVH on standard output")
       ->required();
   sub->add_option("--hop", o->hop, "frames between window starts (default half a window)");
   sub->add_flag("--residual", o->residual,
@@ -137,8 +137,8 @@ const Registrar reg(kTransferCommand.order, [](CLI::App& app, Common& common) {
   sub->add_flag("--no-stance-root", o->no_stance_root,
                 "positions70: keep the decoder's root velocity instead of rebuilding it from the "
                 "feet in contact");
-  sub->add_flag("--json", common.json, "print a JSON report");
-  sub->add_flag("-q,--quiet", common.quiet, "print nothing");
+  AddReportFlags(sub, common,
+                 "print a JSON report (on standard error when the BVH goes to standard output)");
   sub->footer(
       "Examples:\n"
       "  mocap transfer runs/m2 --content walk.bvh --style angry_run.bvh -o out.bvh\n"

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "mocap/bvh.h"
 #include "mocap/error.h"
 #include "mocap/io.h"
 #include "mocap/npy.h"
@@ -120,6 +121,24 @@ TEST(Model, Positions70OutputsKeepTheHipsUnderTheRootFrame) {
       height_moves = height_moves || (*out)[f * D + 1] != 0.0f;
     }
   EXPECT_TRUE(height_moves) << "only the Hips' x and z are defined as 0";
+
+  // `mocap transfer -o -` writes the BVH alone on standard output; its --json report goes to
+  // standard error (it used to be printed into the BVH).
+  const auto bin = mocap_test::MocapBinary();
+  if (!fs::exists(bin)) GTEST_SKIP() << bin << " not built";
+  const auto npy = run + "/clip.npy";
+  mocap::WriteNpy(npy, mocap::NpyType::Float32, {T, D}, data.val.windows.data());
+  std::string out;
+  ASSERT_EQ(mocap_test::Run(bin + " transfer " + run + " --content " + npy + " --style " + npy +
+                                " -o - --json 2> " + run + "/report.json",
+                            &out, false),
+            0)
+      << out;
+  const auto bvh = mocap::ReadBvhString(out, "stdout");
+  EXPECT_EQ(bvh.num_frames, T);
+  const auto report = nlohmann::json::parse(mocap::ReadFileToString(run + "/report.json"));
+  EXPECT_EQ(report.at("out"), "-");
+  EXPECT_EQ(report.at("frames"), T);
 }
 
 TEST(Model, ResidualTransferKeepsWhatTheStyleDoesNotChange) {
