@@ -12,7 +12,8 @@ list(FILTER STYLE_SOURCES INCLUDE REGEX "cmd_style_[^/]*\\.cpp$")
 
 function(mocap_cli_target name output)
   add_executable(${name} ${ARGN} ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp
-                         ${CMAKE_CURRENT_SOURCE_DIR}/cli_kit.cpp)
+                         ${CMAKE_CURRENT_SOURCE_DIR}/cli_kit.cpp
+                         ${CMAKE_CURRENT_SOURCE_DIR}/batch.cpp)
   set_target_properties(${name} PROPERTIES OUTPUT_NAME ${output}
                         RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "batch.h"
 #include "cli_kit.h"
 #include "command.h"
 #include "mocap/bvh.h"
@@ -27,16 +28,16 @@ struct ConvertOptions {
   std::string frames;  // "A:B", 1-based inclusive; "A:" or ":B" open-ended
 };
 
-// Reads one input and applies the frame range, scale and order options.
+// Reads one input and applies the frame range, scale and order options; the reader's warnings
+// are added to `warnings`.
 mocap::BvhDocument ReadAndEdit(const std::string& input, const ConvertOptions& o,
-                               const Common& common) {
-  mocap::Warnings warnings;
+                               std::vector<std::string>* warnings) {
+  mocap::Warnings read_warnings;
   mocap::BvhReadOptions ro;
-  ro.warnings = &warnings;
+  ro.warnings = &read_warnings;
   ro.require_frames = true;  // neither a BVH nor a glTF output of no frames is any use
   mocap::BvhDocument doc = mocap::ReadBvhFile(input, ro);
-  if (!common.quiet)
-    for (const auto& w : warnings) std::cerr << "mocap: " << w.ToString() << "\n";
+  for (const auto& w : read_warnings) warnings->push_back(w.ToString());
   if (!o.frames.empty()) {
     const FrameRange r = ParseFrameRange(o.frames, doc.num_frames);
     doc = mocap::BvhFrameRange(doc, r.first, r.first + r.count);
@@ -61,29 +62,22 @@ bool SameHierarchy(const mocap::Skeleton& a, const mocap::Skeleton& b) {
   return a.names == b.names && a.parents == b.parents;
 }
 
-int RunConvert(const ConvertOptions& o, const Common& common) {
-  if (o.out.empty() && o.files.size() < 2)
-    throw mocap::UsageError("convert: give an output, as the last file or with -o");
-  const std::vector<std::string> inputs(o.files.begin(),
-                                        o.out.empty() ? o.files.end() - 1 : o.files.end());
-  const std::string& output = o.out.empty() ? o.files.back() : o.out;
-  const std::string format = OutputFormat("convert", output, {".bvh", ".glb", ".gltf"}, ".bvh");
-  const bool gltf = format != ".bvh";
-  if (!gltf && inputs.size() != 1)
-    throw mocap::UsageError("convert: several inputs need a .glb or .gltf output");
-  nlohmann::ordered_json report;
+// `inputs` to `output`: one input to BVH, one or more to glTF (an animation each).
+BatchResult ConvertOne(const ConvertOptions& o, const std::vector<std::string>& inputs,
+                       const std::string& output, const std::string& format) {
+  BatchResult result;
+  auto& report = result.report;
   report["out"] = output;
   report["inputs"] = inputs;
   report["format"] = format.substr(1);
-  if (!gltf) {
+  if (format == ".bvh") {
     mocap::BvhWriteOptions wo;
     wo.precision = o.precision;
-    const mocap::BvhDocument doc = ReadAndEdit(inputs[0], o, common);
+    const mocap::BvhDocument doc = ReadAndEdit(inputs[0], o, &result.warnings);
     mocap::WriteBvhFile(doc, output, wo);
     report["frames"] = doc.num_frames;
     report["joints"] = doc.joints.size();
-    Report(common, report, "", output);
-    return kOk;
+    return result;
   }
   // glTF: one skeleton, one animation per input (named after the file).
   mocap::Skeleton skeleton;
@@ -91,7 +85,7 @@ int RunConvert(const ConvertOptions& o, const Common& common) {
   for (const auto& in : inputs) {
     mocap::Skeleton sk;
     mocap::GltfClip clip;
-    mocap::ToSkeletonMotion(ReadAndEdit(in, o, common), &sk, &clip.motion);
+    mocap::ToSkeletonMotion(ReadAndEdit(in, o, &result.warnings), &sk, &clip.motion);
     clip.name = in == "-" ? "stdin" : std::filesystem::path(in).stem().string();
     if (clips.empty()) {
       skeleton = sk;
@@ -110,10 +104,33 @@ int RunConvert(const ConvertOptions& o, const Common& common) {
   report["frames"] = clips.front().motion.num_frames;
   report["joints"] = skeleton.num_joints();
   report["units_to_metres"] = go.units_to_metres;
-  Report(common, report,
-         "wrote " + output + ": " + std::to_string(clips.size()) + " animation" +
-             (clips.size() == 1 ? "" : "s") + ", " + std::to_string(skeleton.num_joints()) +
-             " joints, units x" + NumberText(go.units_to_metres) + " to metres");
+  result.message = "wrote " + output + ": " + std::to_string(clips.size()) + " animation" +
+                   (clips.size() == 1 ? "" : "s") + ", " + std::to_string(skeleton.num_joints()) +
+                   " joints, units x" + NumberText(go.units_to_metres) + " to metres";
+  return result;
+}
+
+int RunConvert(const ConvertOptions& o, const Common& common) {
+  if (o.out.empty() && o.files.size() < 2)
+    throw mocap::UsageError("convert: give an output, as the last file or with -o");
+  const std::vector<std::string> inputs(o.files.begin(),
+                                        o.out.empty() ? o.files.end() - 1 : o.files.end());
+  const std::string& output = o.out.empty() ? o.files.back() : o.out;
+  const std::vector<std::string> formats = {".bvh", ".glb", ".gltf"};
+  if (IsBatchOutput(output))
+    return RunBatch("convert", PlanBatch("convert", inputs, output, formats), common.threads,
+                    common, [&](const BatchJob& j) {
+                      return ConvertOne(o, {j.in}, j.out, OutputFormat("convert", j.out, formats));
+                    });
+  const std::string format = OutputFormat("convert", output, formats, ".bvh");
+  if (format == ".bvh" && inputs.size() != 1)
+    throw mocap::UsageError(
+        "convert: several inputs need a .glb or .gltf output (one animation each), or an "
+        "output folder (out/) or {stem} pattern for a file each");
+  const BatchResult r = ConvertOne(o, inputs, output, format);
+  if (!common.quiet)
+    for (const auto& w : r.warnings) std::cerr << "mocap: " << w << "\n";
+  Report(common, r.report, r.message, output);
   return kOk;
 }
 
@@ -125,10 +142,12 @@ const Registrar reg(12, [](CLI::App& app, Common& common) {
   sub->add_option("files", opts->files,
                   "input BVH file(s) ('-' = standard input), then the output, its format by "
                   "its extension in any case: .bvh ('-' = standard output), .glb or .gltf "
-                  "(several inputs: one animation each)")
+                  "(several inputs: one animation each); or a folder (out/, NAME.bvh each) or a "
+                  "pattern with {stem} (out/{stem}.glb) for a file per input")
       ->required()
       ->expected(1, 1 << 20);
   AddOut(sub, &opts->out, "the output (instead of the last file)");
+  AddThreads(sub, common);
   sub->add_option("--order", opts->order,
                   "rewrite every joint's rotation channels in this Euler order (XYZ, XZY, YXZ, "
                   "YZX, ZXY, ZYX); angles stay continuous between frames");
@@ -151,6 +170,7 @@ const Registrar reg(12, [](CLI::App& app, Common& common) {
       "  mocap convert in.bvh - --frames 1:100 --scale 0.01 | mocap info -\n"
       "  mocap convert walk.bvh run.bvh character.glb   # one animation per input\n"
       "  mocap convert walk.bvh -o walk.glb --json\n"
+      "  mocap convert data/*.bvh -o 'glb/{stem}.glb' --threads 2   # a file per input\n"
       "glTF output: metres, Y up, a skinned body per bone, one node per joint.");
   return Command{sub, [opts, &common] { return RunConvert(*opts, common); }};
 });

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "batch.h"
 #include "cli_kit.h"
 #include "command.h"
 #include "mocap/bvh.h"
@@ -21,39 +22,59 @@ struct RenderCli {
   bool no_labels = false;
 };
 
-int RunRender(const RenderCli& o, const Common& common) {
-  OutputFormat("render", o.out, {".png"}, ".png");
-  o.render.Validate();
-  if (!o.labels.empty() && o.labels.size() != o.inputs.size())
-    throw mocap::UsageError("render: give one --label per input");
-  std::vector<mocap::Skeleton> skeletons(o.inputs.size());
-  std::vector<mocap::Motion> motions(o.inputs.size());
+// `inputs` as the rows of one filmstrip written to `out`.
+BatchResult RenderOne(const RenderCli& o, const std::vector<std::string>& inputs,
+                      const std::vector<std::string>& labels, const std::string& out) {
+  std::vector<mocap::Skeleton> skeletons(inputs.size());
+  std::vector<mocap::Motion> motions(inputs.size());
   std::vector<mocap::RenderRow> rows;
-  for (std::size_t i = 0; i < o.inputs.size(); ++i) {
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
     mocap::BvhReadOptions ro;
     ro.require_frames = true;
-    const mocap::BvhDocument doc = mocap::ReadBvhFile(o.inputs[i], ro);
+    const mocap::BvhDocument doc = mocap::ReadBvhFile(inputs[i], ro);
     mocap::ToSkeletonMotion(doc, &skeletons[i], &motions[i]);
     std::string label;
-    if (!o.labels.empty())
-      label = o.labels[i];
-    else if (!o.no_labels && o.inputs.size() > 1)
-      label = std::filesystem::path(o.inputs[i]).stem().string();
+    if (!labels.empty())
+      label = labels[i];
+    else if (!o.no_labels && inputs.size() > 1)
+      label = std::filesystem::path(inputs[i]).stem().string();
     rows.push_back({&skeletons[i], &motions[i], label});
   }
   const mocap::Image img = mocap::RenderFilmstrip(rows, o.render);
-  mocap::WritePng(o.out, img);
-  nlohmann::ordered_json report;
-  report["out"] = o.out;
-  report["inputs"] = o.inputs;
+  mocap::WritePng(out, img);
+  BatchResult result;
+  auto& report = result.report;
+  report["out"] = out;
+  report["inputs"] = inputs;
   report["width"] = img.width;
   report["height"] = img.height;
   report["figures_per_row"] = o.render.frames;
-  Report(common, report,
-         o.out == "-" ? std::string()
-                      : "wrote " + o.out + " (" + std::to_string(img.width) + " x " +
-                            std::to_string(img.height) + ")",
-         o.out);
+  if (out != "-")
+    result.message = "wrote " + out + " (" + std::to_string(img.width) + " x " +
+                     std::to_string(img.height) + ")";
+  return result;
+}
+
+int RunRender(const RenderCli& o, const Common& common) {
+  o.render.Validate();
+  if (IsBatchOutput(o.out)) {
+    // A filmstrip per input; --label, if given, is one per input as well.
+    if (!o.labels.empty() && o.labels.size() != o.inputs.size())
+      throw mocap::UsageError("render: give one --label per input");
+    const auto jobs = PlanBatch("render", o.inputs, o.out, {".png"});
+    return RunBatch("render", jobs, common.threads, common, [&](const BatchJob& j) {
+      const auto i = static_cast<std::size_t>(&j - jobs.data());
+      return RenderOne(
+          o, {j.in},
+          o.labels.empty() ? std::vector<std::string>{} : std::vector<std::string>{o.labels[i]},
+          j.out);
+    });
+  }
+  OutputFormat("render", o.out, {".png"}, ".png");
+  if (!o.labels.empty() && o.labels.size() != o.inputs.size())
+    throw mocap::UsageError("render: give one --label per input");
+  const BatchResult r = RenderOne(o, o.inputs, o.labels, o.out);
+  Report(common, r.report, r.message, o.out);
   return kOk;
 }
 
@@ -62,8 +83,11 @@ const Registrar reg(50, [](CLI::App& app, Common& common) {
   auto* sub = app.add_subcommand(
       "render", "Draw BVH motions as a PNG filmstrip of stick figures (side and front views)");
   sub->add_option("inputs", o->inputs, "BVH files, one row each")->required();
-  sub->add_option("-o,--out", o->out, "output PNG (.png in any case; '-' = standard output)")
+  AddOut(sub, &o->out,
+         "output PNG (.png in any case; '-' = standard output); a folder (out/) or a pattern "
+         "with {stem} (out/{stem}.png) for a filmstrip per input")
       ->required();
+  AddThreads(sub, common);
   sub->add_option("--figures", o->render.frames, "figures per row, evenly spaced over the clip")
       ->capture_default_str();
   // Its older name, before --frames meant frame numbers everywhere else (hidden).
@@ -78,6 +102,7 @@ const Registrar reg(50, [](CLI::App& app, Common& common) {
       "  mocap render walk.bvh -o walk.png\n"
       "  mocap render content.bvh style.bvh result.bvh -o cmp.png --figures 8 "
       "--label content --label style --label result\n"
+      "  mocap render data/*.bvh -o strips/ --threads 2     # strips/NAME.png each\n"
       "Left limbs blue, right red; green dots are foot contacts; the grey line is the floor.");
   return Command{sub, [o, &common] { return RunRender(*o, common); }};
 });

@@ -4,7 +4,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <vector>
 
+#include "batch.h"
 #include "cli_kit.h"
 #include "command.h"
 #include "mocap/bvh.h"
@@ -15,32 +17,30 @@ namespace mocap_cli {
 namespace {
 
 struct RetargetCliOptions {
-  std::string input, output, map, target = "mocap21", order = "ZXY";
+  std::vector<std::string> files;  // inputs, then the output (unless -o names it)
+  std::string output, map, target = "mocap21", order = "ZXY";
 };
 
-int RunRetarget(const RetargetCliOptions& o, const Common& common) {
-  mocap::RetargetOptions ro;
-  ro.target = mocap::ParseRetargetTarget(o.target);
-  mocap::BvhChannelLayout layout;
-  layout.rotation_order = mocap::EulerOrder::Parse(o.order);
-  OutputFormat("retarget", o.output, {".bvh"}, ".bvh");
-  if (!o.map.empty()) ro.map = mocap::LoadJointMap(o.map);
+// One input onto the target skeleton: the JSON report and the text table.
+BatchResult RetargetOne(const mocap::RetargetOptions& ro, const mocap::BvhChannelLayout& layout,
+                        const std::string& input, const std::string& output) {
   mocap::Skeleton s;
   mocap::Motion m;
   mocap::BvhReadOptions read;
   read.require_frames = true;  // no motion, nothing to retarget: refused at the frame count
-  const mocap::BvhDocument doc = mocap::ReadBvhFile(o.input, read);
+  const mocap::BvhDocument doc = mocap::ReadBvhFile(input, read);
   mocap::ToSkeletonMotion(doc, &s, &m);
   mocap::RetargetReport r;
   mocap::Motion out;
-  NamingFileOnError(o.input, &doc, [&] { out = mocap::Retarget(s, m, ro, &r); });
+  NamingFileOnError(input, &doc, [&] { out = mocap::Retarget(s, m, ro, &r); });
   mocap::WriteBvhFile(mocap::FromSkeletonMotion(mocap::TargetSkeleton(ro.target), out, layout),
-                      o.output);
-  if (common.json) {
-    nlohmann::ordered_json j;
-    j["input"] = o.input;
-    j["output"] = o.output;
-    j["target"] = o.target;
+                      output);
+  BatchResult result;
+  {
+    auto& j = result.report;
+    j["input"] = input;
+    j["output"] = output;
+    j["target"] = mocap::RetargetTargetName(ro.target);
     j["preset"] = r.preset;
     j["source_units"] = r.source_units;
     j["source_height"] = r.source_height;
@@ -71,15 +71,15 @@ int RunRetarget(const RetargetCliOptions& o, const Common& common) {
                         {"raw_mean_deg", e.raw_mean_deg},
                         {"raw_worst_deg", e.raw_worst_deg},
                         {"synthesized", e.synthesized}});
-    std::cout << j.dump() << "\n";
-    FlushStandardOutput();
-  } else if (!common.quiet) {
+  }
+  {
     std::ostringstream out_text;
     out_text << std::fixed << std::setprecision(3);
-    out_text << o.input << " -> " << o.output << " (" << o.target << ", map " << r.preset
-             << ", source up " << r.source_up << ", units " << r.source_units << ", height "
-             << std::setprecision(2) << r.source_height << ", root scale " << std::setprecision(4)
-             << r.root_scale << ", aligned at " << r.alignment << ")\n";
+    out_text << input << " -> " << output << " (" << mocap::RetargetTargetName(ro.target)
+             << ", map " << r.preset << ", source up " << r.source_up << ", units "
+             << r.source_units << ", height " << std::setprecision(2) << r.source_height
+             << ", root scale " << std::setprecision(4) << r.root_scale << ", aligned at "
+             << r.alignment << ")\n";
     for (const auto& line : r.synthesized) out_text << "synthesized " << line << "\n";
     for (const auto& line : r.shape_fitted) out_text << "shape fit " << line << "\n";
     out_text << "bone direction error, degrees (source bone seen from the target parent):\n"
@@ -105,9 +105,39 @@ int RunRetarget(const RetargetCliOptions& o, const Common& common) {
     out_text << "  all bones: mean " << r.mean_deg << ", worst " << r.worst_deg << " ("
              << r.worst_joint << ", frame " << r.worst_frame << "); raw mean " << r.raw_mean_deg
              << ", worst " << r.raw_worst_deg << "\n";
-    std::cout << out_text.str();
-    FlushStandardOutput();
+    result.message = out_text.str();
   }
+  return result;
+}
+
+int RunRetarget(const RetargetCliOptions& o, const Common& common) {
+  mocap::RetargetOptions ro;
+  ro.target = mocap::ParseRetargetTarget(o.target);
+  mocap::BvhChannelLayout layout;
+  layout.rotation_order = mocap::EulerOrder::Parse(o.order);
+  if (o.output.empty() && o.files.size() < 2)
+    throw mocap::UsageError("retarget: give an output, as the last file or with -o");
+  const std::vector<std::string> inputs(o.files.begin(),
+                                        o.output.empty() ? o.files.end() - 1 : o.files.end());
+  const std::string& output = o.output.empty() ? o.files.back() : o.output;
+  if (!o.map.empty()) ro.map = mocap::LoadJointMap(o.map);
+  const auto one = [&](const BatchJob& j) { return RetargetOne(ro, layout, j.in, j.out); };
+  if (IsBatchOutput(output))
+    return RunBatch("retarget", PlanBatch("retarget", inputs, output, {".bvh"}), common.threads,
+                    common, one);
+  if (inputs.size() != 1)
+    throw mocap::UsageError("retarget: " + std::to_string(inputs.size()) +
+                            " inputs need an output folder (out/) or a pattern with {stem}");
+  OutputFormat("retarget", output, {".bvh"}, ".bvh");
+  const BatchResult r = one({inputs.front(), output});
+  // The report on standard output (JSON, one line, or the table), on standard error when the
+  // BVH itself goes to standard output.
+  std::ostream& to = output == "-" ? std::cerr : std::cout;
+  if (common.json)
+    to << r.report.dump() << "\n";
+  else if (!common.quiet)
+    to << r.message;
+  FlushStandardOutput();
   return kOk;
 }
 
@@ -115,9 +145,13 @@ const Registrar reg(30, [](CLI::App& app, Common& common) {
   auto opts = std::make_shared<RetargetCliOptions>();
   auto* sub = app.add_subcommand("retarget",
                                  "Retarget a BVH onto the canonical mocap21 (or mvn23) skeleton");
-  sub->add_option("input", opts->input, "source BVH")->required();
-  sub->add_option("output", opts->output, "retargeted BVH ('-' = standard output)");
-  AddOut(sub, &opts->output, "same as the second argument");
+  sub->add_option("files", opts->files,
+                  "source BVH file(s), then the output (unless -o names it): a BVH ('-' = "
+                  "standard output), or for several inputs a folder (out/) or a {stem} pattern")
+      ->required()
+      ->expected(1, 1 << 20);
+  AddOut(sub, &opts->output, "the output (instead of the last file)");
+  AddThreads(sub, common);
   sub->add_option("--map", opts->map,
                   "joint map JSON {\"target\": \"mocap21\", \"joints\": {\"Hips\": \"pelvis\", "
                   "...}} (default: a preset detected from the joint names)");
@@ -127,16 +161,14 @@ const Registrar reg(30, [](CLI::App& app, Common& common) {
   sub->footer(
       "Examples:\n  mocap retarget dataset-2_walk_happy_001.bvh walk21.bvh\n"
       "  mocap retarget --map mymap.json --json char.bvh out.bvh\n"
+      "  mocap retarget cmu/*.bvh -o canon/ --threads 2 --json > report.json\n"
       "Presets: bandai-namco, cmu, xia, mixamo (any mixamorigN: prefix), zzzark, xsens-mvn,\n"
       "cmu-3dsmax, mocap21; any other human skeleton is matched by meaning (thigh / upleg /\n"
       "hip, shin / knee, collar, lShldr, ...; twist and roll bones passed over). Joints the\n"
       "source lacks (toes, a Chest, a Neck) are synthesized and listed. The report gives, per\n"
       "bone, the source bone seen from the canonical parent joint: its constant difference of\n"
       "proportions (rest) and how far the motion departs from it (mean, worst, worst frame).");
-  return Command{sub, [opts, &common] {
-                   if (opts->output.empty()) throw mocap::UsageError("retarget: no output file");
-                   return RunRetarget(*opts, common);
-                 }};
+  return Command{sub, [opts, &common] { return RunRetarget(*opts, common); }};
 });
 
 }  // namespace

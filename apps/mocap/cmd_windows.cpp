@@ -1,10 +1,8 @@
 // mocap windows DIR_OR_FILES... -o OUT/ : BVH clips to labelled feature windows on disk.
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -14,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "batch.h"
 #include "command.h"
 #include "mocap/windows.h"
 
@@ -31,34 +30,6 @@ struct WindowsCli {
   std::string split = "60/20/20";
   std::string pattern;
   bool no_json_labels = false;
-};
-
-// A one-line progress bar on stderr, redrawn when the shown percentage changes.
-class ProgressBar {
- public:
-  explicit ProgressBar(bool enabled) : enabled_(enabled), tty_(::isatty(2) != 0) {}
-  void Update(int done, int total) {
-    if (!enabled_ || total <= 0) return;
-    const int pct = static_cast<int>(100LL * done / total);
-    if (pct == last_ && done != total) return;
-    if (!tty_ && pct / 25 == last_ / 25 && done != total) {
-      last_ = pct;
-      return;
-    }
-    last_ = pct;
-    const int width = 30;
-    const int fill = width * done / total;
-    std::fprintf(stderr, "%s[%s%s] %3d%% %d/%d files%s", tty_ ? "\r" : "",
-                 std::string(static_cast<std::size_t>(fill), '#').c_str(),
-                 std::string(static_cast<std::size_t>(width - fill), '.').c_str(), pct, done, total,
-                 tty_ ? "" : "\n");
-    if (done == total && tty_) std::fprintf(stderr, "\n");
-    std::fflush(stderr);
-  }
-
- private:
-  bool enabled_, tty_;
-  int last_ = -1;
 };
 
 // "TRAIN/VAL/TEST" in percent (summing to 100) or as fractions (summing to 1).
@@ -118,7 +89,7 @@ int RunWindows(const WindowsCli& o, const Common& common) {
   opts.labels.json_labels = !o.no_json_labels;
   opts.threads = common.threads;
   opts.windows.Validate();
-  ProgressBar bar(!common.quiet);
+  ProgressBar bar(!common.quiet, "files");
   opts.progress = [&bar](int done, int total) { bar.Update(done, total); };
   const auto t0 = std::chrono::steady_clock::now();
   const Dataset ds = BuildDataset(o.inputs, opts);

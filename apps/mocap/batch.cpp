@@ -1,0 +1,175 @@
+// The batch mode of batch.h.
+#include "batch.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <mutex>
+
+#include "cli_kit.h"
+#include "mocap/error.h"
+#include "mocap/parallel.h"
+
+namespace mocap_cli {
+
+namespace fs = std::filesystem;
+
+ProgressBar::ProgressBar(bool enabled, std::string unit)
+    : enabled_(enabled), tty_(::isatty(2) != 0), unit_(std::move(unit)) {}
+
+void ProgressBar::Update(int done, int total) {
+  if (!enabled_ || total <= 0) return;
+  const int pct = static_cast<int>(100LL * done / total);
+  if (pct == last_ && done != total) return;
+  if (!tty_ && pct / 25 == last_ / 25 && done != total) {
+    last_ = pct;
+    return;
+  }
+  last_ = pct;
+  const int width = 30;
+  const int fill = width * done / total;
+  std::fprintf(stderr, "%s[%s%s] %3d%% %d/%d %s%s", tty_ ? "\r" : "",
+               std::string(static_cast<std::size_t>(fill), '#').c_str(),
+               std::string(static_cast<std::size_t>(width - fill), '.').c_str(), pct, done, total,
+               unit_.c_str(), tty_ ? "" : "\n");
+  if (done == total && tty_) std::fprintf(stderr, "\n");
+  std::fflush(stderr);
+}
+
+namespace {
+constexpr const char* kStem = "{stem}";
+
+bool NamesFolder(const std::string& out) {
+  if (out.empty() || out == "-") return false;
+  if (out.back() == '/') return true;
+  std::error_code ec;
+  return fs::is_directory(out, ec);
+}
+}  // namespace
+
+bool IsBatchOutput(const std::string& out) {
+  return out.find(kStem) != std::string::npos || NamesFolder(out);
+}
+
+std::vector<BatchJob> PlanBatch(const std::string& command, const std::vector<std::string>& inputs,
+                                const std::string& out, const std::vector<std::string>& formats) {
+  const std::string& ext = formats.front();
+  std::string pattern = out;
+  if (pattern.find(kStem) == std::string::npos) {
+    if (pattern.back() != '/') pattern += '/';
+    pattern += std::string(kStem) + ext;
+  }
+  std::vector<BatchJob> jobs;
+  std::map<std::string, std::string> by_output;  // normalized output -> input
+  for (const auto& in : inputs) {
+    if (in == "-")
+      throw mocap::UsageError(command + ": standard input cannot be one of many inputs");
+    std::string o = pattern;
+    const std::string stem = fs::path(in).stem().string();
+    for (auto at = o.find(kStem); at != std::string::npos; at = o.find(kStem, at + stem.size()))
+      o.replace(at, std::string(kStem).size(), stem);
+    const std::string key = fs::path(o).lexically_normal().string();
+    const auto [it, fresh] = by_output.emplace(key, in);
+    if (!fresh)
+      throw mocap::UsageError(command + ": " + it->second + " and " + in + " would both write " +
+                              o);
+    jobs.push_back({in, o});
+  }
+  if (jobs.empty()) throw mocap::UsageError(command + ": no input files");
+  OutputFormat(command, jobs.front().out, formats);
+  std::map<std::string, std::string> inputs_at;  // where each input is -> as given
+  for (const auto& in : inputs) {
+    std::error_code ec;
+    inputs_at.emplace(fs::weakly_canonical(in, ec).string(), in);
+  }
+  for (const auto& j : jobs) {
+    std::error_code ec;
+    const auto it = inputs_at.find(fs::weakly_canonical(j.out, ec).string());
+    if (!ec && it != inputs_at.end())
+      throw mocap::UsageError(command + ": " + j.out + " would overwrite the input " + it->second);
+  }
+  return jobs;
+}
+
+int RunBatch(const std::string& command, const std::vector<BatchJob>& jobs, int threads,
+             const Common& common, const BatchStep& step) {
+  // Folders first, once: the jobs then only write files.
+  for (const auto& j : jobs) {
+    const fs::path parent = fs::path(j.out).parent_path();
+    std::error_code ec;
+    if (!parent.empty() && !fs::is_directory(parent, ec)) {
+      fs::create_directories(parent, ec);
+      if (ec) throw mocap::IoError(parent.string() + ": cannot create the folder: " + ec.message());
+    }
+  }
+  std::vector<BatchResult> results(jobs.size());
+  std::vector<std::string> errors(jobs.size());
+  std::vector<char> ok(jobs.size(), 0);
+  ProgressBar bar(!common.quiet && !common.json && jobs.size() > 1, "files");
+  std::mutex mutex;
+  int done = 0;
+  const int workers = std::max(1, threads);
+  mocap::ParallelFor(workers, jobs.size(), [&](std::size_t i, int) {
+    try {
+      results[i] = step(jobs[i]);
+      ok[i] = 1;
+    } catch (const mocap::Error& e) {
+      errors[i] = NamingFile(jobs[i].in, e.what());
+    } catch (const std::bad_alloc&) {
+      errors[i] = jobs[i].in + ": out of memory";
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    bar.Update(++done, static_cast<int>(jobs.size()));
+  });
+  int failed = 0;
+  nlohmann::ordered_json files = nlohmann::ordered_json::array();
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    if (ok[i]) {
+      if (!common.quiet)
+        for (const auto& w : results[i].warnings) std::cerr << "mocap: " << w << "\n";
+      if (common.json) files.push_back(results[i].report);
+      continue;
+    }
+    ++failed;
+    std::cerr << "mocap: " << errors[i] << "\n";
+    if (common.json)
+      files.push_back({{"in", jobs[i].in}, {"out", jobs[i].out}, {"error", errors[i]}});
+  }
+  const int written = static_cast<int>(jobs.size()) - failed;
+  if (common.json) {
+    nlohmann::ordered_json j;
+    j["command"] = command;
+    j["written"] = written;
+    j["failed"] = failed;
+    j["files"] = std::move(files);
+    std::cout << j.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << "\n";
+    FlushStandardOutput();
+  }
+  if (failed > 0 || !common.quiet)
+    std::cerr << command << ": wrote " << written << " of " << jobs.size() << " files"
+              << (failed ? ", " + std::to_string(failed) + " failed" : std::string()) << "\n";
+  return failed ? kBadInput : kOk;
+}
+
+int RunOneOrBatch(const std::string& command, const std::vector<std::string>& inputs,
+                  const std::string& out, const std::vector<std::string>& formats,
+                  bool standard_output, const Common& common, const BatchStep& step) {
+  if (out.empty()) throw mocap::UsageError(command + ": no output file (-o)");
+  if (IsBatchOutput(out))
+    return RunBatch(command, PlanBatch(command, inputs, out, formats), common.threads, common,
+                    step);
+  if (inputs.size() != 1)
+    throw mocap::UsageError(command + ": " + std::to_string(inputs.size()) +
+                            " inputs need an output folder (out/) or a pattern with {stem}");
+  OutputFormat(command, out, formats, standard_output ? formats.front() : std::string());
+  const BatchResult r = step({inputs.front(), out});
+  if (!common.quiet)
+    for (const auto& w : r.warnings) std::cerr << "mocap: " << w << "\n";
+  Report(common, r.report, r.message, out);
+  return kOk;
+}
+
+}  // namespace mocap_cli
