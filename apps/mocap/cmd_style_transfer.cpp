@@ -1,6 +1,10 @@
 // mocap transfer RUN_DIR --content A.bvh --style B.bvh|NAME -o OUT.bvh|.glb|.npy : put the
 // style of one clip (Model2) or a named style (Model1, Model2) on another clip.
+#include <glob.h>
+
 #include <Eigen/Core>
+#include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -8,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "batch.h"
 #include "cli_kit.h"
 #include "command.h"
 #include "mocap/bvh.h"
@@ -26,16 +31,56 @@ namespace {
 namespace fs = std::filesystem;
 
 struct TransferCli {
-  std::string run, content, style, out, content_style;
+  std::string run, style, out, content_style;
+  std::vector<std::string> contents;  // files, folders (their .bvh and .npy) or glob patterns
   int hop = 0;
   bool no_pin = false, residual = false, decode = false, no_stance_root = false;
   double strength = 1.0;
   bool strength_given = false;
 };
 
+// --content values as files: a folder gives its .bvh and .npy files, a pattern with * ? or [
+// the files it matches (quoted, so that the shell leaves it), each sorted by name.
+std::vector<std::string> ContentFiles(const std::vector<std::string>& contents) {
+  std::vector<std::string> files;
+  for (const auto& c : contents) {
+    std::vector<std::string> found;
+    std::error_code ec;
+    if (fs::is_directory(c, ec)) {
+      for (const auto& e : fs::directory_iterator(c)) {
+        std::string ext = e.path().extension().string();
+        for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+        if (e.is_regular_file() && (ext == ".bvh" || ext == ".npy")) found.push_back(e.path());
+      }
+      if (found.empty()) throw mocap::UsageError("--content " + c + ": no .bvh or .npy files");
+    } else if (c.find_first_of("*?[") != std::string::npos && !fs::exists(c, ec)) {
+      glob_t g{};
+      if (::glob(c.c_str(), 0, nullptr, &g) == 0)
+        for (std::size_t i = 0; i < g.gl_pathc; ++i) found.push_back(g.gl_pathv[i]);
+      ::globfree(&g);
+      if (found.empty()) throw mocap::UsageError("--content '" + c + "': no file matches");
+    } else {
+      found.push_back(c);
+    }
+    std::sort(found.begin(), found.end());
+    files.insert(files.end(), found.begin(), found.end());
+  }
+  return files;
+}
+
 int RunTransfer(const TransferCli& o, const Common& common) {
-  const std::string format =
-      OutputFormat("transfer", o.out, {".bvh", ".glb", ".gltf", ".npy"}, ".bvh");
+  const std::vector<std::string> contents = ContentFiles(o.contents);
+  const std::vector<std::string> formats = {".bvh", ".glb", ".gltf", ".npy"};
+  const bool batch = IsBatchOutput(o.out);
+  const auto jobs = batch ? PlanBatch("transfer", contents, o.out, formats)
+                          : std::vector<BatchJob>{{contents.front(), o.out}};
+  if (!batch) {
+    if (contents.size() != 1)
+      throw mocap::UsageError("transfer: " + std::to_string(contents.size()) +
+                              " content clips need an output folder (out/) or a pattern with "
+                              "{stem}");
+    OutputFormat("transfer", o.out, formats, ".bvh");
+  }
   const auto model = style::Model::Load(o.run);
   const auto& info = model.info();
   if (!info.traits.transfers())
@@ -43,7 +88,6 @@ int RunTransfer(const TransferCli& o, const Common& common) {
                             info.traits.name + ")");
   if (o.residual && o.decode) throw mocap::UsageError("--residual and --decode exclude each other");
   const int hop = o.hop > 0 ? o.hop : std::max(1, info.window / 2);
-  const Clip content = ReadClip(o.content, info);
   Clip style_clip;
   int style = -1;
   const bool style_is_file = fs::is_regular_file(o.style);
@@ -68,40 +112,52 @@ int RunTransfer(const TransferCli& o, const Common& common) {
           "--residual or --strength with a Model1 run needs --content-style NAME");
     to.content_style = model.StyleIndex(o.content_style);
   }
-  const auto out = style::TransferClip(model, content.values, content.frames, style_clip.values,
-                                       style_clip.frames, style, to);
-  if (format == ".npy") {
-    mocap::WriteNpy(o.out, mocap::NpyType::Float32, {content.frames, info.dims}, out.data());
-  } else {
-    mocap::FeatureClip fc;
-    fc.layout = info.layout;
-    fc.fps = info.fps;
-    fc.frames = Eigen::Map<const mocap::FeatureMatrix>(out.data(), content.frames, info.dims);
-    // The root path of the content clip (euler70 keeps it beside the features).
-    fc.root_extra = content.features.root_extra;
-    fc.start = content.features.start;
-    mocap::FeatureOptions fo;
-    fo.pin_feet = !o.no_pin;
-    fo.pin_max_correction = mocap::kModelPinReach;
-    mocap::WriteFeatureClip(fc, fo, o.out);
-  }
-  const std::string style_name = style >= 0 ? info.style_names[style] : o.style;
-  const char* mode = to.residual ? "residual" : "decode";
-  nlohmann::ordered_json j;
-  j["out"] = o.out;
-  j["frames"] = content.frames;
-  j["style"] = style_name;
-  j["hop"] = hop;
-  j["transfer"] = mode;
-  j["strength"] = to.strength;
-  j["transfer_from"] =
-      from_run ? (info.transfer.chosen ? "run (chosen on validation)" : "run (defaults)") : "flags";
-  Report(common, j,
-         "wrote " + o.out + ": " + std::to_string(content.frames) + " frames, style " + style_name +
-             ", " + mode + " at strength " + NumberText(to.strength) +
-             (from_run ? " (the run's)" : "") + " (windows of " + std::to_string(info.window) +
-             " every " + std::to_string(hop) + " frames, blended)",
-         o.out);
+  const auto one = [&](const BatchJob& job) {
+    const std::string& output = job.out;
+    const std::string format = OutputFormat("transfer", output, formats, ".bvh");
+    const Clip content = ReadClip(job.in, info);
+    const auto out = style::TransferClip(model, content.values, content.frames, style_clip.values,
+                                         style_clip.frames, style, to);
+    if (format == ".npy") {
+      mocap::WriteNpy(output, mocap::NpyType::Float32, {content.frames, info.dims}, out.data());
+    } else {
+      mocap::FeatureClip fc;
+      fc.layout = info.layout;
+      fc.fps = info.fps;
+      fc.frames = Eigen::Map<const mocap::FeatureMatrix>(out.data(), content.frames, info.dims);
+      // The root path of the content clip (euler70 keeps it beside the features).
+      fc.root_extra = content.features.root_extra;
+      fc.start = content.features.start;
+      mocap::FeatureOptions fo;
+      fo.pin_feet = !o.no_pin;
+      fo.pin_max_correction = mocap::kModelPinReach;
+      mocap::WriteFeatureClip(fc, fo, output);
+    }
+    const std::string style_name = style >= 0 ? info.style_names[style] : o.style;
+    const char* mode = to.residual ? "residual" : "decode";
+    nlohmann::ordered_json j;
+    j["in"] = job.in;
+    j["out"] = output;
+    j["frames"] = content.frames;
+    j["style"] = style_name;
+    j["hop"] = hop;
+    j["transfer"] = mode;
+    j["strength"] = to.strength;
+    j["transfer_from"] =
+        from_run ? (info.transfer.chosen ? "run (chosen on validation)" : "run (defaults)")
+                 : "flags";
+    BatchResult result;
+    result.report = std::move(j);
+    result.message = "wrote " + output + ": " + std::to_string(content.frames) + " frames, in " +
+                     job.in + ", style " + style_name + ", " + mode + " at strength " +
+                     NumberText(to.strength) + (from_run ? " (the run's)" : "") + " (windows of " +
+                     std::to_string(info.window) + " every " + std::to_string(hop) +
+                     " frames, blended)";
+    return result;
+  };
+  if (batch) return RunBatch("transfer", jobs, 1, common, one);
+  const BatchResult r = one(jobs.front());
+  Report(common, r.report, r.message, o.out);
   return kOk;
 }
 
@@ -111,14 +167,16 @@ const Registrar reg(kTransferCommand.order, [](CLI::App& app, Common& common) {
   sub->add_option("run", o->run,
                   "run folder or checkpoint of a kind that transfers (model1, model2, adain)")
       ->required();
-  sub->add_option("--content", o->content, "clip whose content is kept (.bvh or T x D .npy)")
-      ->required();
+  sub->add_option("--content", o->contents,
+                  "clip whose content is kept (.bvh or T x D .npy); several clips, a folder or a "
+                  "quoted pattern ('data/*walk*.bvh') with an output folder or {stem} pattern")
+      ->required()
+      ->expected(1, 1 << 20);
   sub->add_option(
          "--style", o->style,
          "Model2: clip whose style is used (.bvh/.npy) or a style name; Model1: a style name")
       ->required();
-  AddOut(sub, &o->out,
-         "output .bvh, .glb, .gltf or .npy (feature frames); - for BVH on standard output")
+  AddOut(sub, &o->out, BatchOutHelp("output .bvh, .glb, .gltf or .npy (feature frames)"))
       ->required();
   sub->add_option("--hop", o->hop, "frames between window starts (default half a window)");
   sub->add_flag("--residual", o->residual,
@@ -144,6 +202,7 @@ const Registrar reg(kTransferCommand.order, [](CLI::App& app, Common& common) {
       "  mocap transfer runs/m2 --content walk.bvh --style angry_run.bvh -o out.bvh\n"
       "  mocap transfer runs/m1 --content walk.bvh --style happy -o out.glb\n"
       "  mocap transfer runs/m2 --content walk.bvh --style angry_run.bvh --residual -o out.bvh\n"
+      "  mocap transfer runs/m2 --content data/ --style angry_run.bvh -o 'angry/{stem}.bvh'\n"
       "Clips longer than a window are cut into overlapping windows and blended back.\n"
       "By default the transfer uses the mode and strength stored in the run (chosen on its\n"
       "validation split by `mocap train`'s transfer preset); --json says which was used.");

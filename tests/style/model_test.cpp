@@ -139,6 +139,31 @@ TEST(Model, Positions70OutputsKeepTheHipsUnderTheRootFrame) {
   const auto report = nlohmann::json::parse(mocap::ReadFileToString(run + "/report.json"));
   EXPECT_EQ(report.at("out"), "-");
   EXPECT_EQ(report.at("frames"), T);
+
+  // Batch: a folder of content clips (one of them bad) to an output pattern; each result is the
+  // single-clip command's, byte for byte, and the bad clip fails alone (exit 1).
+  fs::create_directories(run + "/contents");
+  for (int i = 0; i < 2; ++i)
+    mocap::WriteNpy(run + "/contents/c" + std::to_string(i) + ".npy", mocap::NpyType::Float32,
+                    {T, D}, data.val.windows.data() + static_cast<std::size_t>(i + 1) * T * D);
+  mocap::WriteFileAtomic(run + "/contents/bad.npy", "not an array");
+  EXPECT_EQ(mocap_test::Run(bin + " transfer " + run + " --content " + run + "/contents --style " +
+                                npy + " -o '" + run + "/batch/{stem}.bvh' --json",
+                            &out, false),
+            1)
+      << out;
+  const auto batch = nlohmann::json::parse(out);
+  EXPECT_EQ(batch.at("written"), 2);
+  EXPECT_EQ(batch.at("failed"), 1);
+  for (int i = 0; i < 2; ++i) {
+    const std::string c = run + "/contents/c" + std::to_string(i);
+    ASSERT_EQ(mocap_test::Run(bin + " transfer " + run + " --content " + c + ".npy --style " + npy +
+                              " -o " + c + ".bvh -q"),
+              0);
+    EXPECT_EQ(mocap::ReadFileToString(c + ".bvh"),
+              mocap::ReadFileToString(run + "/batch/c" + std::to_string(i) + ".bvh"));
+  }
+  EXPECT_FALSE(fs::exists(run + "/batch/bad.bvh"));
 }
 
 TEST(Model, ResidualTransferKeepsWhatTheStyleDoesNotChange) {
