@@ -9,13 +9,15 @@
 namespace mocap {
 
 EulerOrder EulerOrder::Parse(std::string_view name) {
-  if (name.size() != 3) throw UsageError("Euler order must be three letters, got '" + std::string(name) + "'");
+  if (name.size() != 3)
+    throw UsageError("Euler order must be three letters, got '" + std::string(name) + "'");
   EulerOrder o;
   bool seen[3] = {false, false, false};
   for (int i = 0; i < 3; ++i) {
     char c = name[i];
     if (c >= 'a' && c <= 'z') c = static_cast<char>(c - 'a' + 'A');
-    if (c < 'X' || c > 'Z') throw UsageError("Euler order letters are X, Y, Z: '" + std::string(name) + "'");
+    if (c < 'X' || c > 'Z')
+      throw UsageError("Euler order letters are X, Y, Z: '" + std::string(name) + "'");
     const int a = c - 'X';
     if (seen[a]) throw UsageError("Euler order repeats an axis: '" + std::string(name) + "'");
     seen[a] = true;
@@ -34,7 +36,8 @@ static Eigen::Vector3d Unit(Axis a) { return Eigen::Vector3d::Unit(static_cast<i
 
 Eigen::Quaterniond EulerToQuat(const Eigen::Vector3d& angles, const EulerOrder& order) {
   Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
-  for (int i = 0; i < 3; ++i) q = q * Eigen::Quaterniond(Eigen::AngleAxisd(angles[i], Unit(order.axes[i])));
+  for (int i = 0; i < 3; ++i)
+    q = q * Eigen::Quaterniond(Eigen::AngleAxisd(angles[i], Unit(order.axes[i])));
   return q.normalized();
 }
 

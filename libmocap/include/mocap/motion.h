@@ -16,8 +16,8 @@ struct Motion {
   double frame_time = 1.0 / 30.0;  // seconds per frame
   int num_frames = 0;
   int num_joints = 0;
-  std::vector<Eigen::Quaterniond> rotations;   // num_frames * num_joints, unit quaternions
-  std::vector<Eigen::Vector3d> translations;   // num_frames * num_joints
+  std::vector<Eigen::Quaterniond> rotations;  // num_frames * num_joints, unit quaternions
+  std::vector<Eigen::Vector3d> translations;  // num_frames * num_joints
 
   // A motion of n frames, rotations identity and translations zero.
   static Motion Zero(int frames, int joints, double frame_time);

@@ -17,9 +17,9 @@ namespace mocap {
 
 struct Skeleton {
   std::vector<std::string> names;
-  std::vector<int> parents;                // -1 for a root; parents[j] < j otherwise
-  std::vector<Eigen::Vector3d> offsets;    // rest offset from the parent, parent frame
-  std::vector<bool> is_end_site;           // true for End Site leaves
+  std::vector<int> parents;              // -1 for a root; parents[j] < j otherwise
+  std::vector<Eigen::Vector3d> offsets;  // rest offset from the parent, parent frame
+  std::vector<bool> is_end_site;         // true for End Site leaves
 
   int num_joints() const { return static_cast<int>(names.size()); }
   // Index of the joint with this exact name, or -1.
