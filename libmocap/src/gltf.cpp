@@ -3,6 +3,7 @@
 // library (its implementation and the stb image code it needs live there), so no
 // TINYGLTF_IMPLEMENTATION here and no stb definitions that could meet another file's.
 #include "mocap/gltf.h"
+#include "mocap/ops.h"
 
 #include <tiny_gltf.h>
 
@@ -524,7 +525,12 @@ double GuessUnitsToMetres(const Skeleton& skeleton) {
     lo = lo.cwiseMin(rest[j]);
     hi = hi.cwiseMax(rest[j]);
   }
-  return (hi - lo).maxCoeff() > 4.0 ? 0.01 : 1.0;
+  // The rest pose's largest extent stands for the height (a T-pose's arm span is about as
+  // long); sizes no human unit explains keep the old rule: over 4 units is not metres.
+  const double size = (hi - lo).maxCoeff();
+  const LengthUnit unit = GuessLengthUnit(size);
+  if (unit.to_metres > 0) return unit.to_metres;
+  return size > 4.0 ? 0.01 : 1.0;
 }
 
 Eigen::Quaterniond GltfZUpToYUp() {

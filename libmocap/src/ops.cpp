@@ -262,4 +262,13 @@ double FigureHeight(const Skeleton& skeleton, const Motion& motion, const Eigen:
   return FigureHeight(ForwardKinematics(skeleton, motion), up);
 }
 
+LengthUnit GuessLengthUnit(double h) {
+  if (h >= 0.5 && h < 3) return {"m", 1.0};
+  if (h >= 15 && h < 40) return {"cmu", 0.0254 / 0.45};
+  if (h >= 40 && h < 100) return {"in", 0.0254};
+  if (h >= 100 && h < 300) return {"cm", 0.01};
+  if (h >= 500 && h < 3000) return {"mm", 0.001};
+  return {"unknown", 0.0};
+}
+
 }  // namespace mocap

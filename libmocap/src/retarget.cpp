@@ -576,15 +576,6 @@ void CheckJointMap(const JointMap& map, const Skeleton& source) {
                 " joints unmapped: " + Join(missing));
 }
 
-std::string GuessUnits(double h) {
-  if (h >= 0.5 && h < 3) return "m";
-  if (h >= 15 && h < 40) return "cmu";  // CMU's ASF length unit, 1 / 0.45 inch = 5.64 cm
-  if (h >= 40 && h < 100) return "in";
-  if (h >= 100 && h < 300) return "cm";
-  if (h >= 500 && h < 3000) return "mm";
-  return "unknown";
-}
-
 Motion Retarget(const Skeleton& source, const Motion& motion, const RetargetOptions& options,
                 RetargetReport* report) {
   if (motion.num_frames <= 0) throw Error("retarget: the motion has no frames");
@@ -862,7 +853,8 @@ Motion Retarget(const Skeleton& source, const Motion& motion, const RetargetOpti
     report->preset = map.preset;
     // The figure's height as `mocap info` gives it (ops.h), along the source's up axis.
     report->source_height = FigureHeight(source, motion, up);
-    report->source_units = GuessUnits(report->source_height);
+    // Only reported: the root scale comes from the leg lengths whatever the units.
+    report->source_units = GuessLengthUnit(report->source_height).name;
     report->root_scale = scale;
     report->source_up = AxisName(up);
     report->alignment = use_rest ? "rest" : "frame0";

@@ -21,6 +21,8 @@
 #include "mocap/error.h"
 #include "mocap/fk.h"
 #include "mocap/io.h"
+#include "mocap/ops.h"
+#include "mocap/retarget.h"
 #include "mocap/rotation.h"
 #include "support/test_support.h"
 
@@ -639,6 +641,51 @@ TEST(GltfExport, GuessUnits) {
   m.Add("Hips", -1, Vector3d(0, 0.9, 0));
   m.Add("Head", 0, Vector3d(0, 0.7, 0));
   EXPECT_EQ(mocap::GuessUnitsToMetres(m), 1.0);
+  // Sizes no human unit explains keep the old rule.
+  mocap::Skeleton chain;
+  chain.Add("a", -1, Vector3d::Zero());
+  chain.Add("b", 0, Vector3d(0, 6, 0));
+  EXPECT_EQ(mocap::GuessUnitsToMetres(chain), 0.01);
+  // The one unit table (by hand: CMU's unit is 1/0.45 inch).
+  EXPECT_STREQ(mocap::GuessLengthUnit(1.7).name, "m");
+  EXPECT_DOUBLE_EQ(mocap::GuessLengthUnit(28.6).to_metres, 0.0254 / 0.45);
+  EXPECT_DOUBLE_EQ(mocap::GuessLengthUnit(66).to_metres, 0.0254);
+  EXPECT_DOUBLE_EQ(mocap::GuessLengthUnit(170).to_metres, 0.01);
+  EXPECT_DOUBLE_EQ(mocap::GuessLengthUnit(1700).to_metres, 0.001);
+  EXPECT_STREQ(mocap::GuessLengthUnit(8).name, "unknown");
+}
+
+// Every human figure of the corpus exports at a human height (issue 15: CMU-family clips, in
+// CMU's units, exported 0.26 m tall, PyMO's inches 0.58 m), and retargeting reports the same
+// unit the export scales by.
+TEST(GltfExport, CorpusFiguresExportAtHumanHeight) {
+  const auto files = mocap_test::CorpusFiles();
+  MOCAP_REQUIRE_DATA(files, "the BVH corpus");
+  int checked = 0;
+  for (const auto& f : files) {
+    if (f.find("sinusoidal") != std::string::npos) continue;  // a test chain, not a body
+    SCOPED_TRACE(f);
+    mocap::Skeleton s;
+    mocap::Motion m;
+    mocap::ToSkeletonMotion(mocap::ReadBvhFile(f), &s, &m);
+    if (m.num_frames == 0) continue;
+    const double height = mocap::FigureHeight(s, m);
+    const double metres = mocap::GuessUnitsToMetres(s) * height;
+    EXPECT_GT(metres, 1.2) << height;
+    EXPECT_LT(metres, 2.0) << height;
+    mocap::RetargetReport r;
+    try {
+      mocap::Retarget(s, m, {}, &r);
+    } catch (const mocap::Error&) {
+      continue;  // not every corpus file is a body the retargeter maps
+    }
+    EXPECT_EQ(r.source_units, mocap::GuessLengthUnit(r.source_height).name);
+    EXPECT_DOUBLE_EQ(mocap::GuessLengthUnit(r.source_height).to_metres,
+                     mocap::GuessUnitsToMetres(s))
+        << r.source_units;
+    ++checked;
+  }
+  EXPECT_GE(checked, 20);
 }
 
 // ---- real files --------------------------------------------------------------------------

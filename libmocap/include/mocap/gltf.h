@@ -57,9 +57,10 @@ struct GltfClip {
   Motion motion;
 };
 
-// A guess for GltfOptions::units_to_metres from the rest pose's size: 0.01 when the largest
-// extent of the rest joint positions exceeds 4 units (no person is 4 m tall, so centimetres),
-// else 1. Callers that know the units should say so instead.
+// A guess for GltfOptions::units_to_metres from the rest pose's size: GuessLengthUnit (ops.h)
+// of the largest extent of the rest joint positions (so CMU, Xia, PyMO and fairmotion figures
+// come out at human height); for a size no human unit explains, 0.01 above 4 units (no person
+// is 4 m tall), else 1. Callers that know the units should say so instead.
 double GuessUnitsToMetres(const Skeleton& skeleton);
 
 // -90 degrees about X: Z-up data (Blender, 3ds Max) to Y up.

@@ -63,6 +63,17 @@ double FigureHeight(const WorldPose& pose, const Eigen::Vector3d& up = Eigen::Ve
 double FigureHeight(const Skeleton& skeleton, const Motion& motion,
                     const Eigen::Vector3d& up = Eigen::Vector3d::UnitY());
 
+// The length unit a human figure of `height` (file units, e.g. FigureHeight's) was most likely
+// written in, and metres per unit: "m" (0.5..3), "cmu" (15..40: CMU's ASF unit, 1/0.45 inch,
+// as cgspeed's BVH conversions, Xia and fairmotion keep it), "in" (40..100), "cm" (100..300),
+// "mm" (500..3000); else "unknown" with 0 metres per unit. The one unit guess of the library:
+// retargeting reports it, glTF export scales by it.
+struct LengthUnit {
+  const char* name;
+  double to_metres;
+};
+LengthUnit GuessLengthUnit(double height);
+
 // Floor height (Y) in the motion's units: per frame the lowest joint, then the `quantile` of
 // those over the clip (robust to a few frames of noise). Default quantile 0.05.
 double FloorHeight(const Skeleton& skeleton, const Motion& motion, double quantile = 0.05);

@@ -138,9 +138,4 @@ struct RetargetReport {
 Motion Retarget(const Skeleton& source, const Motion& motion, const RetargetOptions& options = {},
                 RetargetReport* report = nullptr);
 
-// Units guessed from a standing height: "m" (0.5..3), "cmu" (15..40: CMU's 1/0.45 inch, as
-// cgspeed's BVH conversions keep it), "in" (40..100), "cm" (100..300), "mm" (500..3000), else
-// "unknown". Only reported: the root scale comes from the leg lengths whatever the units.
-std::string GuessUnits(double height);
-
 }  // namespace mocap
