@@ -630,11 +630,16 @@ Motion Retarget(const Skeleton& source, const Motion& motion, const RetargetOpti
   const WorldPose& sw = detail::ThreadWorldPose(detail::kRetargetSource, source, motion);
   auto sp = [&](int f, int t) -> const Eigen::Vector3d& { return sw.position(f, src[t]); };
 
-  // Up axis: hips to head, averaged over the clip, snapped to the nearest axis.
+  // Up axis: feet to hips and hips to head, averaged over the clip, snapped to the nearest
+  // axis. The legs keep it when the trunk leans far forward (a stooped elderly walk's head is
+  // further ahead of the hips than above them).
   Eigen::Vector3d up = Eigen::Vector3d::Zero();
   for (int f = 0; f < motion.num_frames; ++f) {
-    const Eigen::Vector3d d = sp(f, key.head) - sp(f, key.hips);
-    if (d.norm() > 0) up += d.normalized();
+    const Eigen::Vector3d trunk = sp(f, key.head) - sp(f, key.hips);
+    const Eigen::Vector3d legs =
+        sp(f, key.hips) - 0.5 * (sp(f, key.left_foot) + sp(f, key.right_foot));
+    if (trunk.norm() > 0) up += trunk.normalized();
+    if (legs.norm() > 0) up += legs.normalized();
   }
   {
     int k = 1;

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdio>
 #include <map>
 #include <string>
 #include <vector>
@@ -786,6 +787,47 @@ TEST(Retarget, CorpusFamiliesMapAndTheirHipsAlign) {
               std::string::npos)
         << e.what();
   }
+}
+
+// Every corpus clip that maps comes out standing on mocap21 (Y up), whatever its own up axis
+// and however far it leans: its figure height is most of the canonical skeleton's. A stooped
+// elderly walk (zzzark style__OLD-2, its head further ahead of the hips than above them) was
+// once read as Z-up and written lying down.
+TEST(Retarget, EveryCorpusClipComesOutStanding) {
+  const auto files = mocap_test::CorpusFiles();
+  MOCAP_REQUIRE_DATA(files, "the BVH corpus");
+  const mocap::Skeleton canon = mocap::TargetSkeleton(mocap::RetargetTarget::Mocap21);
+  mocap::Motion rest = mocap::Motion::Zero(1, canon.num_joints(), 1.0);
+  for (int j = 0; j < canon.num_joints(); ++j) {
+    rest.rotation(0, j).setIdentity();
+    rest.translation(0, j) = canon.offsets[j];
+  }
+  const double standing = mocap::FigureHeight(canon, rest);
+  ASSERT_GT(standing, 1.0);  // metres, the rest pose stands
+  int mapped = 0;
+  double lowest = 1e9;
+  std::string lowest_file;
+  for (const auto& f : files) {
+    mocap::Skeleton s;
+    mocap::Motion m;
+    mocap::ToSkeletonMotion(mocap::ReadBvhFile(f), &s, &m);
+    if (m.num_frames == 0) continue;
+    mocap::Motion out;
+    try {
+      out = mocap::Retarget(s, m);
+    } catch (const mocap::Error&) {
+      continue;
+    }
+    ++mapped;
+    const double ratio = mocap::FigureHeight(canon, out) / standing;
+    if (ratio < lowest) {
+      lowest = ratio;
+      lowest_file = f;
+    }
+    EXPECT_GT(ratio, 0.75) << f;
+  }
+  EXPECT_GE(mapped, 40);
+  std::printf("lowest standing ratio %.3f (%s)\n", lowest, lowest_file.c_str());
 }
 
 TEST(Retarget, CliJsonNamesTheMapAndWhatWasSynthesized) {
