@@ -160,8 +160,10 @@ const Registrar reg(12, [](CLI::App& app, Common& common) {
   sub->add_option("--frames", opts->frames, "keep frames A:B (1-based, inclusive; A: or :B)");
   sub->add_flag("--step", opts->step, "glTF: STEP interpolation (default LINEAR)");
   sub->add_flag("--no-mesh", opts->no_mesh, "glTF: joints only, no skinned body");
-  sub->add_option("--units", opts->units,
-                  "glTF: metres per file unit (default: guessed, 0.01 for centimetre skeletons)")
+  sub->add_option(
+         "--units", opts->units,
+         "glTF: metres per file unit (default: guessed from the figure's size: m, CMU units "
+         "(1/0.45 inch), inches, cm or mm)")
       ->check(CLI::PositiveNumber);
   AddReportFlags(sub, common, "print a JSON report (out, inputs, format, frames, joints, ...)",
                  "no warnings, no message");
