@@ -1,8 +1,10 @@
 // The batch mode of batch.h.
 #include "batch.h"
 
+#include <malloc.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -11,6 +13,7 @@
 
 #include "cli_kit.h"
 #include "mocap/error.h"
+#include "mocap/io.h"
 #include "mocap/parallel.h"
 
 namespace mocap_cli {
@@ -96,6 +99,12 @@ std::vector<BatchJob> PlanBatch(const std::string& command, const std::vector<st
 
 int RunBatch(const std::string& command, const std::vector<BatchJob>& jobs, int threads,
              const Common& common, const BatchStep& step) {
+  // Many files in a row allocate and free the same large buffers: keep freed memory in the
+  // heap instead of returning it to the system and faulting it in again (glibc), as `info` does.
+  if (jobs.size() > 1) {
+    mallopt(M_MMAP_THRESHOLD, 512 << 20);
+    mallopt(M_TRIM_THRESHOLD, 1024 << 20);
+  }
   // Folders first, once: the jobs then only write files.
   for (const auto& j : jobs) {
     const fs::path parent = fs::path(j.out).parent_path();
@@ -105,6 +114,8 @@ int RunBatch(const std::string& command, const std::vector<BatchJob>& jobs, int 
       if (ec) throw mocap::IoError(parent.string() + ": cannot create the folder: " + ec.message());
     }
   }
+  // One flush of each output file system at the end instead of an fsync per file.
+  mocap::SetSyncEachFile(false);
   std::vector<BatchResult> results(jobs.size());
   std::vector<std::string> errors(jobs.size());
   std::vector<char> ok(jobs.size(), 0);
@@ -124,6 +135,17 @@ int RunBatch(const std::string& command, const std::vector<BatchJob>& jobs, int 
     std::lock_guard<std::mutex> lock(mutex);
     bar.Update(++done, static_cast<int>(jobs.size()));
   });
+  mocap::SetSyncEachFile(true);
+  {
+    std::vector<std::string> folders;
+    for (const auto& j : jobs) {
+      const std::string parent = fs::path(j.out).parent_path().string();
+      folders.push_back(parent.empty() ? "." : parent);
+    }
+    std::sort(folders.begin(), folders.end());
+    folders.erase(std::unique(folders.begin(), folders.end()), folders.end());
+    for (const auto& f : folders) mocap::SyncFileSystemOf(f);
+  }
   int failed = 0;
   nlohmann::ordered_json files = nlohmann::ordered_json::array();
   for (std::size_t i = 0; i < jobs.size(); ++i) {

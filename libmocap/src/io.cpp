@@ -24,6 +24,9 @@
 namespace mocap {
 namespace {
 
+// AtomicFile::Commit's fsync (SetSyncEachFile).
+std::atomic<bool> g_sync_each_file{true};
+
 // --- Registered temporaries, unlinked by the signal handler ---------------------------------
 //
 // Fixed storage, so that the handler touches nothing but lock-free atomics and plain bytes:
@@ -233,6 +236,18 @@ void AtomicFile::Raw(const char* p, std::size_t bytes) {
   }
 }
 
+void SetSyncEachFile(bool on) { g_sync_each_file.store(on, std::memory_order_relaxed); }
+
+void SyncFileSystemOf(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0)
+    throw IoError(path + ": cannot open it to flush its file system: " + std::strerror(errno));
+  const int rc = ::syncfs(fd);
+  const int e = errno;
+  ::close(fd);
+  if (rc != 0) throw IoError(path + ": flushing its file system failed: " + std::strerror(e));
+}
+
 void AtomicFile::Flush() {
   Raw(buffer_.data(), buffer_.size());
   buffer_.clear();
@@ -253,7 +268,7 @@ void AtomicFile::Commit() {
   if (fd_ < 0) throw Error(path_ + ": committed twice, or after a failed write");
   Flush();
   TestPauseAfterTemporary();
-  if (::fsync(fd_) != 0 && errno != EINVAL) {
+  if (g_sync_each_file.load(std::memory_order_relaxed) && ::fsync(fd_) != 0 && errno != EINVAL) {
     // fsync can fail on odd file systems; the close/rename still decide success.
   }
   const int fd = fd_;

@@ -16,6 +16,16 @@ std::string ReadFileToString(const std::string& path);
 // stale temporaries of PATH left by dead processes are removed (RemoveStaleTemporaries).
 void WriteFileAtomic(const std::string& path, std::string_view bytes);
 
+// Whether AtomicFile::Commit flushes each file to disk (fsync) before its rename: on by
+// default. The rename alone already makes a write all-or-nothing for every process that reads
+// the file; the fsync adds durability across a power loss. A batch that writes thousands of
+// files turns it off and calls SyncFileSystemOf once at the end: one flush instead of one per
+// file (bench/batch.sh: the per-file flushes were half of a Bandai-to-glTF batch).
+void SetSyncEachFile(bool on);
+// Flushes the file system that holds PATH (a file or a folder) to disk (syncfs). Throws
+// IoError if PATH cannot be opened.
+void SyncFileSystemOf(const std::string& path);
+
 // The one atomic writer, for output written in pieces (WriteFileAtomic and the .npy writer use
 // it): the constructor removes stale temporaries of PATH and creates a registered temporary
 // beside it; Write appends (buffered, 1 MiB); Commit flushes, syncs, closes and renames it over
