@@ -1,5 +1,6 @@
 // Atomic writes and their temporaries: cleaned on signals, stale ones of dead processes removed.
 #include "mocap/io.h"
+#include "mocap/error.h"
 #include "mocap/npy.h"
 
 #include <gtest/gtest.h>
@@ -233,6 +234,18 @@ TEST(AtomicWrite, TemporaryNamesAndSlots) {
   for (int s : slots) mocap::UnregisterTemporary(s);
   EXPECT_EQ(mocap::RegisterTemporary(std::string(5000, 'a')), -1);
   mocap::UnregisterTemporary(-1);
+}
+
+// Without the per-file fsync (a batch's setting) a commit is still all-or-nothing and complete;
+// the file system flush at the end names a path it cannot open.
+TEST(AtomicWrite, WithoutSyncEachFileCommitsTheSameBytes) {
+  const std::string dir = mocap_test::TempDir("atomic-nosync");
+  mocap::SetSyncEachFile(false);
+  mocap::WriteFileAtomic(dir + "/a.txt", "batch bytes");
+  mocap::SetSyncEachFile(true);
+  EXPECT_EQ(mocap::ReadFileToString(dir + "/a.txt"), "batch bytes");
+  EXPECT_NO_THROW(mocap::SyncFileSystemOf(dir));
+  EXPECT_THROW(mocap::SyncFileSystemOf(dir + "/no/such/folder"), mocap::IoError);
 }
 
 }  // namespace
