@@ -20,6 +20,7 @@ struct RenderCli {
   mocap::RenderOptions render;
   std::vector<std::string> labels;
   bool no_labels = false;
+  bool title_given = false;
 };
 
 // `inputs` as the rows of one filmstrip written to `out`.
@@ -40,7 +41,15 @@ BatchResult RenderOne(const RenderCli& o, const std::vector<std::string>& inputs
       label = std::filesystem::path(inputs[i]).stem().string();
     rows.push_back({&skeletons[i], &motions[i], label});
   }
-  const mocap::Image img = mocap::RenderFilmstrip(rows, o.render);
+  mocap::RenderOptions ro = o.render;
+  if (!o.title_given) {
+    // The file names, or their count when they would not fit.
+    std::string names;
+    for (const auto& in : inputs)
+      names += (names.empty() ? "" : ", ") + std::filesystem::path(in).filename().string();
+    ro.title = names.size() <= 72 ? names : std::to_string(inputs.size()) + " clips";
+  }
+  const mocap::Image img = mocap::RenderFilmstrip(rows, ro);
   mocap::WritePng(out, img);
   BatchResult result;
   auto& report = result.report;
@@ -95,6 +104,8 @@ const Registrar reg(50, [](CLI::App& app, Common& common) {
   sub->add_option("--height", o->render.panel_height, "pixels of one view panel")
       ->capture_default_str();
   sub->add_option("--label", o->labels, "row labels (default: file names when several)");
+  auto* title = sub->add_option("--title", o->render.title,
+                                "title of the header strip (default: the file names; '' for none)");
   sub->add_flag("--no-labels", o->no_labels, "no row labels");
   AddReportFlags(sub, common, "print a JSON report (out, inputs, width, height)", "print nothing");
   sub->footer(
@@ -104,7 +115,10 @@ const Registrar reg(50, [](CLI::App& app, Common& common) {
       "--label content --label style --label result\n"
       "  mocap render data/*.bvh -o strips/ --threads 2     # strips/NAME.png each\n"
       "Left limbs blue, right red; green dots are foot contacts; the grey line is the floor.");
-  return Command{sub, [o, &common] { return RunRender(*o, common); }};
+  return Command{sub, [o, &common, title] {
+                   o->title_given = title->count() > 0;
+                   return RunRender(*o, common);
+                 }};
 });
 
 }  // namespace

@@ -239,13 +239,42 @@ Image RenderFilmstrip(const std::vector<RenderRow>& rows, const RenderOptions& o
   const int lw = static_cast<int>(std::ceil(label_w));
   const int caption = static_cast<int>(std::ceil(12 * text_scale));
   const int row_h = views * ph + caption;
-  Canvas cv(lw + columns * pw, static_cast<int>(rows.size()) * row_h, kBackground);
+  // The header: the title, then the colour key, each entry a swatch and its name.
+  const int header = static_cast<int>(std::ceil(16 * text_scale));
+  const struct {
+    const char* name;
+    Rgb colour;
+    bool disk;
+  } key[] = {{"left", kLeft, false}, {"right", kRight, false}, {"foot contact", kContact, true}};
+  const double swatch = 14 * text_scale, gap = 10 * text_scale;
+  double key_w = 0;
+  for (const auto& k : key)
+    key_w += swatch + 4 * text_scale + Canvas::TextWidth(k.name) * text_scale + gap;
+  const double title_w = o.title.empty() ? 0 : Canvas::TextWidth(o.title) * text_scale + 3 * gap;
+  const int width = std::max(lw + columns * pw, static_cast<int>(std::ceil(8 + title_w + key_w)));
+  Canvas cv(width, header + static_cast<int>(rows.size()) * row_h, kBackground);
+  {
+    const double ty = (header - Canvas::kTextHeight * text_scale) * 0.5;
+    cv.Text(8, ty, o.title, text_scale, kText);
+    double x = width - key_w;
+    const double mid = header * 0.5;
+    for (const auto& k : key) {
+      if (k.disk)
+        cv.Disk(x + swatch * 0.5, mid, 0.5 * o.line_width + 2.5, k.colour);
+      else
+        cv.Line(x, mid, x + swatch, mid, 0.5 * o.line_width, k.colour);
+      x += swatch + 4 * text_scale;
+      cv.Text(x, ty, k.name, text_scale, kText);
+      x += Canvas::TextWidth(k.name) * text_scale + gap;
+    }
+    cv.Rect(0, header - 1, width, header, kFloor);
+  }
   for (std::size_t ri = 0; ri < rows.size(); ++ri) {
     const Skeleton& sk = *rows[ri].skeleton;
     const Motion& m = *rows[ri].motion;
     const RowGeometry g = Analyse(sk, m);
-    const int y0 = static_cast<int>(ri) * row_h;
-    if (ri > 0) cv.Rect(0, y0, lw + columns * pw, y0 + 1, kFloor);
+    const int y0 = header + static_cast<int>(ri) * row_h;
+    if (ri > 0) cv.Rect(0, y0, width, y0 + 1, kFloor);
     cv.Text(8, y0 + ph * views * 0.5 - 4 * text_scale, rows[ri].label, text_scale, kText);
     const Eigen::Vector3d up = Eigen::Vector3d::UnitY();
     // Side view: facing points to screen right; the viewer stands at the figure's right.
@@ -267,7 +296,15 @@ Image RenderFilmstrip(const std::vector<RenderRow>& rows, const RenderOptions& o
         y += ph;
       }
       if (o.front_view) DrawPanel(cv, sk, g, f, front, x0, y, pw, ph, o);
-      const std::string cap = "frame " + std::to_string(f);
+      if (c == 0) {  // the views' names, in the first column
+        int vy = y0 + 3;
+        for (const char* name : {o.side_view ? "side" : nullptr, o.front_view ? "front" : nullptr})
+          if (name) {
+            cv.Text(x0 + 4, vy, name, text_scale, kFloor);
+            vy += ph;
+          }
+      }
+      const std::string cap = "frame " + std::to_string(f + 1);  // 1-based, as the CLI counts
       cv.Text(x0 + pw * 0.5 - Canvas::TextWidth(cap) * text_scale * 0.5, y0 + views * ph + 1, cap,
               text_scale, kFloor);
     }

@@ -39,8 +39,30 @@ TEST(Render, FilmstripLayoutColoursAndContacts) {
   const mocap::SynthClip sad = mocap::SynthesizeClip("walk", "sad", 1);
   const mocap::Image two =
       mocap::RenderFilmstrip({{&sk, &walk.motion, "proud"}, {&sk, &sad.motion, "sad"}}, o);
-  EXPECT_EQ(two.height, 2 * one.height);
+  const int header = 16;  // at this panel height, one header strip above every row
+  EXPECT_EQ(two.height - header, 2 * (one.height - header));
   EXPECT_GT(two.width, one.width);
+  // The header holds the colour key: a blue and a red swatch and a green contact dot.
+  mocap::Image top = one;
+  top.height = header;
+  top.rgb.resize(static_cast<std::size_t>(one.width) * header * 3);
+  EXPECT_GT(CountColour(top, 40, 90, 200, 30), 10);
+  EXPECT_GT(CountColour(top, 205, 50, 45, 30), 10);
+  EXPECT_GT(CountColour(top, 20, 170, 60, 30), 10);
+  // A title is drawn in the text colour at the left of the header; no title, no text there.
+  const auto dark_left = [&](const mocap::Image& im) {
+    int n = 0;
+    for (int y = 0; y < header; ++y)
+      for (int x = 0; x < 60; ++x) {
+        const std::size_t i = (static_cast<std::size_t>(y) * im.width + x) * 3;
+        n += im.rgb[i] < 80 && im.rgb[i + 1] < 80 && im.rgb[i + 2] < 80;
+      }
+    return n;
+  };
+  EXPECT_EQ(dark_left(one), 0);
+  o.title = "walk";
+  EXPECT_GT(dark_left(mocap::RenderFilmstrip(sk, walk.motion, o)), 10);
+  o.title.clear();
   // Any units: the same motion in centimetres draws the same picture.
   mocap::Skeleton cm = sk;
   for (auto& v : cm.offsets) v *= 100;

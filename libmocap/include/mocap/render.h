@@ -42,6 +42,9 @@ struct RenderOptions {
   double contact_speed = 0.6;
   // Frames to show; empty = `frames` evenly spaced. Indices past the end are clamped.
   std::vector<int> frame_indices;
+  // Drawn at the top left of the header strip, beside the colour key (left limbs blue, right
+  // red, foot contacts green), which every filmstrip has. Empty: the key alone.
+  std::string title;
   void Validate() const;  // throws mocap::UsageError
 };
 
