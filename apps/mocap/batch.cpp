@@ -79,7 +79,7 @@ std::vector<BatchJob> PlanBatch(const std::string& command, const std::vector<st
     if (!fresh)
       throw mocap::UsageError(command + ": " + it->second + " and " + in + " would both write " +
                               o);
-    jobs.push_back({in, o});
+    jobs.push_back({in, o, jobs.size()});
   }
   if (jobs.empty()) throw mocap::UsageError(command + ": no input files");
   OutputFormat(command, jobs.front().out, formats);
@@ -176,21 +176,36 @@ int RunBatch(const std::string& command, const std::vector<BatchJob>& jobs, int 
   return failed ? kBadInput : kOk;
 }
 
-int RunOneOrBatch(const std::string& command, const std::vector<std::string>& inputs,
-                  const std::string& out, const std::vector<std::string>& formats,
-                  bool standard_output, const Common& common, const BatchStep& step) {
+FilesAndOutput SplitFilesAndOutput(const std::string& command,
+                                   const std::vector<std::string>& files, const std::string& out) {
+  if (out.empty() && files.size() < 2)
+    throw mocap::UsageError(command + ": give an output, as the last file or with -o");
+  return {std::vector<std::string>(files.begin(), out.empty() ? files.end() - 1 : files.end()),
+          out.empty() ? files.back() : out};
+}
+
+OutputPlan PlanOutputs(const std::string& command, const std::vector<std::string>& inputs,
+                       const std::string& out, const std::vector<std::string>& formats,
+                       bool standard_output) {
   if (out.empty()) throw mocap::UsageError(command + ": no output file (-o)");
-  if (IsBatchOutput(out))
-    return RunBatch(command, PlanBatch(command, inputs, out, formats), common.threads, common,
-                    step);
+  if (IsBatchOutput(out)) return {true, PlanBatch(command, inputs, out, formats)};
   if (inputs.size() != 1)
     throw mocap::UsageError(command + ": " + std::to_string(inputs.size()) +
                             " inputs need an output folder (out/) or a pattern with {stem}");
   OutputFormat(command, out, formats, standard_output ? formats.front() : std::string());
-  const BatchResult r = step({inputs.front(), out});
+  return {false, {{inputs.front(), out, 0}}};
+}
+
+void ReportOne(const Common& common, const BatchResult& result, const std::string& out) {
   if (!common.quiet)
-    for (const auto& w : r.warnings) std::cerr << "mocap: " << w << "\n";
-  Report(common, r.report, r.message, out);
+    for (const auto& w : result.warnings) std::cerr << "mocap: " << w << "\n";
+  Report(common, result.report, result.message, out);
+}
+
+int RunPlan(const std::string& command, const OutputPlan& plan, const Common& common,
+            const BatchStep& step) {
+  if (plan.batch) return RunBatch(command, plan.jobs, common.threads, common, step);
+  ReportOne(common, step(plan.jobs.front()), plan.jobs.front().out);
   return kOk;
 }
 

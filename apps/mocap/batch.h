@@ -45,7 +45,17 @@ class ProgressBar {
 
 struct BatchJob {
   std::string in, out;
+  std::size_t index = 0;  // the input's position in the command's list
 };
+
+// A command's positional files with the output last, unless -o gave it. Throws UsageError when
+// there is no output.
+struct FilesAndOutput {
+  std::vector<std::string> inputs;
+  std::string output;
+};
+FilesAndOutput SplitFilesAndOutput(const std::string& command,
+                                   const std::vector<std::string>& files, const std::string& out);
 
 // True when `out` asks for one output per input: it holds {stem} or names a folder.
 bool IsBatchOutput(const std::string& out);
@@ -74,11 +84,30 @@ using BatchStep = std::function<BatchResult(const BatchJob&)>;
 int RunBatch(const std::string& command, const std::vector<BatchJob>& jobs, int threads,
              const Common& common, const BatchStep& step);
 
-// The entry of a command with a batch mode: a batch (PlanBatch, RunBatch) when `out` is a folder
-// or a {stem} pattern; else exactly one input, written to `out` (one of `formats`, or '-' when
-// `standard_output`), and reported with Report like any single-file command.
-int RunOneOrBatch(const std::string& command, const std::vector<std::string>& inputs,
-                  const std::string& out, const std::vector<std::string>& formats,
-                  bool standard_output, const Common& common, const BatchStep& step);
+// Where a command with a batch mode writes: a batch (PlanBatch) when `out` is a folder or a
+// {stem} pattern; else exactly one input, one job, written to `out` (one of `formats`, or '-'
+// when `standard_output`). Throws UsageError for anything else, before any work is done.
+struct OutputPlan {
+  bool batch = false;
+  std::vector<BatchJob> jobs;
+};
+OutputPlan PlanOutputs(const std::string& command, const std::vector<std::string>& inputs,
+                       const std::string& out, const std::vector<std::string>& formats,
+                       bool standard_output);
+
+// What a single-file run prints: its warnings (unless --quiet), then Report.
+void ReportOne(const Common& common, const BatchResult& result, const std::string& out);
+
+// Runs a plan: RunBatch on --threads, or the one job reported with ReportOne.
+int RunPlan(const std::string& command, const OutputPlan& plan, const Common& common,
+            const BatchStep& step);
+
+// PlanOutputs, then RunPlan.
+inline int RunOneOrBatch(const std::string& command, const std::vector<std::string>& inputs,
+                         const std::string& out, const std::vector<std::string>& formats,
+                         bool standard_output, const Common& common, const BatchStep& step) {
+  return RunPlan(command, PlanOutputs(command, inputs, out, formats, standard_output), common,
+                 step);
+}
 
 }  // namespace mocap_cli

@@ -111,11 +111,7 @@ BatchResult ConvertOne(const ConvertOptions& o, const std::vector<std::string>& 
 }
 
 int RunConvert(const ConvertOptions& o, const Common& common) {
-  if (o.out.empty() && o.files.size() < 2)
-    throw mocap::UsageError("convert: give an output, as the last file or with -o");
-  const std::vector<std::string> inputs(o.files.begin(),
-                                        o.out.empty() ? o.files.end() - 1 : o.files.end());
-  const std::string& output = o.out.empty() ? o.files.back() : o.out;
+  const auto [inputs, output] = SplitFilesAndOutput("convert", o.files, o.out);
   const std::vector<std::string> formats = {".bvh", ".glb", ".gltf"};
   if (IsBatchOutput(output))
     return RunBatch("convert", PlanBatch("convert", inputs, output, formats), common.threads,
@@ -127,10 +123,7 @@ int RunConvert(const ConvertOptions& o, const Common& common) {
     throw mocap::UsageError(
         "convert: several inputs need a .glb or .gltf output (one animation each), or an "
         "output folder (out/) or {stem} pattern for a file each");
-  const BatchResult r = ConvertOne(o, inputs, output, format);
-  if (!common.quiet)
-    for (const auto& w : r.warnings) std::cerr << "mocap: " << w << "\n";
-  Report(common, r.report, r.message, output);
+  ReportOne(common, ConvertOne(o, inputs, output, format), output);
   return kOk;
 }
 

@@ -66,24 +66,19 @@ BatchResult RenderOne(const RenderCli& o, const std::vector<std::string>& inputs
 
 int RunRender(const RenderCli& o, const Common& common) {
   o.render.Validate();
-  if (IsBatchOutput(o.out)) {
-    // A filmstrip per input; --label, if given, is one per input as well.
-    if (!o.labels.empty() && o.labels.size() != o.inputs.size())
-      throw mocap::UsageError("render: give one --label per input");
-    const auto jobs = PlanBatch("render", o.inputs, o.out, {".png"});
-    return RunBatch("render", jobs, common.threads, common, [&](const BatchJob& j) {
-      const auto i = static_cast<std::size_t>(&j - jobs.data());
-      return RenderOne(
-          o, {j.in},
-          o.labels.empty() ? std::vector<std::string>{} : std::vector<std::string>{o.labels[i]},
-          j.out);
-    });
-  }
-  OutputFormat("render", o.out, {".png"}, ".png");
   if (!o.labels.empty() && o.labels.size() != o.inputs.size())
     throw mocap::UsageError("render: give one --label per input");
-  const BatchResult r = RenderOne(o, o.inputs, o.labels, o.out);
-  Report(common, r.report, r.message, o.out);
+  if (IsBatchOutput(o.out))  // a filmstrip per input, with its own --label if given
+    return RunBatch("render", PlanBatch("render", o.inputs, o.out, {".png"}), common.threads,
+                    common, [&](const BatchJob& j) {
+                      return RenderOne(o, {j.in},
+                                       o.labels.empty()
+                                           ? std::vector<std::string>{}
+                                           : std::vector<std::string>{o.labels[j.index]},
+                                       j.out);
+                    });
+  OutputFormat("render", o.out, {".png"}, ".png");
+  ReportOne(common, RenderOne(o, o.inputs, o.labels, o.out), o.out);
   return kOk;
 }
 

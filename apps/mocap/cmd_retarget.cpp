@@ -115,21 +115,12 @@ int RunRetarget(const RetargetCliOptions& o, const Common& common) {
   ro.target = mocap::ParseRetargetTarget(o.target);
   mocap::BvhChannelLayout layout;
   layout.rotation_order = mocap::EulerOrder::Parse(o.order);
-  if (o.output.empty() && o.files.size() < 2)
-    throw mocap::UsageError("retarget: give an output, as the last file or with -o");
-  const std::vector<std::string> inputs(o.files.begin(),
-                                        o.output.empty() ? o.files.end() - 1 : o.files.end());
-  const std::string& output = o.output.empty() ? o.files.back() : o.output;
+  const auto [inputs, output] = SplitFilesAndOutput("retarget", o.files, o.output);
   if (!o.map.empty()) ro.map = mocap::LoadJointMap(o.map);
   const auto one = [&](const BatchJob& j) { return RetargetOne(ro, layout, j.in, j.out); };
-  if (IsBatchOutput(output))
-    return RunBatch("retarget", PlanBatch("retarget", inputs, output, {".bvh"}), common.threads,
-                    common, one);
-  if (inputs.size() != 1)
-    throw mocap::UsageError("retarget: " + std::to_string(inputs.size()) +
-                            " inputs need an output folder (out/) or a pattern with {stem}");
-  OutputFormat("retarget", output, {".bvh"}, ".bvh");
-  const BatchResult r = one({inputs.front(), output});
+  const OutputPlan plan = PlanOutputs("retarget", inputs, output, {".bvh"}, true);
+  if (plan.batch) return RunPlan("retarget", plan, common, one);
+  const BatchResult r = one(plan.jobs.front());
   // The report on standard output (JSON, one line, or the table), on standard error when the
   // BVH itself goes to standard output.
   std::ostream& to = output == "-" ? std::cerr : std::cout;

@@ -71,16 +71,7 @@ std::vector<std::string> ContentFiles(const std::vector<std::string>& contents) 
 int RunTransfer(const TransferCli& o, const Common& common) {
   const std::vector<std::string> contents = ContentFiles(o.contents);
   const std::vector<std::string> formats = {".bvh", ".glb", ".gltf", ".npy"};
-  const bool batch = IsBatchOutput(o.out);
-  const auto jobs = batch ? PlanBatch("transfer", contents, o.out, formats)
-                          : std::vector<BatchJob>{{contents.front(), o.out}};
-  if (!batch) {
-    if (contents.size() != 1)
-      throw mocap::UsageError("transfer: " + std::to_string(contents.size()) +
-                              " content clips need an output folder (out/) or a pattern with "
-                              "{stem}");
-    OutputFormat("transfer", o.out, formats, ".bvh");
-  }
+  const OutputPlan plan = PlanOutputs("transfer", contents, o.out, formats, true);
   const auto model = style::Model::Load(o.run);
   const auto& info = model.info();
   if (!info.traits.transfers())
@@ -155,10 +146,7 @@ int RunTransfer(const TransferCli& o, const Common& common) {
                      " frames, blended)";
     return result;
   };
-  if (batch) return RunBatch("transfer", jobs, 1, common, one);
-  const BatchResult r = one(jobs.front());
-  Report(common, r.report, r.message, o.out);
-  return kOk;
+  return RunPlan("transfer", plan, common, one);
 }
 
 const Registrar reg(kTransferCommand.order, [](CLI::App& app, Common& common) {
