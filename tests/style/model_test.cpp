@@ -74,7 +74,6 @@ TEST(Model, Positions70OutputsKeepTheHipsUnderTheRootFrame) {
   const auto dir = mocap_test::TempDir("style_data_p70");
   std::vector<float> mean(D, 0.0f), sd(D, 1.0f);
   for (const char* split : {"train", "val"}) {
-    fs::create_directories(dir + "/" + split);
     std::vector<float> w(static_cast<std::size_t>(N) * T * D, 0.0f);
     std::vector<std::int32_t> labels(2 * N), prov(2 * N, 0);
     for (int i = 0; i < N; ++i) {
@@ -86,27 +85,9 @@ TEST(Model, Positions70OutputsKeepTheHipsUnderTheRootFrame) {
           w[(static_cast<std::size_t>(i) * T + t) * D + d] =
               static_cast<float>(std::sin(0.3 * t + 0.2 * d + i));
     }
-    mocap::WriteNpy(dir + "/" + split + "/windows.npy", mocap::NpyType::Float32, {N, T, D},
-                    w.data());
-    mocap::WriteNpy(dir + "/" + split + "/labels.npy", mocap::NpyType::Int32, {N, 2},
-                    labels.data());
-    mocap::WriteNpy(dir + "/" + split + "/provenance.npy", mocap::NpyType::Int32, {N, 2},
-                    prov.data());
+    mocap_test::WriteWindowsSplit(dir, split, N, T, D, w, labels, prov);
   }
-  nlohmann::json m = {{"format", "mocap-windows"},
-                      {"version", 1},
-                      {"layout", "positions70"},
-                      {"layout_version", 1},
-                      {"fps", 30.0},
-                      {"window", T},
-                      {"stride", 4},
-                      {"dims", D},
-                      {"seed", 1}};
-  m["labels"] = {{"content", {"walk", "run"}}, {"style", {"calm", "happy", "angry"}}};
-  m["clips"] = nlohmann::json::array();
-  m["counts"] = {{"train", N}, {"val", N}, {"test", 0}};
-  m["stats"] = {{"kind", "standard"}, {"mean", mean}, {"std", sd}};
-  mocap::WriteFileAtomic(dir + "/manifest.json", m.dump());
+  mocap_test::WriteTestManifest(dir, "positions70", T, 4, D, N, N, 0, mean, sd);
   const auto run = mocap_test::TempDir("style_run_p70");
   style::Train(dir, run, TinyModel(ModelKind::kModel2), QuickTraining(1));
   const auto model = style::Model::Load(run);
