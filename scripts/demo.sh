@@ -105,13 +105,20 @@ PY
 )
 [ -n "$pairs" ] || { echo "demo: no content/style pair found in the test split" >&2; exit 1; }
 
-step "transfer, export and render"
+step "transfer, export, render and a page to play them"
+# The pages inline three.js from tools/ (scripts/deps.sh installs it with npm); without it the
+# demo still writes everything else.
+view=(); pages=0
+if [ -f "$here/tools/node_modules/three/build/three.module.min.js" ]; then view=(1); fi
 verdicts=()
 while read -r content style target; do
   [ -n "$content" ] || continue
   cpath=$(find "$data" -name "$content" -print -quit); spath=$(find "$data" -name "$style" -print -quit)
   name="${content%.bvh}__to__${target}"
-  "$mocap" transfer "$out/runs/adain" --content "$cpath" --style "$spath" -o "$out/out/$name.bvh" --quiet
+  page=()
+  if ((${#view[@]})); then page=(--view "$out/out/$name.html"); pages=$((pages + 1)); fi
+  "$mocap" transfer "$out/runs/adain" --content "$cpath" --style "$spath" -o "$out/out/$name.bvh" \
+    "${page[@]}" --quiet
   "$mocap" convert "$out/out/$name.bvh" "$out/out/$name.glb" --quiet
   "$mocap" render "$cpath" "$spath" "$out/out/$name.bvh" -o "$out/out/$name.png" --figures 6 \
     --label content --label "style ($target)" --label result --quiet
@@ -134,3 +141,11 @@ outputs (in $out):
   out/*.bvh, out/*.glb    transferred motion as BVH and glTF (open the .glb in any viewer)
   out/*.png               filmstrips: content | style | result
 EOF_OUT
+if ((pages)); then
+  first=$(ls "$out"/out/*.html | head -1)
+  echo "  out/*.html              pages that play content | style | result side by side in a browser"
+  echo
+  echo "look at it: open $first"
+else
+  echo "  (no out/*.html pages: three.js is not installed in tools/; run scripts/deps.sh)"
+fi

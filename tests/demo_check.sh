@@ -23,6 +23,11 @@ for p in "${png[@]}"; do
   [ "$(head -c 8 "$p" | od -An -tx1 | tr -d ' \n')" = "89504e470d0a1a0a" ] || fail "$p is not a PNG"
 done
 for g in "${glb[@]}"; do [ "$(head -c 4 "$g")" = "glTF" ] || fail "$g is not a GLB"; done
+if [ -f "$here/tools/node_modules/three/build/three.module.min.js" ]; then
+  html=("$out"/out/*.html)
+  ((${#html[@]} == 3)) || fail "expected 3 view pages, found ${#html[@]}"
+  grep -q "look at it: open $out/out/" "$out.log" || fail "the demo does not print a page's path"
+fi
 if command -v node >/dev/null && [ -d "$here/tools/node_modules/gltf-validator" ]; then
   node "$here/tools/validate.mjs" "${glb[@]}" || fail "glTF validator findings"
 else

@@ -16,11 +16,14 @@
 #include "cli_kit.h"
 #include "command.h"
 #include "mocap/bvh.h"
+#include "mocap/canonical.h"
 #include "mocap/error.h"
 #include "mocap/features.h"
 #include "mocap/gltf.h"
+#include "mocap/io.h"
 #include "mocap/npy.h"
 #include "mocap/retarget.h"
+#include "mocap/viewer.h"
 #include "style/model.h"
 #include "style_clip.h"
 #include "style_commands.h"
@@ -32,6 +35,7 @@ namespace fs = std::filesystem;
 
 struct TransferCli {
   std::string run, style, out, content_style;
+  std::string view;                   // --view PAGE.html: content, style and result side by side
   std::vector<std::string> contents;  // files, folders (their .bvh and .npy) or glob patterns
   int hop = 0;
   bool no_pin = false, residual = false, decode = false, no_stance_root = false;
@@ -103,28 +107,72 @@ int RunTransfer(const TransferCli& o, const Common& common) {
           "--residual or --strength with a Model1 run needs --content-style NAME");
     to.content_style = model.StyleIndex(o.content_style);
   }
+  std::string three_dir;
+  if (!o.view.empty()) {
+    if (plan.batch || plan.jobs.size() != 1)
+      throw mocap::UsageError(
+          "transfer: --view shows one transfer; for several, run `mocap view` on the outputs");
+    OutputFormat("transfer --view", o.view, {".html", ".htm"});
+    if (!mocap::HasSkeleton(info.layout))
+      throw mocap::UsageError("transfer: --view needs a run whose features decode to a skeleton");
+    three_dir = mocap::FindThreeJs();  // before the transfer, so that a missing three fails fast
+  }
   const auto one = [&](const BatchJob& job) {
     const std::string& output = job.out;
     const std::string format = OutputFormat("transfer", output, formats, ".bvh");
     const Clip content = ReadClip(job.in, info);
     const auto out = style::TransferClip(model, content.values, content.frames, style_clip.values,
                                          style_clip.frames, style, to);
-    if (format == ".npy") {
-      mocap::WriteNpy(output, mocap::NpyType::Float32, {content.frames, info.dims}, out.data());
-    } else {
-      mocap::FeatureClip fc;
+    mocap::FeatureClip fc;
+    mocap::FeatureOptions fo;
+    if (mocap::HasSkeleton(info.layout)) {
       fc.layout = info.layout;
       fc.fps = info.fps;
       fc.frames = Eigen::Map<const mocap::FeatureMatrix>(out.data(), content.frames, info.dims);
       // The root path of the content clip (euler70 keeps it beside the features).
       fc.root_extra = content.features.root_extra;
       fc.start = content.features.start;
-      mocap::FeatureOptions fo;
+      fo.layout = info.layout;
       fo.pin_feet = !o.no_pin;
       fo.pin_max_correction = mocap::kModelPinReach;
-      mocap::WriteFeatureClip(fc, fo, output);
+    }
+    mocap::Motion written;
+    if (format == ".npy") {
+      mocap::WriteNpy(output, mocap::NpyType::Float32, {content.frames, info.dims}, out.data());
+      if (!o.view.empty()) written = mocap::FeaturesToMotion(fc, fo);
+    } else {
+      written = mocap::WriteFeatureClip(fc, fo, output);
     }
     const std::string style_name = style >= 0 ? info.style_names[style] : o.style;
+    if (!o.view.empty()) {
+      // The content and style clips as read (BVH; a .npy one decoded onto the canonical
+      // skeleton), and the result as written, left to right.
+      const mocap::Skeleton canonical =
+          info.layout == mocap::Layout::Euler70 ? mocap::Mvn23Skeleton() : mocap::Mocap21Skeleton();
+      auto shown = [&](const std::string& path, const Clip& clip, const std::string& label) {
+        if (!EndsWith(path, ".npy")) return mocap::ReadViewClip(path, label);
+        mocap::FeatureClip f = fc;
+        f.frames =
+            Eigen::Map<const mocap::FeatureMatrix>(clip.values.data(), clip.frames, info.dims);
+        f.root_extra = clip.features.root_extra;
+        f.start = clip.features.start;
+        return mocap::ViewClipFromMotion(canonical, mocap::FeaturesToMotion(f, fo), label, 1.0);
+      };
+      std::vector<mocap::ViewClip> clips;
+      clips.push_back(shown(job.in, content, "content: " + fs::path(job.in).stem().string()));
+      if (style_is_file)
+        clips.push_back(shown(o.style, style_clip, "style: " + fs::path(o.style).stem().string()));
+      clips.push_back(mocap::ViewClipFromMotion(
+          canonical, written,
+          "result: " + (style_is_file ? "in the style of " + fs::path(o.style).stem().string()
+                                      : style_name + " style"),
+          1.0));
+      mocap::ViewerOptions vo;
+      vo.three_dir = three_dir;
+      vo.title = "transfer: " + fs::path(job.in).stem().string() + " in the style of " +
+                 (style_is_file ? fs::path(o.style).stem().string() : style_name);
+      mocap::WriteFileAtomic(o.view, mocap::ViewerPage(clips, vo));
+    }
     const char* mode = to.residual ? "residual" : "decode";
     nlohmann::ordered_json j;
     j["in"] = job.in;
@@ -137,13 +185,14 @@ int RunTransfer(const TransferCli& o, const Common& common) {
     j["transfer_from"] =
         from_run ? (info.transfer.chosen ? "run (chosen on validation)" : "run (defaults)")
                  : "flags";
+    if (!o.view.empty()) j["view"] = o.view;
     BatchResult result;
     result.report = std::move(j);
     result.message = "wrote " + output + ": " + std::to_string(content.frames) + " frames, in " +
                      job.in + ", style " + style_name + ", " + mode + " at strength " +
                      NumberText(to.strength) + (from_run ? " (the run's)" : "") + " (windows of " +
                      std::to_string(info.window) + " every " + std::to_string(hop) +
-                     " frames, blended)";
+                     " frames, blended)" + (o.view.empty() ? "" : "; the page " + o.view);
     return result;
   };
   return RunPlan("transfer", plan, common, one);
@@ -179,6 +228,9 @@ const Registrar reg(kTransferCommand.order, [](CLI::App& app, Common& common) {
   strength->check(CLI::NonNegativeNumber);
   sub->add_option("--content-style", o->content_style,
                   "Model1 with --residual or --strength: the content clip's own style name");
+  sub->add_option("--view", o->view,
+                  "also write an HTML page (.html) that plays the content, the style clip and the "
+                  "result side by side (mocap view)");
   sub->add_flag("--no-pin", o->no_pin, "do not pin feet on contact frames");
   sub->add_flag("--no-stance-root", o->no_stance_root,
                 "positions70: keep the decoder's root velocity instead of rebuilding it from the "
@@ -191,6 +243,8 @@ const Registrar reg(kTransferCommand.order, [](CLI::App& app, Common& common) {
       "  mocap transfer runs/m1 --content walk.bvh --style happy -o out.glb\n"
       "  mocap transfer runs/m2 --content walk.bvh --style angry_run.bvh --residual -o out.bvh\n"
       "  mocap transfer runs/m2 --content data/ --style angry_run.bvh -o 'angry/{stem}.bvh'\n"
+      "  mocap transfer runs/m2 --content walk.bvh --style angry_run.bvh -o out.bvh "
+      "--view out.html\n"
       "Clips longer than a window are cut into overlapping windows and blended back.\n"
       "By default the transfer uses the mode and strength stored in the run (chosen on its\n"
       "validation split by `mocap train`'s transfer preset); --json says which was used.");

@@ -33,3 +33,15 @@ set_tests_properties(gltf_viewer PROPERTIES LABELS oracle SKIP_RETURN_CODE 77 TI
 
 # gltf_test.cpp reads the exports back with tinygltf.
 target_link_libraries(mocap_tests PRIVATE TinyGLTF::TinyGLTF)
+
+# `mocap view`'s page in headless Chromium, opened from disk with the network refused: it loads
+# without console errors, plays and pauses, and its scrubber moves every figure (screenshots
+# under test-tmp/view).
+add_test(NAME mocap_view
+         COMMAND ${_gltf_node} ${MOCAP_TOOLS_DIR}/view_check.mjs
+                 --mocap $<TARGET_FILE:mocap_cli> --out ${CMAKE_BINARY_DIR}/test-tmp/view
+                 ${MOCAP_BANDAI_DIR}/dataset-2_walk_normal_001.bvh
+                 ${MOCAP_BANDAI_DIR}/dataset-2_raise-up-both-hands_elderly_001.bvh
+                 ${MOCAP_SHARED_DATA_DIR}/corpus/assimp/01_01.bvh)
+set_tests_properties(mocap_view PROPERTIES LABELS oracle SKIP_RETURN_CODE 77 TIMEOUT 300
+                     RUN_SERIAL TRUE)

@@ -121,6 +121,34 @@ TEST(Model, Positions70OutputsKeepTheHipsUnderTheRootFrame) {
   EXPECT_EQ(report.at("out"), "-");
   EXPECT_EQ(report.at("frames"), T);
 
+  // --view: a page with the content, the style clip and the result, in that order, each a GLB
+  // (the .npy clips decoded onto mocap21); one page shows one transfer, so a batch is refused.
+  const std::string three = mocap_test::WriteFakeThreeJs(run + "/three");
+  ASSERT_EQ(mocap_test::Run("MOCAP_THREE_DIR=" + three + " " + bin + " transfer " + run +
+                                " --content " + npy + " --style " + npy + " -o " + run +
+                                "/viewed.bvh --view " + run + "/viewed.html --json",
+                            &out, false),
+            0)
+      << out;
+  EXPECT_EQ(nlohmann::json::parse(out).at("view"), run + "/viewed.html");
+  const auto shown = mocap_test::ViewerPageClips(mocap::ReadFileToString(run + "/viewed.html"));
+  ASSERT_EQ(shown.size(), 3u);
+  EXPECT_EQ(shown[0].first, "content: clip");
+  EXPECT_EQ(shown[1].first, "style: clip");
+  EXPECT_EQ(shown[2].first, "result: in the style of clip");
+  for (const auto& c : shown) EXPECT_EQ(c.second.substr(0, 4), "glTF") << c.first;
+  fs::copy_file(npy, run + "/clip2.npy");
+  EXPECT_EQ(mocap_test::Run("MOCAP_THREE_DIR=" + three + " " + bin + " transfer " + run +
+                            " --content " + npy + " --content " + run + "/clip2.npy --style " +
+                            npy + " -o " + run + "/many/ --view " + run + "/many.html"),
+            2);
+  EXPECT_EQ(mocap_test::Run("MOCAP_THREE_DIR=" + run + "/none " + bin + " transfer " + run +
+                                " --content " + npy + " --style " + npy + " -o " + run +
+                                "/v2.bvh --view " + run + "/v2.html",
+                            &out),
+            1);
+  EXPECT_FALSE(fs::exists(run + "/v2.bvh")) << "three.js is looked for before the transfer";
+
   // Batch: a folder of content clips (one of them bad) to an output pattern; each result is the
   // single-clip command's, byte for byte, and the bad clip fails alone (exit 1).
   fs::create_directories(run + "/contents");

@@ -8,8 +8,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
+
+#include "mocap/io.h"
 
 namespace fs = std::filesystem;
 
@@ -84,6 +87,54 @@ int Run(const std::string& command, std::string* output, bool merge_stderr) {
   s << "vectors differ by " << d << " (tol " << tol << "): (" << a.transpose() << ") vs ("
     << b.transpose() << ")";
   return ::testing::AssertionFailure() << s.str();
+}
+
+std::string WriteFakeThreeJs(const std::string& dir, const std::string& loader_import) {
+  fs::create_directories(dir + "/build");
+  fs::create_directories(dir + "/examples/jsm/utils");
+  fs::create_directories(dir + "/examples/jsm/loaders");
+  fs::create_directories(dir + "/examples/jsm/controls");
+  mocap::WriteFileAtomic(dir + "/package.json", R"({"name": "three", "version": "0.171.0"})");
+  mocap::WriteFileAtomic(dir + "/build/three.core.min.js", "export const Core=1;");
+  mocap::WriteFileAtomic(dir + "/build/three.module.min.js",
+                         "import{Core as e}from\"./three.core.min.js\";export{Core}from\"./three."
+                         "core.min.js\";");
+  mocap::WriteFileAtomic(dir + "/examples/jsm/utils/BufferGeometryUtils.js",
+                         "import { Core } from 'three';\nexport const U = 1;\n");
+  mocap::WriteFileAtomic(dir + "/examples/jsm/loaders/GLTFLoader.js",
+                         "import { Core } from 'three';\nimport { U } from " + loader_import +
+                             ";\nexport class GLTFLoader {}\n");
+  mocap::WriteFileAtomic(dir + "/examples/jsm/controls/OrbitControls.js",
+                         "import { Core } from 'three';\nexport class OrbitControls {}\n");
+  return dir;
+}
+
+std::string Unbase64(const std::string& text) {
+  const std::string digits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  unsigned v = 0;
+  int bits = 0;
+  for (char c : text) {
+    if (c == '=') break;
+    v = v << 6 | static_cast<unsigned>(digits.find(c));
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out += static_cast<char>((v >> bits) & 0xff);
+    }
+  }
+  return out;
+}
+
+std::vector<std::pair<std::string, std::string>> ViewerPageClips(const std::string& page) {
+  const std::string open = "<script type=\"application/json\" id=\"mocap-clips\">";
+  const std::size_t a = page.find(open);
+  if (a == std::string::npos) return {};
+  const std::size_t from = a + open.size();
+  const auto list = nlohmann::json::parse(page.substr(from, page.find("</script>", from) - from));
+  std::vector<std::pair<std::string, std::string>> clips;
+  for (const auto& c : list) clips.emplace_back(c.at("label"), Unbase64(c.at("data")));
+  return clips;
 }
 
 }  // namespace mocap_test

@@ -30,9 +30,19 @@ std::string TempDir(const std::string& name);
 // Runs a shell command, returns its exit status and captures stdout (+ stderr if asked).
 int Run(const std::string& command, std::string* output = nullptr, bool merge_stderr = true);
 
+// A made-up three.js package under `dir` with the five files the viewer page inlines
+// (mocap/viewer.h), each importing the others as three.js 0.171 does, GLTFLoader its
+// BufferGeometryUtils by `loader_import` (a quoted specifier). Returns `dir`.
+std::string WriteFakeThreeJs(
+    const std::string& dir, const std::string& loader_import = "'../utils/BufferGeometryUtils.js'");
+// The viewer page's clips: its JSON list of {label, data}, with data decoded from base64.
+std::vector<std::pair<std::string, std::string>> ViewerPageClips(const std::string& page);
+// Standard base64 decoding.
+std::string Unbase64(const std::string& text);
+
 // Skips the current test with a clear message when `path` is empty.
-#define MOCAP_REQUIRE_DATA(path, what)                                                  \
-  do {                                                                                  \
+#define MOCAP_REQUIRE_DATA(path, what)                                                      \
+  do {                                                                                      \
     if ((path).empty()) GTEST_SKIP() << what << " not found; see ../shared/data/README.md"; \
   } while (0)
 
