@@ -9,6 +9,18 @@
 
 namespace mocap {
 
+BvhDocument FeatureClipToBvh(const FeatureClip& clip, const FeatureOptions& options, Motion* motion,
+                             DecodeReport* report) {
+  FeatureOptions fo = options;
+  fo.layout = clip.layout;
+  Motion m = FeaturesToMotion(clip, fo, report);
+  BvhChannelLayout channels;
+  if (clip.layout == Layout::Euler70) channels.rotation_order = fo.euler_order;
+  BvhDocument doc = FromSkeletonMotion(TargetSkeleton(LayoutTarget(clip.layout)), m, channels);
+  if (motion) *motion = std::move(m);
+  return doc;
+}
+
 Motion WriteFeatureClip(const FeatureClip& clip, const FeatureOptions& options,
                         const std::string& path, DecodeReport* report) {
   const std::filesystem::path p(path);
@@ -18,18 +30,17 @@ Motion WriteFeatureClip(const FeatureClip& clip, const FeatureOptions& options,
   const bool bvh = path == "-" || ext == ".bvh";
   if (!bvh && ext != ".glb" && ext != ".gltf")
     throw UsageError(path + ": write features as .bvh, .glb or .gltf (or '-' for BVH on stdout)");
+  Motion motion;
+  if (bvh) {
+    WriteBvhFile(FeatureClipToBvh(clip, options, &motion, report), path);
+    return motion;
+  }
   FeatureOptions fo = options;
   fo.layout = clip.layout;
-  Motion motion = FeaturesToMotion(clip, fo, report);
-  const Skeleton skeleton = TargetSkeleton(LayoutTarget(clip.layout));
-  if (bvh) {
-    BvhChannelLayout channels;
-    if (clip.layout == Layout::Euler70) channels.rotation_order = fo.euler_order;
-    WriteBvhFile(FromSkeletonMotion(skeleton, motion, channels), path);
-  } else {
-    // The canonical skeletons are in metres, Y up, as glTF wants.
-    ExportGltfFile(path, skeleton, {GltfClip{p.stem().string(), motion}}, GltfOptions{});
-  }
+  motion = FeaturesToMotion(clip, fo, report);
+  // The canonical skeletons are in metres, Y up, as glTF wants.
+  ExportGltfFile(path, TargetSkeleton(LayoutTarget(clip.layout)),
+                 {GltfClip{p.stem().string(), motion}}, GltfOptions{});
   return motion;
 }
 

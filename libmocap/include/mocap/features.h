@@ -160,6 +160,11 @@ Motion FeaturesToMotion(const FeatureClip& clip, const FeatureOptions& options,
 Motion WriteFeatureClip(const FeatureClip& clip, const FeatureOptions& options,
                         const std::string& path, DecodeReport* report = nullptr);
 
+// The BVH document WriteFeatureClip writes for a .bvh path: the decoded motion (returned in
+// `motion` when not null) on the layout's canonical skeleton, in the layout's rotation order.
+BvhDocument FeatureClipToBvh(const FeatureClip& clip, const FeatureOptions& options,
+                             Motion* motion = nullptr, DecodeReport* report = nullptr);
+
 // BVH to features to Motion to world positions, against the retargeted input (ToCanonical):
 // per joint and frame position error of the decoded motion with the options' pinning, and
 // without pinning, plus foot sliding before / after pinning. Joint positions compared are
