@@ -158,6 +158,14 @@ class Pipeline(Tmp):
         with open(self.path("cli.glb"), "rb") as x, open(self.path("py.glb"), "rb") as y:
             self.assertEqual(x.read(), y.read())
 
+    def test_euler70_features_and_their_decode(self):
+        src = bandai("dataset-2_walk_normal_001.bvh")
+        f = mocap.features(mocap.read_bvh(src), "euler70", 30)
+        self.assertEqual(f.shape, (mocap.read_bvh(src).num_frames, 70))
+        d = mocap.decode(f, "euler70", 30)
+        self.assertEqual(d.joint_names[0], "Hips")
+        self.assertEqual(len([n for n, e in zip(d.joint_names, d.end_sites) if not e]), 23)
+
     def test_decode_gives_the_canonical_skeleton(self):
         src = bandai("dataset-2_walk_normal_001.bvh")
         d = mocap.decode(mocap.features(mocap.read_bvh(src)))
@@ -190,6 +198,9 @@ class Models(Tmp):
         cls.run_dir = os.path.join(cls.work, "adain")
         run("train", "--model", "adain", "--data", w, "-o", cls.run_dir, "--max-steps", "6",
             "--batch", "16", "--hidden", "16", "--threads", "1", "--seed", "1", "-q")
+        cls.clf_dir = os.path.join(cls.work, "clf")
+        run("train", "--model", "classifier", "--target", "style", "--data", w, "-o",
+            cls.clf_dir, "--max-steps", "6", "--batch", "16", "--threads", "1", "-q")
         cls.clips = sorted(glob.glob(os.path.join(cls.work, "s", "*.bvh")))
         cls.windows = np.load(os.path.join(w, "train", "windows.npy"))
 
@@ -212,6 +223,16 @@ class Models(Tmp):
             self.path("cli.npy"), "-q")
         np.testing.assert_array_equal(r.transfer_features(content, style),
                                       np.load(self.path("cli.npy")))
+
+    def test_classify_and_generate(self):
+        c = mocap.load_run(self.clf_dir)
+        labels, probs = c.classify(self.windows[:7])
+        self.assertEqual(labels.shape, (7,))
+        self.assertEqual(probs.shape, (7, len(c.style_names)))
+        np.testing.assert_allclose(probs.sum(axis=1), 1, rtol=1e-5)
+        np.testing.assert_array_equal(labels, probs.argmax(axis=1))
+        with self.assertRaises(mocap.UsageError):  # adain transfers; it does not generate
+            mocap.load_run(self.run_dir).generate(2)
 
     def test_windows_in_batches(self):
         r = mocap.load_run(self.run_dir)
