@@ -114,6 +114,14 @@ int RunBatch(const std::string& command, const std::vector<BatchJob>& jobs, int 
       if (ec) throw mocap::IoError(parent.string() + ": cannot create the folder: " + ec.message());
     }
   }
+  // Stale temporaries of the outputs, left by dead processes: one read of each folder now
+  // instead of one per file written.
+  {
+    std::vector<std::string> outs;
+    for (const auto& j : jobs) outs.push_back(j.out);
+    mocap::RemoveStaleTemporariesOf(outs);
+  }
+  mocap::SetScanStaleEachFile(false);
   // One flush of each output file system at the end instead of an fsync per file.
   mocap::SetSyncEachFile(false);
   std::vector<BatchResult> results(jobs.size());
@@ -136,6 +144,7 @@ int RunBatch(const std::string& command, const std::vector<BatchJob>& jobs, int 
     bar.Update(++done, static_cast<int>(jobs.size()));
   });
   mocap::SetSyncEachFile(true);
+  mocap::SetScanStaleEachFile(true);
   {
     std::vector<std::string> folders;
     for (const auto& j : jobs) {

@@ -15,8 +15,10 @@
 #include <ctime>
 #include <iostream>
 #include <iterator>
+#include <map>
 #include <mutex>
 #include <random>
+#include <set>
 #include <string>
 
 #include "mocap/error.h"
@@ -26,6 +28,8 @@ namespace {
 
 // AtomicFile::Commit's fsync (SetSyncEachFile).
 std::atomic<bool> g_sync_each_file{true};
+// AtomicFile's look for stale temporaries of its path (SetScanStaleEachFile).
+std::atomic<bool> g_scan_stale_each_file{true};
 
 // --- Registered temporaries, unlinked by the signal handler ---------------------------------
 //
@@ -119,37 +123,52 @@ void UnregisterTemporary(int slot) {
   g_slots[slot].state.store(0, std::memory_order_release);
 }
 
-int RemoveStaleTemporaries(const std::string& path) {
-  if (path.empty() || path == "-") return 0;
-  const std::size_t slash = path.rfind('/');
-  const std::string dir =
-      slash == std::string::npos ? std::string(".") : (slash == 0 ? "/" : path.substr(0, slash));
-  const std::string prefix = (slash == std::string::npos ? path : path.substr(slash + 1)) + ".tmp-";
-  if (prefix.size() == 5) return 0;  // PATH names a folder
-  DIR* d = ::opendir(dir.c_str());
-  if (!d) return 0;
+int RemoveStaleTemporaries(const std::string& path) { return RemoveStaleTemporariesOf({path}); }
+
+int RemoveStaleTemporariesOf(const std::vector<std::string>& paths) {
+  // The file names to look for, by folder: one read of each folder for all of them.
+  std::map<std::string, std::set<std::string>> by_dir;
+  for (const auto& path : paths) {
+    if (path.empty() || path == "-") continue;
+    const std::size_t slash = path.rfind('/');
+    const std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
+    if (name.empty()) continue;  // PATH names a folder
+    by_dir[slash == std::string::npos ? std::string(".")
+                                      : (slash == 0 ? "/" : path.substr(0, slash))]
+        .insert(name);
+  }
   const pid_t self = ::getpid();
   int removed = 0;
-  while (const struct dirent* e = ::readdir(d)) {
-    const char* name = e->d_name;
-    if (std::strncmp(name, prefix.c_str(), prefix.size()) != 0) continue;
-    const char* rest = name + prefix.size();  // PID-RAND
-    const char* dash = std::strchr(rest, '-');
-    if (!dash) continue;
-    const std::size_t pid_len = static_cast<std::size_t>(dash - rest);
-    if (!AllDigits(rest, pid_len) || pid_len > 9 || !AllDigits(dash + 1, std::strlen(dash + 1)))
-      continue;
-    const long pid = std::strtol(std::string(rest, pid_len).c_str(), nullptr, 10);
-    if (pid <= 0 || pid == static_cast<long>(self)) continue;
-    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // alive, or unknown
-    struct stat st {};
-    if (::fstatat(::dirfd(d), name, &st, AT_SYMLINK_NOFOLLOW) != 0 || !S_ISREG(st.st_mode))
-      continue;
-    if (::unlinkat(::dirfd(d), name, 0) == 0) ++removed;
+  for (const auto& [dir, names] : by_dir) {
+    DIR* d = ::opendir(dir.c_str());
+    if (!d) continue;
+    while (const struct dirent* e = ::readdir(d)) {
+      const char* entry = e->d_name;
+      const char* tmp = nullptr;  // the last ".tmp-"
+      for (const char* at = std::strstr(entry, ".tmp-"); at; at = std::strstr(at + 1, ".tmp-"))
+        tmp = at;
+      if (!tmp || names.count(std::string(entry, static_cast<std::size_t>(tmp - entry))) == 0)
+        continue;
+      const char* rest = tmp + 5;  // PID-RAND
+      const char* dash = std::strchr(rest, '-');
+      if (!dash) continue;
+      const std::size_t pid_len = static_cast<std::size_t>(dash - rest);
+      if (!AllDigits(rest, pid_len) || pid_len > 9 || !AllDigits(dash + 1, std::strlen(dash + 1)))
+        continue;
+      const long pid = std::strtol(std::string(rest, pid_len).c_str(), nullptr, 10);
+      if (pid <= 0 || pid == static_cast<long>(self)) continue;
+      if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // alive, unknown
+      struct stat st {};
+      if (::fstatat(::dirfd(d), entry, &st, AT_SYMLINK_NOFOLLOW) != 0 || !S_ISREG(st.st_mode))
+        continue;
+      if (::unlinkat(::dirfd(d), entry, 0) == 0) ++removed;
+    }
+    ::closedir(d);
   }
-  ::closedir(d);
   return removed;
 }
+
+void SetScanStaleEachFile(bool on) { g_scan_stale_each_file.store(on, std::memory_order_relaxed); }
 
 std::string ReadFileToString(const std::string& path) {
   if (path == "-") {
@@ -198,7 +217,7 @@ void WriteFileAtomic(const std::string& path, std::string_view bytes) {
 
 AtomicFile::AtomicFile(const std::string& path) : path_(path) {
   if (path == "-") throw UsageError("-: an atomic file needs a path, not standard output");
-  RemoveStaleTemporaries(path);
+  if (g_scan_stale_each_file.load(std::memory_order_relaxed)) RemoveStaleTemporaries(path);
   tmp_ = TemporaryPath(path);
   // Registered before it exists, so that no moment leaves it unwatched.
   slot_ = RegisterTemporary(tmp_);

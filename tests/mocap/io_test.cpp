@@ -217,6 +217,32 @@ TEST(AtomicWrite, StaleTemporariesOfDeadProcessesAreRemovedByTheNextWrite) {
   EXPECT_EQ(mocap::RemoveStaleTemporaries(dir + "/none/out.bvh"), 0);
 }
 
+TEST(AtomicWrite, ABatchRemovesTheStaleTemporariesOfAllItsOutputsInOnePass) {
+  const std::string a = mocap_test::TempDir("io-stale-many-a");
+  const std::string b = mocap_test::TempDir("io-stale-many-b");
+  const std::string dead = std::to_string(DeadPid());
+  const std::string self = std::to_string(::getpid());
+  for (const auto& n : {"x.glb.tmp-" + dead + "-1", "y.glb.tmp-" + dead + "-2",
+                        "x.glb.tmp-" + self + "-3", "z.glb.tmp-" + dead + "-4"})
+    std::ofstream(a + "/" + n) << "t";
+  std::ofstream(b + "/w.tmp-1.glb.tmp-" + dead + "-5") << "t";  // a name holding ".tmp-"
+  EXPECT_EQ(mocap::RemoveStaleTemporariesOf(
+                {a + "/x.glb", a + "/y.glb", b + "/w.tmp-1.glb", "-", a + "/"}),
+            3);
+  // z.glb is not an output of this batch, and this process's own temporary stays.
+  EXPECT_EQ(Names(a),
+            (std::set<std::string>{"x.glb.tmp-" + self + "-3", "z.glb.tmp-" + dead + "-4"}));
+  EXPECT_TRUE(Names(b).empty());
+  // While a batch writes, the writer does not look again.
+  std::ofstream(a + "/q.bvh.tmp-" + dead + "-6") << "t";
+  mocap::SetScanStaleEachFile(false);
+  mocap::WriteFileAtomic(a + "/q.bvh", "data");
+  mocap::SetScanStaleEachFile(true);
+  EXPECT_EQ(Names(a).count("q.bvh.tmp-" + dead + "-6"), 1u);
+  mocap::WriteFileAtomic(a + "/q.bvh", "data");
+  EXPECT_EQ(Names(a).count("q.bvh.tmp-" + dead + "-6"), 0u);
+}
+
 TEST(AtomicWrite, TemporaryNamesAndSlots) {
   const std::string t = mocap::TemporaryPath("/x/out.bin");
   const std::string head = "/x/out.bin.tmp-" + std::to_string(::getpid()) + "-";

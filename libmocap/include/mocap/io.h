@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace mocap {
 
@@ -72,5 +73,11 @@ void UnregisterTemporary(int slot);
 // with ESRCH). A live process's temporary, this process's own, and anything else are kept.
 // Returns how many were removed; never throws.
 int RemoveStaleTemporaries(const std::string& path);
+// The same for many paths, with one read of each of their folders: what a batch does once
+// before writing, instead of a read of the folder per file (quadratic in a folder's files).
+int RemoveStaleTemporariesOf(const std::vector<std::string>& paths);
+// Whether AtomicFile removes stale temporaries of its path before writing: on by default. A
+// batch turns it off while it writes, after RemoveStaleTemporariesOf its outputs.
+void SetScanStaleEachFile(bool on);
 
 }  // namespace mocap
