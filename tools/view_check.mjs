@@ -17,19 +17,11 @@ import fs from 'node:fs';
 import path from 'node:path';
 import os from 'node:os';
 import { execFileSync } from 'node:child_process';
-import { createRequire } from 'node:module';
-import { fileURLToPath, pathToFileURL } from 'node:url';
+import { pathToFileURL } from 'node:url';
+import { requireChromium } from './chromium.mjs';
 
-const here = path.dirname(fileURLToPath(import.meta.url));
-const require = createRequire(import.meta.url);
 const skip = (why) => { console.log(`view check skipped: ${why}`); process.exit(77); };
-
-const chromiumPath = process.env.CHROMIUM || '/usr/bin/chromium';
-if (!fs.existsSync(chromiumPath)) skip(`${chromiumPath} not found (apt-get install chromium)`);
-let chromium;
-try { ({ chromium } = require('playwright-core')); } catch { skip('playwright-core not installed (npm install in tools/)'); }
-if (!fs.existsSync(path.join(here, 'node_modules', 'three', 'build', 'three.module.min.js')))
-  skip('three not installed (npm install in tools/)');
+const { launch } = requireChromium(skip);
 
 const args = process.argv.slice(2);
 let mocap = null, out = path.join(os.tmpdir(), 'mocap-view-check');
@@ -55,15 +47,7 @@ const page = path.join(out, 'view.html');
 execFileSync(mocap, ['view', ...clips, '-o', page, '-q', ...labels.flatMap((l) => ['--label', l])],
              { stdio: 'inherit' });
 
-const profile = fs.mkdtempSync(path.join(os.tmpdir(), 'mocap-chromium-'));
-const browser = await chromium.launchPersistentContext(profile, {
-  executablePath: chromiumPath,
-  headless: true,
-  viewport: { width: 1000, height: 600 },
-  args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking',
-         '--disable-component-update', '--disable-sync', '--no-first-run',
-         '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
-});
+const browser = await launch({ width: 1000, height: 600 });
 const problems = [];
 const report = { page, clips, shots: [] };
 try {
@@ -145,7 +129,6 @@ try {
   problems.push(e.message);
 } finally {
   await browser.close();
-  fs.rmSync(profile, { recursive: true, force: true });
 }
 fs.writeFileSync(path.join(out, 'view_check.json'), JSON.stringify({ ...report, problems }, null, 1));
 for (const s of report.shots)

@@ -14,19 +14,12 @@ import http from 'node:http';
 import path from 'node:path';
 import os from 'node:os';
 import { execFileSync } from 'node:child_process';
-import { createRequire } from 'node:module';
 import { fileURLToPath } from 'node:url';
+import { requireChromium } from './chromium.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
-const require = createRequire(import.meta.url);
 const skip = (why) => { console.log(`viewer check skipped: ${why}`); process.exit(77); };
-
-const chromiumPath = process.env.CHROMIUM || '/usr/bin/chromium';
-if (!fs.existsSync(chromiumPath)) skip(`${chromiumPath} not found (apt-get install chromium)`);
-let chromium;
-try { ({ chromium } = require('playwright-core')); } catch { skip('playwright-core not installed (npm install in tools/)'); }
-const threeDir = path.join(here, 'node_modules', 'three');
-if (!fs.existsSync(path.join(threeDir, 'build', 'three.module.js'))) skip('three not installed (npm install in tools/)');
+const { launch, threeDir } = requireChromium(skip);
 
 const args = process.argv.slice(2);
 let exporter = null, out = path.join(os.tmpdir(), 'mocap-viewer-check');
@@ -71,15 +64,7 @@ const server = http.createServer((req, res) => {
 await new Promise((r) => server.listen(0, '127.0.0.1', r));
 const port = server.address().port;
 
-const profile = fs.mkdtempSync(path.join(os.tmpdir(), 'mocap-chromium-'));
-const browser = await chromium.launchPersistentContext(profile, {
-  executablePath: chromiumPath,
-  headless: true,
-  viewport: { width: 640, height: 480 },
-  args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking',
-         '--disable-component-update', '--disable-sync', '--no-first-run',
-         '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
-});
+const browser = await launch({ width: 640, height: 480 });
 let failed = 0;
 try {
   for (const f of files) {
@@ -125,7 +110,6 @@ try {
 } finally {
   await browser.close();
   server.close();
-  fs.rmSync(profile, { recursive: true, force: true });
 }
 console.log(`viewer check: ${files.length - failed}/${files.length} passed; screenshots in ${out}`);
 process.exit(failed ? 1 : 0);

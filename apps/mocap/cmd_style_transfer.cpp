@@ -16,7 +16,6 @@
 #include "cli_kit.h"
 #include "command.h"
 #include "mocap/bvh.h"
-#include "mocap/canonical.h"
 #include "mocap/error.h"
 #include "mocap/features.h"
 #include "mocap/gltf.h"
@@ -147,8 +146,7 @@ int RunTransfer(const TransferCli& o, const Common& common) {
     if (!o.view.empty()) {
       // The content and style clips as read (BVH; a .npy one decoded onto the canonical
       // skeleton), and the result as written, left to right.
-      const mocap::Skeleton canonical =
-          info.layout == mocap::Layout::Euler70 ? mocap::Mvn23Skeleton() : mocap::Mocap21Skeleton();
+      const mocap::Skeleton canonical = mocap::TargetSkeleton(mocap::LayoutTarget(info.layout));
       auto shown = [&](const std::string& path, const Clip& clip, const std::string& label) {
         if (!EndsWith(path, ".npy")) return mocap::ReadViewClip(path, label);
         mocap::FeatureClip f = fc;

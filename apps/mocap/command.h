@@ -16,6 +16,7 @@
 
 #include "mocap/bvh.h"
 #include "mocap/error.h"
+#include "mocap/io.h"
 
 namespace mocap_cli {
 
@@ -43,13 +44,7 @@ inline std::string OutputFormat(const std::string& command, const std::string& p
       throw mocap::UsageError(command + ": cannot write to standard output; it writes " + list);
     return standard_output;
   }
-  const std::size_t slash = path.find_last_of('/');
-  const std::size_t dot = path.find_last_of('.');
-  std::string ext;
-  if (dot != std::string::npos && (slash == std::string::npos || dot > slash))
-    ext = path.substr(dot);
-  for (char& c : ext)
-    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+  const std::string ext = mocap::LowerExtension(path);
   for (const auto& f : formats)
     if (ext == f) return f;
   throw mocap::UsageError(

@@ -102,17 +102,12 @@ std::pair<mocap::Skeleton, mocap::Motion> Model(const mocap::BvhDocument& doc) {
 
 py::array_t<float> Positions(const mocap::BvhDocument& doc) {
   const auto [sk, m] = Model(doc);
-  const int J = sk.num_joints();
-  py::array_t<float> out({static_cast<py::ssize_t>(m.num_frames), static_cast<py::ssize_t>(J),
-                          static_cast<py::ssize_t>(3)});
+  const mocap::WorldPose pose = mocap::ForwardKinematics(sk, m);
+  py::array_t<float> out({static_cast<py::ssize_t>(pose.num_frames),
+                          static_cast<py::ssize_t>(pose.num_joints), py::ssize_t{3}});
   float* p = out.mutable_data();
-  std::vector<Eigen::Vector3d> pos(J);
-  std::vector<Eigen::Quaterniond> rot(J);
-  for (int f = 0; f < m.num_frames; ++f) {
-    mocap::ForwardKinematicsFrame(sk, m, f, pos.data(), rot.data());
-    for (int j = 0; j < J; ++j)
-      for (int k = 0; k < 3; ++k) *p++ = static_cast<float>(pos[j][k]);
-  }
+  for (const auto& v : pose.positions)
+    for (int k = 0; k < 3; ++k) *p++ = static_cast<float>(v[k]);
   return out;
 }
 
@@ -411,12 +406,15 @@ PYBIND11_MODULE(mocap, m) {
       "windows",
       [](const F32& frames, int window, int stride) {
         if (frames.ndim() != 2) throw mocap::UsageError("windows: frames must be frames x dims");
-        if (window < 1 || stride < 1) throw mocap::UsageError("windows: window and stride >= 1");
-        const py::ssize_t n = frames.shape(0), d = frames.shape(1);
-        const py::ssize_t count = n < window ? 0 : (n - window) / stride + 1;
-        py::array_t<float> out({count, static_cast<py::ssize_t>(window), d});
-        for (py::ssize_t i = 0; i < count; ++i)
-          std::memcpy(out.mutable_data(i), frames.data(i * stride),
+        mocap::WindowOptions wo;
+        wo.length = window;
+        wo.stride = stride;
+        const std::vector<int> starts = mocap::WindowStarts(static_cast<int>(frames.shape(0)), wo);
+        const py::ssize_t d = frames.shape(1);
+        py::array_t<float> out(
+            {static_cast<py::ssize_t>(starts.size()), static_cast<py::ssize_t>(window), d});
+        for (std::size_t i = 0; i < starts.size(); ++i)
+          std::memcpy(out.mutable_data(static_cast<py::ssize_t>(i)), frames.data(starts[i]),
                       static_cast<std::size_t>(window * d) * sizeof(float));
         return out;
       },

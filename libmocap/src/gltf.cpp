@@ -502,15 +502,6 @@ std::string UriEncode(const std::string& name) {
   return out;
 }
 
-std::string LowerExtension(const std::string& path) {
-  const std::size_t slash = path.find_last_of('/');
-  const std::size_t dot = path.find_last_of('.');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-  std::string ext = path.substr(dot);
-  for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-  return ext;
-}
-
 }  // namespace
 
 double GuessUnitsToMetres(const Skeleton& skeleton) {

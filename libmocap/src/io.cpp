@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cctype>
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
@@ -169,6 +170,15 @@ int RemoveStaleTemporariesOf(const std::vector<std::string>& paths) {
 }
 
 void SetScanStaleEachFile(bool on) { g_scan_stale_each_file.store(on, std::memory_order_relaxed); }
+
+std::string LowerExtension(const std::string& path) {
+  const std::size_t slash = path.find_last_of('/');
+  const std::size_t dot = path.find_last_of('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
+  std::string ext = path.substr(dot);
+  for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return ext;
+}
 
 std::string ReadFileToString(const std::string& path) {
   if (path == "-") {

@@ -212,8 +212,7 @@ std::string ThreeJsVersion(const std::string& three_dir) {
 }
 
 ViewClip ReadViewClip(const std::string& path, const std::string& label, double units_to_metres) {
-  std::string ext = fs::path(path).extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::string ext = LowerExtension(path);
   if (ext == ".bvh") {
     BvhReadOptions ro;
     ro.require_frames = true;

@@ -8,6 +8,10 @@
 
 namespace mocap {
 
+// The extension of a path's file name, lower-cased, with its dot (".glb" for "a/B.GLB"); ""
+// when the file name has none. What writers and readers choose a format by.
+std::string LowerExtension(const std::string& path);
+
 // Reads a whole file ("-" reads standard input). Throws mocap::IoError.
 std::string ReadFileToString(const std::string& path);
 // Writes PATH atomically: a temporary file in the same folder, flushed, then renamed over PATH,
