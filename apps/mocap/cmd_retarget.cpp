@@ -1,6 +1,8 @@
 // mocap retarget IN.bvh OUT.bvh : any skeleton onto mocap21 (or mvn23), with the direction error.
+#include <algorithm>
 #include <iomanip>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -19,11 +21,20 @@ namespace {
 struct RetargetCliOptions {
   std::vector<std::string> files;  // inputs, then the output (unless -o names it)
   std::string output, map, target = "mocap21", order = "ZXY";
+  std::string to, to_map;  // --to RIG.bvh and the rig's own map
+};
+
+// --to: the rig the output is written on, read once for every input.
+struct Rig {
+  std::string path;
+  mocap::BvhDocument doc;
+  mocap::Skeleton skeleton;
+  mocap::JointMap map;  // empty: detected from the rig's names
 };
 
 // One input onto the target skeleton: the JSON report and the text table.
 BatchResult RetargetOne(const mocap::RetargetOptions& ro, const mocap::BvhChannelLayout& layout,
-                        const std::string& input, const std::string& output) {
+                        const Rig* rig, const std::string& input, const std::string& output) {
   mocap::Skeleton s;
   mocap::Motion m;
   mocap::BvhReadOptions read;
@@ -33,11 +44,32 @@ BatchResult RetargetOne(const mocap::RetargetOptions& ro, const mocap::BvhChanne
   mocap::RetargetReport r;
   mocap::Motion out;
   NamingFileOnError(input, &doc, [&] { out = mocap::Retarget(s, m, ro, &r); });
-  mocap::WriteBvhFile(mocap::FromSkeletonMotion(mocap::TargetSkeleton(ro.target), out, layout),
-                      output);
+  mocap::RigReport rr;
+  if (rig) {
+    // On the input's own skeleton its joints mocap21 lacks keep their own rotations, and its
+    // own map (--map included) serves the rig unless --to-map names one.
+    const bool own = mocap::SameSkeleton(s, rig->skeleton);
+    const mocap::JointMap& rig_map = own && rig->map.source.empty() ? ro.map : rig->map;
+    mocap::BvhDocument written;
+    NamingFileOnError(rig->path, &rig->doc,
+                      [&] { written = mocap::ResultOnRig(out, rig->doc, &doc, rig_map, &rr); });
+    mocap::WriteBvhFile(written, output);
+  } else {
+    mocap::WriteBvhFile(mocap::FromSkeletonMotion(mocap::TargetSkeleton(ro.target), out, layout),
+                        output);
+  }
   BatchResult result;
   {
     auto& j = result.report;
+    if (rig)
+      j["rig"] = {{"file", rig->path},
+                  {"preset", rr.preset},
+                  {"up", rr.rig_up},
+                  {"alignment", rr.alignment},
+                  {"root_scale", rr.root_scale},
+                  {"root_carrier", rr.root_carrier},
+                  {"own_skeleton", rr.kept_content},
+                  {"kept", rr.kept}};
     j["input"] = input;
     j["output"] = output;
     j["target"] = mocap::RetargetTargetName(ro.target);
@@ -105,6 +137,12 @@ BatchResult RetargetOne(const mocap::RetargetOptions& ro, const mocap::BvhChanne
     out_text << "  all bones: mean " << r.mean_deg << ", worst " << r.worst_deg << " ("
              << r.worst_joint << ", frame " << r.worst_frame << "); raw mean " << r.raw_mean_deg
              << ", worst " << r.raw_worst_deg << "\n";
+    if (rig)
+      out_text << "written on the rig of " << rig->path << " (map " << rr.preset << ", up "
+               << rr.rig_up << ", aligned at " << rr.alignment << ", root scale "
+               << std::setprecision(4) << rr.root_scale << " through " << rr.root_carrier << "; "
+               << rr.kept.size() << " joints not driven keep "
+               << (rr.kept_content ? "the input's own rotations" : "the rig's rest pose") << ")\n";
     result.message = out_text.str();
   }
   return result;
@@ -117,7 +155,26 @@ int RunRetarget(const RetargetCliOptions& o, const Common& common) {
   layout.rotation_order = mocap::EulerOrder::Parse(o.order);
   const auto [inputs, output] = SplitFilesAndOutput("retarget", o.files, o.output);
   if (!o.map.empty()) ro.map = mocap::LoadJointMap(o.map);
-  const auto one = [&](const BatchJob& j) { return RetargetOne(ro, layout, j.in, j.out); };
+  std::unique_ptr<Rig> rig;
+  if (!o.to.empty()) {
+    if (ro.target != mocap::RetargetTarget::Mocap21)
+      throw mocap::UsageError("retarget: --to goes through mocap21; drop --target " + o.target);
+    rig = std::make_unique<Rig>();
+    rig->path = o.to;
+    rig->doc = mocap::ReadBvhFile(o.to);
+    mocap::Motion unused;
+    mocap::ToSkeletonMotion(rig->doc, &rig->skeleton, &unused);
+    if (!o.to_map.empty()) rig->map = mocap::LoadJointMap(o.to_map);
+    NamingFileOnError(o.to, &rig->doc, [&] {
+      mocap::CheckJointMap(
+          rig->map.source.empty() ? mocap::DetectJointMap(rig->skeleton) : rig->map, rig->skeleton);
+    });
+  } else if (!o.to_map.empty()) {
+    throw mocap::UsageError("retarget: --to-map needs --to RIG.bvh");
+  }
+  const auto one = [&](const BatchJob& j) {
+    return RetargetOne(ro, layout, rig.get(), j.in, j.out);
+  };
   const OutputPlan plan = PlanOutputs("retarget", inputs, output, {".bvh"}, true);
   if (plan.batch) return RunPlan("retarget", plan, common, one);
   const BatchResult r = one(plan.jobs.front());
@@ -147,12 +204,19 @@ const Registrar reg(30, [](CLI::App& app, Common& common) {
                   "joint map JSON {\"target\": \"mocap21\", \"joints\": {\"Hips\": \"pelvis\", "
                   "...}} (default: a preset detected from the joint names)");
   sub->add_option("--target", opts->target, "mocap21 (default) or mvn23");
+  sub->add_option("--to", opts->to,
+                  "write onto the skeleton of this BVH instead (its hierarchy, names, offsets, "
+                  "units and channels), through mocap21; on the input's own skeleton the input "
+                  "comes back");
+  sub->add_option("--to-map", opts->to_map,
+                  "joint map JSON for the --to skeleton (default: detected from its names)");
   sub->add_option("--order", opts->order, "Euler order of the written channels (default ZXY)");
   AddReportFlags(sub, common, "print the report as JSON");
   sub->footer(
       "Examples:\n  mocap retarget dataset-2_walk_happy_001.bvh walk21.bvh\n"
       "  mocap retarget --map mymap.json --json char.bvh out.bvh\n"
       "  mocap retarget cmu/*.bvh -o canon/ --threads 2 --json > report.json\n"
+      "  mocap retarget bandai_walk.bvh walk_on_cmu.bvh --to cmu_01_01.bvh\n"
       "Presets: bandai-namco, cmu, xia, mixamo (any mixamorigN: prefix), zzzark, xsens-mvn,\n"
       "cmu-3dsmax, mocap21; any other human skeleton is matched by meaning (thigh / upleg /\n"
       "hip, shin / knee, collar, lShldr, ...; twist and roll bones passed over). Joints the\n"

@@ -35,6 +35,7 @@ namespace fs = std::filesystem;
 struct TransferCli {
   std::string run, style, out, content_style;
   std::string view;                   // --view PAGE.html: content, style and result side by side
+  std::string rig = "content";        // --rig: content, canonical or a BVH file
   std::vector<std::string> contents;  // files, folders (their .bvh and .npy) or glob patterns
   int hop = 0;
   bool no_pin = false, residual = false, decode = false, no_stance_root = false;
@@ -116,6 +117,16 @@ int RunTransfer(const TransferCli& o, const Common& common) {
       throw mocap::UsageError("transfer: --view needs a run whose features decode to a skeleton");
     three_dir = mocap::FindThreeJs();  // before the transfer, so that a missing three fails fast
   }
+  // The skeleton a BVH or glTF result is written on: the content clip's own (a .npy content has
+  // none: canonical), mocap21 itself, or another BVH's, read once. Through mocap21 only: a
+  // layout on mvn23 (euler70) is written on mvn23.
+  const bool rig_layout = mocap::DecodesOntoAnyRig(info.layout);
+  const bool rig_named = o.rig != "content" && o.rig != "canonical";
+  if (rig_named && !rig_layout)
+    throw mocap::UsageError("transfer: --rig FILE needs a run whose features decode onto mocap21");
+  const bool on_canonical = o.rig == "canonical" || !rig_layout;
+  mocap::BvhDocument rig_file;
+  if (rig_named) rig_file = mocap::ReadBvhFile(o.rig);
   const auto one = [&](const BatchJob& job) {
     const std::string& output = job.out;
     const std::string format = OutputFormat("transfer", output, formats, ".bvh");
@@ -136,11 +147,37 @@ int RunTransfer(const TransferCli& o, const Common& common) {
       fo.pin_max_correction = mocap::kModelPinReach;
     }
     mocap::Motion written;
+    // The result's skeleton (the canonical one unless written on a rig) and its metres per unit.
+    mocap::Skeleton written_skeleton;
+    if (mocap::HasSkeleton(info.layout))
+      written_skeleton = mocap::TargetSkeleton(mocap::LayoutTarget(info.layout));
+    double written_units = 1.0;
+    std::string rig_used = "canonical";
+    const bool content_bvh = !EndsWith(job.in, ".npy");
     if (format == ".npy") {
       mocap::WriteNpy(output, mocap::NpyType::Float32, {content.frames, info.dims}, out.data());
       if (!o.view.empty()) written = mocap::FeaturesToMotion(fc, fo);
-    } else {
+    } else if (on_canonical || (o.rig == "content" && !content_bvh)) {
       written = mocap::WriteFeatureClip(fc, fo, output);
+    } else {
+      const mocap::BvhDocument content_doc = mocap::ReadBvhFile(job.in);
+      const mocap::BvhDocument& rig = o.rig == "content" ? content_doc : rig_file;
+      const std::string& rig_path = o.rig == "content" ? job.in : o.rig;
+      mocap::BvhDocument doc;
+      NamingFileOnError(rig_path, &rig, [&] {
+        doc = mocap::ResultOnRig(mocap::FeaturesToMotion(fc, fo), rig, &content_doc);
+      });
+      mocap::ToSkeletonMotion(doc, &written_skeleton, &written);
+      written_units = mocap::GuessUnitsToMetres(written_skeleton);
+      if (format == ".bvh") {
+        mocap::WriteBvhFile(doc, output);
+      } else {
+        mocap::GltfOptions go;
+        go.units_to_metres = written_units;
+        mocap::ExportGltfFile(output, written_skeleton,
+                              {mocap::GltfClip{fs::path(output).stem().string(), written}}, go);
+      }
+      rig_used = o.rig == "content" ? "content" : o.rig;
     }
     const std::string style_name = style >= 0 ? info.style_names[style] : o.style;
     if (!o.view.empty()) {
@@ -161,10 +198,10 @@ int RunTransfer(const TransferCli& o, const Common& common) {
       if (style_is_file)
         clips.push_back(shown(o.style, style_clip, "style: " + fs::path(o.style).stem().string()));
       clips.push_back(mocap::ViewClipFromMotion(
-          canonical, written,
+          written_skeleton, written,
           "result: " + (style_is_file ? "in the style of " + fs::path(o.style).stem().string()
                                       : style_name + " style"),
-          1.0));
+          written_units));
       mocap::ViewerOptions vo;
       vo.three_dir = three_dir;
       vo.title = "transfer: " + fs::path(job.in).stem().string() + " in the style of " +
@@ -179,6 +216,7 @@ int RunTransfer(const TransferCli& o, const Common& common) {
     j["style"] = style_name;
     j["hop"] = hop;
     j["transfer"] = mode;
+    j["rig"] = rig_used;
     j["strength"] = to.strength;
     j["transfer_from"] =
         from_run ? (info.transfer.chosen ? "run (chosen on validation)" : "run (defaults)")
@@ -190,7 +228,11 @@ int RunTransfer(const TransferCli& o, const Common& common) {
                      job.in + ", style " + style_name + ", " + mode + " at strength " +
                      NumberText(to.strength) + (from_run ? " (the run's)" : "") + " (windows of " +
                      std::to_string(info.window) + " every " + std::to_string(hop) +
-                     " frames, blended)" + (o.view.empty() ? "" : "; the page " + o.view);
+                     " frames, blended), on the " +
+                     (rig_used == "content"     ? std::string("content clip's own skeleton")
+                      : rig_used == "canonical" ? std::string("canonical skeleton")
+                                                : "skeleton of " + rig_used) +
+                     (o.view.empty() ? "" : "; the page " + o.view);
     return result;
   };
   return RunPlan("transfer", plan, common, one);
@@ -229,6 +271,12 @@ const Registrar reg(kTransferCommand.order, [](CLI::App& app, Common& common) {
   sub->add_option("--view", o->view,
                   "also write an HTML page (.html) that plays the content, the style clip and the "
                   "result side by side (mocap view)");
+  sub->add_option("--rig", o->rig,
+                  "the skeleton a .bvh/.glb result is written on: content (default: the content "
+                  "clip's own, its joint names, units and channels; joints mocap21 lacks keep "
+                  "the content's rotations), canonical (mocap21, metres) or a BVH file "
+                  "(mocap retarget --to)")
+      ->capture_default_str();
   sub->add_flag("--no-pin", o->no_pin, "do not pin feet on contact frames");
   sub->add_flag("--no-stance-root", o->no_stance_root,
                 "positions70: keep the decoder's root velocity instead of rebuilding it from the "
@@ -243,7 +291,10 @@ const Registrar reg(kTransferCommand.order, [](CLI::App& app, Common& common) {
       "  mocap transfer runs/m2 --content data/ --style angry_run.bvh -o 'angry/{stem}.bvh'\n"
       "  mocap transfer runs/m2 --content walk.bvh --style angry_run.bvh -o out.bvh "
       "--view out.html\n"
+      "  mocap transfer runs/m2 --content walk.bvh --style angry_run.bvh --rig canonical -o "
+      "out.bvh\n"
       "Clips longer than a window are cut into overlapping windows and blended back.\n"
+      "The result goes onto the content clip's own skeleton (a .npy content: mocap21).\n"
       "By default the transfer uses the mode and strength stored in the run (chosen on its\n"
       "validation split by `mocap train`'s transfer preset); --json says which was used.");
   return Command{sub, [o, &common, strength] {

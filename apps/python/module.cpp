@@ -364,20 +364,31 @@ PYBIND11_MODULE(mocap, m) {
   m.def(
       "retarget",
       [](const mocap::BvhDocument& doc, const std::string& target, const std::string& order,
-         const std::string& map) {
+         const std::string& map, const Doc& to, const std::string& to_map) {
         mocap::RetargetOptions ro;
         ro.target = mocap::ParseRetargetTarget(target);
         if (!map.empty()) ro.map = mocap::LoadJointMap(map);
         const auto [sk, motion] = Model(doc);
         const mocap::Motion out = mocap::Retarget(sk, motion, ro);
+        if (to) {  // as `mocap retarget --to`
+          if (ro.target != mocap::RetargetTarget::Mocap21)
+            throw mocap::UsageError("retarget: to= goes through mocap21");
+          const auto rig = Model(*to);
+          mocap::JointMap rig_map;
+          if (!to_map.empty()) rig_map = mocap::LoadJointMap(to_map);
+          if (rig_map.source.empty() && mocap::SameSkeleton(sk, rig.first)) rig_map = ro.map;
+          return std::make_shared<mocap::BvhDocument>(mocap::ResultOnRig(out, *to, &doc, rig_map));
+        }
         mocap::BvhChannelLayout layout;
         layout.rotation_order = mocap::EulerOrder::Parse(order);
         return std::make_shared<mocap::BvhDocument>(
             mocap::FromSkeletonMotion(mocap::TargetSkeleton(ro.target), out, layout));
       },
       py::arg("bvh"), py::arg("target") = "mocap21", py::arg("order") = "ZXY", py::arg("map") = "",
+      py::arg("to") = py::none(), py::arg("to_map") = "",
       "the clip on the canonical skeleton (mocap21 or mvn23, metres, Y up), as `mocap "
-      "retarget` writes it; map: a --map JSON file");
+      "retarget` writes it; map: a --map JSON file; to: a Bvh whose skeleton it goes onto "
+      "instead (`retarget --to`), to_map: that skeleton's map file");
   m.def(
       "features",
       [](const mocap::BvhDocument& doc, const std::string& layout, double fps) {
@@ -510,19 +521,40 @@ PYBIND11_MODULE(mocap, m) {
           "transfer",
           [](const style::Model& r, const py::object& content, const py::object& style,
              std::optional<double> strength, std::optional<bool> residual, int hop, bool pin_feet,
-             bool stance_root) {
+             bool stance_root, const py::object& rig) {
             const auto t = Transfer(r, content, style, strength, residual, hop, stance_root);
             mocap::FeatureOptions fo;
             fo.pin_feet = pin_feet;
             fo.pin_max_correction = mocap::kModelPinReach;
-            return std::make_shared<mocap::BvhDocument>(mocap::FeatureClipToBvh(t, fo));
+            // The skeleton it is written on, as `mocap transfer --rig`: the content clip's own
+            // (features have none), "canonical", or a Bvh or path.
+            const bool named =
+                !py::isinstance<py::str>(rig) ||
+                (rig.cast<std::string>() != "content" && rig.cast<std::string>() != "canonical");
+            const bool onto = mocap::DecodesOntoAnyRig(r.info().layout) &&
+                              (named || (rig.cast<std::string>() == "content" &&
+                                         !py::isinstance<py::array>(content)));
+            if (named && !mocap::DecodesOntoAnyRig(r.info().layout))
+              throw mocap::UsageError(
+                  "transfer: rig= needs a run whose features decode onto mocap21");
+            if (!onto) return std::make_shared<mocap::BvhDocument>(mocap::FeatureClipToBvh(t, fo));
+            const mocap::BvhDocument content_doc = py::isinstance<py::str>(content)
+                                                       ? ReadForMotion(content.cast<std::string>())
+                                                       : *content.cast<Doc>();
+            const mocap::BvhDocument rig_doc =
+                !named ? content_doc
+                       : (py::isinstance<py::str>(rig) ? ReadForMotion(rig.cast<std::string>())
+                                                       : *rig.cast<Doc>());
+            return std::make_shared<mocap::BvhDocument>(
+                mocap::ResultOnRig(mocap::FeaturesToMotion(t, fo), rig_doc, &content_doc));
           },
           py::arg("content"), py::arg("style"), py::arg("strength") = py::none(),
           py::arg("residual") = py::none(), py::arg("hop") = 0, py::arg("pin_feet") = true,
-          py::arg("stance_root") = true,
+          py::arg("stance_root") = true, py::arg("rig") = "content",
           "put the style of a clip (a path, a Bvh or frames x D features) or a style name on "
           "a whole content clip: the BVH `mocap transfer` writes, with the run's stored mode "
-          "and strength unless given")
+          "and strength unless given, on the content clip's own skeleton (rig='content'), "
+          "mocap21 (rig='canonical') or another Bvh's (a Bvh or a path)")
       .def(
           "transfer_features",
           [](const style::Model& r, const py::object& content, const py::object& style,

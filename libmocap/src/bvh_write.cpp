@@ -1,10 +1,12 @@
 // BVH writing: std::to_chars (shortest round-trip by default), one buffer, atomic file writes;
 // and the model-to-file conversion with continuous Euler angles.
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <string>
 #include <system_error>
+#include <vector>
 
 #include "mocap/bvh.h"
 #include "mocap/io.h"
@@ -268,6 +270,76 @@ BvhDocument FromSkeletonMotion(const Skeleton& skeleton, const Motion& motion,
           QuatToEuler(motion.rotation(f, j), layout.rotation_order, previous[j]);
       previous[j] = e;
       for (int c = 0; c < 3; ++c) row[k++] = RadToDeg(e[c]);
+    }
+  }
+  return doc;
+}
+
+BvhDocument MotionOnDocument(const BvhDocument& like, const Motion& motion) {
+  const int J = static_cast<int>(like.joints.size());
+  if (motion.num_joints != J)
+    throw UsageError("motion has " + std::to_string(motion.num_joints) + " joints, the BVH " +
+                     std::to_string(J));
+  if (motion.rotations.size() != motion.Index(motion.num_frames, 0) ||
+      motion.translations.size() != motion.Index(motion.num_frames, 0))
+    throw UsageError("motion arrays do not match its frame and joint counts");
+  BvhDocument doc;
+  doc.joints = like.joints;
+  doc.num_channels = like.num_channels;
+  doc.frame_time = motion.frame_time;
+  doc.num_frames = motion.num_frames;
+  // Each joint's rotation order: its rotation channels in file order, completed by the axes it
+  // lacks (so that a joint with one or two rotation channels still decomposes).
+  std::vector<EulerOrder> order(J);
+  std::vector<int> rotations(J, 0);
+  for (int j = 0; j < J; ++j) {
+    std::array<bool, 3> used{false, false, false};
+    int n = 0;
+    for (Channel c : doc.joints[j].channels)
+      if (IsRotation(c) && n < 3) {
+        const int a = static_cast<int>(c) - static_cast<int>(Channel::Xrotation);
+        if (used[a]) continue;
+        used[a] = true;
+        order[j].axes[n++] = static_cast<Axis>(a);
+      }
+    rotations[j] = n;
+    for (int a = 0; a < 3 && n < 3; ++a)
+      if (!used[a]) order[j].axes[n++] = static_cast<Axis>(a);
+  }
+  const int C = doc.num_channels;
+  doc.values.assign(static_cast<std::size_t>(doc.num_frames) * C, 0.0);
+  // The first frame's angles are the equivalent solution closest to `like`'s first frame, so
+  // that a clip written back onto its own file has its own values (179 stays 179, not -181).
+  std::vector<Eigen::Vector3d> previous(J, Eigen::Vector3d::Zero());
+  if (like.num_frames > 0)
+    for (int j = 0; j < J; ++j) {
+      int k = doc.joints[j].first_channel;
+      for (Channel c : doc.joints[j].channels) {
+        const double v = like.value(0, k++);
+        if (!IsRotation(c)) continue;
+        for (int a = 0; a < 3; ++a)
+          if (static_cast<int>(order[j].axes[a]) ==
+              static_cast<int>(c) - static_cast<int>(Channel::Xrotation))
+            previous[j][a] = DegToRad(v);
+      }
+    }
+  for (int f = 0; f < doc.num_frames; ++f) {
+    double* row = doc.values.data() + static_cast<std::size_t>(f) * C;
+    for (int j = 0; j < J; ++j) {
+      const BvhJoint& bj = doc.joints[j];
+      if (bj.channels.empty()) continue;
+      Eigen::Vector3d by_axis = Eigen::Vector3d::Zero();  // degrees, indexed by axis
+      if (rotations[j] > 0) {
+        const Eigen::Vector3d e = QuatToEuler(motion.rotation(f, j), order[j], previous[j]);
+        previous[j] = e;
+        for (int k = 0; k < 3; ++k) by_axis[static_cast<int>(order[j].axes[k])] = RadToDeg(e[k]);
+      }
+      const Eigen::Vector3d& t = motion.translation(f, j);
+      int k = bj.first_channel;
+      for (Channel c : bj.channels)
+        row[k++] = IsRotation(c)
+                       ? by_axis[static_cast<int>(c) - static_cast<int>(Channel::Xrotation)]
+                       : t[static_cast<int>(c)];
     }
   }
   return doc;

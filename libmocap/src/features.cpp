@@ -185,6 +185,9 @@ Layout ParseLayout(std::string_view name) {
 
 int LayoutVersion(Layout) { return 1; }
 bool HasSkeleton(Layout layout) { return layout != Layout::Custom; }
+bool DecodesOntoAnyRig(Layout layout) {
+  return HasSkeleton(layout) && LayoutTarget(layout) == RetargetTarget::Mocap21;
+}
 RetargetTarget LayoutTarget(Layout layout) {
   if (!HasSkeleton(layout))
     throw UsageError(

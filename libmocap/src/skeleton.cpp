@@ -41,4 +41,12 @@ void Skeleton::Validate() const {
   }
 }
 
+bool SameSkeleton(const Skeleton& a, const Skeleton& b) {
+  if (a.names != b.names || a.parents != b.parents || a.offsets.size() != b.offsets.size())
+    return false;
+  for (std::size_t j = 0; j < a.offsets.size(); ++j)
+    if ((a.offsets[j] - b.offsets[j]).norm() > 1e-9 * (1 + a.offsets[j].norm())) return false;
+  return true;
+}
+
 }  // namespace mocap

@@ -174,4 +174,46 @@ TEST(BvhWrite, NonDepthFirstSkeletonWritesRowsInWrittenOrder) {
   EXPECT_EQ(back.values, (std::vector<double>{1, 2, 4, 3}));
 }
 
+TEST(BvhWrite, MotionOnDocumentKeepsEachJointsOwnChannels) {
+  // Mixed rotation orders, translation channels on a child joint, a joint with two rotation
+  // channels, and angles past 180: read, to the model, and back onto the same document gives the
+  // same values (the model holds quaternions, so this checks each joint's own order).
+  const std::string text =
+      "HIERARCHY\nROOT r\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Yrotation "
+      "Xrotation Zrotation\n  JOINT a\n  {\n    OFFSET 0 10 0\n    CHANNELS 6 Zrotation "
+      "Xposition Xrotation Yposition Zposition Yrotation\n    JOINT b\n    {\n      OFFSET 0 5 "
+      "0\n      CHANNELS 2 Zrotation Xrotation\n      End Site\n      {\n        OFFSET 1 0 0\n"
+      "      }\n    }\n  }\n}\nMOTION\nFrames: 3\nFrame Time: 0.1\n"
+      "1 2 3 10 20 30 5 0.5 -40 11 0.25 170 30 -60\n"
+      "1.5 2 3 12 25 35 -5 0.5 -45 11 0.25 179 35 -65\n"
+      "2 2 3 14 30 40 -15 0.5 -50 11 0.25 -172 40 -70\n";
+  const mocap::BvhDocument doc = mocap::ReadBvhString(text);
+  mocap::Skeleton s;
+  mocap::Motion m;
+  mocap::ToSkeletonMotion(doc, &s, &m);
+  const mocap::BvhDocument back = mocap::MotionOnDocument(doc, m);
+  ASSERT_EQ(back.num_channels, doc.num_channels);
+  ASSERT_EQ(back.num_frames, 3);
+  EXPECT_DOUBLE_EQ(back.frame_time, 0.1);
+  for (std::size_t j = 0; j < doc.joints.size(); ++j)
+    EXPECT_EQ(back.joints[j].channels, doc.joints[j].channels) << j;
+  for (int f = 0; f < 3; ++f)
+    for (int c = 0; c < doc.num_channels; ++c) {
+      const double want = doc.value(f, c), got = back.value(f, c);
+      // -172 follows 179 continuously as 188: the same angle.
+      const double d = got - want - 360 * std::round((got - want) / 360);
+      EXPECT_NEAR(d, 0, 1e-9) << "frame " << f << " channel " << c;
+    }
+  EXPECT_NEAR(back.value(2, 11), 188, 1e-9);  // a's Yrotation, continuous after 179
+  const auto a = mocap::ForwardKinematics(s, m);
+  mocap::Skeleton s2;
+  mocap::Motion m2;
+  mocap::ToSkeletonMotion(back, &s2, &m2);
+  const auto b = mocap::ForwardKinematics(s2, m2);
+  for (std::size_t i = 0; i < a.positions.size(); ++i)
+    EXPECT_LT((a.positions[i] - b.positions[i]).norm(), 1e-9);
+  mocap::Motion wrong = mocap::Motion::Zero(1, 2, 0.1);
+  EXPECT_THROW(mocap::MotionOnDocument(doc, wrong), mocap::UsageError);
+}
+
 }  // namespace

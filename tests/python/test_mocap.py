@@ -18,6 +18,7 @@ import mocap
 
 MOCAP = os.environ.get("MOCAP_BIN", "build/bin/mocap")
 BANDAI = os.environ.get("MOCAP_BANDAI_DIR", "")
+CORPUS = os.environ.get("MOCAP_CORPUS_DIR", "")
 THREE = os.environ.get("MOCAP_THREE_DIR", "")
 
 TWO_JOINTS = """HIERARCHY
@@ -151,6 +152,14 @@ class Pipeline(Tmp):
         self.assertEqual(r.joint_names[0], "Hips")  # mocap21's root
         with open(self.path("r.bvh")) as f:
             self.assertEqual(r.to_string(), f.read())
+        # Onto another skeleton (retarget --to): a CMU rig of the corpus.
+        if CORPUS and os.path.exists(os.path.join(CORPUS, "assimp", "01_01.bvh")):
+            rig = os.path.join(CORPUS, "assimp", "01_01.bvh")
+            run("retarget", src, self.path("cmu.bvh"), "--to", rig, "-q")
+            on = mocap.retarget(mocap.read_bvh(src), to=mocap.read_bvh(rig))
+            self.assertEqual(on.joint_names, mocap.read_bvh(rig).joint_names)
+            with open(self.path("cmu.bvh")) as f:
+                self.assertEqual(on.to_string(), f.read())
         run("convert", src, self.path("cli.glb"), "-q")
         units = mocap.export_gltf([mocap.read_bvh(src)], self.path("py.glb"),
                                   names=["dataset-2_walk_normal_001"])
@@ -219,6 +228,10 @@ class Models(Tmp):
         # From a Bvh object too, and as features equal to the CLI's .npy output.
         with open(out) as f:
             self.assertEqual(r.transfer(mocap.read_bvh(content), style).to_string(), f.read())
+        run("transfer", self.run_dir, "--content", content, "--style", style, "-o",
+            self.path("canonical.bvh"), "--rig", "canonical", "-q")
+        with open(self.path("canonical.bvh")) as f:
+            self.assertEqual(r.transfer(content, style, rig="canonical").to_string(), f.read())
         run("transfer", self.run_dir, "--content", content, "--style", style, "-o",
             self.path("cli.npy"), "-q")
         np.testing.assert_array_equal(r.transfer_features(content, style),

@@ -8,9 +8,13 @@
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
 
 #include "mocap/bvh.h"
+#include "mocap/canonical.h"
 #include "mocap/error.h"
+#include "mocap/fk.h"
 #include "mocap/io.h"
 #include "mocap/npy.h"
 #include "style/data.h"
@@ -69,9 +73,11 @@ TEST(Model, GenerateTransferClassify) {
 // positions70 holds the Hips' x and z at 0 by definition; the statistics give those constant
 // channels a std of 1, so a network's raw output there is noise. Every model output (windows,
 // clips, transfers) comes back with them at 0, and the Hips height as the network says.
-TEST(Model, Positions70OutputsKeepTheHipsUnderTheRootFrame) {
+// A Model2 run on positions70 windows of 8 frames (sines on every joint but the Hips' x and z),
+// trained one epoch: its data folder and its run folder.
+std::pair<std::string, std::string> TinyPositions70Run(const std::string& name) {
   constexpr int T = 8, D = 70, N = 12;
-  const auto dir = mocap_test::TempDir("style_data_p70");
+  const auto dir = mocap_test::TempDir(name + "_data");
   std::vector<float> mean(D, 0.0f), sd(D, 1.0f);
   for (const char* split : {"train", "val"}) {
     std::vector<float> w(static_cast<std::size_t>(N) * T * D, 0.0f);
@@ -88,8 +94,14 @@ TEST(Model, Positions70OutputsKeepTheHipsUnderTheRootFrame) {
     mocap_test::WriteWindowsSplit(dir, split, N, T, D, w, labels, prov);
   }
   mocap_test::WriteTestManifest(dir, "positions70", T, 4, D, N, N, 0, mean, sd);
-  const auto run = mocap_test::TempDir("style_run_p70");
+  const auto run = mocap_test::TempDir(name + "_run");
   style::Train(dir, run, TinyModel(ModelKind::kModel2), QuickTraining(1));
+  return {dir, run};
+}
+
+TEST(Model, Positions70OutputsKeepTheHipsUnderTheRootFrame) {
+  constexpr int T = 8, D = 70;
+  const auto [dir, run] = TinyPositions70Run("style_p70");
   const auto model = style::Model::Load(run);
   const auto data = style::LoadWindows(dir);
   const auto rec = model.Reconstruct(data.val.windows);
@@ -173,6 +185,54 @@ TEST(Model, Positions70OutputsKeepTheHipsUnderTheRootFrame) {
               mocap::ReadFileToString(run + "/batch/c" + std::to_string(i) + ".bvh"));
   }
   EXPECT_FALSE(fs::exists(run + "/batch/bad.bvh"));
+}
+
+// `mocap transfer` writes on the content clip's own skeleton by default (issue 15): a Bandai clip
+// transferred at strength 0 (the content's own features) comes back on its 27 joints, within
+// half a centimetre; --rig canonical writes mocap21 and --rig FILE another BVH's skeleton.
+TEST(Model, TransferWritesOnTheContentClipsOwnSkeleton) {
+  const auto bandai = mocap_test::BandaiDir();
+  MOCAP_REQUIRE_DATA(bandai, "Bandai-Namco clips");
+  const auto bin = mocap_test::MocapBinary();
+  if (!fs::exists(bin)) GTEST_SKIP() << bin << " not built";
+  const auto [dir, run] = TinyPositions70Run("style_rig");
+  const std::string content = bandai + "/dataset-2_walk_active_001.bvh";
+  const std::string style = bandai + "/dataset-2_walk_exhausted_001.bvh";
+  const std::string base = bin + " transfer " + run + " --content " + content + " --style " +
+                           style + " --residual --strength 0 --no-stance-root --no-pin";
+  std::string out;
+  ASSERT_EQ(mocap_test::Run(base + " -o " + run + "/own.bvh --json", &out, false), 0) << out;
+  EXPECT_EQ(nlohmann::json::parse(out).at("rig"), "content");
+  auto pose = [](const std::string& path, mocap::Skeleton* s) {
+    mocap::Motion m;
+    mocap::ToSkeletonMotion(mocap::ReadBvhFile(path), s, &m);
+    return mocap::ForwardKinematics(*s, m);
+  };
+  mocap::Skeleton cs, os;
+  const auto want = pose(content, &cs);
+  const auto got = pose(run + "/own.bvh", &os);
+  ASSERT_EQ(os.names, cs.names);
+  ASSERT_EQ(got.num_frames, want.num_frames);
+  double worst = 0;
+  for (std::size_t i = 0; i < want.positions.size(); ++i)
+    worst = std::max(worst, (got.positions[i] - want.positions[i]).norm());
+  EXPECT_LT(worst, 0.5) << "centimetres";
+
+  ASSERT_EQ(mocap_test::Run(base + " -o " + run + "/canonical.bvh --rig canonical -q"), 0);
+  mocap::Skeleton ks;
+  pose(run + "/canonical.bvh", &ks);
+  EXPECT_EQ(ks.names, mocap::Mocap21Skeleton().names);
+  const auto corpus = mocap_test::CorpusDir();
+  if (corpus.empty()) return;
+  const std::string cmu = corpus + "/assimp/01_01.bvh";
+  ASSERT_EQ(mocap_test::Run(base + " -o " + run + "/cmu.bvh --rig " + cmu + " --json", &out, false),
+            0)
+      << out;
+  EXPECT_EQ(nlohmann::json::parse(out).at("rig"), cmu);
+  mocap::Skeleton us, cmu_s;
+  pose(run + "/cmu.bvh", &us);
+  pose(cmu, &cmu_s);
+  EXPECT_EQ(us.names, cmu_s.names);
 }
 
 TEST(Model, ResidualTransferKeepsWhatTheStyleDoesNotChange) {

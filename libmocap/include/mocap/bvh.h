@@ -149,4 +149,14 @@ struct BvhChannelLayout {
 BvhDocument FromSkeletonMotion(const Skeleton& skeleton, const Motion& motion,
                                const BvhChannelLayout& layout = {});
 
+// Model to file form on the layout of an existing document: `like`'s hierarchy, names, offsets,
+// End Sites and every joint's own channel list (order, rotation order, translation channels on
+// any joint), with `motion`'s frames and frame time. Rotations are decomposed in each joint's own
+// channel order, continuous between frames; a translation channel takes its component of the
+// joint's translation. A joint with fewer than three rotation channels keeps only those angles
+// of the decomposition (its file cannot hold the rest). Round trip: the document `like` read by
+// ToSkeletonMotion and written back gives its values again (to rounding in the last digit).
+// Throws mocap::UsageError when the joint counts differ.
+BvhDocument MotionOnDocument(const BvhDocument& like, const Motion& motion);
+
 }  // namespace mocap

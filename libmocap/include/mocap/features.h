@@ -50,7 +50,9 @@ Layout ParseLayout(std::string_view name);   // throws UsageError listing the na
 int LayoutVersion(Layout layout);            // 1 for all
 bool HasSkeleton(Layout layout);             // true but for custom
 RetargetTarget LayoutTarget(Layout layout);  // Mocap21 / Mvn23; custom throws UsageError
-int RootExtraDims(Layout layout);            // 0 / 2 / 0
+// Decodes onto mocap21, so onto any rig (ResultOnRig, retarget.h): positions70 only.
+bool DecodesOntoAnyRig(Layout layout);
+int RootExtraDims(Layout layout);  // 0 / 2 / 0
 
 namespace positions70 {
 constexpr int kJointsBegin = 0;  // 21 x 3

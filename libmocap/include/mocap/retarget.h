@@ -39,6 +39,7 @@
 #include <string_view>
 #include <vector>
 
+#include "mocap/bvh.h"
 #include "mocap/motion.h"
 #include "mocap/skeleton.h"
 
@@ -137,5 +138,63 @@ struct RetargetReport {
 // Throws mocap::Error when the map does not fit or the motion is empty.
 Motion Retarget(const Skeleton& source, const Motion& motion, const RetargetOptions& options = {},
                 RetargetReport* report = nullptr);
+
+// Retargeting onto any skeleton (a rig: another BVH's skeleton, or the clip's own).
+//
+// The motion goes through the canonical skeleton: a mocap21 motion (Retarget's output, or a
+// decoded feature clip) drives each rig joint the rig's own map names (DetectJointMap(rig) or a
+// map file), and the rig keeps its hierarchy, names, offsets, units, channels and rotation
+// orders. Method: the rig's own clip is retargeted once, which gives its up axis, its leg scale,
+// its floor, and an alignment pose (its rest pose when that stands, else its first frame, the
+// rule Retarget uses). In that pose each mapped rig joint's world rotation Q and its canonical
+// joint's world rotation C (carried into the rig's world: W, the rig's up axis from +Y) give a
+// constant alignment A = (W C)^-1 Q, and every frame the rig joint takes the world rotation
+// W C(t) A. A bone that follows one canonical bone then points where the canonical bone points
+// (its direction agrees with it in the alignment pose, and both are rigid); twist follows the
+// canonical joint's. Unmapped rig joints (fingers, extra spine or neck joints, twist bones) keep
+// the rig's rest pose, or the local rotations of RigOptions::keep. The root (the rig joint of
+// the canonical Hips) is placed at W p(t) / s, s the canonical over rig leg length, raised by the
+// rig clip's own floor offset, through the nearest joint at or above it that has translation
+// channels. A clip retargeted onto its own skeleton comes back: Retarget's canonical rotations
+// are the source's times a constant alignment wherever the source's bones are rigid, and this
+// alignment is its inverse (docs/retarget.md gives the measured round trips).
+struct RigOptions {
+  // Rig joints by canonical (mocap21) joint; empty source list = DetectJointMap(rig).
+  JointMap map;
+  // Local rotations and translations for the rig joints no canonical joint drives: a motion on
+  // the rig's skeleton with the canonical motion's frame count (the content clip's own, when the
+  // rig is its skeleton). Null: those joints keep the rig's rest pose.
+  const Motion* keep = nullptr;
+};
+
+struct RigReport {
+  std::string preset;               // the rig's map ("by-meaning" when matched by meaning)
+  std::string rig_up;               // "+Y", "+Z", ...
+  std::string alignment;            // "rest" or "frame0": the rig's alignment pose
+  double root_scale = 0.0;          // rig leg length / canonical leg length
+  std::string root_carrier;         // rig joint whose translation channels move the root
+  std::vector<std::string> driven;  // "rig joint <- canonical joint", rig order
+  std::vector<std::string> kept;    // rig joints that keep the rest pose or RigOptions::keep
+  bool kept_content = false;        // ResultOnRig: the rig is the content's own skeleton
+};
+
+// A mocap21 motion onto the rig of a BVH document (its frames, if any, are the rig's own clip:
+// up axis, floor and alignment pose; a document without frames is taken in its rest pose).
+// Returns a document with the rig's layout and the canonical motion's frames and frame time.
+// Throws mocap::Error when the rig's map does not fit, or the rig has no joint with translation
+// channels at or above its hips.
+BvhDocument CanonicalToRig(const Motion& canonical, const BvhDocument& rig,
+                           const RigOptions& options = {}, RigReport* report = nullptr);
+
+// A result decoded on mocap21 (a transfer or a decode of `content`, or `content`'s own
+// retarget) onto `rig`, as `mocap transfer` and `mocap retarget --to` write it. When the rig is
+// the content clip's own skeleton (SameSkeleton), the content, resampled to the result's rate,
+// is RigOptions::keep: the joints mocap21 lacks keep the content's own rotations, and a result
+// equal to the content's canonical retarget gives the content back. `content` may be null.
+// `map`: the rig's joint map (empty: detected). Values are rounded to the rig file's decimals,
+// and to no fewer than 6 (1e-6 degrees or units). Throws mocap::Error when the resampled
+// content and the result differ in frame count.
+BvhDocument ResultOnRig(const Motion& result, const BvhDocument& rig, const BvhDocument* content,
+                        const JointMap& map = {}, RigReport* report = nullptr);
 
 }  // namespace mocap

@@ -32,4 +32,8 @@ struct Skeleton {
   void Validate() const;
 };
 
+// The same skeleton: the same joint names and parents in the same order, and offsets equal to a
+// billionth of their length (a rig read from another clip of the same exporter and actor).
+bool SameSkeleton(const Skeleton& a, const Skeleton& b);
+
 }  // namespace mocap

@@ -1,0 +1,215 @@
+// CanonicalToRig: a mocap21 motion onto any BVH skeleton (retarget.h gives the method).
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "mocap/bvh.h"
+#include "mocap/canonical.h"
+#include "mocap/error.h"
+#include "mocap/fk.h"
+#include "mocap/ops.h"
+#include "mocap/retarget.h"
+
+namespace mocap {
+
+namespace {
+
+// "+Y", "-Z", ... (RetargetReport::source_up) as a unit vector.
+Eigen::Vector3d AxisVector(const std::string& name) {
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();
+  if (name.size() != 2 || (name[0] != '+' && name[0] != '-') || name[1] < 'X' || name[1] > 'Z')
+    throw Error("retarget: unexpected up axis '" + name + "'");
+  v[name[1] - 'X'] = name[0] == '-' ? -1.0 : 1.0;
+  return v;
+}
+
+bool HasTranslation(const BvhJoint& j) {
+  for (Channel c : j.channels)
+    if (!IsRotation(c)) return true;
+  return false;
+}
+
+}  // namespace
+
+BvhDocument CanonicalToRig(const Motion& canonical, const BvhDocument& rig,
+                           const RigOptions& options, RigReport* report) {
+  const Skeleton can = Mocap21Skeleton();
+  if (canonical.num_joints != can.num_joints())
+    throw UsageError("retarget: the canonical motion has " + std::to_string(canonical.num_joints) +
+                     " joints, mocap21 " + std::to_string(can.num_joints()));
+  if (canonical.num_frames <= 0) throw Error("retarget: the motion has no frames");
+  Skeleton sk;
+  Motion own;
+  ToSkeletonMotion(rig, &sk, &own);
+  const int nr = sk.num_joints();
+  if (own.num_frames == 0) {  // a hierarchy without motion: its rest pose
+    own = Motion::Zero(1, nr, canonical.frame_time);
+    for (int j = 0; j < nr; ++j) own.translation(0, j) = sk.offsets[j];
+  }
+  if (options.keep &&
+      (options.keep->num_joints != nr || options.keep->num_frames != canonical.num_frames))
+    throw UsageError("retarget: the motion kept for the rig's own joints has " +
+                     std::to_string(options.keep->num_frames) + " frames of " +
+                     std::to_string(options.keep->num_joints) + " joints, expected " +
+                     std::to_string(canonical.num_frames) + " of " + std::to_string(nr));
+
+  // The rig's own clip onto the canonical skeleton: its up axis, leg scale, floor and alignment.
+  RetargetOptions ro;
+  ro.map = options.map;
+  RetargetReport rr;
+  const Motion own_can = Retarget(sk, own, ro, &rr);
+  JointMap map = ro.map.source.empty() ? DetectJointMap(sk) : ro.map;
+  std::vector<int> driver(nr, -1);  // canonical joint driving each rig joint
+  for (int c = 0; c < can.num_joints(); ++c)
+    if (!map.source[c].empty()) driver[sk.Find(map.source[c])] = c;
+  const int hips = sk.Find(map.source[mocap21::Hips]);
+  const Eigen::Vector3d up = AxisVector(rr.source_up);
+  const Eigen::Quaterniond w =
+      Eigen::Quaterniond::FromTwoVectors(up, Eigen::Vector3d::UnitY()).conjugate();
+  const double scale = rr.root_scale;  // canonical leg / rig leg
+
+  // The alignment pose: the rig's rest pose (frame-0 translations) or its first frame, and that
+  // pose on the canonical skeleton.
+  const bool rest = rr.alignment == "rest";
+  Motion ref_rig = Motion::Zero(1, nr, own.frame_time);
+  for (int j = 0; j < nr; ++j) {
+    ref_rig.translation(0, j) = own.translation(0, j);
+    if (!rest) ref_rig.rotation(0, j) = own.rotation(0, j);
+  }
+  Motion ref_can = Motion::Zero(1, can.num_joints(), own.frame_time);
+  if (rest) {
+    RetargetOptions one = ro;
+    one.map = map;
+    one.align = 1;
+    ref_can = Retarget(sk, ref_rig, one);
+  } else {
+    for (int c = 0; c < can.num_joints(); ++c) {
+      ref_can.rotation(0, c) = own_can.rotation(0, c);
+      ref_can.translation(0, c) = own_can.translation(0, c);
+    }
+  }
+  std::vector<Eigen::Vector3d> rig_pos(nr), can_pos(can.num_joints());
+  std::vector<Eigen::Quaterniond> rig_rot(nr), can_rot(can.num_joints());
+  ForwardKinematicsFrame(sk, ref_rig, 0, rig_pos.data(), rig_rot.data());
+  ForwardKinematicsFrame(can, ref_can, 0, can_pos.data(), can_rot.data());
+  std::vector<Eigen::Quaterniond> align(nr, Eigen::Quaterniond::Identity());
+  for (int j = 0; j < nr; ++j)
+    if (driver[j] >= 0) align[j] = ((w * can_rot[driver[j]]).conjugate() * rig_rot[j]).normalized();
+
+  // The floor offset: where the rig's own hips stand above W p / s in its first frame (along up).
+  ForwardKinematicsFrame(sk, own, 0, rig_pos.data(), rig_rot.data());
+  ForwardKinematicsFrame(can, own_can, 0, can_pos.data(), can_rot.data());
+  const Eigen::Vector3d lift = up * up.dot(rig_pos[hips] - w * can_pos[mocap21::Hips] / scale);
+
+  // The joint whose translation channels carry the root: the hips or the nearest above.
+  int carrier = hips;
+  while (carrier >= 0 && !HasTranslation(rig.joints[carrier])) carrier = sk.parents[carrier];
+  if (carrier < 0)
+    throw SkeletonError(hips,
+                        "retarget: the rig has no translation channels at or above its hips '" +
+                            sk.names[hips] + "', so the root cannot travel");
+
+  // With the rig's own motion at these frames (keep), each mapped joint takes the change the
+  // canonical motion makes to that motion's own canonical retarget, in the world: its rotation
+  // W C(t) C_keep(t)^-1 W^-1 Q_keep(t), i.e. the alignment of every frame rather than of one pose.
+  // Where the rig's bones are rigid this is the constant alignment above; where they are not
+  // (CMU's LowerBack and LHipJoint, MVN's chest, which mocap21 has no joint for) it keeps their
+  // own bending, and the canonical retarget of `keep` gives `keep` back exactly.
+  Motion keep_can;
+  if (options.keep) {
+    RetargetOptions kr = ro;
+    kr.map = map;
+    keep_can = Retarget(sk, *options.keep, kr);
+  }
+  std::vector<Eigen::Vector3d> keep_pos(nr), keep_can_pos(can.num_joints());
+  std::vector<Eigen::Quaterniond> keep_rot(nr), keep_can_rot(can.num_joints());
+
+  Motion out = Motion::Zero(canonical.num_frames, nr, canonical.frame_time);
+  std::vector<Eigen::Vector3d> pos(nr);
+  std::vector<Eigen::Quaterniond> world(nr);
+  for (int f = 0; f < canonical.num_frames; ++f) {
+    ForwardKinematicsFrame(can, canonical, f, can_pos.data(), can_rot.data());
+    if (options.keep) {
+      ForwardKinematicsFrame(sk, *options.keep, f, keep_pos.data(), keep_rot.data());
+      ForwardKinematicsFrame(can, keep_can, f, keep_can_pos.data(), keep_can_rot.data());
+    }
+    for (int j = 0; j < nr; ++j) {
+      const int p = sk.parents[j];
+      const Eigen::Quaterniond parent = p < 0 ? Eigen::Quaterniond::Identity() : world[p];
+      Eigen::Quaterniond& local = out.rotation(f, j);
+      Eigen::Vector3d& t = out.translation(f, j);
+      if (driver[j] >= 0) {
+        const int c = driver[j];
+        world[j] =
+            options.keep
+                ? (w * can_rot[c] * keep_can_rot[c].conjugate() * w.conjugate() * keep_rot[j])
+                      .normalized()
+                : (w * can_rot[c] * align[j]).normalized();
+        local = (parent.conjugate() * world[j]).normalized();
+      } else {
+        local = options.keep ? options.keep->rotation(f, j) : Eigen::Quaterniond::Identity();
+        world[j] = (parent * local).normalized();
+      }
+      t = options.keep ? options.keep->translation(f, j) : own.translation(0, j);
+      pos[j] = p < 0 ? t : Eigen::Vector3d(pos[p] + world[p] * t);
+    }
+    // Move the carrier so that the hips land where the canonical root says (with keep: the kept
+    // hips moved by the canonical root's change); the joints between them are rotated already,
+    // so the hips move by exactly the carrier's shift.
+    const Eigen::Vector3d target =
+        options.keep
+            ? Eigen::Vector3d(keep_pos[hips] +
+                              w * (can_pos[mocap21::Hips] - keep_can_pos[mocap21::Hips]) / scale)
+            : Eigen::Vector3d(w * can_pos[mocap21::Hips] / scale + lift);
+    const Eigen::Vector3d delta = target - pos[hips];
+    const int cp = sk.parents[carrier];
+    out.translation(f, carrier) += cp < 0 ? delta : Eigen::Vector3d(world[cp].conjugate() * delta);
+  }
+  if (report) {
+    *report = RigReport{};
+    report->preset = map.preset;
+    report->rig_up = rr.source_up;
+    report->alignment = rr.alignment;
+    report->root_scale = 1.0 / scale;
+    report->root_carrier = sk.names[carrier];
+    for (int j = 0; j < nr; ++j) {
+      if (sk.is_end_site[j]) continue;
+      if (driver[j] >= 0)
+        report->driven.push_back(sk.names[j] + " <- " + std::string(mocap21::kNames[driver[j]]));
+      else
+        report->kept.push_back(sk.names[j]);
+    }
+  }
+  return MotionOnDocument(rig, out);
+}
+
+BvhDocument ResultOnRig(const Motion& result, const BvhDocument& rig, const BvhDocument* content,
+                        const JointMap& map, RigReport* report) {
+  RigOptions o;
+  o.map = map;
+  Motion kept;
+  if (content) {
+    Skeleton rs, cs;
+    Motion rm, cm;
+    ToSkeletonMotion(rig, &rs, &rm);
+    ToSkeletonMotion(*content, &cs, &cm);
+    if (cm.num_frames > 0 && SameSkeleton(rs, cs)) {
+      kept = Resample(cm, result.fps());
+      if (kept.num_frames != result.num_frames)
+        throw Error("the content clip at " + std::to_string(result.fps()) + " fps has " +
+                    std::to_string(kept.num_frames) + " frames, the result " +
+                    std::to_string(result.num_frames));
+      o.keep = &kept;
+    }
+  }
+  BvhDocument doc = CanonicalToRig(result, rig, o, report);
+  if (report) report->kept_content = o.keep != nullptr;
+  // The rig file's precision, and at least 6 decimals, so that a rig written with 2 decimals in
+  // metres does not round its clip to the centimetre.
+  const int decimals = BvhValueDecimals(rig);
+  if (decimals >= 0) RoundBvhValues(&doc, std::max(decimals, 6));
+  return doc;
+}
+
+}  // namespace mocap

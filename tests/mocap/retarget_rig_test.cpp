@@ -1,0 +1,282 @@
+// Retargeting onto any skeleton (CanonicalToRig, `mocap retarget --to`): hand-made rigs whose
+// answer is the canonical motion's own forward kinematics, every corpus clip onto its own
+// skeleton, and real rigs across families.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "mocap/bvh.h"
+#include "mocap/canonical.h"
+#include "mocap/fk.h"
+#include "mocap/ops.h"
+#include "mocap/retarget.h"
+#include "mocap/rotation.h"
+#include "mocap/synth.h"
+#include "support/test_support.h"
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+using Eigen::Quaterniond;
+using Eigen::Vector3d;
+
+// World positions of every frame of a document.
+mocap::WorldPose Pose(const mocap::BvhDocument& doc) {
+  mocap::Skeleton s;
+  mocap::Motion m;
+  mocap::ToSkeletonMotion(doc, &s, &m);
+  return mocap::ForwardKinematics(s, m);
+}
+
+// A synthetic walk on mocap21 (Retarget's output convention: metres, Y up, floor at 0).
+mocap::Motion CanonicalWalk() {
+  mocap::SynthOptions o;
+  o.frames = 45;
+  return mocap::SynthesizeClip("walk", "proud", 1, o).motion;
+}
+
+// The mocap21 skeleton as a BVH rig in other units, another up axis and other channel orders:
+// every offset is `units` times the canonical one turned by `turn`, the rotation order XYZ, and
+// one frame: the rest pose.
+mocap::BvhDocument CanonicalRig(double units, const Quaterniond& turn) {
+  mocap::Skeleton s = mocap::Mocap21Skeleton();
+  for (auto& o : s.offsets) o = units * (turn * o);
+  mocap::Motion rest = mocap::Motion::Zero(1, s.num_joints(), 1.0 / 30);
+  for (int j = 0; j < s.num_joints(); ++j) rest.translation(0, j) = s.offsets[j];
+  mocap::BvhChannelLayout layout;
+  layout.rotation_order = mocap::EulerOrder::Parse("XYZ");
+  return mocap::FromSkeletonMotion(s, rest, layout);
+}
+
+TEST(RigRetarget, OntoTheCanonicalSkeletonItselfTheMotionIsUnchanged) {
+  const mocap::Motion walk = CanonicalWalk();
+  mocap::RigReport report;
+  const mocap::BvhDocument out =
+      mocap::CanonicalToRig(walk, CanonicalRig(1.0, Quaterniond::Identity()), {}, &report);
+  EXPECT_EQ(report.rig_up, "+Y");
+  EXPECT_NEAR(report.root_scale, 1.0, 1e-12);
+  EXPECT_EQ(report.root_carrier, "Hips");
+  EXPECT_TRUE(report.kept.empty());
+  const auto got = Pose(out);
+  const auto want = mocap::ForwardKinematics(mocap::Mocap21Skeleton(), walk);
+  ASSERT_EQ(got.num_frames, walk.num_frames);
+  double worst = 0;
+  for (std::size_t i = 0; i < want.positions.size(); ++i)
+    worst = std::max(worst, (got.positions[i] - want.positions[i]).norm());
+  EXPECT_LT(worst, 1e-6) << "metres";
+}
+
+TEST(RigRetarget, CentimetresZUpAndXyzChannelsAreTheRigsOwn) {
+  // The same figure in centimetres standing along +Z: the motion comes out 100 times larger and
+  // turned onto +Z; only the height of the whole figure may differ (the rig's floor), by the
+  // same amount in every joint and frame.
+  const Quaterniond to_z = Quaterniond::FromTwoVectors(Vector3d::UnitY(), Vector3d::UnitZ());
+  const mocap::Motion walk = CanonicalWalk();
+  const mocap::BvhDocument rig = CanonicalRig(100.0, to_z);
+  mocap::RigReport report;
+  const mocap::BvhDocument out = mocap::CanonicalToRig(walk, rig, {}, &report);
+  EXPECT_EQ(report.rig_up, "+Z");
+  EXPECT_NEAR(report.root_scale, 100.0, 1e-9);
+  for (std::size_t j = 0; j < out.joints.size(); ++j) {
+    EXPECT_EQ(out.joints[j].name, rig.joints[j].name);
+    EXPECT_EQ(out.joints[j].channels, rig.joints[j].channels);
+    EXPECT_EQ(out.joints[j].offset, rig.joints[j].offset);
+  }
+  const auto got = Pose(out);
+  const auto want = mocap::ForwardKinematics(mocap::Mocap21Skeleton(), walk);
+  const double lift = got.positions[0].z() - 100.0 * (to_z * want.positions[0]).z();
+  double worst = 0;
+  for (std::size_t i = 0; i < want.positions.size(); ++i) {
+    const Vector3d expected = 100.0 * (to_z * want.positions[i]) + lift * Vector3d::UnitZ();
+    worst = std::max(worst, (got.positions[i] - expected).norm());
+  }
+  EXPECT_LT(worst, 1e-4) << "centimetres";
+  EXPECT_LT(std::abs(lift), 1.0) << "the rig's rest pose stands on the floor";
+}
+
+TEST(RigRetarget, EveryCorpusClipOntoItsOwnSkeletonComesBack) {
+  const auto files = mocap_test::CorpusFiles();
+  MOCAP_REQUIRE_DATA(files, "the BVH corpus");
+  int checked = 0;
+  for (const auto& f : files) {
+    const mocap::BvhDocument doc = mocap::ReadBvhFile(f);
+    mocap::Skeleton s;
+    mocap::Motion m;
+    mocap::ToSkeletonMotion(doc, &s, &m);
+    if (m.num_frames == 0) continue;
+    mocap::Motion canonical;
+    try {
+      canonical = mocap::Retarget(s, m);
+    } catch (const mocap::Error&) {
+      continue;  // not a human skeleton (fairmotion's sinusoid): refused by Retarget's tests
+    }
+    mocap::RigOptions o;
+    o.keep = &m;
+    const auto got = Pose(mocap::CanonicalToRig(canonical, doc, o));
+    const auto want = mocap::ForwardKinematics(s, m);
+    const double height = mocap::FigureHeight(s, m);
+    double worst = 0;
+    for (std::size_t i = 0; i < want.positions.size(); ++i)
+      worst = std::max(worst, (got.positions[i] - want.positions[i]).norm());
+    EXPECT_LT(worst, 1e-4 * height) << f;
+    ++checked;
+  }
+  EXPECT_GE(checked, 40);
+}
+
+// The source's and the result's world direction of the bone from joint a to joint b.
+double WorstBoneAngle(const mocap::WorldPose& src, const mocap::Skeleton& ss, const char* sa,
+                      const char* sb, const mocap::WorldPose& dst, const mocap::Skeleton& ds,
+                      const char* da, const char* db, int frames) {
+  const int ia = ss.Find(sa), ib = ss.Find(sb), ja = ds.Find(da), jb = ds.Find(db);
+  EXPECT_TRUE(ia >= 0 && ib >= 0 && ja >= 0 && jb >= 0) << sa << sb << da << db;
+  if (ia < 0 || ib < 0 || ja < 0 || jb < 0) return 180;
+  double worst = 0;
+  for (int f = 0; f < frames; ++f) {
+    const Vector3d u = src.position(f, ib) - src.position(f, ia);
+    const Vector3d v = dst.position(f, jb) - dst.position(f, ja);
+    worst = std::max(
+        worst,
+        mocap::RadToDeg(std::acos(std::clamp(u.normalized().dot(v.normalized()), -1.0, 1.0))));
+  }
+  return worst;
+}
+
+TEST(RigRetarget, BandaiOntoCmuAndBackFollowsTheBonesAndComesBack) {
+  const auto bandai = mocap_test::BandaiDir();
+  const auto corpus = mocap_test::CorpusDir();
+  MOCAP_REQUIRE_DATA(bandai, "Bandai-Namco clips");
+  MOCAP_REQUIRE_DATA(corpus, "the BVH corpus");
+  const auto bdoc = mocap::ReadBvhFile(bandai + "/dataset-2_walk_active_001.bvh");
+  const auto cdoc = mocap::ReadBvhFile(corpus + "/assimp/01_01.bvh");
+  mocap::Skeleton bs, cs;
+  mocap::Motion bm, cm;
+  mocap::ToSkeletonMotion(bdoc, &bs, &bm);
+  mocap::ToSkeletonMotion(cdoc, &cs, &cm);
+
+  mocap::RigReport r;
+  const auto on_cmu = mocap::CanonicalToRig(mocap::Retarget(bs, bm), cdoc, {}, &r);
+  EXPECT_EQ(r.preset, "cmu");
+  EXPECT_EQ(on_cmu.frame_time, bdoc.frame_time);
+  EXPECT_EQ(on_cmu.joints.size(), cdoc.joints.size());
+  // CMU's joints that mocap21 has none for keep the rest pose: the hip joints, the lower back,
+  // the second neck, the fingers and thumbs.
+  for (const char* j : {"LHipJoint", "LowerBack", "Neck1", "LeftFingerBase", "LThumb"})
+    EXPECT_NE(std::find(r.kept.begin(), r.kept.end(), j), r.kept.end()) << j;
+  mocap::Skeleton os;
+  mocap::Motion om;
+  mocap::ToSkeletonMotion(on_cmu, &os, &om);
+  const auto src = mocap::ForwardKinematics(bs, bm);
+  const auto got = mocap::ForwardKinematics(os, om);
+  // Limb bones point where the source's do, every frame.
+  struct Bone {
+    const char *sa, *sb, *da, *db;
+  };
+  const Bone bones[] = {{"UpperLeg_L", "LowerLeg_L", "LeftUpLeg", "LeftLeg"},
+                        {"LowerLeg_R", "Foot_R", "RightLeg", "RightFoot"},
+                        {"UpperArm_L", "LowerArm_L", "LeftArm", "LeftForeArm"},
+                        {"LowerArm_R", "Hand_R", "RightForeArm", "RightHand"}};
+  for (const auto& b : bones)
+    EXPECT_LT(WorstBoneAngle(src, bs, b.sa, b.sb, got, os, b.da, b.db, bm.num_frames), 0.01)
+        << b.sa << " -> " << b.sb;
+  // The CMU figure walks as far as the Bandai one, in its own units, by leg length.
+  const int bh = bs.Find("Hips"), ch = os.Find("Hips");
+  const int last = bm.num_frames - 1;
+  const double walked_b = (src.position(last, bh) - src.position(0, bh)).norm();
+  const double walked_c = (got.position(last, ch) - got.position(0, ch)).norm();
+  mocap::RetargetReport to_canonical;
+  mocap::Retarget(bs, bm, {}, &to_canonical);
+  EXPECT_NEAR(walked_c / walked_b, r.root_scale * to_canonical.root_scale, 1e-9);
+
+  // Back onto the Bandai skeleton: the clip again, to a hundred-thousandth of its height.
+  mocap::RigOptions back;
+  back.keep = &bm;
+  const auto again = Pose(mocap::CanonicalToRig(mocap::Retarget(os, om), bdoc, back));
+  const double height = mocap::FigureHeight(bs, bm);
+  double worst = 0;
+  for (std::size_t i = 0; i < src.positions.size(); ++i)
+    worst = std::max(worst, (again.positions[i] - src.positions[i]).norm());
+  EXPECT_LT(worst, 1e-5 * height);
+}
+
+TEST(RigRetarget, ARigWithoutTranslationChannelsAboveTheHipsIsRefused) {
+  mocap::BvhDocument rig = CanonicalRig(1.0, Quaterniond::Identity());
+  // Drop the root's position channels.
+  auto& root = rig.joints[0];
+  root.channels.erase(root.channels.begin(), root.channels.begin() + 3);
+  for (std::size_t j = 1; j < rig.joints.size(); ++j) rig.joints[j].first_channel -= 3;
+  rig.num_channels -= 3;
+  rig.values.assign(static_cast<std::size_t>(rig.num_frames) * rig.num_channels, 0.0);
+  try {
+    mocap::CanonicalToRig(CanonicalWalk(), rig);
+    FAIL() << "no throw";
+  } catch (const mocap::SkeletonError& e) {
+    EXPECT_EQ(e.joint(), 0);
+    EXPECT_NE(std::string(e.what()).find("no translation channels"), std::string::npos);
+  }
+}
+
+TEST(RigRetarget, CliWritesOnTheRigAndRefusesARigNoMapFits) {
+  const auto bandai = mocap_test::BandaiDir();
+  const auto corpus = mocap_test::CorpusDir();
+  MOCAP_REQUIRE_DATA(bandai, "Bandai-Namco clips");
+  MOCAP_REQUIRE_DATA(corpus, "the BVH corpus");
+  namespace fs = std::filesystem;
+  const std::string dir = mocap_test::TempDir("retarget-to");
+  const std::string m = mocap_test::MocapBinary();
+  const std::string in = bandai + "/dataset-2_walk_active_001.bvh";
+  const std::string rig = corpus + "/bvh_python_20tab/test_freebvh.bvh";  // Mixamo
+  std::string out;
+  ASSERT_EQ(
+      mocap_test::Run(m + " retarget " + in + " " + dir + "/on_mixamo.bvh --to " + rig + " --json",
+                      &out, false),
+      0)
+      << out;
+  const auto j = nlohmann::json::parse(out);
+  EXPECT_EQ(j.at("rig").at("preset"), "mixamo");
+  EXPECT_EQ(j.at("rig").at("own_skeleton"), false);
+  const auto written = mocap::ReadBvhFile(dir + "/on_mixamo.bvh");
+  const auto mixamo = mocap::ReadBvhFile(rig);
+  ASSERT_EQ(written.joints.size(), mixamo.joints.size());
+  for (std::size_t k = 0; k < written.joints.size(); ++k) {
+    EXPECT_EQ(written.joints[k].name, mixamo.joints[k].name);
+    EXPECT_EQ(written.joints[k].channels, mixamo.joints[k].channels);
+  }
+  EXPECT_EQ(written.num_frames, mocap::ReadBvhFile(in).num_frames);
+
+  // Onto its own skeleton: the clip's values again, to the rig file's six decimals, but for whole
+  // turns: where the source's angle wraps from -176.6 to 180.0 degrees, ours goes on to -180.0.
+  ASSERT_EQ(mocap_test::Run(m + " retarget " + in + " " + dir + "/own.bvh --to " + in + " -q"), 0);
+  const auto source = mocap::ReadBvhFile(in), own = mocap::ReadBvhFile(dir + "/own.bvh");
+  ASSERT_EQ(own.values.size(), source.values.size());
+  double worst = 0;
+  int turned = 0;
+  for (std::size_t k = 0; k < own.values.size(); ++k) {
+    const double d = own.values[k] - source.values[k];
+    const double turns = std::round(d / 360);
+    turned += turns != 0;
+    worst = std::max(worst, std::abs(d - 360 * turns));
+  }
+  EXPECT_LE(worst, 1.5e-6);
+  EXPECT_LT(turned, static_cast<int>(own.values.size() / 100));
+
+  // A rig that is not a body: located in the rig's file, nothing written.
+  EXPECT_EQ(mocap_test::Run(m + " retarget " + in + " " + dir + "/bad.bvh --to " + corpus +
+                                "/fairmotion/sinusoidal.bvh",
+                            &out),
+            1);
+  EXPECT_NE(out.find("sinusoidal.bvh:2:6: no joint map fits this skeleton"), std::string::npos)
+      << out;
+  EXPECT_FALSE(fs::exists(dir + "/bad.bvh"));
+  EXPECT_EQ(mocap_test::Run(m + " retarget " + in + " " + dir + "/bad.bvh --to-map x.json", &out),
+            2);
+  EXPECT_NE(out.find("--to-map needs --to"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir + "/bad.bvh"));
+}
+
+}  // namespace
