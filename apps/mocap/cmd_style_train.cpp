@@ -311,6 +311,13 @@ const Registrar reg(kTrainCommand.order, [](CLI::App& app, Common& common) {
              "transferred window's (beyond the paper; default 0 = off; needs content labels)")
           ->check(CLI::NonNegativeNumber));
   model_field(
+      &style::ModelOptions::w_content_judge,
+      sub->add_option("--w-content-judge", o->m.w_content_judge,
+                      "adain with --w-cycle: a content judge, learned from real windows only, "
+                      "must read each transferred window as its source's activity (beyond the "
+                      "paper; default 0 = off; needs content labels)")
+          ->check(CLI::NonNegativeNumber));
+  model_field(
       &style::ModelOptions::cycle_residual,
       sub->add_flag("--cycle-residual", o->m.cycle_residual,
                     "Model2 with --w-cycle: the cycle transfers residually, as transfer --residual "

@@ -17,6 +17,8 @@
 // gradient (w_content_adv), and the transfer cycle (w_cycle): decode each window's
 // content with another window's style, encode again, and ask for the same content code, the
 // partner's style from the style classifier and the source's activity from the content head.
+// With w_content_judge, a content judge on the motion itself (FeatureJudge below) must also read
+// each transferred window as its source's activity.
 #include <cmath>
 #include <vector>
 
@@ -60,6 +62,33 @@ struct TemporalHeadImpl : torch::nn::Module {
   Linear out{nullptr};
 };
 TORCH_MODULE(TemporalHead);
+
+// A content judge on feature windows (B x T x D): two convolutions, the mean over time, a linear
+// layer. It learns from real windows (forward); Frozen gives the same logits through detached
+// weights, so that a loss on a generated window moves the generator and never the judge.
+struct FeatureJudgeImpl : torch::nn::Module {
+  FeatureJudgeImpl(int dims, int hidden, int classes) {
+    c0 = register_module("c0", Conv(dims, hidden, 5));
+    c1 = register_module("c1", Conv(hidden, hidden, 4, 2));
+    out = register_module("out", Linear(hidden, classes));
+  }
+  torch::Tensor forward(const torch::Tensor& x) {
+    const auto h = Act(c1->forward(Act(c0->forward(x.transpose(1, 2)))));
+    return out->forward(h.mean(2));
+  }
+  torch::Tensor Frozen(const torch::Tensor& x) {
+    // The padding Conv gives: 2 for c0 (k 5, stride 1), 1 for c1 (k 4, stride 2).
+    auto conv = [](const torch::nn::Conv1d& c, const torch::Tensor& h, int stride, int pad) {
+      return F::conv1d(h, c->weight.detach(),
+                       F::Conv1dFuncOptions().bias(c->bias.detach()).stride(stride).padding(pad));
+    };
+    const auto h = Act(conv(c1, Act(conv(c0, x.transpose(1, 2), 1, 2)), 2, 1));
+    return F::linear(h.mean(2), out->weight.detach(), out->bias.detach());
+  }
+  torch::nn::Conv1d c0{nullptr}, c1{nullptr};
+  Linear out{nullptr};
+};
+TORCH_MODULE(FeatureJudge);
 
 // For each row, a row of the same style and another activity (else the same style, else itself),
 // drawn with `gen` for all rows of the global batch so that distributed ranks stay in step.
@@ -114,6 +143,8 @@ struct AdainNet : Net {
     d_style = register_module("d_style", TemporalHead(o.code, h, s.styles));
     if (o.w_content_cls > 0 && s.contents > 0)
       c_content = register_module("c_content", TemporalHead(o.code, h, s.contents));
+    if (o.w_content_judge > 0 && s.contents > 0)
+      j_content = register_module("j_content", FeatureJudge(d, h, s.contents));
     if (o.w_content_adv > 0 && s.contents > 0)
       d_content = register_module("d_content", Mlp(o.style_code, o.style_hidden, s.contents));
   }
@@ -212,6 +243,14 @@ struct AdainNet : Net {
         l.Add("cycle_content",
               LabelledCrossEntropy(c_content->forward(Temporal(again.code)), content),
               o.w_content_cls);
+      // The judge learns the activity from the real windows at full rate, and reads the
+      // transfer as `transfer --residual` makes it: x + d(c, s_partner) - d(c, s_same style),
+      // the decode with a peer of the window's own style standing in for its own style code.
+      if (j_content) {
+        l.Add("j_content", LabelledCrossEntropy(j_content->forward(x), content));
+        l.Add("judged_transfer", LabelledCrossEntropy(j_content->Frozen(x + y - r), content),
+              o.w_content_judge);
+      }
     }
     return l;
   }
@@ -224,6 +263,7 @@ struct AdainNet : Net {
   Linear film{nullptr};  // style code -> scale and shift of the three decoder stages
   Mlp c_style{nullptr}, d_content{nullptr};
   TemporalHead d_style{nullptr}, c_content{nullptr};
+  FeatureJudge j_content{nullptr};  // w_content_judge > 0: the activity read from the motion
 };
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <string>
@@ -188,6 +189,51 @@ TEST(Adain, ContentAdversaryOnTheStyleCode) {
   EXPECT_FALSE(content_encoder) << "and nothing else";
   auto names = style::nn::LossNames(*style::nn::MakeNet(Tiny(), Shape()));
   EXPECT_EQ(std::count(names.begin(), names.end(), "d_content"), 0);
+}
+
+// --w-content-judge: a content judge on the motion learns from real windows only; its loss on
+// the transferred windows moves the encoders and the decoder, never the judge.
+TEST(Adain, ContentJudgeOnTheTransferMovesTheModelNotTheJudge) {
+  torch::manual_seed(11);
+  auto o = Tiny();
+  o.w_content_judge = 1.0;
+  auto net = style::nn::MakeNet(o, Shape());
+  const auto names = style::nn::LossNames(*net);
+  EXPECT_EQ(std::count(names.begin(), names.end(), "j_content"), 1);
+  EXPECT_EQ(std::count(names.begin(), names.end(), "judged_transfer"), 1);
+  torch::Tensor x, s, c;
+  Batch(&x, &s, &c);
+  auto gen = at::make_generator<at::CPUGeneratorImpl>(3);
+  const auto l = style::nn::ComputeLosses(net, x, s, c, &gen, true);
+  auto grads = [&](const char* term) {
+    net->zero_grad();
+    const auto t = std::find_if(l.terms.begin(), l.terms.end(),
+                                [&](const auto& e) { return e.first == term; });
+    EXPECT_NE(t, l.terms.end()) << term;
+    t->second.backward({}, /*retain_graph=*/true);
+    bool judge = false, decoder = false, content_encoder = false;
+    for (const auto& p : net->named_parameters()) {
+      const bool got =
+          p.value().grad().defined() && p.value().grad().abs().sum().item<double>() > 0;
+      if (p.key().rfind("j_content", 0) == 0) judge |= got;
+      if (p.key().rfind("d_out", 0) == 0) decoder |= got;
+      if (p.key().rfind("e0", 0) == 0) content_encoder |= got;
+    }
+    return std::array<bool, 3>{judge, decoder, content_encoder};
+  };
+  // The judge's own loss, on the real windows: the judge alone learns from it.
+  EXPECT_EQ(grads("j_content"), (std::array<bool, 3>{true, false, false}));
+  // Its reading of the transfer: the model learns from it, the judge does not.
+  EXPECT_EQ(grads("judged_transfer"), (std::array<bool, 3>{false, true, true}));
+  // Off by default, and refused without the cycle or on another kind.
+  const auto plain = style::nn::LossNames(*style::nn::MakeNet(Tiny(), Shape()));
+  EXPECT_EQ(std::count(plain.begin(), plain.end(), "judged_transfer"), 0);
+  auto no_cycle = o;
+  no_cycle.w_cycle = 0;
+  EXPECT_THROW(no_cycle.Validate(), mocap::UsageError);
+  auto model2 = o;
+  model2.kind = style::ModelKind::kModel2;
+  EXPECT_THROW(model2.Validate(), mocap::UsageError);
 }
 
 TEST(Adain, CheckpointRoundTripGivesIdenticalOutputs) {

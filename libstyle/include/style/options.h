@@ -58,6 +58,15 @@ struct ModelOptions {
   // code-matching term alone keeps a code that need not hold the activity; this one makes the
   // content code carry it and the transfer keep it. Needs content labels.
   double w_content_cls = 0.0;
+  // adain, with w_cycle > 0 (beyond the paper; 0 = off): a content judge on the output. A small
+  // convolutional classifier learns the activity from real windows only; each transferred
+  // window of the cycle, taken as the stored transfer makes it (residually: the window plus the
+  // decode with the partner's style less the decode with its own), must be read by it as its
+  // source's activity. Its gradient reaches the encoder and decoder, never the judge, so the
+  // judge cannot learn to accept what the model makes. The content head above reads the
+  // model's own content code, which a bent elbow does not change; this one reads the motion.
+  // Needs content labels.
+  double w_content_judge = 0.0;
   // Model2, with w_cycle > 0 (beyond the paper): the cycle transfers residually, y = x +
   // d(c, s_partner) - d(c, s_own) (ResidualTransfer, model.h), so that training improves the
   // transfer that `transfer --residual` and `eval --residual` use. Default off.
