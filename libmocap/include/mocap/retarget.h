@@ -157,7 +157,7 @@ Motion Retarget(const Skeleton& source, const Motion& motion, const RetargetOpti
 // rig clip's own floor offset, through the nearest joint at or above it that has translation
 // channels. A clip retargeted onto its own skeleton comes back: Retarget's canonical rotations
 // are the source's times a constant alignment wherever the source's bones are rigid, and this
-// alignment is its inverse (docs/retarget.md gives the measured round trips).
+// alignment is its inverse (README, "Your own character", gives the measured round trips).
 struct RigOptions {
   // Rig joints by canonical (mocap21) joint; empty source list = DetectJointMap(rig).
   JointMap map;
