@@ -1,6 +1,8 @@
 // Cutting long clips into windows and blending them back.
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <vector>
 
 #include "mocap/error.h"
 #include "mocap/features.h"
@@ -112,8 +114,27 @@ std::vector<float> TransferClip(const Model& model, const std::vector<float>& co
     out = ResidualTransfer(o.residual ? content : own, out, own, o.strength);
   }
   auto clip = BlendWindows(out, n, content_frames, info.dims, info.window, hop);
-  if (o.stance_root && info.layout == mocap::Layout::Positions70)
-    mocap::RootFromStance(clip.data(), content_frames, info.fps > 0 ? info.fps : 30.0);
+  if (o.stance_root && info.layout == mocap::Layout::Positions70) {
+    const double fps = info.fps > 0 ? info.fps : 30.0;
+    if (o.residual) {
+      // Residually too: the content's own root velocity plus the change the stance makes, the
+      // result's stance less the content's. The content's true root path is not replaced by
+      // one rebuilt from estimated contacts (which drifts: 4.7 cm on average over a Bandai
+      // walk), and at strength 0 the content comes back exactly.
+      std::vector<float> own_stance(
+          content_clip.begin(),
+          content_clip.begin() + static_cast<std::ptrdiff_t>(content_frames) * info.dims);
+      mocap::RootFromStance(own_stance.data(), content_frames, fps);
+      mocap::RootFromStance(clip.data(), content_frames, fps);
+      for (int f = 0; f < content_frames; ++f)
+        for (int c : {mocap::positions70::kRootVelX, mocap::positions70::kRootVelZ}) {
+          const std::size_t i = static_cast<std::size_t>(f) * info.dims + c;
+          clip[i] = content_clip[i] + (clip[i] - own_stance[i]);
+        }
+    } else {
+      mocap::RootFromStance(clip.data(), content_frames, fps);
+    }
+  }
   return clip;
 }
 

@@ -189,7 +189,8 @@ TEST(Model, Positions70OutputsKeepTheHipsUnderTheRootFrame) {
 
 // `mocap transfer` writes on the content clip's own skeleton by default (issue 15): a Bandai clip
 // transferred at strength 0 (the content's own features) comes back on its 27 joints, within
-// half a centimetre; --rig canonical writes mocap21 and --rig FILE another BVH's skeleton.
+// half a centimetre, the stance root included (residually, it adds the change the stance makes
+// to the content's own root path); --rig canonical writes mocap21 and --rig FILE another BVH's.
 TEST(Model, TransferWritesOnTheContentClipsOwnSkeleton) {
   const auto bandai = mocap_test::BandaiDir();
   MOCAP_REQUIRE_DATA(bandai, "Bandai-Namco clips");
@@ -199,7 +200,7 @@ TEST(Model, TransferWritesOnTheContentClipsOwnSkeleton) {
   const std::string content = bandai + "/dataset-2_walk_active_001.bvh";
   const std::string style = bandai + "/dataset-2_walk_exhausted_001.bvh";
   const std::string base = bin + " transfer " + run + " --content " + content + " --style " +
-                           style + " --residual --strength 0 --no-stance-root --no-pin";
+                           style + " --residual --strength 0 --no-pin";
   std::string out;
   ASSERT_EQ(mocap_test::Run(base + " -o " + run + "/own.bvh --json", &out, false), 0) << out;
   EXPECT_EQ(nlohmann::json::parse(out).at("rig"), "content");
