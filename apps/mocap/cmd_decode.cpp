@@ -31,6 +31,7 @@ struct DecodeCli {
   std::string layout;  // "" = from the manifest, else positions70
   double fps = 0;      // 0 = from the manifest, else 30
   bool no_pin = false;
+  std::string rig;  // --rig FILE.bvh: written on that BVH's skeleton ("" = mocap21)
 };
 
 // Frames (T x 70, row-major) of window `index` from an N x T x 70 or T x 70 float array.
@@ -120,7 +121,14 @@ int RunDecode(const DecodeCli& o, const Common& common) {
   FeatureOptions fo;
   fo.pin_feet = !o.no_pin;
   DecodeReport report;
-  WriteFeatureClip(clip, fo, o.out, &report);
+  if (o.rig.empty()) {
+    WriteFeatureClip(clip, fo, o.out, &report);
+  } else {
+    const BvhDocument rig = ReadBvhFile(o.rig);
+    NamingFileOnError(o.rig, &rig, [&] {
+      WriteFeatureClipOnRig(clip, fo, o.out, rig, nullptr, nullptr, &report);
+    });
+  }
   nlohmann::ordered_json j;
   j["out"] = o.out;
   j["from"] = from;
@@ -128,6 +136,7 @@ int RunDecode(const DecodeCli& o, const Common& common) {
   j["frames"] = frames;
   j["fps"] = clip.fps;
   j["windows"] = count;
+  j["rig"] = o.rig.empty() ? std::string("canonical") : o.rig;
   j["slide_before_cm"] = report.slide_before_cm;
   j["slide_after_cm"] = report.slide_after_cm;
   j["ik_mean_cm"] = report.ik_mean_cm;
@@ -156,6 +165,9 @@ const Registrar reg(41, [](CLI::App& app, Common& common) {
   sub->add_option("--layout", o->layout, "layout when there is no manifest (default positions70)");
   sub->add_option("--fps", o->fps, "frame rate when there is no manifest (default 30)");
   sub->add_flag("--no-pin", o->no_pin, "do not pin feet on contact frames");
+  sub->add_option("--rig", o->rig,
+                  "write onto the skeleton of this BVH (positions70; mocap retarget --to) instead "
+                  "of mocap21");
   sub->add_flag("--json", common.json,
                 "print a JSON report (on standard error when -o - writes the BVH to standard "
                 "output)");

@@ -26,6 +26,7 @@ struct GenerateCli {
   int n = 10;
   std::uint64_t seed = 1;
   bool no_bvh = false;
+  std::string rig;  // --rig FILE.bvh: the BVH files on that skeleton ("" = mocap21)
 };
 
 int RunGenerate(const GenerateCli& o, const Common& common) {
@@ -40,6 +41,11 @@ int RunGenerate(const GenerateCli& o, const Common& common) {
   for (int i = 0; i < o.n; ++i) labels[2 * i + 1] = style;
   mocap::WriteNpy((fs::path(o.out) / "labels.npy").string(), mocap::NpyType::Int32, {o.n, 2},
                   labels.data());
+  std::unique_ptr<mocap::BvhDocument> rig;
+  if (!o.rig.empty()) {
+    if (o.no_bvh) throw mocap::UsageError("generate: --rig writes BVH files; drop --no-bvh");
+    rig = std::make_unique<mocap::BvhDocument>(mocap::ReadBvhFile(o.rig));
+  }
   int bvh = 0;
   if (mocap::HasSkeleton(info.layout) && !o.no_bvh) {
     for (int i = 0; i < o.n; ++i) {
@@ -50,7 +56,13 @@ int RunGenerate(const GenerateCli& o, const Common& common) {
           w.data() + static_cast<std::size_t>(i) * info.window * info.dims, info.window, info.dims);
       char name[32];
       std::snprintf(name, sizeof name, "gen_%03d.bvh", i);
-      mocap::WriteFeatureClip(fc, mocap::FeatureOptions{}, (fs::path(o.out) / name).string());
+      const std::string path = (fs::path(o.out) / name).string();
+      if (rig)
+        NamingFileOnError(o.rig, rig.get(), [&] {
+          mocap::WriteFeatureClipOnRig(fc, mocap::FeatureOptions{}, path, *rig, nullptr);
+        });
+      else
+        mocap::WriteFeatureClip(fc, mocap::FeatureOptions{}, path);
       ++bvh;
     }
   }
@@ -59,6 +71,7 @@ int RunGenerate(const GenerateCli& o, const Common& common) {
   j["windows"] = o.n;
   j["style"] = style >= 0 ? info.style_names[style] : std::string("random");
   j["bvh"] = bvh;
+  j["rig"] = o.rig.empty() ? std::string("canonical") : o.rig;
   Report(common, j,
          "wrote " + wpath + " (" + std::to_string(o.n) + " x " + std::to_string(info.window) +
              " x " + std::to_string(info.dims) + ")" +
@@ -77,6 +90,9 @@ const Registrar reg(kGenerateCommand.order, [](CLI::App& app, Common& common) {
   sub->add_option("--seed", o->seed, "random seed")->capture_default_str();
   AddOut(sub, &o->out, "output folder: windows.npy, labels.npy, gen_NNN.bvh")->required();
   sub->add_flag("--no-bvh", o->no_bvh, "write the .npy windows only");
+  sub->add_option("--rig", o->rig,
+                  "write the BVH files onto the skeleton of this BVH (positions70; mocap "
+                  "retarget --to) instead of mocap21");
   AddReportFlags(sub, common, "print a JSON report");
   sub->footer(
       "Examples:\n"

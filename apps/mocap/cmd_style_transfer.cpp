@@ -162,21 +162,11 @@ int RunTransfer(const TransferCli& o, const Common& common) {
     } else {
       const mocap::BvhDocument content_doc = mocap::ReadBvhFile(job.in);
       const mocap::BvhDocument& rig = o.rig == "content" ? content_doc : rig_file;
-      const std::string& rig_path = o.rig == "content" ? job.in : o.rig;
-      mocap::BvhDocument doc;
-      NamingFileOnError(rig_path, &rig, [&] {
-        doc = mocap::ResultOnRig(mocap::FeaturesToMotion(fc, fo), rig, &content_doc);
+      NamingFileOnError(o.rig == "content" ? job.in : o.rig, &rig, [&] {
+        written =
+            mocap::WriteFeatureClipOnRig(fc, fo, output, rig, &content_doc, &written_skeleton);
       });
-      mocap::ToSkeletonMotion(doc, &written_skeleton, &written);
       written_units = mocap::GuessUnitsToMetres(written_skeleton);
-      if (format == ".bvh") {
-        mocap::WriteBvhFile(doc, output);
-      } else {
-        mocap::GltfOptions go;
-        go.units_to_metres = written_units;
-        mocap::ExportGltfFile(output, written_skeleton,
-                              {mocap::GltfClip{fs::path(output).stem().string(), written}}, go);
-      }
       rig_used = o.rig == "content" ? "content" : o.rig;
     }
     const std::string style_name = style >= 0 ? info.style_names[style] : o.style;

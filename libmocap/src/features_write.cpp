@@ -6,6 +6,7 @@
 #include "mocap/error.h"
 #include "mocap/features.h"
 #include "mocap/gltf.h"
+#include "mocap/io.h"
 
 namespace mocap {
 
@@ -42,6 +43,33 @@ Motion WriteFeatureClip(const FeatureClip& clip, const FeatureOptions& options,
   ExportGltfFile(path, TargetSkeleton(LayoutTarget(clip.layout)),
                  {GltfClip{p.stem().string(), motion}}, GltfOptions{});
   return motion;
+}
+
+Motion WriteFeatureClipOnRig(const FeatureClip& clip, const FeatureOptions& options,
+                             const std::string& path, const BvhDocument& rig,
+                             const BvhDocument* content, Skeleton* skeleton, DecodeReport* report) {
+  const std::string ext = LowerExtension(path);
+  const bool bvh = path == "-" || ext == ".bvh";
+  if (!bvh && ext != ".glb" && ext != ".gltf")
+    throw UsageError(path + ": write features as .bvh, .glb or .gltf (or '-' for BVH on stdout)");
+  if (!DecodesOntoAnyRig(clip.layout))
+    throw UsageError(std::string(LayoutName(clip.layout)) +
+                     " features do not decode onto mocap21, so not onto another rig");
+  FeatureOptions fo = options;
+  fo.layout = clip.layout;
+  const BvhDocument doc = ResultOnRig(FeaturesToMotion(clip, fo, report), rig, content);
+  Skeleton sk;
+  Motion m;
+  ToSkeletonMotion(doc, &sk, &m);
+  if (bvh) {
+    WriteBvhFile(doc, path);
+  } else {
+    GltfOptions go;
+    go.units_to_metres = GuessUnitsToMetres(sk);
+    ExportGltfFile(path, sk, {GltfClip{std::filesystem::path(path).stem().string(), m}}, go);
+  }
+  if (skeleton) *skeleton = std::move(sk);
+  return m;
 }
 
 }  // namespace mocap

@@ -11,7 +11,9 @@
 
 #include "mocap/bvh.h"
 #include "mocap/canonical.h"
+#include "mocap/features.h"
 #include "mocap/fk.h"
+#include "mocap/npy.h"
 #include "mocap/ops.h"
 #include "mocap/retarget.h"
 #include "mocap/rotation.h"
@@ -277,6 +279,48 @@ TEST(RigRetarget, CliWritesOnTheRigAndRefusesARigNoMapFits) {
             2);
   EXPECT_NE(out.find("--to-map needs --to"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(dir + "/bad.bvh"));
+}
+
+// `mocap decode --rig`: features decoded onto another BVH's skeleton. The limb bones of the CMU
+// figure point where the mocap21 decode's do, every frame; .glb goes out in the rig's units.
+TEST(RigRetarget, DecodeWritesOnTheRigItIsGiven) {
+  const auto bandai = mocap_test::BandaiDir();
+  const auto corpus = mocap_test::CorpusDir();
+  MOCAP_REQUIRE_DATA(bandai, "Bandai-Namco clips");
+  MOCAP_REQUIRE_DATA(corpus, "the BVH corpus");
+  const std::string dir = mocap_test::TempDir("decode-rig");
+  const std::string m = mocap_test::MocapBinary();
+  mocap::PipelineOptions po;
+  po.fps = 30;
+  const auto clip = mocap::BvhToFeatures(bandai + "/dataset-2_walk_active_001.bvh", po);
+  const std::vector<float> rows(clip.frames.data(), clip.frames.data() + clip.frames.size());
+  mocap::WriteNpy(dir + "/walk.npy", mocap::NpyType::Float32,
+                  {static_cast<std::int64_t>(clip.frames.rows()), 70}, rows.data());
+  const std::string rig = corpus + "/assimp/01_01.bvh";
+  const std::string base =
+      m + " decode " + dir + "/walk.npy --layout positions70 --fps 30 --no-pin";
+  std::string out;
+  ASSERT_EQ(mocap_test::Run(base + " -o " + dir + "/canonical.bvh -q"), 0);
+  ASSERT_EQ(mocap_test::Run(base + " -o " + dir + "/cmu.bvh --rig " + rig + " --json", &out, false),
+            0)
+      << out;
+  EXPECT_EQ(nlohmann::json::parse(out).at("rig"), rig);
+  mocap::Skeleton cs, us;
+  mocap::Motion cm, um;
+  mocap::ToSkeletonMotion(mocap::ReadBvhFile(dir + "/canonical.bvh"), &cs, &cm);
+  const auto written = mocap::ReadBvhFile(dir + "/cmu.bvh");
+  mocap::ToSkeletonMotion(written, &us, &um);
+  EXPECT_EQ(written.joints.size(), mocap::ReadBvhFile(rig).joints.size());
+  ASSERT_EQ(um.num_frames, cm.num_frames);
+  const auto cp = mocap::ForwardKinematics(cs, cm), up = mocap::ForwardKinematics(us, um);
+  EXPECT_LT(WorstBoneAngle(cp, cs, "LeftUpperLeg", "LeftLowerLeg", up, us, "LeftUpLeg", "LeftLeg",
+                           cm.num_frames),
+            0.01);
+  EXPECT_LT(WorstBoneAngle(cp, cs, "RightLowerArm", "RightHand", up, us, "RightForeArm",
+                           "RightHand", cm.num_frames),
+            0.01);
+  ASSERT_EQ(mocap_test::Run(base + " -o " + dir + "/cmu.glb --rig " + rig + " -q"), 0);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/cmu.glb"));
 }
 
 }  // namespace

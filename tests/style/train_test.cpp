@@ -325,6 +325,9 @@ TEST(Cli, TrainResumeGenerateAndErrors) {
   // Errors: unknown style (usage, 2), a damaged checkpoint (bad input, 1), one line each.
   EXPECT_EQ(mocap_test::Run(bin + " generate " + run + " --style sad -o " + gen, &out), 2);
   EXPECT_NE(out.find("unknown style 'sad'"), std::string::npos) << out;
+  EXPECT_EQ(mocap_test::Run(bin + " generate " + run + " --no-bvh --rig rig.bvh -o " + gen, &out),
+            2);
+  EXPECT_NE(out.find("--rig writes BVH files; drop --no-bvh"), std::string::npos) << out;
   // --init: a new run from this one's weights; the JSON says what was copied and what is new.
   ASSERT_EQ(mocap_test::Run(bin + " train --model model2 --init " + run + " --data " + data +
                                 " -o " + run + "-ft --w-content-cls 1 --max-steps 2 --json" + tiny,

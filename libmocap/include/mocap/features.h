@@ -162,6 +162,16 @@ Motion FeaturesToMotion(const FeatureClip& clip, const FeatureOptions& options,
 Motion WriteFeatureClip(const FeatureClip& clip, const FeatureOptions& options,
                         const std::string& path, DecodeReport* report = nullptr);
 
+// WriteFeatureClip onto a rig (`transfer --rig`, `decode --rig`, `generate --rig`): the decoded
+// clip (a positions70 layout: DecodesOntoAnyRig) on `rig`'s skeleton through ResultOnRig
+// (retarget.h), `content` the clip it came from when there is one (may be null): BVH for .bvh or
+// "-", glTF for .glb or .gltf, in the rig's units (GuessUnitsToMetres). Written atomically.
+// Returns the written motion on the rig's skeleton (in `skeleton` when not null).
+Motion WriteFeatureClipOnRig(const FeatureClip& clip, const FeatureOptions& options,
+                             const std::string& path, const BvhDocument& rig,
+                             const BvhDocument* content, Skeleton* skeleton = nullptr,
+                             DecodeReport* report = nullptr);
+
 // The BVH document WriteFeatureClip writes for a .bvh path: the decoded motion (returned in
 // `motion` when not null) on the layout's canonical skeleton, in the layout's rotation order.
 BvhDocument FeatureClipToBvh(const FeatureClip& clip, const FeatureOptions& options,
