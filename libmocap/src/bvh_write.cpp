@@ -226,12 +226,7 @@ BvhDocument FromSkeletonMotion(const Skeleton& skeleton, const Motion& motion,
   if (motion.num_joints != J)
     throw UsageError("motion has " + std::to_string(motion.num_joints) + " joints, skeleton " +
                      std::to_string(J));
-  if (motion.rotations.size() != motion.Index(motion.num_frames, 0) ||
-      motion.translations.size() != motion.Index(motion.num_frames, 0))
-    throw UsageError("motion arrays do not match its frame and joint counts");
-  BvhDocument doc;
-  doc.frame_time = motion.frame_time;
-  doc.num_frames = motion.num_frames;
+  BvhDocument doc;  // the layout alone, no frames: MotionOnDocument gives the values
   const auto& axes = layout.rotation_order.axes;
   for (int j = 0; j < J; ++j) {
     BvhJoint bj;
@@ -253,26 +248,8 @@ BvhDocument FromSkeletonMotion(const Skeleton& skeleton, const Motion& motion,
     doc.num_channels += static_cast<int>(bj.channels.size());
     doc.joints.push_back(std::move(bj));
   }
-  const int C = doc.num_channels;
-  doc.values.resize(static_cast<std::size_t>(doc.num_frames) * C);
-  std::vector<Eigen::Vector3d> previous(J, Eigen::Vector3d::Zero());
-  for (int f = 0; f < doc.num_frames; ++f) {
-    double* row = doc.values.data() + static_cast<std::size_t>(f) * C;
-    for (int j = 0; j < J; ++j) {
-      const BvhJoint& bj = doc.joints[j];
-      if (bj.channels.empty()) continue;
-      int k = bj.first_channel;
-      if (bj.channels.size() == 6) {
-        const Eigen::Vector3d& t = motion.translation(f, j);
-        for (int c = 0; c < 3; ++c) row[k++] = t[c];
-      }
-      const Eigen::Vector3d e =
-          QuatToEuler(motion.rotation(f, j), layout.rotation_order, previous[j]);
-      previous[j] = e;
-      for (int c = 0; c < 3; ++c) row[k++] = RadToDeg(e[c]);
-    }
-  }
-  return doc;
+  // The values: the motion on this layout (each joint's channels in `layout`'s order).
+  return MotionOnDocument(doc, motion);
 }
 
 BvhDocument MotionOnDocument(const BvhDocument& like, const Motion& motion) {

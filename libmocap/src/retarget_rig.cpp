@@ -55,10 +55,11 @@ BvhDocument CanonicalToRig(const Motion& canonical, const BvhDocument& rig,
                      std::to_string(canonical.num_frames) + " of " + std::to_string(nr));
 
   // The rig's own clip onto the canonical skeleton: its up axis, leg scale, floor and alignment.
+  // With keep, the kept motion is the rig's clip at these frames, and its retarget serves both.
   RetargetOptions ro;
   ro.map = options.map;
   RetargetReport rr;
-  const Motion own_can = Retarget(sk, own, ro, &rr);
+  const Motion own_can = Retarget(sk, options.keep ? *options.keep : own, ro, &rr);
   JointMap map = ro.map.source.empty() ? DetectJointMap(sk) : ro.map;
   std::vector<int> driver(nr, -1);  // canonical joint driving each rig joint
   for (int c = 0; c < can.num_joints(); ++c)
@@ -69,38 +70,43 @@ BvhDocument CanonicalToRig(const Motion& canonical, const BvhDocument& rig,
       Eigen::Quaterniond::FromTwoVectors(up, Eigen::Vector3d::UnitY()).conjugate();
   const double scale = rr.root_scale;  // canonical leg / rig leg
 
-  // The alignment pose: the rig's rest pose (frame-0 translations) or its first frame, and that
-  // pose on the canonical skeleton.
-  const bool rest = rr.alignment == "rest";
-  Motion ref_rig = Motion::Zero(1, nr, own.frame_time);
-  for (int j = 0; j < nr; ++j) {
-    ref_rig.translation(0, j) = own.translation(0, j);
-    if (!rest) ref_rig.rotation(0, j) = own.rotation(0, j);
-  }
-  Motion ref_can = Motion::Zero(1, can.num_joints(), own.frame_time);
-  if (rest) {
-    RetargetOptions one = ro;
-    one.map = map;
-    one.align = 1;
-    ref_can = Retarget(sk, ref_rig, one);
-  } else {
-    for (int c = 0; c < can.num_joints(); ++c) {
-      ref_can.rotation(0, c) = own_can.rotation(0, c);
-      ref_can.translation(0, c) = own_can.translation(0, c);
-    }
-  }
   std::vector<Eigen::Vector3d> rig_pos(nr), can_pos(can.num_joints());
   std::vector<Eigen::Quaterniond> rig_rot(nr), can_rot(can.num_joints());
-  ForwardKinematicsFrame(sk, ref_rig, 0, rig_pos.data(), rig_rot.data());
-  ForwardKinematicsFrame(can, ref_can, 0, can_pos.data(), can_rot.data());
+  // Without keep: the constant alignment and the floor offset.
   std::vector<Eigen::Quaterniond> align(nr, Eigen::Quaterniond::Identity());
-  for (int j = 0; j < nr; ++j)
-    if (driver[j] >= 0) align[j] = ((w * can_rot[driver[j]]).conjugate() * rig_rot[j]).normalized();
+  Eigen::Vector3d lift = Eigen::Vector3d::Zero();
+  if (!options.keep) {
+    // The alignment pose: the rig's rest pose (frame-0 translations) or its first frame, and that
+    // pose on the canonical skeleton.
+    const bool rest = rr.alignment == "rest";
+    Motion ref_rig = Motion::Zero(1, nr, own.frame_time);
+    for (int j = 0; j < nr; ++j) {
+      ref_rig.translation(0, j) = own.translation(0, j);
+      if (!rest) ref_rig.rotation(0, j) = own.rotation(0, j);
+    }
+    Motion ref_can = Motion::Zero(1, can.num_joints(), own.frame_time);
+    if (rest) {
+      RetargetOptions one = ro;
+      one.map = map;
+      one.align = 1;
+      ref_can = Retarget(sk, ref_rig, one);
+    } else {
+      for (int c = 0; c < can.num_joints(); ++c) {
+        ref_can.rotation(0, c) = own_can.rotation(0, c);
+        ref_can.translation(0, c) = own_can.translation(0, c);
+      }
+    }
+    ForwardKinematicsFrame(sk, ref_rig, 0, rig_pos.data(), rig_rot.data());
+    ForwardKinematicsFrame(can, ref_can, 0, can_pos.data(), can_rot.data());
+    for (int j = 0; j < nr; ++j)
+      if (driver[j] >= 0)
+        align[j] = ((w * can_rot[driver[j]]).conjugate() * rig_rot[j]).normalized();
 
-  // The floor offset: where the rig's own hips stand above W p / s in its first frame (along up).
-  ForwardKinematicsFrame(sk, own, 0, rig_pos.data(), rig_rot.data());
-  ForwardKinematicsFrame(can, own_can, 0, can_pos.data(), can_rot.data());
-  const Eigen::Vector3d lift = up * up.dot(rig_pos[hips] - w * can_pos[mocap21::Hips] / scale);
+    // The floor offset: where the rig's own hips stand above W p / s in its first frame (along up).
+    ForwardKinematicsFrame(sk, own, 0, rig_pos.data(), rig_rot.data());
+    ForwardKinematicsFrame(can, own_can, 0, can_pos.data(), can_rot.data());
+    lift = up * up.dot(rig_pos[hips] - w * can_pos[mocap21::Hips] / scale);
+  }
 
   // The joint whose translation channels carry the root: the hips or the nearest above.
   int carrier = hips;
@@ -116,12 +122,7 @@ BvhDocument CanonicalToRig(const Motion& canonical, const BvhDocument& rig,
   // Where the rig's bones are rigid this is the constant alignment above; where they are not
   // (CMU's LowerBack and LHipJoint, MVN's chest, which mocap21 has no joint for) it keeps their
   // own bending, and the canonical retarget of `keep` gives `keep` back exactly.
-  Motion keep_can;
-  if (options.keep) {
-    RetargetOptions kr = ro;
-    kr.map = map;
-    keep_can = Retarget(sk, *options.keep, kr);
-  }
+  const Motion& keep_can = own_can;  // with keep: the kept motion's own retarget
   std::vector<Eigen::Vector3d> keep_pos(nr), keep_can_pos(can.num_joints());
   std::vector<Eigen::Quaterniond> keep_rot(nr), keep_can_rot(can.num_joints());
 
