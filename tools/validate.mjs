@@ -71,6 +71,8 @@ export async function validateFile(file) {
     infos: is.numInfos,
     hints: is.numHints,
     messages: is.messages.slice(0, 8).map((m) => `${m.code} ${m.pointer ?? ''} ${m.message}`),
+    // Every finding as severity:code pointer, for comparing one file's findings with another's.
+    findings: is.messages.map((m) => `${sev[m.severity] ?? m.severity}:${m.code} ${m.pointer ?? ''}`),
   };
 }
 

@@ -4,7 +4,10 @@
 // character is on screen (at least 0.3% of the pixels are body, not the whole frame) and moved
 // (at least 5% of its pixels differ between the two times).
 //
-//   node tools/viewer_check.mjs [--exporter TOOL --out DIR] FILE.bvh|FILE.glb ...
+//   node tools/viewer_check.mjs [--exporter TOOL --out DIR] [--animation NAME] FILE.bvh|FILE.glb ...
+//
+// --animation plays the animation of that name (a character given a new one by `--onto`)
+// instead of the first.
 //
 // Serves tools/viewer.html and three from tools/node_modules on 127.0.0.1 (a random port),
 // drives /usr/bin/chromium (or $CHROMIUM) through playwright-core. Exit 0 when all pass, 1 on
@@ -22,11 +25,12 @@ const skip = (why) => { console.log(`viewer check skipped: ${why}`); process.exi
 const { launch, threeDir } = requireChromium(skip);
 
 const args = process.argv.slice(2);
-let exporter = null, out = path.join(os.tmpdir(), 'mocap-viewer-check');
+let exporter = null, animation = null, out = path.join(os.tmpdir(), 'mocap-viewer-check');
 const inputs = [];
 for (let i = 0; i < args.length; ++i) {
   if (args[i] === '--exporter') exporter = args[++i];
   else if (args[i] === '--out') out = args[++i];
+  else if (args[i] === '--animation') animation = args[++i];
   else inputs.push(args[i]);
 }
 fs.mkdirSync(out, { recursive: true });
@@ -72,7 +76,8 @@ try {
     const problems = [];
     page.on('console', (m) => { if (m.type() === 'error') problems.push(`console: ${m.text()}`); });
     page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
-    await page.goto(`http://127.0.0.1:${port}/view.html?file=/files/${encodeURIComponent(path.basename(f))}`);
+    await page.goto(`http://127.0.0.1:${port}/view.html?file=/files/${encodeURIComponent(path.basename(f))}` +
+                    (animation !== null ? `&animation=${encodeURIComponent(animation)}` : ''));
     const info = await page.evaluate(() => window.viewerReady);
     const err = await page.evaluate(() => window.viewerError);
     const stem = path.join(out, path.basename(f).replace(/\.gl(b|tf)$/, ''));
@@ -82,7 +87,7 @@ try {
     } else {
       if (info.animations.length === 0) problems.push('no animation');
       if (info.skinned === 0) problems.push('no skinned mesh');
-      const d = info.animations.length ? info.animations[0].duration : 0;
+      const d = info.playedDuration;
       for (const [k, t] of [[1, 0.25 * d], [2, 0.75 * d]]) {
         const s = await page.evaluate((tt) => window.renderAt(tt), t);
         const png = `${stem}_t${k}.png`;

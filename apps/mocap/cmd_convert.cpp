@@ -10,8 +10,10 @@
 #include "cli_kit.h"
 #include "command.h"
 #include "mocap/bvh.h"
+#include "mocap/character.h"
 #include "mocap/error.h"
 #include "mocap/gltf.h"
+#include "mocap/retarget.h"
 
 namespace mocap_cli {
 namespace {
@@ -25,8 +27,49 @@ struct ConvertOptions {
   std::string order;               // empty: keep each joint's channels as read
   int precision = 0;               // 0: shortest exact
   double scale = 1.0;
-  std::string frames;  // "A:B", 1-based inclusive; "A:" or ":B" open-ended
+  std::string frames;     // "A:B", 1-based inclusive; "A:" or ":B" open-ended
+  std::string onto;       // --onto CHARACTER.glb
+  std::string map;        // --map: the inputs' joint map (with --onto)
+  std::string onto_map;   // --onto-map: the character's joint map
+  std::string animation;  // --animation: the new animation's name (one input)
 };
+
+// --onto: the character, read once for every input.
+struct Character {
+  std::unique_ptr<mocap::GltfCharacter> glb;
+  mocap::RetargetOptions retarget;  // the inputs' map (--map) onto mocap21
+};
+
+// The character's report as JSON and one line of text.
+void ReportCharacter(const std::vector<mocap::CharacterReport>& reports,
+                     const mocap::GltfCharacter& character, BatchResult* result) {
+  auto& j = result->report;
+  const auto& r0 = reports.front();
+  j["character"] = {{"file", character.path()},
+                    {"map", r0.preset},
+                    {"joints", character.skeleton().num_joints()},
+                    {"height", r0.height},
+                    {"root_carrier", r0.root_carrier},
+                    {"root_scale", r0.root_scale},
+                    {"alignment", r0.alignment},
+                    {"driven", r0.driven},
+                    {"kept", r0.kept},
+                    {"reparented", r0.reparented}};
+  auto& anims = j["animations"];
+  anims = nlohmann::ordered_json::array();
+  for (const auto& r : reports)
+    anims.push_back({{"name", r.animation},
+                     {"index", r.animation_index},
+                     {"frames", r.frames},
+                     {"channels", r.channels}});
+  std::string names;
+  for (const auto& r : reports) names += (names.empty() ? "\"" : ", \"") + r.animation + "\"";
+  result->message =
+      "wrote " + j["out"].get<std::string>() + ": " + character.path() + " with " +
+      std::to_string(reports.size()) + " new animation" + (reports.size() == 1 ? " " : "s ") +
+      names + " (map " + r0.preset + ", " + std::to_string(r0.driven.size()) + " joints driven, " +
+      std::to_string(r0.kept.size()) + " at rest; the body moves through " + r0.root_carrier + ")";
+}
 
 // Reads one input and applies the frame range, scale and order options; the reader's warnings
 // are added to `warnings`.
@@ -64,7 +107,8 @@ bool SameHierarchy(const mocap::Skeleton& a, const mocap::Skeleton& b) {
 
 // `inputs` to `output`: one input to BVH, one or more to glTF (an animation each).
 BatchResult ConvertOne(const ConvertOptions& o, const std::vector<std::string>& inputs,
-                       const std::string& output, const std::string& format) {
+                       const std::string& output, const std::string& format,
+                       const Character* character) {
   BatchResult result;
   auto& report = result.report;
   report["out"] = output;
@@ -77,6 +121,28 @@ BatchResult ConvertOne(const ConvertOptions& o, const std::vector<std::string>& 
     mocap::WriteBvhFile(doc, output, wo);
     report["frames"] = doc.num_frames;
     report["joints"] = doc.joints.size();
+    return result;
+  }
+  if (character) {
+    // Each input onto mocap21, then onto the character as a new animation.
+    std::vector<mocap::GltfClip> clips;
+    for (const auto& in : inputs) {
+      const mocap::BvhDocument doc = ReadAndEdit(in, o, &result.warnings);
+      mocap::Skeleton sk;
+      mocap::Motion m;
+      mocap::ToSkeletonMotion(doc, &sk, &m);
+      mocap::GltfClip clip;
+      NamingFileOnError(in, &doc,
+                        [&] { clip.motion = mocap::Retarget(sk, m, character->retarget); });
+      clip.name = !o.animation.empty() ? o.animation
+                  : in == "-"          ? "stdin"
+                                       : std::filesystem::path(in).stem().string();
+      clips.push_back(std::move(clip));
+    }
+    std::vector<mocap::CharacterReport> reports;
+    character->glb->AnimateToFile(clips, output, &reports);
+    ReportCharacter(reports, *character->glb, &result);
+    report["frames"] = clips.front().motion.num_frames;
     return result;
   }
   // glTF: one skeleton, one animation per input (named after the file).
@@ -112,18 +178,43 @@ BatchResult ConvertOne(const ConvertOptions& o, const std::vector<std::string>& 
 
 int RunConvert(const ConvertOptions& o, const Common& common) {
   const auto [inputs, output] = SplitFilesAndOutput("convert", o.files, o.out);
-  const std::vector<std::string> formats = {".bvh", ".glb", ".gltf"};
+  std::unique_ptr<Character> character;
+  std::vector<std::string> formats = {".bvh", ".glb", ".gltf"};
+  if (!o.onto.empty()) {
+    if (o.step || o.no_mesh || o.units > 0)
+      throw mocap::UsageError(
+          "convert: --step, --no-mesh and --units shape a glTF made from the skeleton; --onto "
+          "keeps the character's own");
+    if (!o.order.empty() || o.precision != 0)
+      throw mocap::UsageError(
+          "convert: --order and --precision are BVH output options; --onto "
+          "writes a .glb");
+    if (!o.animation.empty() && inputs.size() > 1 && !IsBatchOutput(output))
+      throw mocap::UsageError(
+          "convert: --animation names one new animation; several inputs are named after their "
+          "files");
+    character = std::make_unique<Character>();
+    if (!o.map.empty()) character->retarget.map = mocap::LoadJointMap(o.map);
+    mocap::CharacterOptions co;
+    if (!o.onto_map.empty()) co.map = mocap::LoadJointMap(o.onto_map);
+    character->glb = std::make_unique<mocap::GltfCharacter>(mocap::GltfCharacter::Read(o.onto, co));
+    formats = {".glb"};
+  } else if (!o.map.empty() || !o.onto_map.empty() || !o.animation.empty()) {
+    throw mocap::UsageError(
+        "convert: --map, --onto-map and --animation go with --onto CHARACTER.glb");
+  }
   if (IsBatchOutput(output))
     return RunBatch("convert", PlanBatch("convert", inputs, output, formats), common.threads,
                     common, [&](const BatchJob& j) {
-                      return ConvertOne(o, {j.in}, j.out, OutputFormat("convert", j.out, formats));
+                      return ConvertOne(o, {j.in}, j.out, OutputFormat("convert", j.out, formats),
+                                        character.get());
                     });
-  const std::string format = OutputFormat("convert", output, formats, ".bvh");
+  const std::string format = OutputFormat("convert", output, formats, character ? ".glb" : ".bvh");
   if (format == ".bvh" && inputs.size() != 1)
     throw mocap::UsageError(
         "convert: several inputs need a .glb or .gltf output (one animation each), or an "
         "output folder (out/) or {stem} pattern for a file each");
-  ReportOne(common, ConvertOne(o, inputs, output, format), output);
+  ReportOne(common, ConvertOne(o, inputs, output, format, character.get()), output);
   return kOk;
 }
 
@@ -158,6 +249,17 @@ const Registrar reg(12, [](CLI::App& app, Common& common) {
          "glTF: metres per file unit (default: guessed from the figure's size: m, CMU units "
          "(1/0.45 inch), inches, cm or mm)")
       ->check(CLI::PositiveNumber);
+  sub->add_option("--onto", opts->onto,
+                  "animate this skinned glTF character (.glb): each input, retargeted, becomes a "
+                  "new animation on its joints; meshes, materials, skins and its own animations "
+                  "stay as they are, byte for byte. The output is a .glb");
+  sub->add_option("--onto-map", opts->onto_map,
+                  "with --onto: the character's joint map (JSON, as for retarget --map), for "
+                  "names no preset or matching by meaning knows (samples/maps/ has some)");
+  sub->add_option("--map", opts->map,
+                  "with --onto: the inputs' joint map (default: detected from their names)");
+  sub->add_option("--animation", opts->animation,
+                  "with --onto: the new animation's name (default: the input's file stem)");
   AddReportFlags(sub, common, "print a JSON report (out, inputs, format, frames, joints, ...)",
                  "no warnings, no message");
   sub->footer(
@@ -166,7 +268,13 @@ const Registrar reg(12, [](CLI::App& app, Common& common) {
       "  mocap convert walk.bvh run.bvh character.glb   # one animation per input\n"
       "  mocap convert walk.bvh -o walk.glb --json\n"
       "  mocap convert data/*.bvh -o 'glb/{stem}.glb' --threads 2   # a file per input\n"
-      "glTF output: metres, Y up, a skinned body per bone, one node per joint.");
+      "  mocap convert walk.bvh --onto hero.glb -o hero_walk.glb   # animate your character\n"
+      "  mocap convert walk.bvh --onto CesiumMan.glb --onto-map samples/maps/cesium-man.json "
+      "-o out.glb\n"
+      "glTF output: metres, Y up, a skinned body per bone, one node per joint. With --onto: the\n"
+      "character's own file, units and axes, with the motion on its joints (README, \"Your own\n"
+      "character\"). A character that does not stand as a humanoid (a quadruped) is refused\n"
+      "unless --onto-map maps it.");
   return Command{sub, [opts, &common] { return RunConvert(*opts, common); }};
 });
 

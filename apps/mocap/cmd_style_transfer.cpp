@@ -16,6 +16,7 @@
 #include "cli_kit.h"
 #include "command.h"
 #include "mocap/bvh.h"
+#include "mocap/character.h"
 #include "mocap/error.h"
 #include "mocap/features.h"
 #include "mocap/gltf.h"
@@ -36,6 +37,7 @@ struct TransferCli {
   std::string run, style, out, content_style;
   std::string view;                   // --view PAGE.html: content, style and result side by side
   std::string rig = "content";        // --rig: content, canonical or a BVH file
+  std::string onto, onto_map;         // --onto CHARACTER.glb and its joint map
   std::vector<std::string> contents;  // files, folders (their .bvh and .npy) or glob patterns
   int hop = 0;
   bool no_pin = false, residual = false, decode = false, no_stance_root = false;
@@ -74,7 +76,9 @@ std::vector<std::string> ContentFiles(const std::vector<std::string>& contents) 
 
 int RunTransfer(const TransferCli& o, const Common& common) {
   const std::vector<std::string> contents = ContentFiles(o.contents);
-  const std::vector<std::string> formats = {".bvh", ".glb", ".gltf", ".npy"};
+  const std::vector<std::string> formats =
+      o.onto.empty() ? std::vector<std::string>{".bvh", ".glb", ".gltf", ".npy"}
+                     : std::vector<std::string>{".glb"};
   const OutputPlan plan = PlanOutputs("transfer", contents, o.out, formats, true);
   const auto model = style::Model::Load(o.run);
   const auto& info = model.info();
@@ -127,6 +131,19 @@ int RunTransfer(const TransferCli& o, const Common& common) {
   const bool on_canonical = o.rig == "canonical" || !rig_layout;
   mocap::BvhDocument rig_file;
   if (rig_named) rig_file = mocap::ReadBvhFile(o.rig);
+  // --onto: the user's glTF character, read (and its map checked) once for every content clip.
+  std::unique_ptr<mocap::GltfCharacter> character;
+  if (!o.onto.empty()) {
+    if (!rig_layout)
+      throw mocap::UsageError("transfer: --onto needs a run whose features decode onto mocap21");
+    if (o.rig != "content")
+      throw mocap::UsageError("transfer: --onto writes on the character's skeleton; drop --rig");
+    mocap::CharacterOptions co;
+    if (!o.onto_map.empty()) co.map = mocap::LoadJointMap(o.onto_map);
+    character = std::make_unique<mocap::GltfCharacter>(mocap::GltfCharacter::Read(o.onto, co));
+  } else if (!o.onto_map.empty()) {
+    throw mocap::UsageError("transfer: --onto-map goes with --onto CHARACTER.glb");
+  }
   const auto one = [&](const BatchJob& job) {
     const std::string& output = job.out;
     const std::string format = OutputFormat("transfer", output, formats, ".bvh");
@@ -157,6 +174,15 @@ int RunTransfer(const TransferCli& o, const Common& common) {
     if (format == ".npy") {
       mocap::WriteNpy(output, mocap::NpyType::Float32, {content.frames, info.dims}, out.data());
       if (!o.view.empty()) written = mocap::FeaturesToMotion(fc, fo);
+    } else if (character) {
+      // Decoded on mocap21, then onto the character as its new animation.
+      written = mocap::FeaturesToMotion(fc, fo);
+      const std::string style_label =
+          style_is_file ? fs::path(o.style).stem().string() : info.style_names[style];
+      character->AnimateToFile(
+          {{fs::path(job.in).stem().string() + " in the style of " + style_label, written}},
+          output);
+      rig_used = "onto " + o.onto;
     } else if (on_canonical || (o.rig == "content" && !content_bvh)) {
       written = mocap::WriteFeatureClip(fc, fo, output);
     } else {
@@ -206,7 +232,8 @@ int RunTransfer(const TransferCli& o, const Common& common) {
     j["style"] = style_name;
     j["hop"] = hop;
     j["transfer"] = mode;
-    j["rig"] = rig_used;
+    j["rig"] = character ? "canonical" : rig_used;
+    if (character) j["onto"] = o.onto;
     j["strength"] = to.strength;
     j["transfer_from"] =
         from_run ? (info.transfer.chosen ? "run (chosen on validation)" : "run (defaults)")
@@ -219,7 +246,8 @@ int RunTransfer(const TransferCli& o, const Common& common) {
                      NumberText(to.strength) + (from_run ? " (the run's)" : "") + " (windows of " +
                      std::to_string(info.window) + " every " + std::to_string(hop) +
                      " frames, blended), on the " +
-                     (rig_used == "content"     ? std::string("content clip's own skeleton")
+                     (character                 ? "character " + o.onto
+                      : rig_used == "content"   ? std::string("content clip's own skeleton")
                       : rig_used == "canonical" ? std::string("canonical skeleton")
                                                 : "skeleton of " + rig_used) +
                      (o.view.empty() ? "" : "; the page " + o.view);
@@ -267,6 +295,11 @@ const Registrar reg(kTransferCommand.order, [](CLI::App& app, Common& common) {
                   "the content's rotations), canonical (mocap21, metres) or a BVH file "
                   "(mocap retarget --to)")
       ->capture_default_str();
+  sub->add_option("--onto", o->onto,
+                  "write the result as a new animation of this skinned glTF character (.glb "
+                  "output; its meshes, materials and animations are kept byte for byte)");
+  sub->add_option("--onto-map", o->onto_map,
+                  "with --onto: the character's joint map (JSON; samples/maps/ has some)");
   sub->add_flag("--no-pin", o->no_pin, "do not pin feet on contact frames");
   sub->add_flag("--no-stance-root", o->no_stance_root,
                 "positions70: keep the decoder's root velocity instead of rebuilding it from the "
@@ -283,6 +316,8 @@ const Registrar reg(kTransferCommand.order, [](CLI::App& app, Common& common) {
       "--view out.html\n"
       "  mocap transfer runs/m2 --content walk.bvh --style angry_run.bvh --rig canonical -o "
       "out.bvh\n"
+      "  mocap transfer runs/m2 --content walk.bvh --style angry_run.bvh --onto hero.glb -o "
+      "hero_angry.glb\n"
       "Clips longer than a window are cut into overlapping windows and blended back.\n"
       "The result goes onto the content clip's own skeleton (a .npy content: mocap21).\n"
       "By default the transfer uses the mode and strength stored in the run (chosen on its\n"

@@ -45,3 +45,20 @@ add_test(NAME mocap_view
                  ${MOCAP_SHARED_DATA_DIR}/corpus/assimp/01_01.bvh)
 set_tests_properties(mocap_view PROPERTIES LABELS oracle SKIP_RETURN_CODE 77 TIMEOUT 300
                      RUN_SERIAL TRUE)
+
+# `mocap convert --onto` on the real characters of ../shared/data/characters (and one the project
+# makes): no validator finding the character lacked, the new animation plays in three.js, and
+# the Fox is refused with nothing written (tools/onto_check.mjs).
+set(_chars ${MOCAP_SHARED_DATA_DIR}/characters)
+set(_maps ${CMAKE_SOURCE_DIR}/samples/maps)
+add_test(NAME mocap_onto
+         COMMAND ${_gltf_node} ${MOCAP_TOOLS_DIR}/onto_check.mjs
+                 --mocap $<TARGET_FILE:mocap_cli> --out ${CMAKE_BINARY_DIR}/test-tmp/onto
+                 --clip ${MOCAP_BANDAI_DIR}/dataset-2_walk_normal_001.bvh --make
+                 ${_chars}/Mannequiny.glb
+                 ${_chars}/CesiumMan.glb=${_maps}/cesium-man.json
+                 ${_chars}/RiggedFigure.glb=${_maps}/rigged-figure.json
+                 ${_chars}/RobotExpressive.glb=${_maps}/robot-expressive.json
+                 --refuse ${_chars}/Fox.glb)
+set_tests_properties(mocap_onto PROPERTIES LABELS oracle SKIP_RETURN_CODE 77 TIMEOUT 300
+                     RUN_SERIAL TRUE)
