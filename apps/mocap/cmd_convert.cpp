@@ -61,7 +61,12 @@ void ReportCharacter(const std::vector<mocap::CharacterReport>& reports,
     anims.push_back({{"name", r.animation},
                      {"index", r.animation_index},
                      {"frames", r.frames},
-                     {"channels", r.channels}});
+                     {"channels", r.channels},
+                     {"contact_frames", r.contact_frames},
+                     {"foot_off_ground_mean", r.foot_lift_mean},
+                     {"foot_off_ground_worst", r.foot_lift_worst},
+                     {"foot_off_ground_before_mean", r.foot_lift_before_mean},
+                     {"foot_off_ground_before_worst", r.foot_lift_before_worst}});
   std::string names;
   for (const auto& r : reports) names += (names.empty() ? "\"" : ", \"") + r.animation + "\"";
   result->message =

@@ -18,6 +18,7 @@
 #include "mocap/bvh.h"
 #include "mocap/canonical.h"
 #include "mocap/error.h"
+#include "mocap/features.h"
 #include "mocap/fk.h"
 #include "mocap/io.h"
 
@@ -228,6 +229,13 @@ struct GltfCharacter::Impl {
   std::vector<int> joint_rig;  // rig joint of each skeleton joint
   std::vector<std::string> reparented;
   double height = 0.0;
+
+  // Feet on the ground: see StandOnFeet below.
+  struct FeetReport {
+    int contact_frames = 0;
+    double before_mean = 0, before_worst = 0, after_mean = 0, after_worst = 0;
+  };
+  FeetReport StandOnFeet(const Motion& canonical, const Skeleton& rsk, Motion* rm) const;
 
   // One clip's animation appended to the document and its buffer.
   void AppendAnimation(json* doc, std::string* bin, const Motion& canonical,
@@ -483,6 +491,122 @@ int AddAccessor(json* doc, std::string* bin, const std::vector<float>& data, con
 
 }  // namespace
 
+// The character's feet on its ground on the canonical motion's contact frames. The rig follows
+// the canonical bones' directions with its own bone lengths, so where its legs are proportioned
+// otherwise, or its lowest foot joint is not a toe, a planted foot floats or sinks. On each frame
+// where the canonical ankle or toe is in contact (ContactOptions' heights and speed), the lower
+// of the rig's ankle and toe should be at its rest height (the character stands on its ground in
+// its rest pose). The body is raised or lowered by the mean of what the planted feet are off,
+// carried across the frames between contacts and smoothed over 5 frames; no bone turns, so every
+// bone keeps the motion's direction. (Bending the legs by IK as well was tried: near a straight
+// knee a centimetre costs up to 15 degrees of knee, and it could not lower a floating foot.)
+GltfCharacter::Impl::FeetReport GltfCharacter::Impl::StandOnFeet(const Motion& canonical,
+                                                                 const Skeleton& rsk,
+                                                                 Motion* rm) const {
+  FeetReport out;
+  const int nf = rm->num_frames, nr = rsk.num_joints();
+  const auto rig_of = [&](int cj) {
+    const std::string& name = map.source[cj];
+    const int j = name.empty() ? -1 : skeleton.Find(name);
+    return j < 0 ? -1 : joint_rig[j];
+  };
+  struct Foot {
+    int ankle, toe;      // rig joints (toe may be -1)
+    int c_ankle, c_toe;  // canonical joints
+  };
+  std::vector<Foot> feet;
+  for (const auto& [a, t] : {std::pair{mocap21::LeftFoot, mocap21::LeftToes},
+                             std::pair{mocap21::RightFoot, mocap21::RightToes}})
+    if (rig_of(a) >= 0) feet.push_back({rig_of(a), rig_of(t), a, t});
+  const int hips = rig_of(mocap21::Hips);
+  if (feet.empty() || hips < 0 || nf < 2) return out;
+
+  // Contacts from the canonical motion (floor y = 0, metres).
+  const WorldPose cw = ForwardKinematics(Mocap21Skeleton(), canonical);
+  const ContactOptions th;
+  std::vector<std::vector<char>> planted(feet.size(), std::vector<char>(nf, 0));
+  for (std::size_t k = 0; k < feet.size(); ++k)
+    for (int f = 0; f < nf; ++f) {
+      const int f0 = std::max(0, f - 1), f1 = std::min(nf - 1, f + 1);
+      for (const auto& [cj, h] :
+           {std::pair{feet[k].c_ankle, th.foot_height}, std::pair{feet[k].c_toe, th.toes_height}}) {
+        const double speed =
+            (cw.position(f1, cj) - cw.position(f0, cj)).norm() / ((f1 - f0) * canonical.frame_time);
+        if (cw.position(f, cj).y() < h && speed < th.max_speed) planted[k][f] = 1;
+      }
+    }
+
+  std::vector<Vector3d> rest(nr), pos(nr);
+  std::vector<Quaterniond> rot(nr);
+  {
+    Motion zero = Motion::Zero(1, nr, rm->frame_time);
+    for (int j = 0; j < nr; ++j) zero.translation(0, j) = rsk.offsets[j];
+    ForwardKinematicsFrame(rsk, zero, 0, rest.data(), rot.data());
+  }
+  const auto lift = [&](const Foot& foot) {
+    double v = pos[foot.ankle].y() - rest[foot.ankle].y();
+    if (foot.toe >= 0) v = std::min(v, pos[foot.toe].y() - rest[foot.toe].y());
+    return v;
+  };
+  // Each frame's mean lift of the planted feet (and the figures before the change).
+  std::vector<double> shift(nf, 0.0);
+  std::vector<char> known(nf, 0);
+  std::vector<std::vector<double>> lifts(feet.size(), std::vector<double>(nf, 0.0));
+  double sum = 0;
+  for (int f = 0; f < nf; ++f) {
+    ForwardKinematicsFrame(rsk, *rm, f, pos.data(), rot.data());
+    int n = 0;
+    for (std::size_t k = 0; k < feet.size(); ++k) {
+      lifts[k][f] = lift(feet[k]);
+      if (!planted[k][f]) continue;
+      shift[f] += lifts[k][f];
+      ++n;
+      ++out.contact_frames;
+      sum += std::abs(lifts[k][f]);
+      out.before_worst = std::max(out.before_worst, std::abs(lifts[k][f]));
+    }
+    if (n) {
+      shift[f] /= n;
+      known[f] = 1;
+    }
+  }
+  if (out.contact_frames == 0) return out;
+  out.before_mean = sum / out.contact_frames;
+  // Between contacts the shift goes linearly from one planted frame's to the next's (held at the
+  // ends), then a 5-frame moving mean takes the steps out.
+  int last = -1;
+  for (int f = 0; f <= nf; ++f) {
+    if (f < nf && !known[f]) continue;
+    const double a = last >= 0 ? shift[last] : shift[f];
+    const double b = f < nf ? shift[f] : a;
+    for (int g = last + 1; g < f; ++g)
+      shift[g] = last < 0 ? b : a + (b - a) * (g - last) / static_cast<double>(f - last);
+    last = f;
+  }
+  std::vector<double> smooth(nf);
+  for (int f = 0; f < nf; ++f) {
+    double s = 0;
+    int n = 0;
+    for (int g = std::max(0, f - 2); g <= std::min(nf - 1, f + 2); ++g, ++n) s += shift[g];
+    smooth[f] = s / n;
+  }
+  sum = 0;
+  for (int f = 0; f < nf; ++f) {
+    ForwardKinematicsFrame(rsk, *rm, f, pos.data(), rot.data());
+    const int p = rsk.parents[hips];
+    const Quaterniond parent = p >= 0 ? rot[p] : Quaterniond::Identity();
+    rm->translation(f, hips) -= parent.conjugate() * Vector3d(0, smooth[f], 0);
+    for (std::size_t k = 0; k < feet.size(); ++k)
+      if (planted[k][f]) {
+        const double e = std::abs(lifts[k][f] - smooth[f]);
+        sum += e;
+        out.after_worst = std::max(out.after_worst, e);
+      }
+  }
+  out.after_mean = sum / out.contact_frames;
+  return out;
+}
+
 void GltfCharacter::Impl::AppendAnimation(json* doc_out, std::string* bin, const Motion& canonical,
                                           const std::string& name, CharacterReport* report) const {
   json& doc = *doc_out;
@@ -504,6 +628,7 @@ void GltfCharacter::Impl::AppendAnimation(json* doc_out, std::string* bin, const
   Skeleton rsk;
   Motion rm;
   ToSkeletonMotion(moved, &rsk, &rm);
+  const FeetReport feet = StandOnFeet(canonical, rsk, &rm);
   const WorldPose pose = ForwardKinematics(rsk, rm);
   const int nf = rm.num_frames, nj = c.skeleton.num_joints();
 
@@ -598,6 +723,11 @@ void GltfCharacter::Impl::AppendAnimation(json* doc_out, std::string* bin, const
     report->channels = static_cast<int>(channels.size());
     report->height = c.height;
     report->units_to_metres = 1.0;
+    report->contact_frames = feet.contact_frames;
+    report->foot_lift_before_mean = feet.before_mean;
+    report->foot_lift_before_worst = feet.before_worst;
+    report->foot_lift_mean = feet.after_mean;
+    report->foot_lift_worst = feet.after_worst;
   }
 }
 

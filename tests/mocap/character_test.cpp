@@ -353,6 +353,11 @@ TEST(Character, RealCharactersFollowTheMotionsLimbs) {
           ++contacts;
         }
       }
+      // Measured: 0.16 to 0.61 cm mean, 0.53 to 1.49 worst (before the body was raised or
+      // lowered: 0.5 to 8.7 mean, 0.8 to 10 worst; the issue asks 1 cm).
+      EXPECT_GT(contacts, 0);
+      EXPECT_LT(foot_sum / std::max(contacts, 1), 0.008) << "metres, mean";
+      EXPECT_LT(foot_worst, 0.02) << "metres, worst";
       std::cout << name << ": on " << contacts << " contact frames the foot is "
                 << 100 * foot_sum / std::max(contacts, 1) << " cm (mean), " << 100 * foot_worst
                 << " cm (worst) from its rest height, canonical centimetres\n";

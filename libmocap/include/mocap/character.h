@@ -16,12 +16,16 @@
 // it moves, translation) is what its glTF parent node implies. A mapped joint whose glTF parent
 // is not the joint of its canonical parent (RobotExpressive's feet hang from the root, not from
 // the shins) follows that canonical parent's joint, so its translation is animated too.
-// Joints the map does not name keep their rest pose. The result is one new animation, appended:
-// its key times, rotations and translations are appended to the binary buffer, behind the
-// bytes already there, and every existing accessor, buffer view, mesh, material, texture, image,
-// skin and animation is left as it was (the same JSON, the same bytes at the same offsets).
-// Joint nodes given by a `matrix` are rewritten as translation, rotation and scale (glTF does
-// not allow animating a matrix node); nothing else changes.
+// Joints the map does not name keep their rest pose. Feet: where the character's legs are
+// proportioned otherwise than the motion's, or its lowest foot joint is not a toe, a planted
+// foot would float or sink; on the motion's contact frames the body is raised or lowered by the
+// mean of what the planted feet are off their rest height (the lower of ankle and toe), smoothed
+// over 5 frames, so that no bone turns away from the motion's direction.
+// The result is one new animation, appended: its key times, rotations and translations are appended
+// to the binary buffer, behind the bytes already there, and every existing accessor, buffer view,
+// mesh, material, texture, image, skin and animation is left as it was (the same JSON, the same
+// bytes at the same offsets). Joint nodes given by a `matrix` are rewritten as translation,
+// rotation and scale (glTF does not allow animating a matrix node); nothing else changes.
 #pragma once
 
 #include <memory>
@@ -57,6 +61,12 @@ struct CharacterReport {
   int channels = 0;              // animation channels written
   double height = 0.0;           // rest-pose height of the character (world units, along +Y)
   double units_to_metres = 0.0;  // the character's world units (glTF: 1)
+  // Feet on the canonical motion's contact frames (a leg's frames wholly in contact): how far
+  // the lower of the character's ankle and toe is from its rest height, in the character's
+  // units, before and after the feet are put on the ground (mean and worst).
+  int contact_frames = 0;
+  double foot_lift_before_mean = 0.0, foot_lift_before_worst = 0.0;
+  double foot_lift_mean = 0.0, foot_lift_worst = 0.0;
 };
 
 class GltfCharacter {
