@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -223,6 +224,27 @@ TEST(Model, TransferWritesOnTheContentClipsOwnSkeleton) {
   mocap::Skeleton ks;
   pose(run + "/canonical.bvh", &ks);
   EXPECT_EQ(ks.names, mocap::Mocap21Skeleton().names);
+  // --onto: the result as a new animation of a glTF character (one made here from the canonical
+  // result), the character's own animation kept; a BVH output is refused with --onto.
+  ASSERT_EQ(mocap_test::Run(bin + " convert " + run + "/canonical.bvh -o " + run + "/hero.glb -q"),
+            0);
+  ASSERT_EQ(
+      mocap_test::Run(base + " --onto " + run + "/hero.glb -o " + run + "/hero_out.glb --json",
+                      &out, false),
+      0)
+      << out;
+  EXPECT_EQ(nlohmann::json::parse(out).at("onto"), run + "/hero.glb");
+  {
+    const std::string glb = mocap::ReadFileToString(run + "/hero_out.glb");
+    std::uint32_t len = 0;
+    std::memcpy(&len, glb.data() + 12, 4);
+    const auto doc = nlohmann::json::parse(glb.substr(20, len));
+    ASSERT_EQ(doc.at("animations").size(), 2u);
+    EXPECT_EQ(doc["animations"][1]["name"],
+              "dataset-2_walk_active_001 in the style of dataset-2_walk_exhausted_001");
+  }
+  EXPECT_NE(mocap_test::Run(base + " --onto " + run + "/hero.glb -o " + run + "/x.bvh"), 0);
+  EXPECT_FALSE(fs::exists(run + "/x.bvh"));
   const auto corpus = mocap_test::CorpusDir();
   if (corpus.empty()) return;
   const std::string cmu = corpus + "/assimp/01_01.bvh";
