@@ -4,6 +4,9 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(TinyGLTF REQUIRED)
+# assimp (libassimp-dev): reading FBX, glTF and COLLADA clips (mocap/scene.h). FBX alone is a
+# large binary format with many exporter dialects; a well-kept importer beats writing one.
+find_package(assimp REQUIRED)
 # fast_float: header-only, the fastest correct text-to-double conversion (libfast-float-dev).
 find_path(FAST_FLOAT_INCLUDE_DIR fast_float/fast_float.h REQUIRED)
 # stb_image_write for PNG output (libstb-dev).

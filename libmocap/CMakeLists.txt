@@ -8,7 +8,7 @@ target_include_directories(mocap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_include_directories(mocap SYSTEM PRIVATE ${FAST_FLOAT_INCLUDE_DIR} ${STB_INCLUDE_DIR})
 target_link_libraries(mocap PUBLIC Eigen3::Eigen Threads::Threads
-                      PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json
+                      PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json assimp::assimp
                               mocap_warnings)
 target_compile_features(mocap PUBLIC cxx_std_17)
 

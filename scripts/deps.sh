@@ -4,6 +4,8 @@
 set -euo pipefail
 pkgs=(build-essential cmake ninja-build pkg-config zstd python3 python3-numpy
       libeigen3-dev libtinygltf-dev libcli11-dev libgtest-dev nlohmann-json3-dev
+      # FBX, glTF and COLLADA input (mocap/scene.h)
+      libassimp-dev
       libfast-float-dev libstb-dev libtorch-dev
       # the Python module (import mocap) for Debian's /usr/bin/python3
       python3-dev pybind11-dev

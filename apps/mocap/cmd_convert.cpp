@@ -14,6 +14,7 @@
 #include "mocap/error.h"
 #include "mocap/gltf.h"
 #include "mocap/retarget.h"
+#include "mocap/scene.h"
 
 namespace mocap_cli {
 namespace {
@@ -84,7 +85,7 @@ mocap::BvhDocument ReadAndEdit(const std::string& input, const ConvertOptions& o
   mocap::BvhReadOptions ro;
   ro.warnings = &read_warnings;
   ro.require_frames = true;  // neither a BVH nor a glTF output of no frames is any use
-  mocap::BvhDocument doc = mocap::ReadBvhFile(input, ro);
+  mocap::BvhDocument doc = mocap::ReadMotionFile(input, ro);
   for (const auto& w : read_warnings) warnings->push_back(w.ToString());
   if (!o.frames.empty()) {
     const FrameRange r = ParseFrameRange(o.frames, doc.num_frames);

@@ -16,6 +16,7 @@
 #include "mocap/io.h"
 #include "mocap/npy.h"
 #include "mocap/retarget.h"
+#include "mocap/scene.h"
 #include "mocap/windows.h"
 
 namespace mocap_cli {
@@ -124,7 +125,7 @@ int RunDecode(const DecodeCli& o, const Common& common) {
   if (o.rig.empty()) {
     WriteFeatureClip(clip, fo, o.out, &report);
   } else {
-    const BvhDocument rig = ReadBvhFile(o.rig);
+    const BvhDocument rig = ReadMotionFile(o.rig);
     NamingFileOnError(o.rig, &rig, [&] {
       WriteFeatureClipOnRig(clip, fo, o.out, rig, nullptr, nullptr, &report);
     });

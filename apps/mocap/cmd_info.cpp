@@ -19,6 +19,7 @@
 #include "mocap/fk.h"
 #include "mocap/ops.h"
 #include "mocap/parallel.h"
+#include "mocap/scene.h"
 
 namespace mocap_cli {
 namespace {
@@ -60,7 +61,7 @@ FileInfo Inspect(const std::string& path, bool quiet, bool activity) {
   try {
     mocap::BvhReadOptions ro;
     ro.warnings = &out.warnings;
-    const mocap::BvhDocument doc = mocap::ReadBvhFile(path, ro);
+    const mocap::BvhDocument doc = mocap::ReadMotionFile(path, ro);
     mocap::Skeleton sk;
     mocap::Motion m;
     mocap::ToSkeletonMotion(doc, &sk, &m);

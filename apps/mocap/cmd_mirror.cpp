@@ -9,6 +9,7 @@
 #include "command.h"
 #include "mocap/bvh.h"
 #include "mocap/ops.h"
+#include "mocap/scene.h"
 
 namespace mocap_cli {
 namespace {
@@ -21,7 +22,7 @@ struct MirrorOptions {
 BatchResult MirrorOne(const std::string& input, const std::string& output) {
   mocap::BvhReadOptions ro;
   ro.require_frames = true;
-  const mocap::BvhDocument doc = mocap::ReadBvhFile(input, ro);
+  const mocap::BvhDocument doc = mocap::ReadMotionFile(input, ro);
   mocap::Skeleton s, ms;
   mocap::Motion m, mm;
   mocap::ToSkeletonMotion(doc, &s, &m);

@@ -14,6 +14,7 @@
 #include "mocap/fk.h"
 #include "mocap/io.h"
 #include "mocap/npy.h"
+#include "mocap/scene.h"
 
 namespace mocap_cli {
 namespace {
@@ -35,7 +36,7 @@ int RunPositions(const PositionsOptions& o, const Common& common) {
   mocap::BvhReadOptions ro;
   ro.warnings = &warnings;
   ro.require_frames = true;
-  const mocap::BvhDocument doc = mocap::ReadBvhFile(o.file, ro);
+  const mocap::BvhDocument doc = mocap::ReadMotionFile(o.file, ro);
   if (!common.quiet)
     for (const auto& w : warnings) std::cerr << "mocap: " << w.ToString() << "\n";
   mocap::Skeleton sk;

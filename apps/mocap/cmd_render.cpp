@@ -10,6 +10,7 @@
 #include "command.h"
 #include "mocap/bvh.h"
 #include "mocap/render.h"
+#include "mocap/scene.h"
 
 namespace mocap_cli {
 namespace {
@@ -32,7 +33,7 @@ BatchResult RenderOne(const RenderCli& o, const std::vector<std::string>& inputs
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     mocap::BvhReadOptions ro;
     ro.require_frames = true;
-    const mocap::BvhDocument doc = mocap::ReadBvhFile(inputs[i], ro);
+    const mocap::BvhDocument doc = mocap::ReadMotionFile(inputs[i], ro);
     mocap::ToSkeletonMotion(doc, &skeletons[i], &motions[i]);
     std::string label;
     if (!labels.empty())

@@ -10,6 +10,7 @@
 #include "command.h"
 #include "mocap/bvh.h"
 #include "mocap/ops.h"
+#include "mocap/scene.h"
 
 namespace mocap_cli {
 namespace {
@@ -27,7 +28,7 @@ BatchResult ResampleOne(const ResampleOptions& o, const std::string& input,
                         const std::string& output) {
   mocap::BvhReadOptions ro;
   ro.require_frames = true;
-  const mocap::BvhDocument doc = mocap::ReadBvhFile(input, ro);
+  const mocap::BvhDocument doc = mocap::ReadMotionFile(input, ro);
   mocap::Skeleton s;
   mocap::Motion m;
   mocap::ToSkeletonMotion(doc, &s, &m);

@@ -14,6 +14,7 @@
 #include "mocap/bvh.h"
 #include "mocap/canonical.h"
 #include "mocap/retarget.h"
+#include "mocap/scene.h"
 
 namespace mocap_cli {
 namespace {
@@ -39,7 +40,7 @@ BatchResult RetargetOne(const mocap::RetargetOptions& ro, const mocap::BvhChanne
   mocap::Motion m;
   mocap::BvhReadOptions read;
   read.require_frames = true;  // no motion, nothing to retarget: refused at the frame count
-  const mocap::BvhDocument doc = mocap::ReadBvhFile(input, read);
+  const mocap::BvhDocument doc = mocap::ReadMotionFile(input, read);
   mocap::ToSkeletonMotion(doc, &s, &m);
   mocap::RetargetReport r;
   mocap::Motion out;
@@ -161,7 +162,7 @@ int RunRetarget(const RetargetCliOptions& o, const Common& common) {
       throw mocap::UsageError("retarget: --to goes through mocap21; drop --target " + o.target);
     rig = std::make_unique<Rig>();
     rig->path = o.to;
-    rig->doc = mocap::ReadBvhFile(o.to);
+    rig->doc = mocap::ReadMotionFile(o.to);
     mocap::Motion unused;
     mocap::ToSkeletonMotion(rig->doc, &rig->skeleton, &unused);
     if (!o.to_map.empty()) rig->map = mocap::LoadJointMap(o.to_map);

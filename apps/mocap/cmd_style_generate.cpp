@@ -13,6 +13,7 @@
 #include "mocap/features.h"
 #include "mocap/npy.h"
 #include "mocap/retarget.h"
+#include "mocap/scene.h"
 #include "style/model.h"
 #include "style_commands.h"
 
@@ -44,7 +45,7 @@ int RunGenerate(const GenerateCli& o, const Common& common) {
   std::unique_ptr<mocap::BvhDocument> rig;
   if (!o.rig.empty()) {
     if (o.no_bvh) throw mocap::UsageError("generate: --rig writes BVH files; drop --no-bvh");
-    rig = std::make_unique<mocap::BvhDocument>(mocap::ReadBvhFile(o.rig));
+    rig = std::make_unique<mocap::BvhDocument>(mocap::ReadMotionFile(o.rig));
   }
   int bvh = 0;
   if (mocap::HasSkeleton(info.layout) && !o.no_bvh) {

@@ -23,6 +23,7 @@
 #include "mocap/io.h"
 #include "mocap/npy.h"
 #include "mocap/retarget.h"
+#include "mocap/scene.h"
 #include "mocap/viewer.h"
 #include "style/model.h"
 #include "style_clip.h"
@@ -130,7 +131,7 @@ int RunTransfer(const TransferCli& o, const Common& common) {
     throw mocap::UsageError("transfer: --rig FILE needs a run whose features decode onto mocap21");
   const bool on_canonical = o.rig == "canonical" || !rig_layout;
   mocap::BvhDocument rig_file;
-  if (rig_named) rig_file = mocap::ReadBvhFile(o.rig);
+  if (rig_named) rig_file = mocap::ReadMotionFile(o.rig);
   // --onto: the user's glTF character, read (and its map checked) once for every content clip.
   std::unique_ptr<mocap::GltfCharacter> character;
   if (!o.onto.empty()) {
@@ -186,7 +187,7 @@ int RunTransfer(const TransferCli& o, const Common& common) {
     } else if (on_canonical || (o.rig == "content" && !content_bvh)) {
       written = mocap::WriteFeatureClip(fc, fo, output);
     } else {
-      const mocap::BvhDocument content_doc = mocap::ReadBvhFile(job.in);
+      const mocap::BvhDocument content_doc = mocap::ReadMotionFile(job.in);
       const mocap::BvhDocument& rig = o.rig == "content" ? content_doc : rig_file;
       NamingFileOnError(o.rig == "content" ? job.in : o.rig, &rig, [&] {
         written =

@@ -12,6 +12,7 @@
 #include "mocap/fk.h"
 #include "mocap/ik.h"
 #include "mocap/ops.h"
+#include "mocap/scene.h"
 
 namespace mocap {
 namespace {
@@ -336,7 +337,7 @@ FeatureClip DocumentToFeatures(const BvhDocument& doc, const PipelineOptions& op
 
 FeatureClip BvhToFeatures(const std::string& path, const PipelineOptions& options,
                           RetargetReport* report) {
-  return DocumentToFeatures(ReadBvhFile(path), options, report);
+  return DocumentToFeatures(ReadMotionFile(path), options, report);
 }
 
 Motion FeaturesToMotion(const FeatureClip& clip, const FeatureOptions& options,

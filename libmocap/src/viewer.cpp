@@ -9,6 +9,7 @@
 #include "mocap/error.h"
 #include "mocap/gltf.h"
 #include "mocap/io.h"
+#include "mocap/scene.h"
 #include "viewer_page.h"
 
 #ifndef MOCAP_THREE_DIR_DEFAULT
@@ -218,7 +219,7 @@ ViewClip ReadViewClip(const std::string& path, const std::string& label, double 
     ro.require_frames = true;
     Skeleton sk;
     Motion m;
-    ToSkeletonMotion(ReadBvhFile(path, ro), &sk, &m);
+    ToSkeletonMotion(ReadMotionFile(path, ro), &sk, &m);
     return ViewClipFromMotion(sk, m, label, units_to_metres);
   }
   if (ext != ".glb" && ext != ".gltf")

@@ -19,6 +19,7 @@
 #include "mocap/npy.h"
 #include "mocap/parallel.h"
 #include "mocap/retarget.h"
+#include "mocap/scene.h"
 
 namespace mocap {
 
@@ -218,7 +219,7 @@ Dataset BuildDataset(const std::vector<std::string>& inputs, const DatasetOption
           Skeleton sk;
           Motion m;
           {
-            const BvhDocument doc = ReadBvhFile(c.path);
+            const BvhDocument doc = ReadMotionFile(c.path);
             ToSkeletonMotion(doc, &sk, &m);
           }
           c.source_fps = m.fps();

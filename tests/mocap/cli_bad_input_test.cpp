@@ -72,7 +72,9 @@ TEST(CliBadInput, EveryCommandRefusesWithALocationAndWritesNothing) {
   };
   for (const Bad& b : bad) mocap::WriteFileAtomic(dir + "/" + b.name, b.text);
   std::vector<Bad> all = bad;
-  all.push_back({"in.glb", "", "in.glb:1:1: ", "not a BVH file (it looks like glTF binary)"});
+  // A .glb is a clip now (mocap/scene.h); a .glb named .bvh is refused as a BVH.
+  fs::copy_file(dir + "/in.glb", dir + "/glb.bvh", fs::copy_options::overwrite_existing);
+  all.push_back({"glb.bvh", "", "glb.bvh:1:1: ", "not a BVH file (it looks like glTF binary)"});
   const std::vector<std::string> commands = {"convert IN OUT.bvh",
                                              "convert IN OUT.glb",
                                              "positions IN -o OUT.txt",
