@@ -16,12 +16,14 @@
 #include <vector>
 
 #include "mocap/bvh.h"
+#include "mocap/character.h"
 #include "mocap/error.h"
 #include "mocap/features.h"
 #include "mocap/fk.h"
 #include "mocap/gltf.h"
 #include "mocap/io.h"
 #include "mocap/retarget.h"
+#include "mocap/scene.h"
 #include "mocap/viewer.h"
 #include "mocap/windows.h"
 #ifdef MOCAP_PY_WITH_STYLE
@@ -355,6 +357,65 @@ PYBIND11_MODULE(mocap, m) {
       },
       py::arg("path"), py::arg("require_frames") = false,
       "read a BVH file; a ParseError says where it stopped (source, line, column)");
+  m.def(
+      "read_motion",
+      [](const std::string& path, const std::string& animation, double fps) {
+        py::gil_scoped_release release;
+        if (!mocap::IsSceneFile(path))
+          return std::make_shared<mocap::BvhDocument>(mocap::ReadBvhFile(path));
+        mocap::SceneImportOptions so;
+        so.animation = animation;
+        so.fps = fps;
+        return std::make_shared<mocap::BvhDocument>(mocap::ImportScene(path, so));
+      },
+      py::arg("path"), py::arg("animation") = "", py::arg("fps") = 0.0,
+      "read any clip: BVH, or FBX, glTF (.gltf/.glb) and COLLADA (.dae) through assimp into "
+      "the same Bvh form (mocap/scene.h); animation: its name or index (default the first); "
+      "fps: the rate to sample at (0: from the keys)");
+  m.def(
+      "onto",
+      [](const std::vector<Doc>& clips, const std::string& character, const std::string& path,
+         const std::string& character_map, const std::string& map, std::vector<std::string> names) {
+        if (clips.empty()) throw mocap::UsageError("onto: no clips");
+        mocap::CharacterOptions co;
+        if (!character_map.empty()) co.map = mocap::LoadJointMap(character_map);
+        mocap::RetargetOptions ro;
+        if (!map.empty()) ro.map = mocap::LoadJointMap(map);
+        std::vector<mocap::CharacterReport> reports;
+        {
+          py::gil_scoped_release release;
+          const auto ch = mocap::GltfCharacter::Read(character, co);
+          std::vector<mocap::GltfClip> out;
+          for (std::size_t i = 0; i < clips.size(); ++i) {
+            const auto [sk, motion] = Model(*clips[i]);
+            out.push_back({i < names.size() ? names[i] : "clip" + std::to_string(i + 1),
+                           mocap::Retarget(sk, motion, ro)});
+          }
+          ch.AnimateToFile(out, path, &reports);
+        }
+        py::list result;
+        for (const auto& r : reports) {
+          py::dict d;
+          d["animation"] = r.animation;
+          d["index"] = r.animation_index;
+          d["frames"] = r.frames;
+          d["map"] = r.preset;
+          d["root_carrier"] = r.root_carrier;
+          d["root_scale"] = r.root_scale;
+          d["driven"] = r.driven;
+          d["kept"] = r.kept;
+          d["reparented"] = r.reparented;
+          d["foot_off_ground_mean"] = r.foot_lift_mean;
+          d["foot_off_ground_worst"] = r.foot_lift_worst;
+          result.append(d);
+        }
+        return result;
+      },
+      py::arg("clips"), py::arg("character"), py::arg("path"), py::arg("character_map") = "",
+      py::arg("map") = "", py::arg("names") = std::vector<std::string>{},
+      "write a skinned glTF character (.glb) with each Bvh clip as a new animation, as `mocap "
+      "convert CLIP --onto CHARACTER -o PATH` (character_map: its --onto-map file; map: the "
+      "clips' --map); returns one report (a dict) per clip");
   m.def(
       "parse_bvh",
       [](const std::string& text, const std::string& name) {

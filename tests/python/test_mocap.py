@@ -167,6 +167,28 @@ class Pipeline(Tmp):
         with open(self.path("cli.glb"), "rb") as x, open(self.path("py.glb"), "rb") as y:
             self.assertEqual(x.read(), y.read())
 
+    def test_glb_clips_in_and_onto_a_character_equal_the_cli(self):
+        src = bandai("dataset-2_walk_normal_001.bvh")
+        run("convert", src, self.path("walk.glb"), "-q")
+        # A .glb clip reads back as its BVH: the same world positions (metres here, cm there).
+        back = mocap.read_motion(self.path("walk.glb"))
+        self.assertEqual(back.num_frames, mocap.read_bvh(src).num_frames)
+        a = mocap.read_bvh(src).positions() * 0.01
+        b = back.positions()
+        names = back.joint_names
+        for j, name in enumerate(mocap.read_bvh(src).joint_names):
+            self.assertLess(float(np.abs(a[:, j] - b[:, names.index(name)]).max()), 1e-4)
+        # Onto the project's own figure: the file `mocap convert --onto` writes, byte for byte.
+        run("retarget", src, self.path("c.bvh"), "-q")
+        run("convert", self.path("c.bvh"), self.path("hero.glb"), "-q")
+        run("convert", src, "--onto", self.path("hero.glb"), "-o", self.path("cli.glb"), "-q")
+        reports = mocap.onto([mocap.read_bvh(src)], self.path("hero.glb"), self.path("py.glb"),
+                             names=["dataset-2_walk_normal_001"])
+        self.assertEqual(reports[0]["animation"], "dataset-2_walk_normal_001")
+        self.assertEqual(reports[0]["map"], "mocap21")
+        with open(self.path("cli.glb"), "rb") as x, open(self.path("py.glb"), "rb") as y:
+            self.assertEqual(x.read(), y.read())
+
     def test_euler70_features_and_their_decode(self):
         src = bandai("dataset-2_walk_normal_001.bvh")
         f = mocap.features(mocap.read_bvh(src), "euler70", 30)
