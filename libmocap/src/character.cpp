@@ -29,7 +29,9 @@ using Eigen::Matrix3d;
 using Eigen::Matrix4d;
 using Eigen::Quaterniond;
 using Eigen::Vector3d;
-using json = nlohmann::json;
+// ordered_json: the output keeps the input's key order, so the file diffs as the few appended
+// entries.
+using json = nlohmann::ordered_json;
 
 namespace {
 
