@@ -15,12 +15,14 @@
 #include <string>
 #include <vector>
 
+#include "detail/glb.h"
 #include "mocap/bvh.h"
 #include "mocap/canonical.h"
 #include "mocap/error.h"
 #include "mocap/features.h"
 #include "mocap/fk.h"
 #include "mocap/io.h"
+#include "mocap/rotation.h"
 
 namespace mocap {
 
@@ -35,21 +37,11 @@ using json = nlohmann::ordered_json;
 
 namespace {
 
-constexpr std::uint32_t kGlbMagic = 0x46546C67;  // "glTF"
-constexpr std::uint32_t kChunkJson = 0x4E4F534A;
-constexpr std::uint32_t kChunkBin = 0x004E4942;
-
-std::uint32_t U32(const std::string& s, std::size_t at) {
-  std::uint32_t v = 0;
-  std::memcpy(&v, s.data() + at, 4);
-  return v;
-}
-
-void PutU32(std::string* s, std::uint32_t v) {
-  char b[4];
-  std::memcpy(b, &v, 4);
-  s->append(b, 4);
-}
+using detail::AppendGlbU32;
+using detail::GlbU32;
+using detail::kGlbChunkBin;
+using detail::kGlbChunkJson;
+using detail::kGlbMagic;
 
 // Line and column (1-based) of byte `at` of `text`.
 void LineColumn(const std::string& text, std::size_t at, std::size_t* line, std::size_t* col) {
@@ -73,7 +65,7 @@ struct Glb {
 
 Glb ParseGlb(const std::string& bytes, const std::string& path) {
   const auto fail = [&](const std::string& what) { throw Error(path + ": " + what); };
-  if (bytes.size() < 12 || U32(bytes, 0) != kGlbMagic) {
+  if (bytes.size() < 12 || GlbU32(bytes, 0) != kGlbMagic) {
     const auto first = bytes.find_first_not_of(" \t\r\n\xEF\xBB\xBF");
     if (first != std::string::npos && bytes[first] == '{')
       fail(
@@ -81,9 +73,9 @@ Glb ParseGlb(const std::string& bytes, const std::string& path) {
           "example `gltf-pipeline -i in.gltf -o in.glb`, or Blender's glTF Binary export)");
     fail("not a binary glTF (.glb) file: it does not start with the glTF magic");
   }
-  if (U32(bytes, 4) != 2)
-    fail("glTF binary version " + std::to_string(U32(bytes, 4)) + "; only version 2 is read");
-  const std::size_t length = U32(bytes, 8);
+  if (GlbU32(bytes, 4) != 2)
+    fail("glTF binary version " + std::to_string(GlbU32(bytes, 4)) + "; only version 2 is read");
+  const std::size_t length = GlbU32(bytes, 8);
   if (length > bytes.size())
     fail("truncated: the header says " + std::to_string(length) + " bytes, the file has " +
          std::to_string(bytes.size()));
@@ -92,13 +84,13 @@ Glb ParseGlb(const std::string& bytes, const std::string& path) {
   std::string json_text;
   int chunk = 0;
   while (at + 8 <= length) {
-    const std::size_t len = U32(bytes, at), type = U32(bytes, at + 4);
+    const std::size_t len = GlbU32(bytes, at), type = GlbU32(bytes, at + 4);
     if (at + 8 + len > length)
       fail("chunk " + std::to_string(chunk) + " at byte " + std::to_string(at) +
            " runs past the end");
-    if (chunk == 0 && type != kChunkJson) fail("the first chunk is not JSON");
+    if (chunk == 0 && type != kGlbChunkJson) fail("the first chunk is not JSON");
     if (chunk == 0) json_text = bytes.substr(at + 8, len);
-    if (chunk == 1 && type == kChunkBin) {
+    if (chunk == 1 && type == kGlbChunkBin) {
       glb.bin = bytes.substr(at + 8, len);
       glb.has_bin = true;
     }
@@ -199,15 +191,8 @@ Quaterniond RotationOf(const Matrix3d& linear, const Vector3d& s) {
   Matrix3d a = linear;
   for (int c = 0; c < 3; ++c)
     if (s[c] != 0) a.col(c) /= s[c];
-  // Nearest rotation (polar part), robust to the rounding of a chain of products.
-  Eigen::JacobiSVD<Matrix3d> svd(a, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Matrix3d r = svd.matrixU() * svd.matrixV().transpose();
-  if (r.determinant() < 0) {
-    Matrix3d u = svd.matrixU();
-    u.col(2) = -u.col(2);
-    r = u * svd.matrixV().transpose();
-  }
-  return Quaterniond(r).normalized();
+  // The nearest rotation: robust to the rounding of a chain of products.
+  return NearestRotation(a);
 }
 
 }  // namespace
@@ -391,9 +376,8 @@ GltfCharacter GltfCharacter::Read(const std::string& path, const CharacterOption
     if (hips >= 0 && head >= 0) {
       const Vector3d up = c.node_world[c.joint_node[head]].translation() -
                           c.node_world[c.joint_node[hips]].translation();
-      const double deg = up.norm() > 0 ? std::acos(std::clamp(up.y() / up.norm(), -1.0, 1.0)) *
-                                             180.0 / 3.14159265358979323846
-                                       : 180.0;
+      const double deg =
+          up.norm() > 0 ? RadToDeg(std::acos(std::clamp(up.y() / up.norm(), -1.0, 1.0))) : 180.0;
       bool feet_below = true;
       for (int foot : {rig_of(15), rig_of(19)})
         if (foot >= 0 && c.node_world[c.joint_node[foot]].translation().y() >=
@@ -538,13 +522,9 @@ GltfCharacter::Impl::FeetReport GltfCharacter::Impl::StandOnFeet(const Motion& c
       }
     }
 
-  std::vector<Vector3d> rest(nr), pos(nr);
+  const std::vector<Vector3d> rest = RestPositions(rsk);
+  std::vector<Vector3d> pos(nr);
   std::vector<Quaterniond> rot(nr);
-  {
-    Motion zero = Motion::Zero(1, nr, rm->frame_time);
-    for (int j = 0; j < nr; ++j) zero.translation(0, j) = rsk.offsets[j];
-    ForwardKinematicsFrame(rsk, zero, 0, rest.data(), rot.data());
-  }
   const auto lift = [&](const Foot& foot) {
     double v = pos[foot.ankle].y() - rest[foot.ankle].y();
     if (foot.toe >= 0) v = std::min(v, pos[foot.toe].y() - rest[foot.toe].y());
@@ -767,14 +747,14 @@ std::string GltfCharacter::Animate(const std::vector<GltfClip>& clips,
   while (bin.size() % 4) bin.push_back('\0');
   std::string out;
   out.reserve(12 + 8 + text.size() + 8 + bin.size());
-  PutU32(&out, kGlbMagic);
-  PutU32(&out, 2);
-  PutU32(&out, static_cast<std::uint32_t>(12 + 8 + text.size() + 8 + bin.size()));
-  PutU32(&out, static_cast<std::uint32_t>(text.size()));
-  PutU32(&out, kChunkJson);
+  AppendGlbU32(&out, kGlbMagic);
+  AppendGlbU32(&out, 2);
+  AppendGlbU32(&out, static_cast<std::uint32_t>(12 + 8 + text.size() + 8 + bin.size()));
+  AppendGlbU32(&out, static_cast<std::uint32_t>(text.size()));
+  AppendGlbU32(&out, kGlbChunkJson);
   out += text;
-  PutU32(&out, static_cast<std::uint32_t>(bin.size()));
-  PutU32(&out, kChunkBin);
+  AppendGlbU32(&out, static_cast<std::uint32_t>(bin.size()));
+  AppendGlbU32(&out, kGlbChunkBin);
   out += bin;
   return out;
 }

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "detail/glb.h"
 #include "detail/gltf_mesh.h"
 #include "mocap/error.h"
 #include "mocap/io.h"
@@ -480,12 +481,6 @@ std::string ToGlb(const tinygltf::Model& model) {
   return std::move(out).str();
 }
 
-std::uint32_t ReadU32(const std::string& s, std::size_t at) {
-  std::uint32_t v = 0;
-  std::memcpy(&v, s.data() + at, 4);
-  return v;  // glTF is little-endian, as is every platform this builds on
-}
-
 // Percent-encodes what a relative URI reference may not hold literally.
 std::string UriEncode(const std::string& name) {
   static const char* hex = "0123456789ABCDEF";
@@ -545,11 +540,11 @@ std::string ExportGltfString(const Skeleton& skeleton, const std::vector<GltfCli
   if (bin_uri.empty()) throw UsageError("glTF export: an external buffer needs a URI");
   // tinygltf streams only embedded or GLB buffers; take its GLB and point the JSON at a file.
   const std::string glb = ToGlb(model);
-  const std::uint32_t json_len = ReadU32(glb, 12);
+  const std::uint32_t json_len = detail::GlbU32(glb, 12);
   nlohmann::json doc = nlohmann::json::parse(glb.begin() + 20, glb.begin() + 20 + json_len);
   doc["buffers"][0]["uri"] = bin_uri;
   const std::size_t bin_at = 20 + json_len;
-  const std::uint32_t bin_len = glb.size() > bin_at + 8 ? ReadU32(glb, bin_at) : 0;
+  const std::uint32_t bin_len = glb.size() > bin_at + 8 ? detail::GlbU32(glb, bin_at) : 0;
   bin->assign(glb, bin_at + 8, bin_len);
   bin->resize(model.buffers[0].data.size());
   return doc.dump(1) + "\n";

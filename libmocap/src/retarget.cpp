@@ -738,10 +738,7 @@ Motion Retarget(const Skeleton& source, const Motion& motion, const RetargetOpti
     for (std::size_t i = 0; i < from.size(); ++i)
       if (from[i].norm() > 1e-12 && to[i].norm() > 1e-12)
         h += w[i] * to[i].normalized() * from[i].normalized().transpose();
-    Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
-    d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
-    return Eigen::Quaterniond(svd.matrixU() * d * svd.matrixV().transpose()).normalized();
+    return NearestRotation(h);
   };
   {
     struct Probe {

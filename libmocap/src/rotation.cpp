@@ -1,5 +1,7 @@
 #include "mocap/rotation.h"
 
+#include <Eigen/SVD>
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -89,6 +91,13 @@ Eigen::Vector3d QuatToEuler(const Eigen::Quaterniond& q, const EulerOrder& order
     }
   }
   return best;
+}
+
+Eigen::Quaterniond NearestRotation(const Eigen::Matrix3d& m) {
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+  d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
+  return Eigen::Quaterniond(svd.matrixU() * d * svd.matrixV().transpose()).normalized();
 }
 
 }  // namespace mocap

@@ -34,6 +34,11 @@ Eigen::Vector3d QuatToEuler(const Eigen::Quaterniond& q, const EulerOrder& order
 Eigen::Vector3d QuatToEuler(const Eigen::Quaterniond& q, const EulerOrder& order,
                             const Eigen::Vector3d& near);
 
+// The rotation nearest to a 3x3 matrix (its polar part, by SVD; a reflection is turned into
+// the nearest rotation): Kabsch's answer for a sum of outer products, and the rotation of a
+// transform whose linear part carries scale or rounding.
+Eigen::Quaterniond NearestRotation(const Eigen::Matrix3d& m);
+
 constexpr double kPi = 3.14159265358979323846;
 constexpr double DegToRad(double d) { return d * (kPi / 180.0); }
 constexpr double RadToDeg(double r) { return r * (180.0 / kPi); }
