@@ -5,7 +5,6 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
-#include <Eigen/SVD>
 #include <algorithm>
 #include <assimp/Importer.hpp>
 #include <cmath>
@@ -17,6 +16,7 @@
 
 #include "mocap/error.h"
 #include "mocap/io.h"
+#include "mocap/rotation.h"
 
 namespace mocap {
 
@@ -34,18 +34,6 @@ Affine3d ToEigen(const aiMatrix4x4& m) {
   Affine3d a;
   a.matrix() = e;
   return a;
-}
-
-// The rotation part of a transform that may carry scale (the nearest rotation).
-Quaterniond RotationPart(const Matrix3d& m) {
-  Eigen::JacobiSVD<Matrix3d> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Matrix3d u = svd.matrixU();
-  Matrix3d r = u * svd.matrixV().transpose();
-  if (r.determinant() < 0) {
-    u.col(2) = -u.col(2);
-    r = u * svd.matrixV().transpose();
-  }
-  return Quaterniond(r).normalized();
 }
 
 template <typename Key>
@@ -276,24 +264,38 @@ BvhDocument ImportScene(const std::string& path, const SceneImportOptions& optio
   std::vector<Quaterniond> wrot(static_cast<std::size_t>(frames) * nj);
   std::vector<Vector3d> wpos(static_cast<std::size_t>(frames) * nj);
   std::vector<Affine3d> world(nodes.size());
+  // Each node's own transform, and for an animated one the parts its channel has no keys for,
+  // read once: only the channels change from frame to frame.
+  struct Still {
+    Affine3d local;
+    Vector3d p, s;
+    Quaterniond q;
+  };
+  std::vector<Still> still(nodes.size());
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    still[i].local = ToEigen(nodes[i].node->mTransformation);
+    aiVector3D s0, p0;
+    aiQuaternion r0;
+    nodes[i].node->mTransformation.Decompose(s0, r0, p0);
+    still[i].p = Vector3d(p0.x, p0.y, p0.z);
+    still[i].s = Vector3d(s0.x, s0.y, s0.z);
+    still[i].q = Quaterniond(r0.w, r0.x, r0.y, r0.z).normalized();
+  }
   for (int f = 0; f < frames; ++f) {
     const double t = start + f / fps * tps;
     for (std::size_t i = 0; i < nodes.size(); ++i) {
-      Affine3d local = ToEigen(nodes[i].node->mTransformation);
+      Affine3d local = still[i].local;
       if (const aiNodeAnim* ch = channel[i]) {
         // A channel replaces the node's transform; a component without keys keeps the node's.
-        aiVector3D s0, p0;
-        aiQuaternion r0;
-        nodes[i].node->mTransformation.Decompose(s0, r0, p0);
         const Vector3d p = ch->mNumPositionKeys
                                ? SampleVector(ch->mPositionKeys, ch->mNumPositionKeys, t)
-                               : Vector3d(p0.x, p0.y, p0.z);
+                               : still[i].p;
         const Quaterniond q = ch->mNumRotationKeys
                                   ? SampleRotation(ch->mRotationKeys, ch->mNumRotationKeys, t)
-                                  : Quaterniond(r0.w, r0.x, r0.y, r0.z).normalized();
+                                  : still[i].q;
         const Vector3d s = ch->mNumScalingKeys
                                ? SampleVector(ch->mScalingKeys, ch->mNumScalingKeys, t)
-                               : Vector3d(s0.x, s0.y, s0.z);
+                               : still[i].s;
         local = Affine3d::Identity();
         local.translate(p);
         local.rotate(q);
@@ -303,7 +305,7 @@ BvhDocument ImportScene(const std::string& path, const SceneImportOptions& optio
     }
     for (int j = 0; j < nj; ++j) {
       const std::size_t at = static_cast<std::size_t>(f) * nj + j;
-      wrot[at] = RotationPart(world[kept[j]].linear());
+      wrot[at] = NearestRotation(world[kept[j]].linear());
       wpos[at] = world[kept[j]].translation();
       if (!wpos[at].allFinite() || !wrot[at].coeffs().allFinite())
         throw Error(path + ": node '" + nodes[kept[j]].name +
@@ -362,8 +364,6 @@ BvhDocument ImportScene(const std::string& path, const SceneImportOptions& optio
 
 BvhDocument ReadMotionFile(const std::string& path, const BvhReadOptions& options) {
   if (path == "-" || !IsSceneFile(path)) return ReadBvhFile(path, options);
-  // A file without animation is its rest pose: one frame, as a BVH of one frame.
-  (void)options;
   return ImportScene(path);
 }
 

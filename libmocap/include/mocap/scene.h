@@ -58,7 +58,8 @@ BvhDocument ImportScene(const std::string& path, const SceneImportOptions& optio
                         SceneImportReport* report = nullptr);
 
 // Any clip: ImportScene for IsSceneFile paths, ReadBvhFile otherwise ("-" is standard input,
-// BVH). BvhReadOptions::require_frames applies to both.
+// BVH). `options` are the BVH reader's: a scene always gives at least one frame (its rest pose
+// when it has no animation), so require_frames holds for it, and it collects no warnings.
 BvhDocument ReadMotionFile(const std::string& path, const BvhReadOptions& options = {});
 
 }  // namespace mocap
