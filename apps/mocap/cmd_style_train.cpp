@@ -20,6 +20,7 @@
 #include "style/options.h"
 #include "style/trainer.h"
 #include "style_commands.h"
+#include "style_recipe.h"
 
 namespace mocap_cli {
 namespace {
@@ -189,14 +190,7 @@ int RunTrain(TrainCli& o, const Common& common) {
     char fnv[17];
     std::snprintf(fnv, sizeof fnv, "%016llx", static_cast<unsigned long long>(r.weights_fnv));
     j["weights_fnv"] = fnv;
-    if (r.transfer.chosen)
-      j["transfer"] = {{"mode", r.transfer.mode},
-                       {"strength", r.transfer.strength},
-                       {"pairs", r.transfer.pairs},
-                       {"judge_style_true", r.transfer.judge_style_true},
-                       {"judge_content_true", r.transfer.judge_content_true},
-                       {"style_hit", r.transfer.style_hit},
-                       {"content_kept", r.transfer.content_kept}};
+    if (r.transfer.chosen) j["transfer"] = RecipeJson(r.transfer);
     std::cout << j.dump(2) << "\n";
   } else if (!common.quiet) {
     std::cerr << (bar.tty() ? "\r\033[K" : "")
@@ -210,13 +204,7 @@ int RunTrain(TrainCli& o, const Common& common) {
                                             : std::string("no epoch finished, so no validation yet "
                                                           "(the run's model is checkpoint.pt)"))
               << "\n";
-    if (r.transfer.chosen)
-      std::cerr << "  default transfer (chosen on " << r.transfer.pairs
-                << " validation pairs): " << r.transfer.mode << " at strength "
-                << r.transfer.strength << "; the judges read the target style "
-                << r.transfer.style_hit << " (true " << r.transfer.judge_style_true
-                << ") and keep the activity " << r.transfer.content_kept << " (true "
-                << r.transfer.judge_content_true << ")\n";
+    if (r.transfer.chosen) std::cerr << "  " << RecipeLine(r.transfer) << "\n";
     if (!o.init.empty()) {
       std::cerr << "  started from " << o.init << ": " << r.init_copied << " parameters copied";
       for (std::size_t i = 0; i < r.init_fresh.size(); ++i)

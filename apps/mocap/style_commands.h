@@ -21,7 +21,9 @@ inline constexpr StyleCommand kClassifyCommand{
     "classify", "Label whole clips with a trained style or content classifier", 64};
 inline constexpr StyleCommand kEvalCommand{
     "eval", "Evaluate trained models: likelihood, G2T/T2G, transfer, whole clips", 65};
+inline constexpr StyleCommand kTuneCommand{
+    "tune", "Choose a run's default transfer again, on whole validation clips", 63};
 inline constexpr StyleCommand kStyleCommands[] = {kTrainCommand, kGenerateCommand, kTransferCommand,
-                                                  kClassifyCommand, kEvalCommand};
+                                                  kTuneCommand,  kClassifyCommand, kEvalCommand};
 
 }  // namespace mocap_cli

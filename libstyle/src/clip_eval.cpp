@@ -26,34 +26,34 @@ const WindowSplit& SplitOf(const WindowsData& d, const std::string& split) {
   return d.test;
 }
 
-}  // namespace
-
-std::vector<SplitClip> RebuildClips(const WindowsData& data, const std::string& split) {
-  const auto& s = SplitOf(data, split);
-  const fs::path prov = fs::path(data.dir) / split / "provenance.npy";
+// The clips of a split from its labels and windows (window(r, out) copies window r's T x D
+// physical values to out).
+template <typename WindowFn>
+std::vector<SplitClip> Rebuild(const std::string& dir, const std::string& split, int T, int D,
+                               std::int64_t count, const std::vector<std::int32_t>& content,
+                               const std::vector<std::int32_t>& style, WindowFn window) {
+  const fs::path prov = fs::path(dir) / split / "provenance.npy";
   if (!fs::exists(prov))
     throw mocap::Error(prov.string() + ": missing; whole-clip rows need the windows' provenance");
   const auto p = mocap::ReadNpy(prov.string());
   if (p.type != mocap::NpyType::Int32 || p.shape.size() != 2 || p.shape[1] != 2 ||
-      p.shape[0] != s.count)
-    throw mocap::Error(prov.string() + ": want int32 " + std::to_string(s.count) + " x 2");
+      p.shape[0] != count)
+    throw mocap::Error(prov.string() + ": want int32 " + std::to_string(count) + " x 2");
   std::vector<std::string> files;
   {
-    const auto j = nlohmann::json::parse(
-        mocap::ReadFileToString((fs::path(data.dir) / "manifest.json").string()));
+    const auto j =
+        nlohmann::json::parse(mocap::ReadFileToString((fs::path(dir) / "manifest.json").string()));
     for (const auto& c : j.at("clips")) files.push_back(c.at("file").get<std::string>());
   }
-  const int T = data.window, D = data.dims;
-  const std::size_t fv = static_cast<std::size_t>(T) * D;
   std::map<int, std::vector<std::int64_t>> by_clip;
-  for (std::int64_t i = 0; i < s.count; ++i) by_clip[p.i32()[2 * i]].push_back(i);
+  for (std::int64_t i = 0; i < count; ++i) by_clip[p.i32()[2 * i]].push_back(i);
   std::vector<SplitClip> out;
   for (auto& [clip, rows] : by_clip) {
     SplitClip c;
     c.index = clip;
     c.file = clip >= 0 && clip < static_cast<int>(files.size()) ? files[clip] : "";
-    c.content = s.content[rows[0]];
-    c.style = s.style[rows[0]];
+    c.content = content[rows[0]];
+    c.style = style[rows[0]];
     if (c.content < 0 || c.style < 0) continue;
     int frames = 0;
     for (auto r : rows) frames = std::max(frames, p.i32()[2 * r + 1] + T);
@@ -61,10 +61,54 @@ std::vector<SplitClip> RebuildClips(const WindowsData& data, const std::string& 
     c.values.assign(static_cast<std::size_t>(frames) * D, 0.0f);
     for (auto r : rows) {
       const int start = p.i32()[2 * r + 1];
-      std::copy(s.windows.begin() + r * fv, s.windows.begin() + (r + 1) * fv,
-                c.values.begin() + static_cast<std::ptrdiff_t>(start) * D);
+      window(r, c.values.data() + static_cast<std::ptrdiff_t>(start) * D);
     }
     out.push_back(std::move(c));
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<SplitClip> RebuildClips(const WindowsData& data, const std::string& split) {
+  const auto& s = SplitOf(data, split);
+  const std::size_t fv = static_cast<std::size_t>(data.window) * data.dims;
+  return Rebuild(data.dir, split, data.window, data.dims, s.count, s.content, s.style,
+                 [&](std::int64_t r, float* out) {
+                   std::copy(s.windows.begin() + r * fv, s.windows.begin() + (r + 1) * fv, out);
+                 });
+}
+
+std::vector<SplitClip> RebuildClips(const std::string& dir, const std::string& split,
+                                    const WindowSource& src) {
+  Normalizer identity;  // (x - 0) / 1
+  identity.a.assign(src.dims(), 0.0f);
+  identity.b.assign(src.dims(), 1.0f);
+  return Rebuild(dir, split, src.window(), src.dims(), src.count(), src.content(), src.style(),
+                 [&](std::int64_t r, float* out) { src.Gather(&r, 1, identity, out); });
+}
+
+std::vector<ClipPair> DrawClipPairs(const std::vector<SplitClip>& clips, int pairs,
+                                    std::uint64_t seed) {
+  std::vector<ClipPair> out;
+  if (clips.size() < 2) return out;
+  std::uint64_t state = seed * 0x2545F4914F6CDD1Dull + 0xC11Bull;
+  std::vector<int> order(clips.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  for (std::size_t i = order.size() - 1; i > 0; --i)
+    std::swap(order[i], order[mocap::SplitMix(state) % (i + 1)]);
+  for (int k = 0; k < pairs; ++k) {
+    const int ci = order[static_cast<std::size_t>(k) % order.size()];
+    const auto& c = clips[ci];
+    std::vector<int> cands, other_style;
+    for (std::size_t j = 0; j < clips.size(); ++j) {
+      if (clips[j].style == c.style) continue;
+      other_style.push_back(static_cast<int>(j));
+      if (clips[j].content != c.content) cands.push_back(static_cast<int>(j));
+    }
+    if (other_style.empty()) continue;
+    if (k % 2 == 1 || cands.empty()) cands = other_style;
+    out.push_back({ci, cands[mocap::SplitMix(state) % cands.size()]});
   }
   return out;
 }
@@ -122,15 +166,9 @@ ClipEvaluation EvaluateClips(const Model& model, const std::vector<SplitClip>& c
   if (std::isfinite(o.clip_strength)) to.strength = o.clip_strength;
   ev.mode = to.residual ? "residual" : "decode";
   ev.strength = to.strength;
+
   ev.clips = static_cast<std::int64_t>(clips.size());
 
-  // Content clips in a shuffled order; a style clip of another style (and, for even pairs,
-  // of another activity where one exists).
-  std::uint64_t state = o.seed * 0x2545F4914F6CDD1Dull + 0xC11Bull;
-  std::vector<int> order(clips.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-  for (std::size_t i = order.size() - 1; i > 0; --i)
-    std::swap(order[i], order[mocap::SplitMix(state) % (i + 1)]);
   struct Own {
     double skating = NAN;
     std::string activity;
@@ -138,17 +176,10 @@ ClipEvaluation EvaluateClips(const Model& model, const std::vector<SplitClip>& c
   std::map<int, Own> own_cache;  // content clip -> its own skating and reading, as written
   double hits = 0, kept = 0, both = 0, sk_c = 0, sk_r = 0, act_kept = 0, act_both = 0;
   int sk_n = 0, act_n = 0;
-  for (int k = 0; k < o.clip_pairs; ++k) {
-    const auto& c = clips[order[static_cast<std::size_t>(k) % order.size()]];
-    std::vector<int> cands, other_style;
-    for (std::size_t j = 0; j < clips.size(); ++j) {
-      if (clips[j].style == c.style) continue;
-      other_style.push_back(static_cast<int>(j));
-      if (clips[j].content != c.content) cands.push_back(static_cast<int>(j));
-    }
-    if (other_style.empty()) continue;
-    if (k % 2 == 1 || cands.empty()) cands = other_style;
-    const auto& s = clips[cands[mocap::SplitMix(state) % cands.size()]];
+  const auto pairs = DrawClipPairs(clips, o.clip_pairs, o.seed);
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const auto& c = clips[pairs[k].content];
+    const auto& s = clips[pairs[k].style];
     ClipPairResult r;
     r.content_clip = c.index;
     r.style_clip = s.index;
@@ -198,7 +229,7 @@ ClipEvaluation EvaluateClips(const Model& model, const std::vector<SplitClip>& c
     ev.results.push_back(std::move(r));
     if (o.progress && (k + 1) % 50 == 0)
       o.progress(info.traits.name + ": whole clips, " + std::to_string(k + 1) + " of " +
-                 std::to_string(o.clip_pairs) + " pairs");
+                 std::to_string(pairs.size()) + " pairs");
   }
   ev.pairs = static_cast<std::int64_t>(ev.results.size());
   if (ev.pairs == 0) return ev;

@@ -2,6 +2,7 @@
 // windows, clip-level classification, and the transfer of clip pairs through TransferClip.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,18 @@ struct SplitClip {
 // (provenance.npy) laid back on its frames, from frame 0 to its last window's end. Throws
 // mocap::Error when provenance.npy is missing or does not match the windows.
 std::vector<SplitClip> RebuildClips(const WindowsData& data, const std::string& split);
+// The same from a split opened for training (its windows memory-mapped or in RAM).
+std::vector<SplitClip> RebuildClips(const std::string& dir, const std::string& split,
+                                    const WindowSource& src);
+
+// The whole-clip pairs (indices into clips) that EvaluateClips judges: the content clips in a
+// shuffled order, each with a style clip of another style, which for every other pair (the even
+// ones) also has another activity where one exists. Deterministic in the seed.
+struct ClipPair {
+  int content = 0, style = 0;
+};
+std::vector<ClipPair> DrawClipPairs(const std::vector<SplitClip>& clips, int pairs,
+                                    std::uint64_t seed);
 
 // A clip's class by a classifier: the highest mean probability over its windows every T/2
 // frames (the last ending at the last frame). probs, if given, gets the mean probabilities.

@@ -1,6 +1,7 @@
 // Checkpoint metadata as JSON.
 #include "meta.h"
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "mocap/error.h"
@@ -46,14 +47,28 @@ std::string ToJson(const RunMeta& m) {
                 {"lr_late_at", t.lr_late_at},
                 {"select_transfer", t.select_transfer}};
   const auto& r = m.transfer;
+  // NaN (not measured) is written as null.
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
   j["transfer"] = {{"mode", r.mode},
                    {"strength", r.strength},
                    {"chosen", r.chosen},
+                   {"basis", r.basis},
                    {"judge_style_true", r.judge_style_true},
                    {"judge_content_true", r.judge_content_true},
                    {"style_hit", r.style_hit},
                    {"content_kept", r.content_kept},
+                   {"activity_kept", num(r.activity_kept)},
+                   {"skating_ratio", num(r.skating_ratio)},
                    {"pairs", r.pairs}};
+  auto& cands = j["transfer"]["candidates"] = nlohmann::json::array();
+  for (const auto& c : r.candidates)
+    cands.push_back({{"mode", c.mode},
+                     {"strength", c.strength},
+                     {"style_hit", c.style_hit},
+                     {"content_kept", c.content_kept},
+                     {"activity_kept", num(c.activity_kept)},
+                     {"skating_ratio", num(c.skating_ratio)},
+                     {"score", c.score}});
   j["shape"] = {{"dims", m.shape.dims},
                 {"window", m.shape.window},
                 {"styles", m.shape.styles},
@@ -132,6 +147,25 @@ RunMeta RunMetaFromJson(const std::string& text, const std::string& source) {
       m.transfer.style_hit = r.value("style_hit", 0.0);
       m.transfer.content_kept = r.value("content_kept", 0.0);
       m.transfer.pairs = r.value("pairs", std::int64_t{0});
+      // Fields added with the whole-clip choice; a number, or null for "not measured".
+      auto num = [](const nlohmann::json& from, const char* key) {
+        return from.contains(key) && from.at(key).is_number() ? from.at(key).get<double>() : NAN;
+      };
+      m.transfer.basis = r.value("basis", std::string("windows"));
+      m.transfer.activity_kept = num(r, "activity_kept");
+      m.transfer.skating_ratio = num(r, "skating_ratio");
+      if (r.contains("candidates"))
+        for (const auto& c : r.at("candidates")) {
+          TransferCandidate k;
+          k.mode = c.at("mode").get<std::string>();
+          k.strength = c.at("strength").get<double>();
+          k.style_hit = num(c, "style_hit");
+          k.content_kept = num(c, "content_kept");
+          k.activity_kept = num(c, "activity_kept");
+          k.skating_ratio = num(c, "skating_ratio");
+          k.score = num(c, "score");
+          m.transfer.candidates.push_back(k);
+        }
       if (m.transfer.mode != "decode" && m.transfer.mode != "residual")
         throw mocap::Error(source + ": unknown transfer mode '" + m.transfer.mode + "'");
     }

@@ -6,35 +6,18 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
+#include <thread>
 
+#include "clip_eval.h"
+#include "judges.h"
 #include "nn.h"
+#include "stitch.h"
 
 namespace style {
 namespace {
 
 namespace F = torch::nn::functional;
-
-// A judge: two convolutions, the mean over time, a linear layer to the classes.
-struct JudgeImpl : torch::nn::Module {
-  JudgeImpl(int dims, int classes) {
-    c0 = register_module("c0", torch::nn::Conv1d(torch::nn::Conv1dOptions(dims, 64, 5).padding(2)));
-    c1 = register_module(
-        "c1", torch::nn::Conv1d(torch::nn::Conv1dOptions(64, 64, 4).stride(2).padding(1)));
-    out = register_module("out", torch::nn::Linear(64, classes));
-  }
-  torch::Tensor forward(const torch::Tensor& x) {
-    auto h = torch::relu(c0->forward(x.transpose(1, 2)));
-    h = torch::relu(c1->forward(h));
-    return out->forward(h.mean(2));
-  }
-  torch::nn::Conv1d c0{nullptr}, c1{nullptr};
-  torch::nn::Linear out{nullptr};
-};
-TORCH_MODULE(Judge);
-
-torch::Tensor Labels(const std::vector<std::int32_t>& v) {
-  return torch::tensor(std::vector<std::int64_t>(v.begin(), v.end()), torch::kLong);
-}
 
 double Accuracy(const torch::Tensor& logits, const torch::Tensor& labels) {
   const auto known = labels.ge(0);
@@ -43,6 +26,15 @@ double Accuracy(const torch::Tensor& logits, const torch::Tensor& labels) {
   return logits.argmax(1).eq(labels).logical_and(known).sum().item<double>() / n;
 }
 
+// Whether candidate (score, strength) beats the best so far: a higher score, or the same score
+// at a strength nearer 1 (the earlier candidate, the decode, wins a full tie).
+bool Better(double score, double strength, double best, double best_strength) {
+  return score > best + 1e-9 || (std::abs(score - best) <= 1e-9 &&
+                                 std::abs(strength - 1.0) < std::abs(best_strength - 1.0));
+}
+
+constexpr double kStrengths[] = {0.5, 0.75, 1.0, 1.25, 1.5};
+
 }  // namespace
 
 TransferRecipe SelectTransfer(nn::Net& net, const WindowSource& train, const WindowSource& val,
@@ -50,41 +42,15 @@ TransferRecipe SelectTransfer(nn::Net& net, const WindowSource& train, const Win
   TransferRecipe r;
   const auto& traits = net.traits();
   if (!traits.transfers() || val.count() < 4 || train.count() < 4) return r;
-  const auto start = std::chrono::steady_clock::now();
   const int T = train.window(), D = train.dims();
   const int styles = net.shape.styles, contents = net.shape.contents;
   if (styles < 2 || contents < 1) return r;
 
   // The judges, on real training windows only.
-  torch::manual_seed(seed);
-  Judge js(D, styles), jc(D, std::max(1, contents));
-  torch::optim::Adam opt(
-      [&] {
-        auto p = js->parameters();
-        for (const auto& q : jc->parameters()) p.push_back(q);
-        return p;
-      }(),
-      torch::optim::AdamOptions(1e-3));
-  const auto ts = Labels(train.style()), tc = Labels(train.content());
   auto gen = at::make_generator<at::CPUGeneratorImpl>(seed);
-  const std::int64_t batch = std::min<std::int64_t>(200, train.count());
-  for (int step = 0; step < 600; ++step) {
-    const double used =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (step >= 20 && used > seconds * 0.7) break;
-    const auto idx = torch::randint(train.count(), {batch}, gen, torch::kLong);
-    std::vector<std::int64_t> rows(idx.data_ptr<std::int64_t>(),
-                                   idx.data_ptr<std::int64_t>() + batch);
-    auto x = torch::empty({batch, T, D});
-    train.Gather(rows.data(), batch, norm, x.data_ptr<float>());
-    const auto loss = nn::LabelledCrossEntropy(js->forward(x), ts.index_select(0, idx)) +
-                      nn::LabelledCrossEntropy(jc->forward(x), tc.index_select(0, idx));
-    opt.zero_grad();
-    loss.backward();
-    opt.step();
-  }
-  js->eval();
-  jc->eval();
+  auto judges = TrainJudges(train, norm, styles, contents, seed, seconds * 0.7, gen);
+  auto& js = judges.style;
+  auto& jc = judges.content;
 
   // Validation pairs: up to 1,000 labelled windows, evenly spaced, each with a partner of
   // another style.
@@ -151,22 +117,169 @@ TransferRecipe SelectTransfer(nn::Net& net, const WindowSource& train, const Win
   if (r.judge_style_true <= 0 || r.judge_content_true <= 0) return r;
   double best = -1;
   for (const char* mode : {"decode", "residual"})
-    for (double a : {0.5, 0.75, 1.0, 1.25, 1.5}) {
+    for (double a : kStrengths) {
       const auto base = std::string(mode) == "residual" ? X : O;
       const auto y = base + a * (Y - O);
-      const double st = Accuracy(js->forward(y), target);
-      const double ct = Accuracy(jc->forward(y), source_content);
-      const double score = std::min(st / r.judge_style_true, ct / r.judge_content_true);
-      const bool better = score > best + 1e-9 || (std::abs(score - best) <= 1e-9 &&
-                                                  std::abs(a - 1.0) < std::abs(r.strength - 1.0));
-      if (better) {
-        best = score;
+      TransferCandidate k;
+      k.mode = mode;
+      k.strength = a;
+      k.style_hit = Accuracy(js->forward(y), target);
+      k.content_kept = Accuracy(jc->forward(y), source_content);
+      k.score = std::min(k.style_hit / r.judge_style_true, k.content_kept / r.judge_content_true);
+      r.candidates.push_back(k);
+      if (Better(k.score, a, best, r.strength)) {
+        best = k.score;
         r.mode = mode;
         r.strength = a;
-        r.style_hit = st;
-        r.content_kept = ct;
+        r.style_hit = k.style_hit;
+        r.content_kept = k.content_kept;
       }
     }
+  r.chosen = true;
+  return r;
+}
+
+namespace {
+
+int ArgMax(const std::vector<float>& p) {
+  return static_cast<int>(std::max_element(p.begin(), p.end()) - p.begin());
+}
+
+}  // namespace
+
+TransferRecipe SelectTransferOnClips(const Model& model, const std::vector<SplitClip>& val,
+                                     const WindowSource& train, const Normalizer& norm,
+                                     const ClipChoiceOptions& o) {
+  TransferRecipe r;
+  r.basis = "clips";
+  const auto& info = model.info();
+  const int styles = static_cast<int>(info.style_names.size());
+  const int contents = static_cast<int>(info.content_names.size());
+  if (!info.traits.transfers() || train.count() < 4 || styles < 2 || contents < 1) return r;
+  const auto start = std::chrono::steady_clock::now();
+  auto used = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  const auto pairs = DrawClipPairs(val, o.pairs, o.seed);
+  if (pairs.size() < 4) return r;
+  const int T = info.window, D = info.dims;
+  auto gen = at::make_generator<at::CPUGeneratorImpl>(o.seed);
+  auto judges = TrainJudges(train, norm, styles, contents, o.seed, o.seconds * 0.35, gen);
+  torch::NoGradGuard guard;
+
+  // The judges on the true validation clips, as they are (the evaluation's reference).
+  double st_true = 0, ct_true = 0;
+  for (const auto& c : val) {
+    st_true += ArgMax(JudgeClip(judges.style, c.values, c.frames, T, D, norm)) == c.style;
+    ct_true += ArgMax(JudgeClip(judges.content, c.values, c.frames, T, D, norm)) == c.content;
+  }
+  r.judge_style_true = st_true / static_cast<double>(val.size());
+  r.judge_content_true = ct_true / static_cast<double>(val.size());
+  if (r.judge_style_true <= 0 || r.judge_content_true <= 0) return r;
+
+  // Every candidate on the same pairs, as `mocap transfer` writes it (WrittenClip): the judges'
+  // reading, the kinematic reading and the foot skating, against the content clip's own.
+  struct Tally {
+    double style = 0, content = 0, activity = 0, joint = 0, skate = 0, own_skate = 0;
+    int activity_n = 0, skate_n = 0;
+  };
+  std::vector<ClipTransferOptions> cands;
+  for (bool residual : {false, true})
+    for (double a : kStrengths) {
+      ClipTransferOptions c;
+      c.residual = residual;
+      c.strength = a;
+      cands.push_back(c);
+    }
+  std::vector<Tally> tally(cands.size());
+  std::map<int, std::pair<double, std::string>> own;  // content clip -> skating, reading
+  const int threads = std::max(1, o.threads);
+  std::int64_t done = 0;
+  for (const auto& pr : pairs) {
+    if (done >= o.min_pairs && used() > o.seconds) break;
+    const auto& c = val[pr.content];
+    const auto& s = val[pr.style];
+    ClipTransferOptions base;
+    base.content_style = c.style;
+    const auto parts = PrepareClipTransfer(model, c.values, c.frames, s.values, s.frames,
+                                           info.traits.style_code ? -1 : s.style, base, true);
+    if (!own.count(pr.content)) {
+      double sk = NAN;
+      std::string act;
+      WrittenClip(c.values, c.frames, info, &sk, &act);
+      own[pr.content] = {sk, act};
+    }
+    const auto& [own_skate, own_activity] = own[pr.content];
+    // The candidates' written clips on the run's threads (no torch in there), then the judges.
+    std::vector<std::vector<float>> written(cands.size());
+    std::vector<double> skate(cands.size(), NAN);
+    std::vector<std::string> activity(cands.size());
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t)
+      pool.emplace_back([&, t] {
+        for (std::size_t k = static_cast<std::size_t>(t); k < cands.size();
+             k += static_cast<std::size_t>(threads)) {
+          auto co = cands[k];
+          co.content_style = c.style;
+          const auto y = FinishClipTransfer(model, parts, c.values, c.frames, co);
+          written[k] = WrittenClip(y, c.frames, info, &skate[k], &activity[k]);
+        }
+      });
+    for (auto& th : pool) th.join();
+    for (std::size_t k = 0; k < cands.size(); ++k) {
+      auto& t = tally[k];
+      const bool hit = ArgMax(JudgeClip(judges.style, written[k], c.frames, T, D, norm)) == s.style;
+      const bool kept =
+          ArgMax(JudgeClip(judges.content, written[k], c.frames, T, D, norm)) == c.content;
+      const bool reads = own_activity.empty() || activity[k] == own_activity;
+      t.style += hit;
+      t.content += kept;
+      t.joint += hit && kept && reads;
+      if (!own_activity.empty()) {
+        t.activity += activity[k] == own_activity;
+        ++t.activity_n;
+      }
+      if (std::isfinite(skate[k]) && std::isfinite(own_skate)) {
+        t.skate += skate[k];
+        t.own_skate += own_skate;
+        ++t.skate_n;
+      }
+    }
+    ++done;
+  }
+  r.pairs = done;
+
+  // The best share of pairs that take the target style and keep the activity, by both judges
+  // and the kinematic reading at once, among the candidates that skate at most kMaxSkating times
+  // the content clips (all of them if none does).
+  constexpr double kMaxSkating = 1.2;
+  for (std::size_t k = 0; k < cands.size(); ++k) {
+    const auto& t = tally[k];
+    TransferCandidate c;
+    c.mode = cands[k].residual ? "residual" : "decode";
+    c.strength = cands[k].strength;
+    c.style_hit = t.style / static_cast<double>(done);
+    c.content_kept = t.content / static_cast<double>(done);
+    if (t.activity_n > 0) c.activity_kept = t.activity / t.activity_n;
+    if (t.skate_n > 0 && t.own_skate > 0) c.skating_ratio = t.skate / t.own_skate;
+    c.score = t.joint / static_cast<double>(done);
+    r.candidates.push_back(c);
+  }
+  const bool any_ok = std::any_of(r.candidates.begin(), r.candidates.end(),
+                                  [](const auto& c) { return !(c.skating_ratio > kMaxSkating); });
+  double best = -1;
+  for (const auto& c : r.candidates) {
+    if (any_ok && c.skating_ratio > kMaxSkating) continue;
+    if (Better(c.score, c.strength, best, r.strength)) {
+      best = c.score;
+      r.mode = c.mode;
+      r.strength = c.strength;
+      r.style_hit = c.style_hit;
+      r.content_kept = c.content_kept;
+      r.activity_kept = c.activity_kept;
+      r.skating_ratio = c.skating_ratio;
+    }
+  }
   r.chosen = true;
   return r;
 }

@@ -6,6 +6,7 @@
 
 #include "mocap/error.h"
 #include "mocap/features.h"
+#include "stitch.h"
 #include "style/model.h"
 
 namespace style {
@@ -81,39 +82,53 @@ ClipTransferOptions ClipTransferOptions::FromRun(const ModelInfo& info) {
   return o;
 }
 
-std::vector<float> TransferClip(const Model& model, const std::vector<float>& content_clip,
-                                int content_frames, const std::vector<float>& style_clip,
-                                int style_frames, int style, const ClipTransferOptions& o) {
+ClipTransferParts PrepareClipTransfer(const Model& model, const std::vector<float>& content_clip,
+                                      int content_frames, const std::vector<float>& style_clip,
+                                      int style_frames, int style, const ClipTransferOptions& o,
+                                      bool with_own) {
   const auto& info = model.info();
   if (!(o.strength >= 0) || !std::isfinite(o.strength))
     throw mocap::UsageError("transfer strength must be a number >= 0");
-  const int hop = o.hop > 0 ? o.hop : std::max(1, info.window / 2);
-  int n = 0;
-  const auto content = CutWindows(content_clip, content_frames, info.dims, info.window, hop, &n);
-  std::vector<float> out;
+  ClipTransferParts p;
+  p.hop = o.hop > 0 ? o.hop : std::max(1, info.window / 2);
+  p.content = CutWindows(content_clip, content_frames, info.dims, info.window, p.hop, &p.count);
   if (info.traits.style_code && style < 0) {
     int m = 0;
-    const auto sw = CutWindows(style_clip, style_frames, info.dims, info.window, hop, &m);
+    const auto sw = CutWindows(style_clip, style_frames, info.dims, info.window, p.hop, &m);
     const auto codes = model.StyleCodes(sw);
     const int k = info.options.style_code;
     std::vector<float> mean(k, 0.0f);
     for (int i = 0; i < m; ++i)
       for (int j = 0; j < k; ++j) mean[j] += codes[static_cast<std::size_t>(i) * k + j] / m;
-    out = model.TransferToCode(content, mean);
+    p.transferred = model.TransferToCode(p.content, mean);
   } else {
-    out = model.TransferToStyle(content, style);
+    p.transferred = model.TransferToStyle(p.content, style);
   }
-  if (o.residual || o.strength != 1.0) {
+  if (with_own || o.residual || o.strength != 1.0) {
     if (info.traits.style_label && o.content_style < 0)
       throw mocap::UsageError(
           "a residual or scaled Model1 transfer needs the content clip's own style");
-    const auto own =
-        model.OwnDecode(content, info.traits.style_label ? std::vector<int>(n, o.content_style)
-                                                         : std::vector<int>());
-    // The plain decode at a strength: own + strength * (out - own).
-    out = ResidualTransfer(o.residual ? content : own, out, own, o.strength);
+    p.own = model.OwnDecode(p.content, info.traits.style_label
+                                           ? std::vector<int>(p.count, o.content_style)
+                                           : std::vector<int>());
   }
-  auto clip = BlendWindows(out, n, content_frames, info.dims, info.window, hop);
+  return p;
+}
+
+std::vector<float> FinishClipTransfer(const Model& model, const ClipTransferParts& p,
+                                      const std::vector<float>& content_clip, int content_frames,
+                                      const ClipTransferOptions& o) {
+  const auto& info = model.info();
+  if (!(o.strength >= 0) || !std::isfinite(o.strength))
+    throw mocap::UsageError("transfer strength must be a number >= 0");
+  std::vector<float> out = p.transferred;
+  if (o.residual || o.strength != 1.0) {
+    if (p.own.size() != p.transferred.size())
+      throw mocap::UsageError("FinishClipTransfer: the parts lack the own decode");
+    // The plain decode at a strength: own + strength * (out - own).
+    out = ResidualTransfer(o.residual ? p.content : p.own, p.transferred, p.own, o.strength);
+  }
+  auto clip = BlendWindows(out, p.count, content_frames, info.dims, info.window, p.hop);
   if (o.stance_root && info.layout == mocap::Layout::Positions70) {
     const double fps = info.fps > 0 ? info.fps : 30.0;
     if (o.residual) {
@@ -136,6 +151,14 @@ std::vector<float> TransferClip(const Model& model, const std::vector<float>& co
     }
   }
   return clip;
+}
+
+std::vector<float> TransferClip(const Model& model, const std::vector<float>& content_clip,
+                                int content_frames, const std::vector<float>& style_clip,
+                                int style_frames, int style, const ClipTransferOptions& o) {
+  const auto parts = PrepareClipTransfer(model, content_clip, content_frames, style_clip,
+                                         style_frames, style, o, false);
+  return FinishClipTransfer(model, parts, content_clip, content_frames, o);
 }
 
 }  // namespace style

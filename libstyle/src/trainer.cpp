@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "checkpoint.h"
+#include "clip_eval.h"
 #include "dist.h"
 #include "mocap/error.h"
 #include "mocap/io.h"
@@ -320,7 +321,32 @@ struct Session {
   Codebook codebook;
   int init_copied = 0;
   std::vector<std::string> init_fresh;
+  std::string data_dir;  // the windows folder this invocation reads
 };
+
+// The default transfer for the weights of checkpoint file `weights` (`net` holds the same
+// weights): on whole validation clips (SelectTransferOnClips) when the windows folder has their
+// provenance and enough of them, else on validation windows (SelectTransfer).
+TransferRecipe ChooseFor(const std::string& weights, nn::Net& net, const RunMeta& m,
+                         const std::string& data_dir, const WindowSource& train,
+                         const WindowSource& val, double seconds, std::uint64_t seed, int threads) {
+  std::vector<SplitClip> clips;
+  try {
+    clips = RebuildClips(data_dir, "val", val);
+  } catch (const mocap::Error&) {
+    clips.clear();  // no provenance (an older or hand-made windows folder): windows it is
+  }
+  if (clips.size() >= 4) {
+    ClipChoiceOptions co;
+    co.seconds = seconds;
+    co.seed = seed;
+    co.threads = threads;
+    const Model model = Model::Load(weights);
+    auto r = SelectTransferOnClips(model, clips, train, m.normalizer, co);
+    if (r.chosen) return r;
+  }
+  return SelectTransfer(net, train, val, m.normalizer, seed, seconds);
+}
 
 TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const TrainHooks& hooks,
                  Group& group) {
@@ -373,17 +399,19 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
     CheckInSync(group, r.weights_fnv);
     if (to.select_transfer && writer) {
       // The run's default transfer, chosen for the weights `mocap transfer RUN` uses: model.pt
-      // (the best validation epoch) when there is one, else the latest.
+      // (the best validation epoch) when there is one, else the latest (saved first, so that
+      // the choice can load it as `mocap transfer` does).
       const double secs = SelectSeconds(to);
       if (fs::exists(best)) {
         Checkpoint b = LoadCheckpoint(best, false);
-        m.transfer =
-            SelectTransfer(*b.model, s.train.src, s.val.src, m.normalizer, to.seed + 31, secs);
+        m.transfer = ChooseFor(best, *b.model, m, s.data_dir, s.train.src, s.val.src, secs,
+                               to.seed + 31, to.threads);
         b.meta.transfer = m.transfer;
         SaveCheckpoint(best, b.meta, *b.model, nullptr, nullptr, b.codebook);
       } else {
-        m.transfer =
-            SelectTransfer(*s.model, s.train.src, s.val.src, m.normalizer, to.seed + 31, secs);
+        save(ckpt, true);
+        m.transfer = ChooseFor(ckpt, *s.model, m, s.data_dir, s.train.src, s.val.src, secs,
+                               to.seed + 31, to.threads);
         s.model->train();
       }
       r.transfer = m.transfer;
@@ -607,6 +635,7 @@ TrainResult Train(const std::string& data_dir, const std::string& run_dir,
     m.shape.styles = static_cast<int>(d.style_names.size());
     m.shape.contents = static_cast<int>(d.content_names.size());
     m.data_dir = fs::absolute(data_dir).string();
+    s.data_dir = data_dir;
     m.layout = d.layout;
     m.layout_version = d.layout_version;
     m.fps = d.fps;
@@ -667,6 +696,7 @@ TrainResult Resume(const std::string& run_dir, const ResumeOptions& ro, const Tr
     const std::string dir = ro.data_dir.empty() ? m.data_dir : ro.data_dir;
     const WindowsData d = LoadWindowsManifest(dir);
     CheckData(d, m, dir);
+    s.data_dir = dir;
     s.model = ck.model;
     s.optimizer = std::move(ck.optimizer);
     s.gen = at::make_generator<at::CPUGeneratorImpl>(m.train.seed + 1);
@@ -700,6 +730,39 @@ TrainResult Resume(const std::string& run_dir, const ResumeOptions& ro, const Tr
     return r;
   }
   return Loop(s, run_dir, true, hooks, group);
+}
+
+TransferRecipe ChooseTransfer(const std::string& run_dir, const ChooseOptions& o) {
+  const std::string ckpt = (fs::path(run_dir) / "checkpoint.pt").string();
+  const std::string best = (fs::path(run_dir) / "model.pt").string();
+  if (!fs::exists(ckpt) && !fs::exists(best))
+    throw mocap::Error(run_dir + ": not a run folder (no checkpoint.pt or model.pt)");
+  const bool has_best = fs::exists(best);
+  Checkpoint b = LoadCheckpoint(has_best ? best : ckpt, false);
+  if (!Traits(b.meta.model.kind).transfers())
+    throw mocap::UsageError(run_dir + " is a " + ToString(b.meta.model.kind) +
+                            " run, which does not transfer");
+  const auto& m = b.meta;
+  const std::string dir = o.data_dir.empty() ? m.data_dir : o.data_dir;
+  const WindowsData d = LoadWindowsManifest(dir);
+  CheckData(d, m, dir);
+  const int threads = o.threads > 0 ? o.threads : m.train.threads;
+  SetThreads(threads);
+  const auto train = WindowSource::Open(d, "train", false);
+  const auto val = WindowSource::Open(d, "val", false);
+  const auto recipe = ChooseFor(has_best ? best : ckpt, *b.model, m, dir, train, val, o.seconds,
+                                o.seed > 0 ? o.seed : m.train.seed + 31, threads);
+  b.meta.transfer = recipe;
+  if (has_best) SaveCheckpoint(best, b.meta, *b.model, nullptr, nullptr, b.codebook);
+  if (fs::exists(ckpt)) {
+    // The latest state keeps its weights, optimizer and generator; only the choice changes.
+    Checkpoint c = LoadCheckpoint(ckpt, true);
+    c.meta.transfer = recipe;
+    auto gen = at::make_generator<at::CPUGeneratorImpl>(c.meta.train.seed + 1);
+    gen.set_state(c.rng_state);
+    SaveCheckpoint(ckpt, c.meta, *c.model, c.optimizer.get(), &gen, c.codebook);
+  }
+  return recipe;
 }
 
 }  // namespace style

@@ -13,6 +13,7 @@
 #include "mocap/error.h"
 #include "mocap/io.h"
 #include "mocap/npy.h"
+#include "stitch.h"
 #include "style/evaluate.h"
 #include "style/model.h"
 #include "style/trainer.h"
@@ -236,6 +237,130 @@ TEST(Eval, ResidualRowsScoreTheSamePairsTransferredAsResiduals) {
   EXPECT_EQ(j["models"][2]["transfer"], "residual");
   EXPECT_EQ(j["models"][1]["transfer"], "decode");
   EXPECT_FALSE(j["models"][0].contains("transfer"));
+}
+
+// The two steps of a whole-clip transfer that the choice of a run's transfer shares among its
+// candidates give, for every candidate, exactly what TransferClip (the path of `mocap
+// transfer`) gives.
+TEST(ChooseTransfer, SharedStepsEqualTransferClipForEveryCandidate) {
+  const auto& f = Shared();
+  const auto data = style::LoadWindows(f.data);
+  const auto clips = style::RebuildClips(data, "val");
+  ASSERT_GE(clips.size(), 4u);
+  for (const auto& run : {f.model1, f.model2}) {
+    SCOPED_TRACE(run);
+    const auto m = style::Model::Load(run);
+    const auto& c = clips[0];
+    const auto& s = clips[1];
+    style::ClipTransferOptions base;
+    base.content_style = c.style;
+    const int label = m.info().traits.style_code ? -1 : s.style;
+    const auto parts =
+        style::PrepareClipTransfer(m, c.values, c.frames, s.values, s.frames, label, base, true);
+    for (bool residual : {false, true})
+      for (double a : {0.0, 0.5, 1.0, 1.5}) {
+        auto o = base;
+        o.residual = residual;
+        o.strength = a;
+        EXPECT_EQ(style::FinishClipTransfer(m, parts, c.values, c.frames, o),
+                  style::TransferClip(m, c.values, c.frames, s.values, s.frames, label, o))
+            << residual << " " << a;
+      }
+  }
+}
+
+// `mocap tune` / style::ChooseTransfer on a run trained without a choice: it chooses on whole
+// validation clips (the folder has their provenance), stores the choice in both checkpoint files
+// without touching the weights, picks the best-scoring candidate, is the same for the same seed,
+// and `mocap transfer RUN` then uses it.
+TEST(ChooseTransfer, ChoosesOnWholeClipsAndStoresTheBestCandidate) {
+  const auto& f = Shared();
+  const auto run = mocap_test::TempDir("choose_run");
+  fs::remove_all(run);
+  fs::copy(f.model2, run, fs::copy_options::recursive);
+  const auto before = style::Model::Load(run);
+  ASSERT_FALSE(before.info().transfer.chosen);
+  const auto data = style::LoadWindows(f.data);
+  const auto val = style::RebuildClips(data, "val");
+  style::ChooseOptions o;
+  o.seconds = 600;  // every pair judged, whatever the machine
+  o.seed = 5;
+  const auto r = style::ChooseTransfer(run, o);
+  ASSERT_TRUE(r.chosen);
+  EXPECT_EQ(r.basis, "clips");
+  EXPECT_EQ(r.pairs, static_cast<std::int64_t>(style::DrawClipPairs(val, 200, 5).size()));
+  ASSERT_EQ(r.candidates.size(), 10u);
+  double best = -1;
+  for (const auto& c : r.candidates) {
+    EXPECT_GE(c.style_hit, 0);
+    EXPECT_LE(c.style_hit, 1);
+    EXPECT_GE(c.content_kept, 0);
+    EXPECT_LE(c.content_kept, 1);
+    // The sinusoid layout has no skeleton: no kinematic reading, no skating.
+    EXPECT_TRUE(std::isnan(c.activity_kept));
+    EXPECT_TRUE(std::isnan(c.skating_ratio));
+    // The score is the share of pairs that do both at once: a whole number of pairs, no more
+    // than either share and no less than their overlap must be.
+    const double n = static_cast<double>(r.pairs);
+    EXPECT_DOUBLE_EQ(c.score * n, std::round(c.score * n));
+    EXPECT_LE(c.score, std::min(c.style_hit, c.content_kept) + 1e-12);
+    EXPECT_GE(c.score, c.style_hit + c.content_kept - 1 - 1e-12);
+    best = std::max(best, c.score);
+  }
+  const auto chosen = std::find_if(r.candidates.begin(), r.candidates.end(), [&](const auto& c) {
+    return c.mode == r.mode && c.strength == r.strength;
+  });
+  ASSERT_NE(chosen, r.candidates.end());
+  EXPECT_DOUBLE_EQ(chosen->score, best);
+  for (const char* file : {"model.pt", "checkpoint.pt"}) {
+    SCOPED_TRACE(file);
+    const auto m = style::Model::Load(run + "/" + file);
+    EXPECT_TRUE(m.info().transfer.chosen);
+    EXPECT_EQ(m.info().transfer.basis, "clips");
+    EXPECT_EQ(m.info().transfer.mode, r.mode);
+    EXPECT_EQ(m.info().transfer.strength, r.strength);
+    EXPECT_EQ(m.info().transfer.candidates.size(), 10u);
+  }
+  const auto after = style::Model::Load(run);
+  EXPECT_EQ(after.Reconstruct(data.val.windows), before.Reconstruct(data.val.windows));
+  const auto again = style::ChooseTransfer(run, o);
+  EXPECT_EQ(again.mode, r.mode);
+  EXPECT_EQ(again.strength, r.strength);
+  for (std::size_t k = 0; k < 10; ++k)
+    EXPECT_EQ(again.candidates[k].score, r.candidates[k].score) << k;
+  // The run resumes from its rewritten checkpoint.
+  style::ResumeOptions ro;
+  ro.epochs = 4;
+  EXPECT_EQ(style::Resume(run, ro).epochs_done, 4);
+  // A classifier does not transfer; a folder that holds no run is an error.
+  EXPECT_THROW(style::ChooseTransfer(f.style_clf, o), mocap::UsageError);
+  EXPECT_THROW(style::ChooseTransfer(mocap_test::TempDir("choose_empty"), o), mocap::Error);
+  // The CLI: --json says the same choice; the transfer then uses it.
+  const auto bin = mocap_test::MocapBinary();
+  if (!fs::exists(bin)) GTEST_SKIP() << bin << " not built";
+  std::string out;
+  ASSERT_EQ(mocap_test::Run(bin + " tune " + run + " --seed 5 --seconds 600 --json", &out, false),
+            0)
+      << out;
+  const auto j = nlohmann::json::parse(out);
+  EXPECT_EQ(j.at("transfer").at("mode"), r.mode);
+  EXPECT_EQ(j.at("transfer").at("basis"), "clips");
+  EXPECT_EQ(j.at("transfer").at("candidates").size(), 10u);
+  ASSERT_EQ(mocap_test::Run(bin + " tune " + run + " --seed 5 --seconds 600", &out), 0) << out;
+  EXPECT_NE(out.find("<- stored"), std::string::npos) << out;
+  EXPECT_EQ(mocap_test::Run(bin + " tune " + f.style_clf + " -q", &out), 2) << out;
+  // `mocap transfer RUN` then uses the stored choice.
+  const auto npy = run + "/clip.npy";
+  mocap::WriteNpy(npy, mocap::NpyType::Float32, {val[0].frames, kD}, val[0].values.data());
+  ASSERT_EQ(mocap_test::Run(bin + " transfer " + run + " --content " + npy + " --style " + npy +
+                                " -o " + run + "/out.npy --json",
+                            &out, false),
+            0)
+      << out;
+  const auto t = nlohmann::json::parse(out);
+  EXPECT_EQ(t.at("transfer"), r.mode);
+  EXPECT_DOUBLE_EQ(t.at("strength").get<double>(), r.strength);
+  EXPECT_EQ(t.at("transfer_from"), "run (chosen on validation)");
 }
 
 TEST(Eval, FittedPriorChangesOnlyTheLikelihood) {

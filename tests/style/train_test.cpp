@@ -416,7 +416,24 @@ TEST(Train, TheChosenTransferIsStoredAndUsedByDefault) {
   t.select_transfer = true;
   const auto r = style::Train(data, run, Tiny(ModelKind::kModel2), t);
   ASSERT_TRUE(r.transfer.chosen);
-  EXPECT_EQ(r.transfer.pairs, 9);
+  // On whole validation clips (the folder has their provenance): 200 pairs drawn from them.
+  EXPECT_EQ(r.transfer.basis, "clips");
+  EXPECT_EQ(r.transfer.pairs, 200);
+  EXPECT_EQ(r.transfer.candidates.size(), 10u);
+  {
+    // Without the validation split's provenance, on its windows: each of the 9 with a partner.
+    const auto bare = mocap_test::TempDir("style_data_select_bare");
+    fs::remove_all(bare);
+    fs::copy(data, bare, fs::copy_options::recursive);
+    fs::remove(fs::path(bare) / "val" / "provenance.npy");
+    const auto run2 = mocap_test::TempDir("style_run_select_bare");
+    fs::remove_all(run2);
+    const auto w = style::Train(bare, run2, Tiny(ModelKind::kModel2), t);
+    ASSERT_TRUE(w.transfer.chosen);
+    EXPECT_EQ(w.transfer.basis, "windows");
+    EXPECT_EQ(w.transfer.pairs, 9);
+    EXPECT_EQ(w.transfer.candidates.size(), 10u);
+  }
   EXPECT_TRUE(r.transfer.mode == "decode" || r.transfer.mode == "residual");
   EXPECT_GE(r.transfer.strength, 0.5);
   EXPECT_LE(r.transfer.strength, 1.5);

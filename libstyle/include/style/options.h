@@ -8,6 +8,7 @@
 // style adversary 0.0005, velocity term 100; Adam at 1e-3, batch 200.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -104,6 +105,19 @@ struct TrainOptions {
   void Validate() const;  // throws mocap::UsageError
 };
 
+// One mode and strength as the choice of a run's transfer saw it (TransferRecipe::candidates).
+struct TransferCandidate {
+  std::string mode;
+  double strength = 1;
+  double style_hit = 0, content_kept = 0;  // the judges' hit rates on the transfers
+  double activity_kept = NAN;              // the kinematic reading kept (whole clips only)
+  double skating_ratio = NAN;              // foot skating: result / content (whole clips only)
+  // What the choice maximized: on clips, the share of pairs that take the style and keep the
+  // activity by both judges and the kinematic reading at once; on windows, min(style hit /
+  // the style judge's true accuracy, content kept / the content judge's).
+  double score = 0;
+};
+
 // How a run transfers by default (`mocap transfer RUN`, TransferClip with the run's options):
 // chosen at the end of training on validation pairs when TrainOptions::select_transfer is on,
 // else decode at strength 1.
@@ -111,11 +125,17 @@ struct TransferRecipe {
   std::string mode = "decode";  // "decode" (the paper's) or "residual" (ResidualTransfer)
   double strength = 1.0;
   bool chosen = false;  // chosen on the validation split (else the defaults above)
-  // What the choice saw: the judges' accuracy on true validation windows and the chosen
+  // What it was chosen on: "clips" (whole validation clips through TransferClip, as written,
+  // the path `mocap transfer` takes) or "windows" (validation windows: a windows folder without
+  // provenance, or a run chosen before the whole-clip choice).
+  std::string basis = "windows";
+  // What the choice saw: the judges' accuracy on true validation windows (clips) and the chosen
   // candidate's hit rates on transferred ones (style: the partner's; content: the source's).
   double judge_style_true = 0, judge_content_true = 0;
   double style_hit = 0, content_kept = 0;
+  double activity_kept = NAN, skating_ratio = NAN;  // the chosen candidate's (clips only)
   std::int64_t pairs = 0;
+  std::vector<TransferCandidate> candidates;  // every candidate tried, in order
 };
 
 // Named sets of defaults for a kind, applied before the user's own flags:

@@ -116,6 +116,21 @@ struct ResumeOptions {
 TrainResult Resume(const std::string& run_dir, const ResumeOptions& options = {},
                    const TrainHooks& hooks = {});
 
+// Chooses a run's default transfer again, as a run does at the end of training
+// (TrainOptions::select_transfer): on whole validation clips, judged as `mocap transfer` writes
+// them, when the windows folder has their provenance, else on validation windows. For a run
+// chosen before the whole-clip choice existed, or trained without a choice. The choice is
+// stored in the run's model.pt and checkpoint.pt (each rewritten atomically, weights and
+// optimizer state unchanged) and returned. Throws mocap::Error for a missing or foreign run,
+// mocap::UsageError for a kind that does not transfer.
+struct ChooseOptions {
+  std::string data_dir;    // the windows folder; empty: the run's own
+  double seconds = 180;    // judges and clip pairs together (at least 60 pairs are judged)
+  int threads = 0;         // 0: the run's
+  std::uint64_t seed = 0;  // 0: the run's (its training seed + 31, as at the end of training)
+};
+TransferRecipe ChooseTransfer(const std::string& run_dir, const ChooseOptions& options = {});
+
 // Sets torch's intra-op threads (OpenMP) and, once per process, one inter-op thread.
 void SetThreads(int threads);
 

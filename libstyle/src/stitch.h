@@ -1,0 +1,28 @@
+// TransferClip in two steps (style/model.h), so that several modes and strengths of one pair
+// share the model's work: the choice of a run's transfer (select.h) tries ten of them per pair.
+#pragma once
+
+#include <vector>
+
+#include "style/model.h"
+
+namespace style {
+
+// The model's part of a whole-clip transfer: the content clip's windows, each decoded with the
+// style clip's (or label's) style, and, where a residual or a strength other than 1 needs it
+// (or with_own), each decoded with its own style.
+struct ClipTransferParts {
+  int count = 0, hop = 0;
+  std::vector<float> content, transferred, own;  // count x T x D windows
+};
+ClipTransferParts PrepareClipTransfer(const Model& model, const std::vector<float>& content_clip,
+                                      int content_frames, const std::vector<float>& style_clip,
+                                      int style_frames, int style,
+                                      const ClipTransferOptions& options, bool with_own);
+// The rest: the mode and strength applied, the windows blended back and the root rebuilt from
+// the stance. TransferClip is FinishClipTransfer(PrepareClipTransfer(...)).
+std::vector<float> FinishClipTransfer(const Model& model, const ClipTransferParts& parts,
+                                      const std::vector<float>& content_clip, int content_frames,
+                                      const ClipTransferOptions& options);
+
+}  // namespace style
