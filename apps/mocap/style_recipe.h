@@ -1,5 +1,5 @@
 // Shared by `mocap train` and `mocap tune`: a run's chosen transfer (style::TransferRecipe) as
-// JSON and as one line for people.
+// JSON (the run's own form) and as one line for people.
 #pragma once
 
 #include <cmath>
@@ -11,31 +11,9 @@
 
 namespace mocap_cli {
 
+// The recipe as the run keeps it (style::TransferRecipeJson).
 inline nlohmann::ordered_json RecipeJson(const style::TransferRecipe& r) {
-  auto num = [](double v) {
-    return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json();
-  };
-  nlohmann::ordered_json j = {{"mode", r.mode},
-                              {"strength", r.strength},
-                              {"chosen", r.chosen},
-                              {"basis", r.basis},
-                              {"pairs", r.pairs},
-                              {"judge_style_true", r.judge_style_true},
-                              {"judge_content_true", r.judge_content_true},
-                              {"style_hit", r.style_hit},
-                              {"content_kept", r.content_kept},
-                              {"activity_kept", num(r.activity_kept)},
-                              {"skating_ratio", num(r.skating_ratio)}};
-  auto& c = j["candidates"] = nlohmann::ordered_json::array();
-  for (const auto& k : r.candidates)
-    c.push_back({{"mode", k.mode},
-                 {"strength", k.strength},
-                 {"style_hit", k.style_hit},
-                 {"content_kept", k.content_kept},
-                 {"activity_kept", num(k.activity_kept)},
-                 {"skating_ratio", num(k.skating_ratio)},
-                 {"score", k.score}});
-  return j;
+  return nlohmann::ordered_json::parse(style::TransferRecipeJson(r));
 }
 
 inline std::string RecipeLine(const style::TransferRecipe& r) {

@@ -23,7 +23,6 @@ TORCH_MODULE(Judge);
 
 struct Judges {
   Judge style{nullptr}, content{nullptr};
-  bool defined() const { return !style.is_empty() && !content.is_empty(); }
 };
 
 // Trained on real training windows only, for at most `seconds` (at least 20 and at most 600

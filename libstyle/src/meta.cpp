@@ -8,6 +8,38 @@
 
 namespace style {
 
+namespace {
+
+// A run's transfer choice as meta.json keeps it; NaN (not measured) is written as null.
+nlohmann::json RecipeToJson(const TransferRecipe& r) {
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  nlohmann::json j = {{"mode", r.mode},
+                      {"strength", r.strength},
+                      {"chosen", r.chosen},
+                      {"basis", r.basis},
+                      {"judge_style_true", r.judge_style_true},
+                      {"judge_content_true", r.judge_content_true},
+                      {"style_hit", r.style_hit},
+                      {"content_kept", r.content_kept},
+                      {"activity_kept", num(r.activity_kept)},
+                      {"skating_ratio", num(r.skating_ratio)},
+                      {"pairs", r.pairs}};
+  auto& cands = j["candidates"] = nlohmann::json::array();
+  for (const auto& c : r.candidates)
+    cands.push_back({{"mode", c.mode},
+                     {"strength", c.strength},
+                     {"style_hit", c.style_hit},
+                     {"content_kept", c.content_kept},
+                     {"activity_kept", num(c.activity_kept)},
+                     {"skating_ratio", num(c.skating_ratio)},
+                     {"score", c.score}});
+  return j;
+}
+
+}  // namespace
+
+std::string TransferRecipeJson(const TransferRecipe& r) { return RecipeToJson(r).dump(); }
+
 std::string ToJson(const RunMeta& m) {
   nlohmann::json j;
   j["format"] = kCheckpointFormat;
@@ -46,29 +78,7 @@ std::string ToJson(const RunMeta& m) {
                 {"lr_late", t.lr_late},
                 {"lr_late_at", t.lr_late_at},
                 {"select_transfer", t.select_transfer}};
-  const auto& r = m.transfer;
-  // NaN (not measured) is written as null.
-  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
-  j["transfer"] = {{"mode", r.mode},
-                   {"strength", r.strength},
-                   {"chosen", r.chosen},
-                   {"basis", r.basis},
-                   {"judge_style_true", r.judge_style_true},
-                   {"judge_content_true", r.judge_content_true},
-                   {"style_hit", r.style_hit},
-                   {"content_kept", r.content_kept},
-                   {"activity_kept", num(r.activity_kept)},
-                   {"skating_ratio", num(r.skating_ratio)},
-                   {"pairs", r.pairs}};
-  auto& cands = j["transfer"]["candidates"] = nlohmann::json::array();
-  for (const auto& c : r.candidates)
-    cands.push_back({{"mode", c.mode},
-                     {"strength", c.strength},
-                     {"style_hit", c.style_hit},
-                     {"content_kept", c.content_kept},
-                     {"activity_kept", num(c.activity_kept)},
-                     {"skating_ratio", num(c.skating_ratio)},
-                     {"score", c.score}});
+  j["transfer"] = RecipeToJson(m.transfer);
   j["shape"] = {{"dims", m.shape.dims},
                 {"window", m.shape.window},
                 {"styles", m.shape.styles},

@@ -35,6 +35,29 @@ bool Better(double score, double strength, double best, double best_strength) {
 
 constexpr double kStrengths[] = {0.5, 0.75, 1.0, 1.25, 1.5};
 
+// Makes r the best of its candidates (Better), leaving out those whose feet skate more than
+// 1.2 times the content clips' (issue 14's bar) unless all do; window candidates have no
+// skating figure and are all in.
+void AdoptBest(TransferRecipe* r) {
+  constexpr double kMaxSkating = 1.2;
+  const bool any_ok = std::any_of(r->candidates.begin(), r->candidates.end(),
+                                  [](const auto& c) { return !(c.skating_ratio > kMaxSkating); });
+  double best = -1;
+  for (const auto& c : r->candidates) {
+    if (any_ok && c.skating_ratio > kMaxSkating) continue;
+    if (Better(c.score, c.strength, best, r->strength)) {
+      best = c.score;
+      r->mode = c.mode;
+      r->strength = c.strength;
+      r->style_hit = c.style_hit;
+      r->content_kept = c.content_kept;
+      r->activity_kept = c.activity_kept;
+      r->skating_ratio = c.skating_ratio;
+    }
+  }
+  r->chosen = true;
+}
+
 }  // namespace
 
 TransferRecipe SelectTransfer(nn::Net& net, const WindowSource& train, const WindowSource& val,
@@ -115,7 +138,6 @@ TransferRecipe SelectTransfer(nn::Net& net, const WindowSource& train, const Win
   r.judge_content_true = Accuracy(jc->forward(X), source_content);
   r.pairs = static_cast<std::int64_t>(kept.size());
   if (r.judge_style_true <= 0 || r.judge_content_true <= 0) return r;
-  double best = -1;
   for (const char* mode : {"decode", "residual"})
     for (double a : kStrengths) {
       const auto base = std::string(mode) == "residual" ? X : O;
@@ -127,15 +149,8 @@ TransferRecipe SelectTransfer(nn::Net& net, const WindowSource& train, const Win
       k.content_kept = Accuracy(jc->forward(y), source_content);
       k.score = std::min(k.style_hit / r.judge_style_true, k.content_kept / r.judge_content_true);
       r.candidates.push_back(k);
-      if (Better(k.score, a, best, r.strength)) {
-        best = k.score;
-        r.mode = mode;
-        r.strength = a;
-        r.style_hit = k.style_hit;
-        r.content_kept = k.content_kept;
-      }
     }
-  r.chosen = true;
+  AdoptBest(&r);
   return r;
 }
 
@@ -249,10 +264,8 @@ TransferRecipe SelectTransferOnClips(const Model& model, const std::vector<Split
   }
   r.pairs = done;
 
-  // The best share of pairs that take the target style and keep the activity, by both judges
-  // and the kinematic reading at once, among the candidates that skate at most kMaxSkating times
-  // the content clips (all of them if none does).
-  constexpr double kMaxSkating = 1.2;
+  // The score: the share of pairs that take the target style and keep the activity, by both
+  // judges and the kinematic reading at once.
   for (std::size_t k = 0; k < cands.size(); ++k) {
     const auto& t = tally[k];
     TransferCandidate c;
@@ -265,22 +278,7 @@ TransferRecipe SelectTransferOnClips(const Model& model, const std::vector<Split
     c.score = t.joint / static_cast<double>(done);
     r.candidates.push_back(c);
   }
-  const bool any_ok = std::any_of(r.candidates.begin(), r.candidates.end(),
-                                  [](const auto& c) { return !(c.skating_ratio > kMaxSkating); });
-  double best = -1;
-  for (const auto& c : r.candidates) {
-    if (any_ok && c.skating_ratio > kMaxSkating) continue;
-    if (Better(c.score, c.strength, best, r.strength)) {
-      best = c.score;
-      r.mode = c.mode;
-      r.strength = c.strength;
-      r.style_hit = c.style_hit;
-      r.content_kept = c.content_kept;
-      r.activity_kept = c.activity_kept;
-      r.skating_ratio = c.skating_ratio;
-    }
-  }
-  r.chosen = true;
+  AdoptBest(&r);
   return r;
 }
 

@@ -137,6 +137,9 @@ struct TransferRecipe {
   std::int64_t pairs = 0;
   std::vector<TransferCandidate> candidates;  // every candidate tried, in order
 };
+// A recipe as the run's meta.json keeps it ("transfer"): a JSON object, null where a figure was
+// not measured. `mocap train --json` and `mocap tune --json` print the same object.
+std::string TransferRecipeJson(const TransferRecipe& recipe);
 
 // Named sets of defaults for a kind, applied before the user's own flags:
 // "paper"    the paper's settings (the struct defaults above), for the paper's tables;
