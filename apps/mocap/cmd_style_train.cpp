@@ -306,6 +306,14 @@ const Registrar reg(kTrainCommand.order, [](CLI::App& app, Common& common) {
                       "paper; default 0 = off; needs content labels)")
           ->check(CLI::NonNegativeNumber));
   model_field(
+      &style::ModelOptions::w_content_kin,
+      sub->add_option("--w-content-kin", o->m.w_content_kin,
+                      "adain with --w-cycle: each transfer keeps its hands' height above the "
+                      "shoulders (within 5 cm) and their sideways speed (within 1 cm a frame), "
+                      "measured on the motion by no learned model (beyond the paper; default 0 "
+                      "= off; positions70 windows)")
+          ->check(CLI::NonNegativeNumber));
+  model_field(
       &style::ModelOptions::cycle_residual,
       sub->add_flag("--cycle-residual", o->m.cycle_residual,
                     "Model2 with --w-cycle: the cycle transfers residually, as transfer --residual "

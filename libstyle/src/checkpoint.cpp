@@ -82,6 +82,7 @@ Checkpoint LoadCheckpoint(const std::string& path, bool with_optimizer) {
   ck.meta = RunMetaFromJson(meta.toStringRef(), path);
   try {
     ck.model = nn::MakeNet(ck.meta.model, ck.meta.shape);
+    ck.model->features = ck.meta.normalizer;
     torch::serialize::InputArchive m;
     root.read("model", m);
     ck.model->load(m);

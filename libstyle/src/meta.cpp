@@ -63,6 +63,7 @@ std::string ToJson(const RunMeta& m) {
                 {"w_content_adv", o.w_content_adv},
                 {"w_content_cls", o.w_content_cls},
                 {"w_content_judge", o.w_content_judge},
+                {"w_content_kin", o.w_content_kin},
                 {"cycle_residual", o.cycle_residual},
                 {"content_norm", o.content_norm},
                 {"target", o.target}};
@@ -132,6 +133,7 @@ RunMeta RunMetaFromJson(const std::string& text, const std::string& source) {
     m.model.w_content_adv = o.value("w_content_adv", 0.0);
     m.model.w_content_cls = o.value("w_content_cls", 0.0);
     m.model.w_content_judge = o.value("w_content_judge", 0.0);
+    m.model.w_content_kin = o.value("w_content_kin", 0.0);
     m.model.cycle_residual = o.value("cycle_residual", false);
     m.model.content_norm = o.value("content_norm", std::string("instance"));
     m.model.target = o.at("target").get<std::string>();

@@ -70,6 +70,9 @@ struct Net : torch::nn::Module {
 
   ModelOptions options;
   DataShape shape;
+  // The windows' normalization (x = (physical - a) / b), for terms measured in physical units
+  // (adain's w_content_kin). Set by the trainer and the checkpoint reader; empty: identity.
+  Normalizer features;
 };
 using NetPtr = std::shared_ptr<Net>;
 
@@ -88,6 +91,15 @@ Losses ComputeLosses(M& model, const torch::Tensor& x, const torch::Tensor& styl
 std::vector<std::string> LossNames(Net& net);
 // The same for a kind and options (builds the network once).
 std::vector<std::string> LossNames(const ModelOptions& options, const DataShape& shape = {});
+
+// adain's kinematic content term (w_content_kin, net_adain.cpp): how far the transfer z (B x T
+// x D, normalized by `n`; identity when n is empty) moves what the hands of its source x do,
+// measured in metres on positions70 columns by no learned model. Each hand's height above its
+// shoulder (a raise overhead against a bent-elbow wave at head height) and its sideways speed
+// against the chest (a wave's swings): within 5 cm and 1 cm a frame of the source's, a style is
+// free to change them; beyond, the excess is penalized squared, in units of 10 cm and 2 cm a
+// frame, averaged over frames, rows and the two hands.
+torch::Tensor KinematicContent(const torch::Tensor& z, const torch::Tensor& x, const Normalizer& n);
 
 // Partners for a transfer cycle: row i of the batch takes the style of row perm[i]. A shard
 // pairs its own rows (the ranks of its slice of one global permutation).

@@ -18,7 +18,8 @@
 // content with another window's style, encode again, and ask for the same content code, the
 // partner's style from the style classifier and the source's activity from the content head.
 // With w_content_judge, a content judge on the motion itself (FeatureJudge below) must also read
-// each transferred window as its source's activity.
+// each transferred window as its source's activity. With w_content_kin, each transfer must keep
+// what its hands do (KinematicContent below), measured in metres on the motion, by no model.
 #include <cmath>
 #include <vector>
 
@@ -127,6 +128,11 @@ struct AdainNet : Net {
     t1 = Half(s.window);
     t2 = Half(t1);
     if (t2 < 1) throw mocap::UsageError("adain needs windows of at least 4 frames");
+    if (o.w_content_kin > 0 && d < 63)
+      throw mocap::UsageError(
+          "--w-content-kin reads joint positions: it needs positions70 "
+          "windows (these have " +
+          std::to_string(d) + " numbers a frame)");
     e0 = register_module("e0", Conv(d, h, 5));
     e1 = register_module("e1", Conv(h, h, 4, 2));
     e2 = register_module("e2", Conv(h, o.code, 4, 2));
@@ -243,6 +249,12 @@ struct AdainNet : Net {
         l.Add("cycle_content",
               LabelledCrossEntropy(c_content->forward(Temporal(again.code)), content),
               o.w_content_cls);
+      // What the hands do, kept in both forms a transfer takes: the decode y and the residual x + y
+      // - r.
+      if (o.w_content_kin > 0)
+        l.Add("kin_content",
+              KinematicContent(y, x, features) + KinematicContent(x + y - r, x, features),
+              o.w_content_kin);
       // The judge learns the activity from the real windows at full rate, and reads the
       // transfer as `transfer --residual` makes it: x + d(c, s_partner) - d(c, s_same style),
       // the decode with a peer of the window's own style standing in for its own style code.
@@ -267,6 +279,34 @@ struct AdainNet : Net {
 };
 
 }  // namespace
+
+torch::Tensor KinematicContent(const torch::Tensor& z, const torch::Tensor& x,
+                               const Normalizer& n) {
+  const bool physical = n.dims() == x.size(2);
+  auto column = [&](const torch::Tensor& w, int c) {
+    const auto v = w.select(2, c);
+    return physical ? v * n.b[static_cast<std::size_t>(c)] + n.a[static_cast<std::size_t>(c)] : v;
+  };
+  constexpr int kChest = 2;
+  constexpr int kHands[2][2] = {{8, 6}, {12, 10}};  // LeftHand, LeftUpperArm; RightHand, ...
+  auto excess = [](const torch::Tensor& d, double free, double unit) {
+    return (F::relu(d.abs() - free) / unit).pow(2).mean();
+  };
+  torch::Tensor loss = torch::zeros({}, x.options());
+  for (const auto& hs : kHands) {
+    auto height = [&](const torch::Tensor& w) {
+      return column(w, 3 * hs[0] + 1) - column(w, 3 * hs[1] + 1);
+    };
+    auto swing = [&](const torch::Tensor& w) {
+      const auto side = column(w, 3 * hs[0]) - column(w, 3 * kChest);
+      const auto t = side.size(1);
+      return side.slice(1, 1, t) - side.slice(1, 0, t - 1);
+    };
+    loss =
+        loss + excess(height(z) - height(x), 0.05, 0.10) + excess(swing(z) - swing(x), 0.01, 0.02);
+  }
+  return loss / 2;
+}
 
 NetPtr MakeAdainNet(const ModelOptions& options, const DataShape& shape) {
   return std::make_shared<AdainNet>(options, shape);

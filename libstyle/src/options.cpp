@@ -29,7 +29,8 @@ void ModelOptions::Validate() const {
   for (int h : style_hidden)
     if (h < 1) throw mocap::UsageError("discriminator layer sizes must be >= 1");
   if (w_rec < 0 || w_velocity < 0 || w_prior < 0 || w_style_adv < 0 || w_style_cls < 0 ||
-      w_cycle < 0 || w_content_adv < 0 || w_content_cls < 0 || w_content_judge < 0)
+      w_cycle < 0 || w_content_adv < 0 || w_content_cls < 0 || w_content_judge < 0 ||
+      w_content_kin < 0)
     throw mocap::UsageError("loss weights must be >= 0");
   if (cycle_residual && !(w_cycle > 0))
     throw mocap::UsageError("--cycle-residual needs the cycle term (--w-cycle > 0)");
@@ -37,6 +38,10 @@ void ModelOptions::Validate() const {
     throw mocap::UsageError("--w-content-judge is adain's (got --model " + ToString(kind) + ")");
   if (w_content_judge > 0 && !(w_cycle > 0))
     throw mocap::UsageError("--w-content-judge needs the cycle term (--w-cycle > 0)");
+  if (w_content_kin > 0 && kind != ModelKind::kAdain)
+    throw mocap::UsageError("--w-content-kin is adain's (got --model " + ToString(kind) + ")");
+  if (w_content_kin > 0 && !(w_cycle > 0))
+    throw mocap::UsageError("--w-content-kin needs the cycle term (--w-cycle > 0)");
   if (content_norm != "instance" && content_norm != "mean" && content_norm != "none")
     throw mocap::UsageError("--content-norm must be instance, mean or none (got '" + content_norm +
                             "')");

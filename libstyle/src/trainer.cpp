@@ -660,6 +660,10 @@ TrainResult Train(const std::string& data_dir, const std::string& run_dir,
     };
     if (needs_style) require(false);
     if (needs_content) require(true);
+    if (model.w_content_kin > 0 && d.layout != mocap::Layout::Positions70)
+      throw mocap::UsageError(
+          "--w-content-kin measures hands in metres: it needs positions70 windows (these are " +
+          std::string(mocap::LayoutName(d.layout)) + "; pass --w-content-kin 0)");
     SetThreads(train.threads);
     {
       // The default generator initializes the weights; one model at a time per process.
@@ -667,6 +671,7 @@ TrainResult Train(const std::string& data_dir, const std::string& run_dir,
       std::lock_guard<std::mutex> lock(init);
       torch::manual_seed(train.seed);
       s.model = nn::MakeNet(model, m.shape);
+      s.model->features = m.normalizer;
     }
     if (!hooks.init_from.empty()) InitFrom(s, hooks.init_from, d);
     s.optimizer = MakeOptimizer(*s.model, train.lr);

@@ -236,6 +236,105 @@ TEST(Adain, ContentJudgeOnTheTransferMovesTheModelNotTheJudge) {
   EXPECT_THROW(model2.Validate(), mocap::UsageError);
 }
 
+// --w-content-kin: the hands' height above the shoulders and their sideways speed, in metres on
+// the physical positions70 columns, computed here by hand. Joint j's x, y, z are columns 3j to
+// 3j + 2; LeftHand 8, LeftUpperArm 6, RightHand 12, RightUpperArm 10, Chest 2.
+TEST(Adain, KinematicContentMeasuresTheHandsInMetres) {
+  const int T = 8, D = 70;
+  // A standing pose (physical units): shoulders at 1.4 m, the left hand raised overhead at
+  // 1.95 m, the right hand down at 0.8 m, every other number something else.
+  auto pose = torch::zeros({1, T, D});
+  for (int c = 0; c < D; ++c) pose.select(2, c).fill_(0.01 * c);
+  pose.select(2, 3 * 6 + 1).fill_(1.4);
+  pose.select(2, 3 * 10 + 1).fill_(1.4);
+  pose.select(2, 3 * 8 + 1).fill_(1.95);
+  pose.select(2, 3 * 12 + 1).fill_(0.8);
+  // A normalization that is not the identity: x = (physical - a) / b.
+  style::Normalizer n;
+  for (int c = 0; c < D; ++c) {
+    n.a.push_back(0.3f + 0.02f * static_cast<float>(c % 7));
+    n.b.push_back(0.05f + 0.01f * static_cast<float>(c % 5));
+  }
+  auto normalize = [&](const torch::Tensor& p) {
+    auto a = torch::tensor(n.a), b = torch::tensor(n.b);
+    return (p - a) / b;
+  };
+  auto kin = [&](const torch::Tensor& z) {
+    return style::nn::KinematicContent(normalize(z), normalize(pose), n).item<double>();
+  };
+  EXPECT_NEAR(kin(pose), 0.0, 1e-6);
+  // The raise stops at head height (1.70 m): 0.25 m lower, 0.20 beyond the free 5 cm, 2 units
+  // of 10 cm, squared 4, on one hand of two: 2.
+  auto lower = pose.clone();
+  lower.select(2, 3 * 8 + 1).fill_(1.70);
+  EXPECT_NEAR(kin(lower), 2.0, 1e-4);
+  // 4 cm is within what a style may change.
+  auto slight = pose.clone();
+  slight.select(2, 3 * 8 + 1).fill_(1.91);
+  EXPECT_NEAR(kin(slight), 0.0, 1e-6);
+  // Shoulders and hand dropped together (a stoop): the height above the shoulder is kept.
+  auto stoop = pose.clone();
+  stoop.select(2, 3 * 6 + 1).fill_(1.2);
+  stoop.select(2, 3 * 8 + 1).fill_(1.75);
+  EXPECT_NEAR(kin(stoop), 0.0, 1e-5);
+  // Other joints are not its business: the head a metre away, the feet anywhere.
+  auto other = pose.clone();
+  other.select(2, 3 * 4 + 1).add_(1.0);
+  other.select(2, 3 * 15).add_(0.7);
+  EXPECT_NEAR(kin(other), 0.0, 1e-6);
+  // Sideways swings the source does not make: the right hand 2 cm left and right of its place on
+  // alternate frames, 4 cm a frame, 3 beyond the free 1 cm, 1.5 units of 2 cm, squared 2.25 on
+  // every frame step, on one hand of two: 1.125. Moving the chest with it cancels them.
+  auto wave = pose.clone();
+  for (int t = 0; t < T; ++t) wave[0][t][3 * 12] += t % 2 == 0 ? 0.02 : -0.02;
+  EXPECT_NEAR(kin(wave), 1.125, 1e-4);
+  auto body = wave.clone();
+  for (int t = 0; t < T; ++t) body[0][t][3 * 2] += t % 2 == 0 ? 0.02 : -0.02;
+  EXPECT_NEAR(kin(body), 1.125, 1e-4) << "the chest moves the left hand's reading instead";
+  for (int t = 0; t < T; ++t) body[0][t][3 * 8] += t % 2 == 0 ? 0.02 : -0.02;
+  EXPECT_NEAR(kin(body), 0.0, 1e-6) << "the whole upper body swaying together is no swing";
+  // Its gradient reaches the hands', shoulders' and chest's columns only.
+  auto z = normalize(lower).requires_grad_(true);
+  style::nn::KinematicContent(z, normalize(pose), n).backward();
+  const auto g = z.grad().abs().sum(std::vector<std::int64_t>{0, 1});
+  for (int c = 0; c < D; ++c) {
+    const bool used = c == 3 * 8 + 1 || c == 3 * 6 + 1;
+    if (!used) {
+      EXPECT_EQ(g[c].item().toDouble(), 0.0) << c;
+    }
+  }
+  EXPECT_GT(g[3 * 8 + 1].item().toDouble(), 0.0);
+  EXPECT_GT(g[3 * 6 + 1].item().toDouble(), 0.0);
+}
+
+// The term in adain's losses: named kin_content, off by default, refused without the cycle, on
+// another kind, and on windows without joint positions.
+TEST(Adain, KinematicContentTermIsAdainsAndNeedsJointPositions) {
+  auto o = Tiny();
+  o.w_content_kin = 1.0;
+  style::DataShape shape = Shape();
+  shape.dims = 70;
+  const auto names = style::nn::LossNames(*style::nn::MakeNet(o, shape));
+  EXPECT_EQ(std::count(names.begin(), names.end(), "kin_content"), 1);
+  const auto plain = style::nn::LossNames(*style::nn::MakeNet(Tiny(), shape));
+  EXPECT_EQ(std::count(plain.begin(), plain.end(), "kin_content"), 0);
+  EXPECT_THROW(style::nn::MakeNet(o, Shape()), mocap::UsageError) << "5 numbers a frame";
+  auto no_cycle = o;
+  no_cycle.w_cycle = 0;
+  EXPECT_THROW(no_cycle.Validate(), mocap::UsageError);
+  auto model2 = o;
+  model2.kind = style::ModelKind::kModel2;
+  EXPECT_THROW(model2.Validate(), mocap::UsageError);
+  style::RunMeta meta;
+  meta.model = o;
+  meta.shape = shape;
+  meta.style_names = {"a", "b", "c"};
+  meta.content_names = {"x", "y"};
+  meta.normalizer.a.assign(70, 0.0f);
+  meta.normalizer.b.assign(70, 1.0f);
+  EXPECT_DOUBLE_EQ(style::RunMetaFromJson(style::ToJson(meta), "test").model.w_content_kin, 1.0);
+}
+
 TEST(Adain, CheckpointRoundTripGivesIdenticalOutputs) {
   torch::manual_seed(13);
   style::RunMeta meta;

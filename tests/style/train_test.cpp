@@ -269,6 +269,19 @@ TEST(Train, BadInputsGiveClearErrors) {
   bad.target = "mood";
   EXPECT_THROW(style::Train(data, mocap_test::TempDir("style_run_bad"), bad, Quick(1)),
                mocap::UsageError);
+  // The kinematic content term measures hands in metres: windows of another layout are refused
+  // before anything is written.
+  auto kin = Tiny(ModelKind::kAdain);
+  kin.w_cycle = 1;
+  kin.w_content_kin = 1;
+  const auto kin_run = mocap_test::TempDir("style_run_kin");
+  try {
+    style::Train(data, kin_run, kin, Quick(1));
+    FAIL() << "custom windows were accepted";
+  } catch (const mocap::UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("positions70"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(kin_run + "/checkpoint.pt"));
   // Corrupt checkpoint: truncated.
   const auto run = mocap_test::TempDir("style_run_trunc");
   style::Train(data, run, Tiny(ModelKind::kSaae), Quick(1));

@@ -68,6 +68,12 @@ struct ModelOptions {
   // model's own content code, which a bent elbow does not change; this one reads the motion.
   // Needs content labels.
   double w_content_judge = 0.0;
+  // adain, with w_cycle > 0 (beyond the paper; 0 = off): a kinematic content term that no
+  // learned model makes, so the model cannot bend it. On each transfer of the cycle (the decode
+  // and the residual form) each hand's height above its shoulder must stay within 5 cm of the
+  // source's, and its sideways speed against the chest within 1 cm a frame; beyond that the
+  // excess is penalized, squared, in units of 10 cm and 2 cm a frame. positions70 windows only.
+  double w_content_kin = 0.0;
   // Model2, with w_cycle > 0 (beyond the paper): the cycle transfers residually, y = x +
   // d(c, s_partner) - d(c, s_own) (ResidualTransfer, model.h), so that training improves the
   // transfer that `transfer --residual` and `eval --residual` use. Default off.
