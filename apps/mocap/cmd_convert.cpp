@@ -255,10 +255,12 @@ const Registrar reg(12, [](CLI::App& app, Common& common) {
          "glTF: metres per file unit (default: guessed from the figure's size: m, CMU units "
          "(1/0.45 inch), inches, cm or mm)")
       ->check(CLI::PositiveNumber);
-  sub->add_option("--onto", opts->onto,
-                  "animate this skinned glTF character (.glb): each input, retargeted, becomes a "
-                  "new animation on its joints; meshes, materials, skins and its own animations "
-                  "stay as they are, byte for byte. The output is a .glb");
+  sub->add_option(
+      "--onto", opts->onto,
+      "animate this skinned glTF character (.glb, or .gltf with its files): each input, "
+      "retargeted, becomes a "
+      "new animation on its joints; meshes, materials, skins and its own animations "
+      "stay as they are, byte for byte. The output is a .glb");
   sub->add_option("--onto-map", opts->onto_map,
                   "with --onto: the character's joint map (JSON, as for retarget --map), for "
                   "names no preset or matching by meaning knows (samples/maps/ has some)");

@@ -297,7 +297,8 @@ const Registrar reg(kTransferCommand.order, [](CLI::App& app, Common& common) {
                   "(mocap retarget --to)")
       ->capture_default_str();
   sub->add_option("--onto", o->onto,
-                  "write the result as a new animation of this skinned glTF character (.glb "
+                  "write the result as a new animation of this skinned glTF character (.glb or "
+                  ".gltf in; .glb "
                   "output; its meshes, materials and animations are kept byte for byte)");
   sub->add_option("--onto-map", o->onto_map,
                   "with --onto: the character's joint map (JSON; samples/maps/ has some)");

@@ -4,6 +4,7 @@
 #include "mocap/character.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -63,15 +64,175 @@ struct Glb {
   bool has_bin = false;
 };
 
+// The glTF JSON text of `path` (a .glb's JSON chunk or a .gltf file); errors at line and column.
+json ParseGltfJson(const std::string& text, const std::string& path) {
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    std::size_t line, col;
+    LineColumn(text, e.byte > 0 ? e.byte - 1 : 0, &line, &col);
+    std::string msg = e.what();
+    const auto cut = msg.find("]: ");
+    throw ParseError(path, line, col,
+                     "glTF JSON: " + (cut == std::string::npos ? msg : msg.substr(cut + 3)));
+  }
+}
+
+// RFC 4648 base64 (and its URL-safe alphabet), as glTF data URIs carry buffers and images;
+// false on a character outside it.
+bool DecodeBase64(const std::string& in, std::size_t from, std::string* out) {
+  auto value = [](char ch) -> int {
+    if (ch >= 'A' && ch <= 'Z') return ch - 'A';
+    if (ch >= 'a' && ch <= 'z') return ch - 'a' + 26;
+    if (ch >= '0' && ch <= '9') return ch - '0' + 52;
+    if (ch == '+' || ch == '-') return 62;
+    if (ch == '/' || ch == '_') return 63;
+    return -1;
+  };
+  out->clear();
+  std::uint32_t acc = 0;
+  int bits = 0;
+  for (std::size_t i = from; i < in.size(); ++i) {
+    const char ch = in[i];
+    if (ch == '=') break;
+    if (ch == '\r' || ch == '\n' || ch == ' ') continue;
+    const int v = value(ch);
+    if (v < 0) return false;
+    acc = (acc << 6) | static_cast<std::uint32_t>(v);
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out->push_back(static_cast<char>((acc >> bits) & 0xFF));
+    }
+  }
+  return true;
+}
+
+// A URI reference of a .gltf (a data URI, or a path relative to the file, percent-encoded):
+// its bytes, and a data URI's media type in *mime.
+std::string UriBytes(const std::string& uri, const std::string& gltf_path, const std::string& where,
+                     std::string* mime) {
+  if (uri.rfind("data:", 0) == 0) {
+    const auto comma = uri.find(',');
+    const std::string head = uri.substr(5, comma == std::string::npos ? 0 : comma - 5);
+    if (comma == std::string::npos || head.size() < 7 ||
+        head.compare(head.size() - 7, 7, ";base64") != 0)
+      throw Error(gltf_path + ": " + where + " is a data URI that is not base64");
+    *mime = head.substr(0, head.size() - 7);
+    std::string bytes;
+    if (!DecodeBase64(uri, comma + 1, &bytes))
+      throw Error(gltf_path + ": " + where + " is a data URI with a character that is not base64");
+    return bytes;
+  }
+  if (uri.find("://") != std::string::npos)
+    throw Error(gltf_path + ": " + where + " '" + uri +
+                "' is not a file beside it; only relative paths and data URIs are read");
+  std::string rel;
+  for (std::size_t i = 0; i < uri.size(); ++i) {
+    const auto hex = [](char c) { return std::isxdigit(static_cast<unsigned char>(c)) != 0; };
+    if (uri[i] == '%' && i + 2 < uri.size() && hex(uri[i + 1]) && hex(uri[i + 2])) {
+      rel.push_back(static_cast<char>(std::stoi(uri.substr(i + 1, 2), nullptr, 16)));
+      i += 2;
+    } else {
+      rel.push_back(uri[i]);
+    }
+  }
+  const auto slash = gltf_path.find_last_of('/');
+  const std::string file = (slash == std::string::npos ? "" : gltf_path.substr(0, slash + 1)) + rel;
+  mime->clear();
+  try {
+    return ReadFileToString(file);
+  } catch (const Error& e) {
+    throw Error(gltf_path + ": " + where + " '" + uri + "': " + e.what());
+  }
+}
+
+// A .gltf (JSON, its buffers and images in files beside it or in data URIs) packed as a .glb
+// would hold it: one buffer, the BIN chunk, that every buffer view points into (each source
+// buffer at a 4-byte boundary), and every image with a URI moved into a buffer view of its own.
+Glb PackGltf(const std::string& text, const std::string& path) {
+  const auto fail = [&](const std::string& what) { throw Error(path + ": " + what); };
+  Glb glb;
+  glb.doc = ParseGltfJson(text, path);
+  json& doc = glb.doc;
+  if (!doc.is_object()) fail("the glTF JSON is not an object");
+  const json no_buffers = json::array();
+  const json& buffers = doc.contains("buffers") ? doc["buffers"] : no_buffers;
+  if (!buffers.is_array()) fail("\"buffers\" is not an array");
+  std::vector<std::size_t> base;
+  std::string mime;
+  for (std::size_t b = 0; b < buffers.size(); ++b) {
+    const std::string where = "buffers[" + std::to_string(b) + "]";
+    if (!buffers[b].is_object() || !buffers[b].contains("uri") || !buffers[b]["uri"].is_string())
+      fail(where + " has no uri: a .gltf keeps its buffers in files or data URIs");
+    const std::string bytes =
+        UriBytes(buffers[b]["uri"].get<std::string>(), path, where + ".uri", &mime);
+    const std::size_t declared = buffers[b].value("byteLength", std::size_t{0});
+    if (declared > bytes.size())
+      fail(where + ".byteLength (" + std::to_string(declared) + ") is longer than its data (" +
+           std::to_string(bytes.size()) + " bytes)");
+    while (glb.bin.size() % 4) glb.bin.push_back('\0');
+    base.push_back(glb.bin.size());
+    glb.bin += bytes.substr(0, declared);
+  }
+  if (doc.contains("bufferViews")) {
+    if (!doc["bufferViews"].is_array()) fail("\"bufferViews\" is not an array");
+    for (std::size_t v = 0; v < doc["bufferViews"].size(); ++v) {
+      json& view = doc["bufferViews"][v];
+      const json& b = view.is_object() && view.contains("buffer") ? view["buffer"] : json();
+      if (!b.is_number_integer() || b.get<long long>() < 0 ||
+          b.get<long long>() >= static_cast<long long>(base.size()))
+        fail("bufferViews[" + std::to_string(v) + "].buffer names a buffer that does not exist");
+      const std::size_t offset =
+          base[b.get<std::size_t>()] + view.value("byteOffset", std::size_t{0});
+      view["buffer"] = 0;
+      if (offset > 0) view["byteOffset"] = offset;
+    }
+  }
+  if (doc.contains("images") && doc["images"].is_array()) {
+    for (std::size_t i = 0; i < doc["images"].size(); ++i) {
+      json& image = doc["images"][i];
+      if (!image.is_object() || !image.contains("uri") || !image["uri"].is_string()) continue;
+      const std::string uri = image["uri"].get<std::string>();
+      const std::string bytes = UriBytes(uri, path, "images[" + std::to_string(i) + "].uri", &mime);
+      if (mime.empty()) {
+        const std::string ext = LowerExtension(uri);
+        mime = ext == ".png"                     ? "image/png"
+               : ext == ".jpg" || ext == ".jpeg" ? "image/jpeg"
+               : ext == ".webp"                  ? "image/webp"
+               : ext == ".ktx2"                  ? "image/ktx2"
+                                                 : "";
+      }
+      if (mime.empty())
+        fail("images[" + std::to_string(i) + "].uri '" + uri +
+             "': its media type is not known from its name (png, jpeg, webp or ktx2)");
+      while (glb.bin.size() % 4) glb.bin.push_back('\0');
+      if (!doc.contains("bufferViews")) doc["bufferViews"] = json::array();
+      doc["bufferViews"].push_back(
+          {{"buffer", 0}, {"byteOffset", glb.bin.size()}, {"byteLength", bytes.size()}});
+      glb.bin += bytes;
+      image.erase("uri");
+      image["bufferView"] = doc["bufferViews"].size() - 1;
+      image["mimeType"] = mime;
+    }
+  }
+  if (!glb.bin.empty() || !buffers.empty()) {
+    // Buffer 0 stands for them all, its other properties (a name, extras) kept.
+    json first = buffers.empty() ? json::object() : buffers[0];
+    first.erase("uri");
+    first["byteLength"] = glb.bin.size();
+    doc["buffers"] = json::array({first});
+    glb.has_bin = true;
+  }
+  return glb;
+}
+
 Glb ParseGlb(const std::string& bytes, const std::string& path) {
   const auto fail = [&](const std::string& what) { throw Error(path + ": " + what); };
   if (bytes.size() < 12 || GlbU32(bytes, 0) != kGlbMagic) {
     const auto first = bytes.find_first_not_of(" \t\r\n\xEF\xBB\xBF");
-    if (first != std::string::npos && bytes[first] == '{')
-      fail(
-          "a glTF JSON (.gltf) file; --onto reads binary glTF (.glb): pack it first (for "
-          "example `gltf-pipeline -i in.gltf -o in.glb`, or Blender's glTF Binary export)");
-    fail("not a binary glTF (.glb) file: it does not start with the glTF magic");
+    if (first != std::string::npos && bytes[first] == '{') return PackGltf(bytes, path);
+    fail("not a glTF character: neither binary glTF (.glb, the glTF magic) nor glTF JSON (.gltf)");
   }
   if (GlbU32(bytes, 4) != 2)
     fail("glTF binary version " + std::to_string(GlbU32(bytes, 4)) + "; only version 2 is read");
@@ -98,16 +259,7 @@ Glb ParseGlb(const std::string& bytes, const std::string& path) {
     ++chunk;
   }
   if (chunk == 0) fail("no JSON chunk");
-  try {
-    glb.doc = json::parse(json_text);
-  } catch (const json::parse_error& e) {
-    std::size_t line, col;
-    LineColumn(json_text, e.byte > 0 ? e.byte - 1 : 0, &line, &col);
-    std::string msg = e.what();
-    const auto cut = msg.find("]: ");
-    throw ParseError(path, line, col,
-                     "glTF JSON: " + (cut == std::string::npos ? msg : msg.substr(cut + 3)));
-  }
+  glb.doc = ParseGltfJson(json_text, path);
   if (!glb.doc.is_object()) fail("the JSON chunk is not an object");
   return glb;
 }

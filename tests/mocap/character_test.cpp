@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iostream>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -354,8 +355,8 @@ TEST(Character, BadFilesAreRefusedWithWhereAndWhy) {
       EXPECT_NE(m.find(says), std::string::npos) << name << ": " << m;
     }
   };
-  refused("a.glb", "HIERARCHY\nROOT Hips\n", "not a binary glTF");
-  refused("b.glb", "{\"asset\":{\"version\":\"2.0\"}}", "pack it first");
+  refused("a.glb", "HIERARCHY\nROOT Hips\n", "neither binary glTF");
+  refused("b.glb", "{\"asset\":{\"version\":\"2.0\"}}", "no skin");
   const std::string good =
       mocap::ReadFileToString(MakeCharacter(dir + "/figure.glb", mocap::Mocap21Skeleton()));
   refused("c.glb", good.substr(0, good.size() / 2), "truncated");
@@ -380,6 +381,116 @@ TEST(Character, BadFilesAreRefusedWithWhereAndWhy) {
   noskin += "JSON";
   noskin += text;
   refused("e.glb", noskin, "no skin");
+}
+
+// Standard base64 of `bytes` (RFC 4648), written here for the data URIs of the test files.
+std::string Base64(const std::string& bytes) {
+  static const char* abc = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  for (std::size_t i = 0; i < bytes.size(); i += 3) {
+    std::uint32_t v = static_cast<unsigned char>(bytes[i]) << 16;
+    if (i + 1 < bytes.size()) v |= static_cast<unsigned char>(bytes[i + 1]) << 8;
+    if (i + 2 < bytes.size()) v |= static_cast<unsigned char>(bytes[i + 2]);
+    out += abc[(v >> 18) & 63];
+    out += abc[(v >> 12) & 63];
+    out += i + 1 < bytes.size() ? abc[(v >> 6) & 63] : '=';
+    out += i + 2 < bytes.size() ? abc[v & 63] : '=';
+  }
+  return out;
+}
+
+// A .gltf character (JSON, its buffer in a file beside it or in a data URI, its images in files)
+// is read as the .glb it was unpacked from: the same character, and the same bytes written.
+TEST(Character, GltfJsonCharactersAreReadAsTheirGlb) {
+  const std::string dir = mocap_test::TempDir("character_gltf");
+  std::vector<std::pair<std::string, std::string>> cases = {
+      {MakeCharacter(dir + "/figure.glb", mocap::Mocap21Skeleton()), ""}};
+  const std::string chars =
+      mocap_test::SharedDataDir().empty() ? "" : mocap_test::SharedDataDir() + "/characters";
+  if (!chars.empty() && std::filesystem::exists(chars + "/CesiumMan.glb"))
+    cases.push_back({chars + "/CesiumMan.glb", "cesium-man.json"});
+  else
+    std::cout << "[ NOTE ] ../shared/data/characters not found: the textured case is skipped\n";
+  for (const auto& [path, map] : cases) {
+    SCOPED_TRACE(path);
+    mocap::CharacterOptions co;
+    if (!map.empty())
+      co.map = mocap::LoadJointMap(mocap_test::SourceDir() + "/samples/maps/" + map);
+    const std::vector<mocap::GltfClip> clips = {{"walk", CanonicalWalk(20)}};
+    const std::string want = mocap::GltfCharacter::Read(path, co).Animate(clips);
+    // Unpacked by hand: the JSON, and buffer 0's bytes in a file whose name needs escaping.
+    const Glb glb = LoadGlb(path);
+    // The JSON in its own key order, as a user's unpacking tool would keep it.
+    const std::string bytes = mocap::ReadFileToString(path);
+    const auto ordered =
+        nlohmann::ordered_json::parse(bytes.substr(20, mocap_test::U32(bytes, 12)));
+    const std::size_t length = glb.doc["buffers"][0]["byteLength"].get<std::size_t>();
+    ASSERT_EQ(glb.doc["buffers"].size(), 1u);
+    std::ofstream(dir + "/the buffer.bin", std::ios::binary) << glb.bin.substr(0, length);
+    auto file = ordered;
+    file["buffers"][0]["uri"] = "the%20buffer.bin";
+    std::ofstream(dir + "/figure.gltf") << file.dump(2);
+    const mocap::GltfCharacter from_file = mocap::GltfCharacter::Read(dir + "/figure.gltf", co);
+    EXPECT_EQ(from_file.skeleton().num_joints(),
+              mocap::GltfCharacter::Read(path, co).skeleton().num_joints());
+    // (Compared as a flag: the bytes of a character are too many to print.)
+    EXPECT_TRUE(from_file.Animate(clips) == want) << "a buffer in a file beside it";
+    auto inline_doc = ordered;
+    inline_doc["buffers"][0]["uri"] =
+        "data:application/octet-stream;base64," + Base64(glb.bin.substr(0, length));
+    std::ofstream(dir + "/inline.gltf") << inline_doc.dump();
+    EXPECT_TRUE(mocap::GltfCharacter::Read(dir + "/inline.gltf", co).Animate(clips) == want)
+        << "a buffer in a data URI";
+    // Images in files: each comes into the .glb's buffer under a view of its own, with its type.
+    if (!glb.doc.contains("images")) continue;
+    auto images = ordered;
+    images["buffers"][0]["uri"] = "the%20buffer.bin";
+    std::vector<std::string> pictures, types;
+    for (std::size_t i = 0; i < images["images"].size(); ++i) {
+      const json& view = glb.doc["bufferViews"][glb.doc["images"][i]["bufferView"].get<int>()];
+      pictures.push_back(glb.bin.substr(view.value("byteOffset", std::size_t{0}),
+                                        view["byteLength"].get<std::size_t>()));
+      const std::string type = glb.doc["images"][i]["mimeType"].get<std::string>();
+      types.push_back(type);
+      const std::string name =
+          "image " + std::to_string(i) + (type == "image/jpeg" ? ".JPG" : ".png");
+      std::ofstream(dir + "/" + name, std::ios::binary) << pictures.back();
+      images["images"][i] = {
+          {"uri", "image%20" + std::to_string(i) + name.substr(name.size() - 4)}};
+    }
+    std::ofstream(dir + "/images.gltf") << images.dump();
+    const Glb out = ParseGlb(mocap::GltfCharacter::Read(dir + "/images.gltf", co).Animate(clips));
+    ASSERT_EQ(out.doc["images"].size(), pictures.size());
+    for (std::size_t i = 0; i < pictures.size(); ++i) {
+      const json& image = out.doc["images"][i];
+      EXPECT_EQ(image["mimeType"], types[i]) << "from the file's extension";
+      EXPECT_FALSE(image.contains("uri"));
+      const json& view = out.doc["bufferViews"][image["bufferView"].get<int>()];
+      EXPECT_TRUE(out.bin.substr(view["byteOffset"].get<std::size_t>(),
+                                 view["byteLength"].get<std::size_t>()) == pictures[i])
+          << "image " << i;
+    }
+    EXPECT_EQ(out.doc["buffers"].size(), 1u);
+    EXPECT_EQ(out.doc["buffers"][0]["byteLength"].get<std::size_t>(), out.bin.size());
+  }
+  // What cannot be read says which reference and why.
+  const auto refused = [&](const std::string& uri, const std::string& says) {
+    json doc = LoadGlb(cases[0].first).doc;
+    doc["buffers"][0]["uri"] = uri;
+    std::ofstream(dir + "/bad.gltf") << doc.dump();
+    try {
+      mocap::GltfCharacter::Read(dir + "/bad.gltf");
+      ADD_FAILURE() << uri << " was read";
+    } catch (const mocap::Error& e) {
+      const std::string m = e.what();
+      EXPECT_EQ(m.rfind(dir + "/bad.gltf: buffers[0].uri", 0), 0u) << m;
+      EXPECT_NE(m.find(says), std::string::npos) << m;
+    }
+  };
+  refused("missing.bin", "missing.bin");
+  refused("https://example.com/figure.bin", "only relative paths and data URIs");
+  refused("data:application/octet-stream;base64,@@@@", "not base64");
+  refused("data:application/octet-stream,plain", "not base64");
 }
 
 TEST(Character, ConvertOntoWritesTheCharacterOrNothing) {
