@@ -127,9 +127,9 @@ std::string UriBytes(const std::string& uri, const std::string& gltf_path, const
   if (uri.find("://") != std::string::npos)
     throw Error(gltf_path + ": " + where + " '" + uri +
                 "' is not a file beside it; only relative paths and data URIs are read");
+  const auto hex = [](char c) { return std::isxdigit(static_cast<unsigned char>(c)) != 0; };
   std::string rel;
   for (std::size_t i = 0; i < uri.size(); ++i) {
-    const auto hex = [](char c) { return std::isxdigit(static_cast<unsigned char>(c)) != 0; };
     if (uri[i] == '%' && i + 2 < uri.size() && hex(uri[i + 1]) && hex(uri[i + 2])) {
       rel.push_back(static_cast<char>(std::stoi(uri.substr(i + 1, 2), nullptr, 16)));
       i += 2;

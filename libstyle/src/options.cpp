@@ -3,6 +3,7 @@
 
 #include <cstdlib>
 #include <string>
+#include <utility>
 
 #include "mocap/error.h"
 #include "style/kinds.h"
@@ -34,14 +35,16 @@ void ModelOptions::Validate() const {
     throw mocap::UsageError("loss weights must be >= 0");
   if (cycle_residual && !(w_cycle > 0))
     throw mocap::UsageError("--cycle-residual needs the cycle term (--w-cycle > 0)");
-  if (w_content_judge > 0 && kind != ModelKind::kAdain)
-    throw mocap::UsageError("--w-content-judge is adain's (got --model " + ToString(kind) + ")");
-  if (w_content_judge > 0 && !(w_cycle > 0))
-    throw mocap::UsageError("--w-content-judge needs the cycle term (--w-cycle > 0)");
-  if (w_content_kin > 0 && kind != ModelKind::kAdain)
-    throw mocap::UsageError("--w-content-kin is adain's (got --model " + ToString(kind) + ")");
-  if (w_content_kin > 0 && !(w_cycle > 0))
-    throw mocap::UsageError("--w-content-kin needs the cycle term (--w-cycle > 0)");
+  // adain's terms on the cycle's transfer.
+  for (const auto& [flag, weight] :
+       {std::pair<const char*, double>{"--w-content-judge", w_content_judge},
+        std::pair<const char*, double>{"--w-content-kin", w_content_kin}}) {
+    if (weight > 0 && kind != ModelKind::kAdain)
+      throw mocap::UsageError(std::string(flag) + " is adain's (got --model " + ToString(kind) +
+                              ")");
+    if (weight > 0 && !(w_cycle > 0))
+      throw mocap::UsageError(std::string(flag) + " needs the cycle term (--w-cycle > 0)");
+  }
   if (content_norm != "instance" && content_norm != "mean" && content_norm != "none")
     throw mocap::UsageError("--content-norm must be instance, mean or none (got '" + content_norm +
                             "')");

@@ -57,6 +57,17 @@ void Batch(torch::Tensor* x, torch::Tensor* style, torch::Tensor* content, int T
   *content = torch::tensor(c);
 }
 
+// A term of adain's cycle: refused without the cycle, and on another kind.
+void ExpectAdainsAndNeedsTheCycle(const style::ModelOptions& o) {
+  EXPECT_NO_THROW(o.Validate());
+  auto no_cycle = o;
+  no_cycle.w_cycle = 0;
+  EXPECT_THROW(no_cycle.Validate(), mocap::UsageError);
+  auto model2 = o;
+  model2.kind = style::ModelKind::kModel2;
+  EXPECT_THROW(model2.Validate(), mocap::UsageError);
+}
+
 TEST(Adain, ATemporalCodeEveryFourFramesAndAStyleVector) {
   for (int window : {12, 13, 60}) {
     SCOPED_TRACE(window);
@@ -228,12 +239,7 @@ TEST(Adain, ContentJudgeOnTheTransferMovesTheModelNotTheJudge) {
   // Off by default, and refused without the cycle or on another kind.
   const auto plain = style::nn::LossNames(*style::nn::MakeNet(Tiny(), Shape()));
   EXPECT_EQ(std::count(plain.begin(), plain.end(), "judged_transfer"), 0);
-  auto no_cycle = o;
-  no_cycle.w_cycle = 0;
-  EXPECT_THROW(no_cycle.Validate(), mocap::UsageError);
-  auto model2 = o;
-  model2.kind = style::ModelKind::kModel2;
-  EXPECT_THROW(model2.Validate(), mocap::UsageError);
+  ExpectAdainsAndNeedsTheCycle(o);
 }
 
 // --w-content-kin: the hands' height above the shoulders and their sideways speed, in metres on
@@ -319,12 +325,7 @@ TEST(Adain, KinematicContentTermIsAdainsAndNeedsJointPositions) {
   const auto plain = style::nn::LossNames(*style::nn::MakeNet(Tiny(), shape));
   EXPECT_EQ(std::count(plain.begin(), plain.end(), "kin_content"), 0);
   EXPECT_THROW(style::nn::MakeNet(o, Shape()), mocap::UsageError) << "5 numbers a frame";
-  auto no_cycle = o;
-  no_cycle.w_cycle = 0;
-  EXPECT_THROW(no_cycle.Validate(), mocap::UsageError);
-  auto model2 = o;
-  model2.kind = style::ModelKind::kModel2;
-  EXPECT_THROW(model2.Validate(), mocap::UsageError);
+  ExpectAdainsAndNeedsTheCycle(o);
   style::RunMeta meta;
   meta.model = o;
   meta.shape = shape;
