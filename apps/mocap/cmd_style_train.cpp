@@ -330,6 +330,11 @@ const Registrar reg(kTrainCommand.order, [](CLI::App& app, Common& common) {
               sub->add_option("--lr-late-at", o->t.lr_late_at,
                               "share of the time budget (else of the epochs) after which "
                               "--lr-late applies (default 0.6)"));
+  train_field(&style::TrainOptions::balance,
+              sub->add_option("--balance", o->t.balance,
+                              "rows of an epoch: none (each window once; the paper) or cells "
+                              "(each (content, style) cell the same share, no window more than "
+                              "4 times an epoch on average; short clips weigh as long ones)"));
   train_field(&style::TrainOptions::select_transfer,
               sub->add_flag("--select-transfer,!--no-select-transfer", o->t.select_transfer,
                             "choose the run's default transfer mode and strength on the "

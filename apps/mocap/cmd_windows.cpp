@@ -30,6 +30,8 @@ struct WindowsCli {
   std::string split = "60/20/20";
   std::string pattern;
   bool no_json_labels = false;
+  bool pad_short = false;
+  std::string split_from;
 };
 
 // "TRAIN/VAL/TEST" in percent (summing to 100) or as fractions (summing to 1).
@@ -83,7 +85,9 @@ int RunWindows(const WindowsCli& o, const Common& common) {
   opts.windows.length = o.window;
   opts.windows.stride = o.stride;
   opts.windows.fps = o.fps;
+  opts.windows.pad_short = o.pad_short;
   opts.split.seed = o.seed;
+  opts.split_from = o.split_from;
   ParseSplitFractions(o.split, &opts.split);
   opts.labels.pattern = o.pattern;
   opts.labels.json_labels = !o.no_json_labels;
@@ -136,8 +140,10 @@ int RunWindows(const WindowsCli& o, const Common& common) {
   std::vector<std::array<int, 3>> by_content(static_cast<std::size_t>(nc + 1), {0, 0, 0});
   std::vector<std::array<int, 3>> by_style(static_cast<std::size_t>(ns + 1), {0, 0, 0});
   std::array<int, 3> clips_per_split{0, 0, 0};
+  int padded = 0;
   for (const auto& c : ds.clips) {
     if (!c.skipped.empty()) continue;
+    padded += c.padded > 0;
     const int s = static_cast<int>(c.split);
     const int n = static_cast<int>(c.starts.size());
     clips_per_split[static_cast<std::size_t>(s)]++;
@@ -153,6 +159,7 @@ int RunWindows(const WindowsCli& o, const Common& common) {
     j["files"] = ds.clips.size();
     j["clips"] = ds.UsedClips();
     j["unlabelled"] = unlabelled;
+    j["padded"] = padded;
     j["windows"] = {{"train", ds.Count(Split::Train)},
                     {"val", ds.Count(Split::Val)},
                     {"test", ds.Count(Split::Test)}};
@@ -195,6 +202,7 @@ int RunWindows(const WindowsCli& o, const Common& common) {
     std::ostream& os = std::cout;
     os << "clips: " << ds.UsedClips() << " used of " << ds.clips.size() << " files";
     if (unlabelled) os << " (" << unlabelled << " without labels)";
+    if (padded) os << "; " << padded << " short clip" << (padded == 1 ? "" : "s") << " padded";
     os << "\nwindows (" << o.window << " frames, stride " << o.stride << ", "
        << (ds.fps > 0 ? std::to_string(static_cast<int>(ds.fps + 0.5)) + " fps" : "mixed fps")
        << ", " << o.layout << "): train " << ds.Count(Split::Train) << " (" << clips_per_split[0]
@@ -262,6 +270,13 @@ const Registrar reg(40, [](CLI::App& app, Common& common) {
                   "or '{content}/{style}/{actor}/{*}'");
   sub->add_flag("--no-json-labels", o->no_json_labels,
                 "ignore Bandai-Namco label files (.json beside a clip)");
+  sub->add_flag("--pad-short", o->pad_short,
+                "a clip shorter than a window but at least half as long gives one window, its "
+                "last frame held (as transfer and classify read a short clip); the manifest "
+                "gives each such clip's held frames as \"padded\"");
+  sub->add_option("--split-from", o->split_from,
+                  "keep the split of this earlier windows folder: its clips stay in their "
+                  "split, the clips it does not name are split among themselves");
   sub->add_option("-j,--threads", common.threads, "worker threads (default: all cores)")
       ->check(CLI::Range(1, 1024));
   sub->add_flag("--json", common.json, "print the summary as JSON on standard output");

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -68,6 +69,8 @@ std::vector<int> WindowStarts(int frames, const WindowOptions& options) {
   options.Validate();
   std::vector<int> starts;
   for (int s = 0; s + options.length <= frames; s += options.stride) starts.push_back(s);
+  if (starts.empty() && options.pad_short && frames > 0 && 2 * frames >= options.length)
+    starts.push_back(0);
   return starts;
 }
 
@@ -178,12 +181,57 @@ std::vector<std::pair<std::string, std::string>> CollectBvhFiles(
   return out;
 }
 
+namespace {
+
+// DatasetOptions::split_from: the clips `kept` names keep their split there; the others are
+// split among themselves. The report counts every clip.
+void KeepSplit(const WindowsManifest& kept, const std::vector<std::pair<int, int>>& keys,
+               const std::vector<std::string>& names, const std::vector<std::size_t>& used,
+               const SplitOptions& options, Dataset* ds) {
+  std::map<std::string, Split> split_of;
+  for (std::size_t i = 0; i < kept.clip_files.size(); ++i)
+    if (kept.clip_splits[i] != Split::None) split_of[kept.clip_files[i]] = kept.clip_splits[i];
+  std::vector<std::pair<int, int>> new_keys;
+  std::vector<std::string> new_names;
+  std::vector<std::size_t> new_used;
+  for (std::size_t k = 0; k < used.size(); ++k) {
+    const auto it = split_of.find(names[k]);
+    if (it != split_of.end()) {
+      ds->clips[used[k]].split = it->second;
+    } else {
+      new_keys.push_back(keys[k]);
+      new_names.push_back(names[k]);
+      new_used.push_back(used[k]);
+    }
+  }
+  if (new_used.size() == used.size() && !used.empty())
+    throw UsageError("--split-from " + kept.dir + ": its manifest names none of the " +
+                     std::to_string(used.size()) +
+                     " usable clips (give the folder the windows were made from, named alike)");
+  SplitReport& r = ds->split_report;
+  if (!new_used.empty()) {
+    const std::vector<Split> splits = SplitClips(new_keys, new_names, options, &r);
+    for (std::size_t k = 0; k < new_used.size(); ++k) ds->clips[new_used[k]].split = splits[k];
+  }
+  r.clips = {0, 0, 0};
+  for (std::size_t i : used) ++r.clips[static_cast<std::size_t>(ds->clips[i].split)];
+  r.empty.clear();
+  const bool wanted[3] = {true, options.val > 0, 1.0 - options.train - options.val > 1e-9};
+  for (Split s : kSplits)
+    if (wanted[static_cast<int>(s)] && r.clips[static_cast<std::size_t>(s)] == 0)
+      r.empty.push_back(s);
+}
+
+}  // namespace
+
 Dataset BuildDataset(const std::vector<std::string>& inputs, const DatasetOptions& options) {
   const auto t_start = std::chrono::steady_clock::now();
   options.windows.Validate();
   options.split.Validate();
   options.labels.Validate();  // early, before any file is read
   if (options.threads < 0 || options.threads > 1024) throw UsageError("threads must be 0..1024");
+  WindowsManifest kept;  // split_from, read before any clip is
+  if (!options.split_from.empty()) kept = ReadWindowsManifest(options.split_from);
   Dataset ds;
   ds.layout = options.pipeline.features.layout;
   ds.windows = options.windows;
@@ -268,9 +316,24 @@ Dataset BuildDataset(const std::vector<std::string>& inputs, const DatasetOption
     c.starts = WindowStarts(c.frames, options.windows);
     if (c.starts.empty()) {
       c.skipped = "shorter than a window of " + std::to_string(options.windows.length) + " frames";
+      if (options.windows.pad_short) c.skipped += " (--pad-short pads from half a window)";
       c.features.clear();
       c.root_extra.clear();
       continue;
+    }
+    if (c.frames < options.windows.length) {  // pad_short: hold the last frame
+      c.padded = options.windows.length - c.frames;
+      const std::size_t D = kFeatureDims;
+      const std::size_t last = static_cast<std::size_t>(c.frames - 1);
+      for (int k = 0; k < c.padded; ++k)
+        c.features.insert(c.features.end(), c.features.begin() + last * D,
+                          c.features.begin() + (last + 1) * D);
+      if (extra > 0) {
+        const std::size_t X = static_cast<std::size_t>(extra);
+        for (int k = 0; k < c.padded; ++k)
+          c.root_extra.insert(c.root_extra.end(), c.root_extra.begin() + last * X,
+                              c.root_extra.begin() + (last + 1) * X);
+      }
     }
     if (!c.labels.content.empty()) contents.insert(c.labels.content);
     if (!c.labels.style.empty()) styles.insert(c.labels.style);
@@ -298,8 +361,12 @@ Dataset BuildDataset(const std::vector<std::string>& inputs, const DatasetOption
     if (std::fabs(c.source_fps - rate) > 1e-6) mixed = true;
   }
   ds.fps = options.windows.fps > 0 ? options.windows.fps : (mixed || rate < 0 ? 0.0 : rate);
-  const std::vector<Split> splits = SplitClips(keys, names, options.split, &ds.split_report);
-  for (std::size_t k = 0; k < used.size(); ++k) ds.clips[used[k]].split = splits[k];
+  if (options.split_from.empty()) {
+    const std::vector<Split> splits = SplitClips(keys, names, options.split, &ds.split_report);
+    for (std::size_t k = 0; k < used.size(); ++k) ds.clips[used[k]].split = splits[k];
+  } else {
+    KeepSplit(kept, keys, names, used, options.split, &ds);
+  }
 
   std::vector<WindowRef> train;
   for (const auto& c : ds.clips)
@@ -369,6 +436,7 @@ void WriteWindows(const Dataset& ds, const std::string& out_dir) {
   m["fps"] = ds.fps;
   m["window"] = T;
   m["stride"] = ds.windows.stride;
+  m["pad_short"] = ds.windows.pad_short;
   m["dims"] = D;
   m["root_extra_dims"] = extra;
   m["labels"] = {{"content", ds.content_names}, {"style", ds.style_names}};
@@ -387,6 +455,7 @@ void WriteWindows(const Dataset& ds, const std::string& out_dir) {
               {"windows", c.starts.size()},
               {"source_fps", c.source_fps},
               {"label_source", c.labels.source}};
+    if (c.padded > 0) e["padded"] = c.padded;
     if (!c.labels.take.empty()) e["take"] = c.labels.take;
     if (!c.labels.actor.empty()) e["actor"] = c.labels.actor;
     clips.push_back(std::move(e));

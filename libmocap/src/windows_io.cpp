@@ -72,7 +72,16 @@ WindowsManifest ReadWindowsManifest(const std::string& dir) {
       w.style_names = Names(m["labels"], "style");
     }
     if (m.contains("clips"))
-      for (const auto& c : m.at("clips")) w.clip_files.push_back(c.at("file").get<std::string>());
+      for (const auto& c : m.at("clips")) {
+        w.clip_files.push_back(c.at("file").get<std::string>());
+        const std::string split = c.value("split", std::string());
+        try {
+          w.clip_splits.push_back(split.empty() ? Split::None : ParseSplit(split));
+        } catch (const UsageError& e) {
+          throw ParseError(path, 0, 0, "manifest: clip " + w.clip_files.back() + ": " + e.what());
+        }
+        w.clip_frames.push_back(c.value("frames", 0));
+      }
     if (w.length < 1) throw ParseError(path, 0, 0, "manifest: window must be >= 1 frames");
     if (w.dims < 1) throw ParseError(path, 0, 0, "manifest: dims must be >= 1");
     if (HasSkeleton(w.layout) && w.dims != kFeatureDims)

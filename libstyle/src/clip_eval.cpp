@@ -40,10 +40,14 @@ std::vector<SplitClip> Rebuild(const std::string& dir, const std::string& split,
       p.shape[0] != count)
     throw mocap::Error(prov.string() + ": want int32 " + std::to_string(count) + " x 2");
   std::vector<std::string> files;
+  std::vector<int> own_frames;  // a clip's frames without the held ones (--pad-short)
   {
     const auto j =
         nlohmann::json::parse(mocap::ReadFileToString((fs::path(dir) / "manifest.json").string()));
-    for (const auto& c : j.at("clips")) files.push_back(c.at("file").get<std::string>());
+    for (const auto& c : j.at("clips")) {
+      files.push_back(c.at("file").get<std::string>());
+      own_frames.push_back(c.value("padded", 0) > 0 ? c.value("frames", 0) : 0);
+    }
   }
   std::map<int, std::vector<std::int64_t>> by_clip;
   for (std::int64_t i = 0; i < count; ++i) by_clip[p.i32()[2 * i]].push_back(i);
@@ -57,12 +61,18 @@ std::vector<SplitClip> Rebuild(const std::string& dir, const std::string& split,
     if (c.content < 0 || c.style < 0) continue;
     int frames = 0;
     for (auto r : rows) frames = std::max(frames, p.i32()[2 * r + 1] + T);
-    c.frames = frames;
     c.values.assign(static_cast<std::size_t>(frames) * D, 0.0f);
     for (auto r : rows) {
       const int start = p.i32()[2 * r + 1];
       window(r, c.values.data() + static_cast<std::ptrdiff_t>(start) * D);
     }
+    // A padded clip is itself again: its held frames were not in the file.
+    const int own = clip >= 0 && clip < static_cast<int>(own_frames.size()) ? own_frames[clip] : 0;
+    if (own > 0 && own < frames) {
+      frames = own;
+      c.values.resize(static_cast<std::size_t>(frames) * D);
+    }
+    c.frames = frames;
     out.push_back(std::move(c));
   }
   return out;

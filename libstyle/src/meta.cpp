@@ -78,7 +78,8 @@ std::string ToJson(const RunMeta& m) {
                 {"max_steps", t.max_steps},
                 {"lr_late", t.lr_late},
                 {"lr_late_at", t.lr_late_at},
-                {"select_transfer", t.select_transfer}};
+                {"select_transfer", t.select_transfer},
+                {"balance", t.balance}};
   j["transfer"] = RecipeToJson(m.transfer);
   j["shape"] = {{"dims", m.shape.dims},
                 {"window", m.shape.window},
@@ -149,6 +150,7 @@ RunMeta RunMetaFromJson(const std::string& text, const std::string& source) {
     m.train.lr_late = t.value("lr_late", 1.0);  // absent before the transfer recipe
     m.train.lr_late_at = t.value("lr_late_at", 0.6);
     m.train.select_transfer = t.value("select_transfer", false);
+    m.train.balance = t.value("balance", std::string("none"));  // absent before balancing
     if (j.contains("transfer")) {
       const auto& r = j.at("transfer");
       m.transfer.mode = r.at("mode").get<std::string>();

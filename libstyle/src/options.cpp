@@ -60,6 +60,8 @@ void TrainOptions::Validate() const {
   if (!(lr_late > 0) || lr_late > 1) throw mocap::UsageError("--lr-late must be in (0, 1]");
   if (!(lr_late_at >= 0) || lr_late_at > 1)
     throw mocap::UsageError("--lr-late-at must be in [0, 1]");
+  if (balance != "none" && balance != "cells")
+    throw mocap::UsageError("--balance '" + balance + "': want none or cells");
 }
 
 void ApplyPreset(const std::string& preset, ModelOptions* m, TrainOptions* t) {

@@ -434,7 +434,10 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
   };
   s.model->train();
   while (m.epoch < to.epochs) {
-    const auto order = EpochOrder(to.seed, m.epoch, n);
+    const auto order =
+        to.balance == "cells"
+            ? BalancedOrder(to.seed, m.epoch, s.train.src.content(), s.train.src.style())
+            : EpochOrder(to.seed, m.epoch, n);
     const auto index = torch::tensor(order);
     for (; m.step_in_epoch < spe; ++m.step_in_epoch) {
       const auto step_start = Clock::now();

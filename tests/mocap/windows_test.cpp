@@ -381,6 +381,13 @@ TEST(WindowsSplit, WindowStarts) {
   EXPECT_EQ(mocap::WindowStarts(100, w), (std::vector<int>{0, 10, 20, 30, 40}));
   EXPECT_EQ(mocap::WindowStarts(60, w), (std::vector<int>{0}));
   EXPECT_TRUE(mocap::WindowStarts(59, w).empty());
+  // pad_short: one window from half a window up; longer clips as before.
+  w.pad_short = true;
+  EXPECT_EQ(mocap::WindowStarts(59, w), (std::vector<int>{0}));
+  EXPECT_EQ(mocap::WindowStarts(30, w), (std::vector<int>{0}));
+  EXPECT_TRUE(mocap::WindowStarts(29, w).empty());
+  EXPECT_TRUE(mocap::WindowStarts(0, w).empty());
+  EXPECT_EQ(mocap::WindowStarts(100, w), (std::vector<int>{0, 10, 20, 30, 40}));
 }
 
 TEST(WindowsStats, StandardAndMinMaxByHand) {
@@ -538,6 +545,117 @@ TEST_F(WindowsDataset, FolderOnDiskWindowsWithinClipsStatsFromTrain) {
   }
   EXPECT_GT(differs, 1e-4);
   for (int d = 66; d < 70; ++d) EXPECT_EQ(sd[d], 1.0);
+}
+
+TEST_F(WindowsDataset, PadShortHoldsTheLastFrameAndTheManifestSaysSo) {
+  // The fixture's 20-frame clip is shorter than a 30-frame window and at least half of one.
+  mocap::DatasetOptions o = Options(2);
+  o.windows.pad_short = true;
+  const mocap::Dataset ds = mocap::BuildDataset({*dir_}, o);
+  EXPECT_EQ(ds.UsedClips(), 22);  // the 21 of ClipsSplitsAndSkips and the short clip
+  const mocap::DatasetClip* short_clip = nullptr;
+  for (const auto& c : ds.clips) {
+    if (c.file == "synth_walk_sad_009.bvh") short_clip = &c;
+    if (c.skipped.empty() && c.file != "synth_walk_sad_009.bvh") {
+      EXPECT_EQ(c.padded, 0);
+    }
+  }
+  ASSERT_NE(short_clip, nullptr);
+  const mocap::DatasetClip& c = *short_clip;
+  ASSERT_TRUE(c.skipped.empty()) << c.skipped;
+  EXPECT_EQ(c.frames, 20);
+  EXPECT_EQ(c.padded, 10);
+  EXPECT_EQ(c.starts, (std::vector<int>{0}));
+  ASSERT_EQ(c.features.size(), 30u * 70u);
+  // Frames 20..29 are frame 19 again; the clip itself moves.
+  const auto frame = [&](int t) {
+    return c.features.begin() + static_cast<std::ptrdiff_t>(t) * 70;
+  };
+  for (int t = 20; t < 30; ++t) EXPECT_TRUE(std::equal(frame(t), frame(t) + 70, frame(19))) << t;
+  EXPECT_FALSE(std::equal(frame(0), frame(0) + 63, frame(19)));
+
+  const std::string out = mocap_test::TempDir("windows-padded");
+  mocap::WriteWindows(ds, out);
+  const auto manifest = nlohmann::json::parse(ReadAll(out + "/manifest.json"));
+  EXPECT_EQ(manifest["pad_short"], true);
+  int index = -1, padded_entries = 0;
+  for (std::size_t i = 0; i < manifest["clips"].size(); ++i) {
+    const auto& e = manifest["clips"][i];
+    padded_entries += e.contains("padded");
+    if (e["file"] == "synth_walk_sad_009.bvh") index = static_cast<int>(i);
+  }
+  ASSERT_GE(index, 0);
+  EXPECT_EQ(padded_entries, 1);
+  EXPECT_EQ(manifest["clips"][index]["frames"], 20);
+  EXPECT_EQ(manifest["clips"][index]["padded"], 10);
+  const mocap::WindowSet w = mocap::LoadWindows(out, c.split);
+  int found = 0;
+  for (int i = 0; i < w.count; ++i)
+    if (w.provenance[i * 2] == index) {
+      ++found;
+      EXPECT_TRUE(std::equal(w.window(i), w.window(i) + 30 * 70, c.features.begin()));
+    }
+  EXPECT_EQ(found, 1);
+  EXPECT_EQ(w.manifest.clip_frames[static_cast<std::size_t>(index)], 20);
+
+  // Without the flag the clip is skipped; below half a window it is skipped even with it.
+  o.windows.length = 41;
+  const mocap::Dataset longer = mocap::BuildDataset({*dir_}, o);
+  for (const auto& k : longer.clips)
+    if (k.file == "synth_walk_sad_009.bvh") {
+      EXPECT_NE(k.skipped.find("shorter than a window of 41"), std::string::npos) << k.skipped;
+      EXPECT_NE(k.skipped.find("--pad-short pads from half a window"), std::string::npos);
+    }
+}
+
+TEST_F(WindowsDataset, SplitFromKeepsAnEarlierFoldersSplit) {
+  const std::string first = mocap_test::TempDir("windows-split-first");
+  mocap::WriteWindows(mocap::BuildDataset({*dir_}, Options(2)), first);
+  // Another seed would move clips; --split-from keeps the first folder's split, and the clip
+  // that folder skipped (padded now) is split on its own.
+  mocap::DatasetOptions o = Options(2);
+  o.windows.pad_short = true;
+  o.split.seed = 99;
+  o.split_from = first;
+  const mocap::Dataset again = mocap::BuildDataset({*dir_}, o);
+  const mocap::WindowsManifest kept = mocap::ReadWindowsManifest(first);
+  std::map<std::string, Split> before;
+  for (std::size_t i = 0; i < kept.clip_files.size(); ++i)
+    before[kept.clip_files[i]] = kept.clip_splits[i];
+  ASSERT_EQ(before.size(), 21u);
+  int same = 0;
+  for (const auto& c : again.clips) {
+    if (!c.skipped.empty()) continue;
+    const auto it = before.find(c.file);
+    if (it == before.end()) {
+      EXPECT_EQ(c.file, "synth_walk_sad_009.bvh");
+      EXPECT_NE(c.split, Split::None);
+    } else {
+      same += c.split == it->second;
+    }
+  }
+  EXPECT_EQ(same, 21);
+  EXPECT_EQ(again.split_report.clips[0] + again.split_report.clips[1] + again.split_report.clips[2],
+            22);
+  // Without it, seed 99 moves some of them (the check that the above could fail).
+  o.split_from.clear();
+  int moved = 0;
+  for (const auto& c : mocap::BuildDataset({*dir_}, o).clips)
+    if (c.skipped.empty() && before.count(c.file)) moved += c.split != before[c.file];
+  EXPECT_GT(moved, 0);
+  // A folder that names none of the clips is refused.
+  const std::string other = mocap_test::TempDir("windows-split-other");
+  fs::copy_file(*dir_ + "/mystery.bvh", other + "/renamed.bvh");
+  o.split_from = first;
+  try {
+    mocap::BuildDataset({other}, o);
+    ADD_FAILURE() << "no error";
+  } catch (const mocap::UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("names none of the 1 usable clips"), std::string::npos)
+        << e.what();
+  }
+  o.split_from = other;  // no manifest there
+  EXPECT_THROW(mocap::BuildDataset({*dir_}, o), mocap::IoError);
 }
 
 TEST_F(WindowsDataset, StaleTemporariesInTheFolderAreRemoved) {

@@ -10,9 +10,12 @@
 #include <random>
 
 #include "clip_eval.h"
+#include "mocap/canonical.h"
 #include "mocap/error.h"
 #include "mocap/io.h"
 #include "mocap/npy.h"
+#include "mocap/synth.h"
+#include "mocap/windows.h"
 #include "stitch.h"
 #include "style/evaluate.h"
 #include "style/model.h"
@@ -482,6 +485,44 @@ TEST(Eval, ParzenOfTheTestSetUnderItselfBeatsNoise) {
   const auto rand = style::ParzenEvaluate(noise, t);
   EXPECT_GT(self.mean, rand.mean + 10.0);
   EXPECT_TRUE(std::isfinite(rand.mean));
+}
+
+// A clip that `mocap windows --pad-short` padded to one window is rebuilt at its own length:
+// whole-clip rows judge the clip, not the frames held to fill the window.
+TEST(Eval, RebuiltClipsDropTheFramesPaddingHeld) {
+  const std::string dir = mocap_test::TempDir("eval-padded-clips");
+  const mocap::Skeleton sk = mocap::Mocap21Skeleton();
+  mocap::SynthOptions so;
+  so.frames = 45;
+  mocap::WriteBvhFile(
+      mocap::FromSkeletonMotion(sk, mocap::SynthesizeClip("walk", "sad", 1, so).motion),
+      dir + "/synth_walk_sad_001.bvh");
+  so.frames = 20;
+  mocap::WriteBvhFile(
+      mocap::FromSkeletonMotion(sk, mocap::SynthesizeClip("wave", "proud", 1, so).motion),
+      dir + "/synth_wave_proud_001.bvh");
+  mocap::DatasetOptions o;
+  o.windows.length = 30;
+  o.windows.stride = 15;
+  o.windows.fps = 30;
+  o.windows.pad_short = true;
+  o.split.train = 1.0;
+  o.split.val = 0.0;
+  const mocap::Dataset ds = mocap::BuildDataset({dir}, o);
+  ASSERT_EQ(ds.UsedClips(), 2);
+  const std::string out = dir + "/windows";
+  mocap::WriteWindows(ds, out);
+  const auto clips = style::RebuildClips(style::LoadWindows(out), "train");
+  ASSERT_EQ(clips.size(), 2u);
+  for (const auto& c : clips) {
+    const mocap::DatasetClip& own = ds.clips[static_cast<std::size_t>(c.index)];
+    SCOPED_TRACE(own.file);
+    EXPECT_EQ(c.frames, own.frames);  // 45 (windows at 0 and 15), 20 (padded to 30)
+    ASSERT_EQ(c.values.size(), static_cast<std::size_t>(own.frames) * 70);
+    for (std::size_t k = 0; k < c.values.size(); ++k)
+      ASSERT_NEAR(c.values[k], own.features[k], 1e-6) << k;
+  }
+  EXPECT_EQ(clips[0].frames + clips[1].frames, 65);
 }
 
 }  // namespace

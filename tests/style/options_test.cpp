@@ -43,6 +43,7 @@ TEST(Presets, PaperIsThePapersSettingsValueByValue) {
     EXPECT_DOUBLE_EQ(t.lr, 1e-3);
     EXPECT_DOUBLE_EQ(t.lr_late, 1.0);
     EXPECT_FALSE(t.select_transfer);
+    EXPECT_EQ(t.balance, "none");
   }
 }
 

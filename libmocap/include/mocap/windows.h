@@ -74,13 +74,18 @@ bool IsSkippedDuplicate(const std::string& path);
 // --- Options ------------------------------------------------------------------------------
 
 struct WindowOptions {
-  int length = 200;       // frames per window; default 200 (the paper)
-  int stride = 20;        // frames between window starts; default 20 (the authors' code)
-  double fps = 0.0;       // resample clips to this rate first; 0 = each file's own. Default 0.
+  int length = 200;  // frames per window; default 200 (the paper)
+  int stride = 20;   // frames between window starts; default 20 (the authors' code)
+  double fps = 0.0;  // resample clips to this rate first; 0 = each file's own. Default 0.
+  // A clip shorter than a window but at least half as long gives one window, its last frame
+  // held to the window's length: the way `mocap transfer` and `classify` read a short clip.
+  // Default off (such clips are skipped).
+  bool pad_short = false;
   void Validate() const;  // throws UsageError
 };
 
-// Start frames of the windows of a clip of `frames` frames (empty when shorter than length).
+// Start frames of the windows of a clip of `frames` frames (empty when shorter than length,
+// {0} for a short clip that pad_short pads).
 std::vector<int> WindowStarts(int frames, const WindowOptions& options);
 
 enum class Split : int { Train = 0, Val = 1, Test = 2, None = -1 };
@@ -146,6 +151,11 @@ struct DatasetOptions {
   WindowOptions windows;
   LabelOptions labels;
   SplitOptions split;
+  // A windows folder whose split to keep: a clip named in its manifest keeps its split there,
+  // and the clips it does not name are split among themselves by `split`. So clips added to a
+  // library (or padded by pad_short) never move a clip that a model has already seen between
+  // train, val and test. Empty (the default): every clip is split by `split`.
+  std::string split_from;
   int threads = 0;  // worker threads; 0 = hardware concurrency. Default 0.
   // Called from worker threads (serialized) after each file: (done, total). May be empty.
   std::function<void(int, int)> progress;
@@ -163,6 +173,7 @@ struct DatasetClip {
   std::vector<float> features;    // row-major frames x 70
   std::vector<float> root_extra;  // row-major frames x RootExtraDims(layout)
   std::vector<int> starts;        // window start frames
+  int padded = 0;                 // frames held at the end (pad_short); features has them
   std::string skipped;            // reason when skipped ("" = used)
 };
 
@@ -224,6 +235,8 @@ struct WindowsManifest {
   std::vector<std::string> content_names;
   std::vector<std::string> style_names;
   std::vector<std::string> clip_files;  // "clips" order, as provenance refers to them
+  std::vector<Split> clip_splits;       // each clip's split (None where the manifest has none)
+  std::vector<int> clip_frames;         // each clip's own frames, padding not counted (0: absent)
   NormStats stats;
 };
 // Throws IoError when DIR has no manifest.json, ParseError (naming the file) for anything the

@@ -95,4 +95,17 @@ class WindowSource {
   std::vector<std::int32_t> content_, style_;
 };
 
+// The rows of one epoch when training balances its (content, style) cells (`mocap train
+// --balance cells`, TrainOptions::balance): n = content.size() rows, each cell the same share
+// of them, except that no cell's windows come more than `max_repeat` times each on average
+// (what a cell cannot take goes to the others, in equal shares). Within a cell its windows
+// come in shuffled turns: a rare cell's windows repeat, a common cell gives a different subset
+// each epoch. Labels -1 (unknown) form cells of their own. The same seed, epoch and labels give
+// the same order. Throws mocap::UsageError when content and style differ in length or
+// max_repeat < 1.
+std::vector<std::int64_t> BalancedOrder(std::uint64_t seed, int epoch,
+                                        const std::vector<std::int32_t>& content,
+                                        const std::vector<std::int32_t>& style,
+                                        double max_repeat = 4.0);
+
 }  // namespace style

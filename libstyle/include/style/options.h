@@ -108,6 +108,10 @@ struct TrainOptions {
   // real training windows only, and stores them in the run (RunMeta::transfer). Off: the run
   // keeps decode at strength 1.
   bool select_transfer = false;
+  // The rows of an epoch: "none" (every window once, shuffled; the paper) or "cells" (each
+  // (content, style) cell of the labels the same share, BalancedOrder in style/data.h), so a
+  // cell of short clips, such as Bandai's lively raises, weighs as much as one of long waves.
+  std::string balance = "none";
   void Validate() const;  // throws mocap::UsageError
 };
 
