@@ -476,23 +476,30 @@ PYBIND11_MODULE(mocap, m) {
       py::arg("pin_feet") = true, "feature frames back to a BVH on the layout's skeleton");
   m.def(
       "windows",
-      [](const F32& frames, int window, int stride) {
+      [](const F32& frames, int window, int stride, bool pad_short) {
         if (frames.ndim() != 2) throw mocap::UsageError("windows: frames must be frames x dims");
         mocap::WindowOptions wo;
         wo.length = window;
         wo.stride = stride;
-        const std::vector<int> starts = mocap::WindowStarts(static_cast<int>(frames.shape(0)), wo);
+        wo.pad_short = pad_short;
+        const int n = static_cast<int>(frames.shape(0));
+        const std::vector<int> starts = mocap::WindowStarts(n, wo);
         const py::ssize_t d = frames.shape(1);
         py::array_t<float> out(
             {static_cast<py::ssize_t>(starts.size()), static_cast<py::ssize_t>(window), d});
         for (std::size_t i = 0; i < starts.size(); ++i)
-          std::memcpy(out.mutable_data(static_cast<py::ssize_t>(i)), frames.data(starts[i]),
-                      static_cast<std::size_t>(window * d) * sizeof(float));
+          for (int t = 0; t < window; ++t)  // a padded window holds the last frame
+            std::memcpy(out.mutable_data(static_cast<py::ssize_t>(i), t),
+                        frames.data(std::min(starts[i] + t, n - 1)),
+                        static_cast<std::size_t>(d) * sizeof(float));
         return out;
       },
       py::arg("frames"), py::arg("window") = 60, py::arg("stride") = 10,
+      py::arg("pad_short") = false,
       "cut frames x dims into windows x window x dims, a window every stride frames (as `mocap "
-      "windows` cuts a clip; the last frames that do not fill a window are left out)");
+      "windows` cuts a clip; the last frames that do not fill a window are left out). "
+      "pad_short: a clip shorter than a window but at least half as long gives one window, its "
+      "last frame held (as `mocap windows --pad-short`)");
   m.def(
       "export_gltf",
       [](const std::vector<Doc>& clips, const std::string& path, double units, bool mesh,

@@ -145,6 +145,21 @@ class Pipeline(Tmp):
         self.assertEqual(f.shape[1], 70)
         np.testing.assert_array_equal(mocap.windows(f, 60, 10), cli)
 
+    def test_a_short_clip_padded_equals_the_windows_command(self):
+        src = bandai("dataset-2_raise-up-left-hand_active_001.bvh")  # 40-odd frames at 30 fps
+        os.mkdir(self.path("one"))
+        shutil.copy(src, self.path("one"))
+        run("windows", self.path("one"), "-o", self.path("w"), "--window", "60", "--stride",
+            "10", "--fps", "30", "--split", "100/0/0", "--pad-short", "-q")
+        cli = np.load(self.path("w/train/windows.npy"))
+        f = mocap.features(mocap.read_bvh(src), "positions70", 30)
+        self.assertTrue(30 <= f.shape[0] < 60)
+        self.assertEqual(mocap.windows(f, 60, 10).shape[0], 0)
+        mine = mocap.windows(f, 60, 10, pad_short=True)
+        self.assertEqual(mine.shape, (1, 60, 70))
+        np.testing.assert_array_equal(mine, cli)
+        np.testing.assert_array_equal(mine[0, f.shape[0]:], np.repeat(f[-1:], 60 - f.shape[0], 0))
+
     def test_retarget_and_gltf_equal_the_cli_byte_for_byte(self):
         src = bandai("dataset-2_walk_normal_001.bvh")
         run("retarget", src, self.path("r.bvh"), "-q")
