@@ -323,17 +323,16 @@ Dataset BuildDataset(const std::vector<std::string>& inputs, const DatasetOption
     }
     if (c.frames < options.windows.length) {  // pad_short: hold the last frame
       c.padded = options.windows.length - c.frames;
-      const std::size_t D = kFeatureDims;
       const std::size_t last = static_cast<std::size_t>(c.frames - 1);
-      for (int k = 0; k < c.padded; ++k)
-        c.features.insert(c.features.end(), c.features.begin() + last * D,
-                          c.features.begin() + (last + 1) * D);
-      if (extra > 0) {
-        const std::size_t X = static_cast<std::size_t>(extra);
+      const auto hold = [&](std::vector<float>* rows, std::size_t width) {
+        // Grown first, then copied within: a vector's insert may not read from itself.
+        rows->resize(static_cast<std::size_t>(options.windows.length) * width);
         for (int k = 0; k < c.padded; ++k)
-          c.root_extra.insert(c.root_extra.end(), c.root_extra.begin() + last * X,
-                              c.root_extra.begin() + (last + 1) * X);
-      }
+          std::copy_n(rows->begin() + static_cast<std::ptrdiff_t>(last * width), width,
+                      rows->begin() + static_cast<std::ptrdiff_t>((last + 1 + k) * width));
+      };
+      hold(&c.features, kFeatureDims);
+      if (extra > 0) hold(&c.root_extra, static_cast<std::size_t>(extra));
     }
     if (!c.labels.content.empty()) contents.insert(c.labels.content);
     if (!c.labels.style.empty()) styles.insert(c.labels.style);

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
-#include <nlohmann/json.hpp>
 
 #include "mocap/activity.h"
 #include "mocap/error.h"
@@ -14,6 +13,7 @@
 #include "mocap/npy.h"
 #include "mocap/random.h"
 #include "mocap/retarget.h"
+#include "mocap/windows.h"
 
 namespace style {
 namespace {
@@ -39,16 +39,11 @@ std::vector<SplitClip> Rebuild(const std::string& dir, const std::string& split,
   if (p.type != mocap::NpyType::Int32 || p.shape.size() != 2 || p.shape[1] != 2 ||
       p.shape[0] != count)
     throw mocap::Error(prov.string() + ": want int32 " + std::to_string(count) + " x 2");
-  std::vector<std::string> files;
-  std::vector<int> own_frames;  // a clip's frames without the held ones (--pad-short)
-  {
-    const auto j =
-        nlohmann::json::parse(mocap::ReadFileToString((fs::path(dir) / "manifest.json").string()));
-    for (const auto& c : j.at("clips")) {
-      files.push_back(c.at("file").get<std::string>());
-      own_frames.push_back(c.value("padded", 0) > 0 ? c.value("frames", 0) : 0);
-    }
-  }
+  // The clips' names and own frames (without the ones --pad-short held), by the manifest
+  // reader every windows folder goes through.
+  const mocap::WindowsManifest manifest = mocap::ReadWindowsManifest(dir);
+  const std::vector<std::string>& files = manifest.clip_files;
+  const std::vector<int>& own_frames = manifest.clip_frames;
   std::map<int, std::vector<std::int64_t>> by_clip;
   for (std::int64_t i = 0; i < count; ++i) by_clip[p.i32()[2 * i]].push_back(i);
   std::vector<SplitClip> out;
@@ -66,7 +61,8 @@ std::vector<SplitClip> Rebuild(const std::string& dir, const std::string& split,
       const int start = p.i32()[2 * r + 1];
       window(r, c.values.data() + static_cast<std::ptrdiff_t>(start) * D);
     }
-    // A padded clip is itself again: its held frames were not in the file.
+    // A padded clip is itself again: its held frames were not in the file. (The windows of
+    // any other clip lie inside its own frames.)
     const int own = clip >= 0 && clip < static_cast<int>(own_frames.size()) ? own_frames[clip] : 0;
     if (own > 0 && own < frames) {
       frames = own;
