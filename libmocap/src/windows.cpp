@@ -216,9 +216,9 @@ void KeepSplit(const WindowsManifest& kept, const std::vector<std::pair<int, int
   r.clips = {0, 0, 0};
   for (std::size_t i : used) ++r.clips[static_cast<std::size_t>(ds->clips[i].split)];
   r.empty.clear();
-  const bool wanted[3] = {true, options.val > 0, 1.0 - options.train - options.val > 1e-9};
+  const auto wanted = options.Wanted();
   for (Split s : kSplits)
-    if (wanted[static_cast<int>(s)] && r.clips[static_cast<std::size_t>(s)] == 0)
+    if (wanted[static_cast<std::size_t>(s)] && r.clips[static_cast<std::size_t>(s)] == 0)
       r.empty.push_back(s);
 }
 

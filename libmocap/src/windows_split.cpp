@@ -40,12 +40,11 @@ void SplitOptions::Validate() const {
     throw UsageError("split fractions must satisfy train > 0, val >= 0, train + val <= 1");
 }
 
-namespace {
-
-// Splits a fraction asks for: train always, val and test when their fraction is positive.
-std::array<bool, 3> WantedSplits(const SplitOptions& o) {
-  return {true, o.val > 0, 1.0 - o.train - o.val > 1e-9};
+std::array<bool, 3> SplitOptions::Wanted() const {
+  return {true, val > 0, 1.0 - train - val > 1e-9};
 }
+
+namespace {
 
 // Clips per split for a group of n: the fractions with largest-remainder rounding. With
 // `force`, every wanted split then gets one or more while the group has enough clips.
@@ -65,7 +64,7 @@ void CutCounts(std::size_t n, const SplitOptions& o, bool force, std::size_t cou
     ++total;
   }
   if (!force) return;
-  const std::array<bool, 3> wanted = WantedSplits(o);
+  const std::array<bool, 3> wanted = o.Wanted();
   for (int s = 0; s < 3; ++s) {
     if (!wanted[static_cast<std::size_t>(s)]) continue;
     while (count[s] == 0) {
@@ -79,7 +78,7 @@ void CutCounts(std::size_t n, const SplitOptions& o, bool force, std::size_t cou
 
 // True when a wanted split got no clip.
 bool Deficient(const std::size_t count[3], const SplitOptions& o) {
-  const std::array<bool, 3> wanted = WantedSplits(o);
+  const std::array<bool, 3> wanted = o.Wanted();
   for (int s = 0; s < 3; ++s)
     if (wanted[static_cast<std::size_t>(s)] && count[s] == 0) return true;
   return false;
@@ -163,7 +162,7 @@ std::vector<Split> SplitClips(const std::vector<std::pair<int, int>>& keys,
   }
   for (Split s : out)
     if (s != Split::None) ++rep.clips[static_cast<std::size_t>(s)];
-  const std::array<bool, 3> wanted = WantedSplits(o);
+  const std::array<bool, 3> wanted = o.Wanted();
   std::string want_names, empty_names;
   int nwanted = 0;
   for (Split s : kSplits) {

@@ -98,6 +98,9 @@ struct SplitOptions {
   double train = 0.6;      // default 0.6
   double val = 0.2;        // default 0.2; test takes the rest
   void Validate() const;
+  // The splits these fractions ask for, by Split's value: train always, val and test when
+  // their fraction is positive.
+  std::array<bool, 3> Wanted() const;
 };
 
 // What SplitClips did: how many clips fell back from (content, style) strata.
