@@ -314,6 +314,21 @@ const Registrar reg(kTrainCommand.order, [](CLI::App& app, Common& common) {
                       "= off; positions70 windows)")
           ->check(CLI::NonNegativeNumber));
   model_field(
+      &style::ModelOptions::w_realism,
+      sub->add_option("--w-realism", o->m.w_realism,
+                      "adain with --w-cycle: a discriminator given the (activity, style) cell "
+                      "learns real windows against transfers, and each transfer must pass for a "
+                      "real window of its source's activity in its partner's style (beyond the "
+                      "paper; default 0 = off; needs content labels)")
+          ->check(CLI::NonNegativeNumber));
+  model_field(
+      &style::ModelOptions::w_ground,
+      sub->add_option("--w-ground", o->m.w_ground,
+                      "adain with --w-cycle: each transfer's lowest foot stays within 1 cm of its "
+                      "source's height, frame by frame, so that it stands where the source stands "
+                      "(beyond the paper; default 0 = off; positions70 windows)")
+          ->check(CLI::NonNegativeNumber));
+  model_field(
       &style::ModelOptions::cycle_residual,
       sub->add_flag("--cycle-residual", o->m.cycle_residual,
                     "Model2 with --w-cycle: the cycle transfers residually, as transfer --residual "

@@ -64,6 +64,8 @@ std::string ToJson(const RunMeta& m) {
                 {"w_content_cls", o.w_content_cls},
                 {"w_content_judge", o.w_content_judge},
                 {"w_content_kin", o.w_content_kin},
+                {"w_realism", o.w_realism},
+                {"w_ground", o.w_ground},
                 {"cycle_residual", o.cycle_residual},
                 {"content_norm", o.content_norm},
                 {"target", o.target}};
@@ -135,6 +137,8 @@ RunMeta RunMetaFromJson(const std::string& text, const std::string& source) {
     m.model.w_content_cls = o.value("w_content_cls", 0.0);
     m.model.w_content_judge = o.value("w_content_judge", 0.0);
     m.model.w_content_kin = o.value("w_content_kin", 0.0);
+    m.model.w_realism = o.value("w_realism", 0.0);
+    m.model.w_ground = o.value("w_ground", 0.0);
     m.model.cycle_residual = o.value("cycle_residual", false);
     m.model.content_norm = o.value("content_norm", std::string("instance"));
     m.model.target = o.at("target").get<std::string>();

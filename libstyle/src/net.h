@@ -101,6 +101,14 @@ std::vector<std::string> LossNames(const ModelOptions& options, const DataShape&
 // frame, averaged over frames, rows and the two hands.
 torch::Tensor KinematicContent(const torch::Tensor& z, const torch::Tensor& x, const Normalizer& n);
 
+// adain's ground term (w_ground, net_adain.cpp): how far the transfer z's lowest foot joint
+// (LeftFoot, LeftToes, RightFoot, RightToes: its height is the world height in positions70)
+// leaves its source x's, frame by frame, in metres by no learned model. Within 1 cm a style is
+// free; beyond, the excess is penalized squared in units of 2 cm, averaged over frames and rows.
+// A transfer then stands on the floor where its source does and leaves it only where the source
+// leaves it (a run's flight), instead of floating a few centimetres above it.
+torch::Tensor GroundContent(const torch::Tensor& z, const torch::Tensor& x, const Normalizer& n);
+
 // Partners for a transfer cycle: row i of the batch takes the style of row perm[i]. A shard
 // pairs its own rows (the ranks of its slice of one global permutation).
 torch::Tensor CyclePartners(std::int64_t batch, Shard shard, at::Generator* gen);

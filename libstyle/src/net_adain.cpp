@@ -20,6 +20,10 @@
 // With w_content_judge, a content judge on the motion itself (FeatureJudge below) must also read
 // each transferred window as its source's activity. With w_content_kin, each transfer must keep
 // what its hands do (KinematicContent below), measured in metres on the motion, by no model.
+// With w_realism, a discriminator given the (activity, style) cell (RealismJudge below) tells
+// real windows of each cell from the transfers meant to be of it, and each transfer must pass
+// for a real window of its source's activity in its partner's style. With w_ground, each transfer
+// keeps its source's lowest foot on the floor (GroundContent below), by no model.
 #include <cmath>
 #include <vector>
 
@@ -91,6 +95,55 @@ struct FeatureJudgeImpl : torch::nn::Module {
 };
 TORCH_MODULE(FeatureJudge);
 
+// A discriminator of real windows against transfers, given the cell each should belong to:
+// three convolutions (two of stride 2; 22 frames seen at once, about 0.7 s at 30 fps), the mean
+// over time, one logit per (activity, style) cell. With frozen, the same logits through detached
+// weights, so that the model's loss on a transfer moves the model and never the discriminator.
+struct RealismJudgeImpl : torch::nn::Module {
+  RealismJudgeImpl(int dims, int hidden, int cells) {
+    c0 = register_module("c0", Conv(dims, hidden, 5));
+    c1 = register_module("c1", Conv(hidden, hidden, 4, 2));
+    c2 = register_module("c2", Conv(hidden, hidden, 4, 2));
+    c3 = register_module("c3", Conv(hidden, hidden, 3));
+    out = register_module("out", Linear(hidden, cells));
+  }
+  torch::Tensor forward(const torch::Tensor& x, bool frozen) {
+    auto weight = [&](const torch::Tensor& w) { return frozen ? w.detach() : w; };
+    // The padding Conv gives: k / 2 at stride 1, (k - 2) / 2 at stride 2.
+    auto conv = [&](const torch::nn::Conv1d& c, const torch::Tensor& h, int stride) {
+      const auto k = c->weight.size(2);
+      return Act(F::conv1d(h, weight(c->weight),
+                           F::Conv1dFuncOptions()
+                               .bias(weight(c->bias))
+                               .stride(stride)
+                               .padding(stride == 1 ? k / 2 : (k - stride) / 2)));
+    };
+    auto h = conv(c0, x.transpose(1, 2), 1);
+    h = conv(c3, conv(c2, conv(c1, h, 2), 2), 1);
+    return F::linear(h.mean(2), weight(out->weight), weight(out->bias));
+  }
+  torch::nn::Conv1d c0{nullptr}, c1{nullptr}, c2{nullptr}, c3{nullptr};
+  Linear out{nullptr};
+};
+TORCH_MODULE(RealismJudge);
+
+// The cell of each row, content * styles + style; -1 where either label is unknown.
+torch::Tensor Cells(const torch::Tensor& content, const torch::Tensor& style, std::int64_t styles) {
+  const auto known = (content >= 0).logical_and(style >= 0);
+  return torch::where(known, content * styles + style, torch::full_like(content, -1));
+}
+
+// The non-saturating GAN loss of the cell's logit, over the rows of a known cell: softplus(-z)
+// for "real", softplus(z) for "transfer"; zero when no row has one.
+torch::Tensor RealismLoss(const torch::Tensor& logits, const torch::Tensor& cells, bool real) {
+  const auto known = cells >= 0;
+  const auto n = known.sum();
+  if (n.item<std::int64_t>() == 0) return logits.sum() * 0;
+  const auto z = logits.gather(1, cells.clamp_min(0).unsqueeze(1)).squeeze(1);
+  const auto per_row = F::softplus(real ? -z : z);
+  return (per_row * known.to(per_row.dtype())).sum() / n.to(per_row.dtype());
+}
+
 // For each row, a row of the same style and another activity (else the same style, else itself),
 // drawn with `gen` for all rows of the global batch so that distributed ranks stay in step.
 torch::Tensor StylePeers(const torch::Tensor& style, const torch::Tensor& content, Shard shard,
@@ -128,11 +181,14 @@ struct AdainNet : Net {
     t1 = Half(s.window);
     t2 = Half(t1);
     if (t2 < 1) throw mocap::UsageError("adain needs windows of at least 4 frames");
-    if (o.w_content_kin > 0 && d < 63)
-      throw mocap::UsageError(
-          "--w-content-kin reads joint positions: it needs positions70 "
-          "windows (these have " +
-          std::to_string(d) + " numbers a frame)");
+    for (const auto& [flag, weight] :
+         {std::pair<const char*, double>{"--w-content-kin", o.w_content_kin},
+          std::pair<const char*, double>{"--w-ground", o.w_ground}})
+      if (weight > 0 && d < 63)
+        throw mocap::UsageError(
+            std::string(flag) +
+            " reads joint positions: it needs positions70 windows (these have " +
+            std::to_string(d) + " numbers a frame)");
     e0 = register_module("e0", Conv(d, h, 5));
     e1 = register_module("e1", Conv(h, h, 4, 2));
     e2 = register_module("e2", Conv(h, o.code, 4, 2));
@@ -153,6 +209,8 @@ struct AdainNet : Net {
       j_content = register_module("j_content", FeatureJudge(d, h, s.contents));
     if (o.w_content_adv > 0 && s.contents > 0)
       d_content = register_module("d_content", Mlp(o.style_code, o.style_hidden, s.contents));
+    if (o.w_realism > 0 && s.contents > 0)
+      r_judge = register_module("r_judge", RealismJudge(d, h, s.contents * s.styles));
   }
 
   torch::Tensor NormalizeCode(const torch::Tensor& h) const {
@@ -255,6 +313,9 @@ struct AdainNet : Net {
         l.Add("kin_content",
               KinematicContent(y, x, features) + KinematicContent(x + y - r, x, features),
               o.w_content_kin);
+      if (o.w_ground > 0)
+        l.Add("ground", GroundContent(y, x, features) + GroundContent(x + y - r, x, features),
+              o.w_ground);
       // The judge learns the activity from the real windows at full rate, and reads the
       // transfer as `transfer --residual` makes it: x + d(c, s_partner) - d(c, s_same style),
       // the decode with a peer of the window's own style standing in for its own style code.
@@ -262,6 +323,20 @@ struct AdainNet : Net {
         l.Add("j_content", LabelledCrossEntropy(j_content->forward(x), content));
         l.Add("judged_transfer", LabelledCrossEntropy(j_content->Frozen(x + y - r), content),
               o.w_content_judge);
+      }
+      // The discriminator learns, at full rate, real windows of each cell against the residual
+      // transfers (detached) meant to be of that cell: the source's activity, the partner's
+      // style. The model is asked, through the detached weights, for transfers that it takes
+      // for real windows of their cell: a raise made feminine must look like a real feminine
+      // raise, not like a wave.
+      if (r_judge) {
+        const auto fake = x + y - r;
+        const auto styles = static_cast<std::int64_t>(shape.styles);
+        const auto real_cells = Cells(content, style, styles);
+        const auto fake_cells = Cells(content, style.index_select(0, perm), styles);
+        l.Add("d_real", RealismLoss(r_judge->forward(x, false), real_cells, true) +
+                            RealismLoss(r_judge->forward(fake.detach(), false), fake_cells, false));
+        l.Add("realism", RealismLoss(r_judge->forward(fake, true), fake_cells, true), o.w_realism);
       }
     }
     return l;
@@ -276,6 +351,7 @@ struct AdainNet : Net {
   Mlp c_style{nullptr}, d_content{nullptr};
   TemporalHead d_style{nullptr}, c_content{nullptr};
   FeatureJudge j_content{nullptr};  // w_content_judge > 0: the activity read from the motion
+  RealismJudge r_judge{nullptr};    // w_realism > 0: real windows of a cell against transfers
 };
 
 }  // namespace
@@ -306,6 +382,22 @@ torch::Tensor KinematicContent(const torch::Tensor& z, const torch::Tensor& x,
         loss + excess(height(z) - height(x), 0.05, 0.10) + excess(swing(z) - swing(x), 0.01, 0.02);
   }
   return loss / 2;
+}
+
+torch::Tensor GroundContent(const torch::Tensor& z, const torch::Tensor& x, const Normalizer& n) {
+  const bool physical = n.dims() == x.size(2);
+  constexpr int kFeet[4] = {15, 16, 19, 20};  // LeftFoot, LeftToes, RightFoot, RightToes
+  auto lowest = [&](const torch::Tensor& w) {
+    std::vector<torch::Tensor> heights;
+    for (int j : kFeet) {
+      const int c = 3 * j + 1;
+      const auto v = w.select(2, c);
+      heights.push_back(
+          physical ? v * n.b[static_cast<std::size_t>(c)] + n.a[static_cast<std::size_t>(c)] : v);
+    }
+    return std::get<0>(torch::stack(heights, 2).min(2));
+  };
+  return (F::relu((lowest(z) - lowest(x)).abs() - 0.01) / 0.02).pow(2).mean();
 }
 
 NetPtr MakeAdainNet(const ModelOptions& options, const DataShape& shape) {

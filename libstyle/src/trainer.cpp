@@ -663,10 +663,15 @@ TrainResult Train(const std::string& data_dir, const std::string& run_dir,
     };
     if (needs_style) require(false);
     if (needs_content) require(true);
-    if (model.w_content_kin > 0 && d.layout != mocap::Layout::Positions70)
-      throw mocap::UsageError(
-          "--w-content-kin measures hands in metres: it needs positions70 windows (these are " +
-          std::string(mocap::LayoutName(d.layout)) + "; pass --w-content-kin 0)");
+    for (const auto& [flag, weight] :
+         {std::pair<std::string, double>{"--w-content-kin", model.w_content_kin},
+          std::pair<std::string, double>{"--w-ground", model.w_ground}})
+      if (weight > 0 && d.layout != mocap::Layout::Positions70)
+        throw mocap::UsageError(flag +
+                                " measures joints in metres: it needs positions70 windows (these "
+                                "are " +
+                                std::string(mocap::LayoutName(d.layout)) + "; pass " + flag +
+                                " 0)");
     SetThreads(train.threads);
     {
       // The default generator initializes the weights; one model at a time per process.

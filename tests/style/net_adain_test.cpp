@@ -242,6 +242,78 @@ TEST(Adain, ContentJudgeOnTheTransferMovesTheModelNotTheJudge) {
   ExpectAdainsAndNeedsTheCycle(o);
 }
 
+// --w-realism: a discriminator of real windows against transfers, given the (activity, style)
+// cell. Its own loss moves only it; the model's loss on the transfers moves only the model; and
+// the two agree on which side is real: once the discriminator has learned to tell the windows
+// from an untrained model's transfers, the model's loss is high.
+TEST(Adain, RealismDiscriminatorLearnsRealCellsAndTheModelIsAskedToPassForThem) {
+  torch::manual_seed(12);
+  auto o = Tiny();
+  o.w_realism = 1.0;
+  auto net = style::nn::MakeNet(o, Shape());
+  const auto names = style::nn::LossNames(*net);
+  EXPECT_EQ(std::count(names.begin(), names.end(), "d_real"), 1);
+  EXPECT_EQ(std::count(names.begin(), names.end(), "realism"), 1);
+  torch::Tensor x, s, c;
+  Batch(&x, &s, &c);
+  auto term = [](const style::nn::Losses& l, const char* name) {
+    const auto t = std::find_if(l.terms.begin(), l.terms.end(),
+                                [&](const auto& e) { return e.first == name; });
+    EXPECT_NE(t, l.terms.end()) << name;
+    return t->second;
+  };
+  auto gen = at::make_generator<at::CPUGeneratorImpl>(4);
+  const auto l = style::nn::ComputeLosses(net, x, s, c, &gen, true);
+  // Untrained, the logits are near 0: log 2 for each side.
+  EXPECT_NEAR(term(l, "d_real").item<double>(), 2 * std::log(2.0), 0.3);
+  EXPECT_NEAR(term(l, "realism").item<double>(), std::log(2.0), 0.3);
+  auto grads = [&](const char* name) {
+    net->zero_grad();
+    term(l, name).backward({}, /*retain_graph=*/true);
+    bool judge = false, decoder = false, content_encoder = false, style_encoder = false;
+    for (const auto& p : net->named_parameters()) {
+      const bool got =
+          p.value().grad().defined() && p.value().grad().abs().sum().item<double>() > 0;
+      if (p.key().rfind("r_judge", 0) == 0) judge |= got;
+      if (p.key().rfind("d_out", 0) == 0) decoder |= got;
+      if (p.key().rfind("e0", 0) == 0) content_encoder |= got;
+      if (p.key().rfind("s_out", 0) == 0) style_encoder |= got;
+    }
+    return std::array<bool, 4>{judge, decoder, content_encoder, style_encoder};
+  };
+  EXPECT_EQ(grads("d_real"), (std::array<bool, 4>{true, false, false, false}));
+  EXPECT_EQ(grads("realism"), (std::array<bool, 4>{false, true, true, true}));
+
+  // The discriminator alone, trained on its own loss: it separates the real windows from the
+  // untrained model's transfers, and then the model's loss on them is well above log 2.
+  std::vector<torch::Tensor> judge_params;
+  for (const auto& p : net->named_parameters())
+    if (p.key().rfind("r_judge", 0) == 0) judge_params.push_back(p.value());
+  torch::optim::Adam adam(judge_params, torch::optim::AdamOptions(1e-2));
+  double d_real = 0, realism = 0;
+  for (int step = 0; step < 60; ++step) {
+    auto g = at::make_generator<at::CPUGeneratorImpl>(4);
+    const auto ls = style::nn::ComputeLosses(net, x, s, c, &g, true);
+    net->zero_grad();
+    term(ls, "d_real").backward();
+    adam.step();
+    d_real = term(ls, "d_real").item<double>();
+    realism = term(ls, "realism").item<double>();
+  }
+  EXPECT_LT(d_real, 0.5);
+  EXPECT_GT(realism, 1.5);
+
+  // Rows whose cell is unknown take no part: with no content label, both terms are 0.
+  auto g = at::make_generator<at::CPUGeneratorImpl>(4);
+  const auto none = style::nn::ComputeLosses(net, x, s, torch::full_like(c, -1), &g, true);
+  EXPECT_EQ(term(none, "d_real").item<double>(), 0.0);
+  EXPECT_EQ(term(none, "realism").item<double>(), 0.0);
+  // Off by default, and refused without the cycle or on another kind.
+  const auto plain = style::nn::LossNames(*style::nn::MakeNet(Tiny(), Shape()));
+  EXPECT_EQ(std::count(plain.begin(), plain.end(), "realism"), 0);
+  ExpectAdainsAndNeedsTheCycle(o);
+}
+
 // --w-content-kin: the hands' height above the shoulders and their sideways speed, in metres on
 // the physical positions70 columns, computed here by hand. Joint j's x, y, z are columns 3j to
 // 3j + 2; LeftHand 8, LeftUpperArm 6, RightHand 12, RightUpperArm 10, Chest 2.
@@ -334,6 +406,72 @@ TEST(Adain, KinematicContentTermIsAdainsAndNeedsJointPositions) {
   meta.normalizer.a.assign(70, 0.0f);
   meta.normalizer.b.assign(70, 1.0f);
   EXPECT_DOUBLE_EQ(style::RunMetaFromJson(style::ToJson(meta), "test").model.w_content_kin, 1.0);
+}
+
+// --w-ground: the lowest foot joint's height against the source's, frame by frame, in metres on
+// the physical positions70 columns (joint j's y is column 3j + 1; LeftFoot 15, LeftToes 16,
+// RightFoot 19, RightToes 20), worked out here by hand.
+TEST(Adain, GroundTermMeasuresTheLowestFootInMetres) {
+  const int T = 4, D = 70;
+  auto source = torch::zeros({1, T, D});
+  for (int c = 0; c < D; ++c) source.select(2, c).fill_(0.5 + 0.01 * c);
+  const std::map<int, double> feet = {{15, 0.05}, {16, 0.03}, {19, 0.08}, {20, 0.02}};
+  for (const auto& [j, y] : feet) source.select(2, 3 * j + 1).fill_(y);  // lowest: 0.02
+  style::Normalizer n;  // x = (physical - a) / b, not the identity
+  for (int c = 0; c < D; ++c) {
+    n.a.push_back(0.1f * static_cast<float>(c % 3));
+    n.b.push_back(0.5f + 0.05f * static_cast<float>(c % 4));
+  }
+  const auto a = torch::tensor(n.a).view({1, 1, D}), b = torch::tensor(n.b).view({1, 1, D});
+  auto normalized = [&](const torch::Tensor& physical) { return (physical - a) / b; };
+  auto ground = [&](const torch::Tensor& z) {
+    return style::nn::GroundContent(normalized(z), normalized(source), n).item<double>();
+  };
+  auto raised = [&](double by, int from = 0, int to = 4) {
+    auto z = source.clone();
+    for (const auto& [j, y] : feet) z.select(2, 3 * j + 1).slice(1, from, to).add_(by);
+    return z;
+  };
+  EXPECT_NEAR(ground(source), 0, 1e-9);
+  EXPECT_NEAR(ground(raised(0.008)), 0, 1e-9) << "within 1 cm, a style is free";
+  // Feet 5 cm above the source's: 4 cm beyond the free centimetre, 2 units of 2 cm, squared.
+  EXPECT_NEAR(ground(raised(0.05)), 4.0, 1e-4);
+  EXPECT_NEAR(ground(raised(-0.05)), 4.0, 1e-4) << "through the floor counts alike";
+  EXPECT_NEAR(ground(raised(0.05, 0, 2)), 2.0, 1e-4) << "half the frames";
+  // Another joint becomes the lowest: the left toes 3 cm below the source's lowest foot.
+  auto toes = source.clone();
+  toes.select(2, 3 * 16 + 1).fill_(-0.01);
+  EXPECT_NEAR(ground(toes), 1.0, 1e-4);
+  // Any other column moves nothing.
+  auto arms = source.clone();
+  arms.select(2, 3 * 8 + 1).add_(0.3);
+  arms.select(2, 3 * 0 + 1).add_(0.1);
+  EXPECT_NEAR(ground(arms), 0, 1e-9);
+}
+
+TEST(Adain, GroundAndRealismTermsAreAdainsAndRoundTripInTheRunsMetadata) {
+  auto o = Tiny();
+  o.w_ground = 0.7;
+  o.w_realism = 0.3;
+  style::DataShape shape = Shape();
+  shape.dims = 70;
+  const auto names = style::nn::LossNames(*style::nn::MakeNet(o, shape));
+  EXPECT_EQ(std::count(names.begin(), names.end(), "ground"), 1);
+  EXPECT_THROW(style::nn::MakeNet(o, Shape()), mocap::UsageError) << "5 numbers a frame";
+  ExpectAdainsAndNeedsTheCycle(o);
+  auto negative = o;
+  negative.w_ground = -1;
+  EXPECT_THROW(negative.Validate(), mocap::UsageError);
+  style::RunMeta meta;
+  meta.model = o;
+  meta.shape = shape;
+  meta.style_names = {"a", "b", "c"};
+  meta.content_names = {"x", "y"};
+  meta.normalizer.a.assign(70, 0.0f);
+  meta.normalizer.b.assign(70, 1.0f);
+  const auto back = style::RunMetaFromJson(style::ToJson(meta), "test").model;
+  EXPECT_DOUBLE_EQ(back.w_ground, 0.7);
+  EXPECT_DOUBLE_EQ(back.w_realism, 0.3);
 }
 
 TEST(Adain, CheckpointRoundTripGivesIdenticalOutputs) {

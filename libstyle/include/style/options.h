@@ -74,6 +74,20 @@ struct ModelOptions {
   // source's, and its sideways speed against the chest within 1 cm a frame; beyond that the
   // excess is penalized, squared, in units of 10 cm and 2 cm a frame. positions70 windows only.
   double w_content_kin = 0.0;
+  // adain, with w_cycle > 0 (beyond the paper; 0 = off): a realism discriminator given the
+  // (activity, style) cell. It learns real windows of each cell against the cycle's residual
+  // transfers meant to be of that cell (the source's activity in the partner's style), and each
+  // transfer must pass for a real window of its cell. Unlike the content judge above, it does
+  // not ask for one classifier's reading of the activity but for the motion real windows of
+  // that activity and style have. Its gradient reaches the model through detached weights, its
+  // own loss only the discriminator. Needs content labels.
+  double w_realism = 0.0;
+  // adain, with w_cycle > 0 (beyond the paper; 0 = off): a ground term that no learned model
+  // makes. On each transfer of the cycle (the decode and the residual form) the lowest foot
+  // joint must stay within 1 cm of its source's height, frame by frame; beyond, the excess is
+  // penalized squared in units of 2 cm. The transfer stands where its source stands and leaves
+  // the floor only where the source does. positions70 windows only.
+  double w_ground = 0.0;
   // Model2, with w_cycle > 0 (beyond the paper): the cycle transfers residually, y = x +
   // d(c, s_partner) - d(c, s_own) (ResidualTransfer, model.h), so that training improves the
   // transfer that `transfer --residual` and `eval --residual` use. Default off.
