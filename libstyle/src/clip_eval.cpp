@@ -155,8 +155,14 @@ std::vector<float> WrittenClip(const std::vector<float>& clip, int frames, const
   const auto sk = mocap::TargetSkeleton(mocap::LayoutTarget(layout));
   if (skating) *skating = mocap::FootSkating(sk, motion).share();
   if (activity) *activity = mocap::ReadActivity(sk, motion).Label();
-  // The written motion read back as features, as `mocap classify OUT.bvh` would.
-  const auto back = mocap::ExtractFeatureClip(sk, motion, fo);
+  // The written motion read back as features, as `mocap classify OUT.bvh` reads a file: through
+  // the reading pipeline (BvhToFeatures), whose retargeting also puts the floor found from the
+  // feet at y = 0. Without it a result floating above the floor was judged with its float,
+  // which no reader of the file sees.
+  mocap::PipelineOptions po;
+  po.features.layout = layout;
+  po.fps = fc.fps;
+  const auto back = mocap::MotionToFeatures(sk, motion, po);
   return std::vector<float>(back.frames.data(), back.frames.data() + back.frames.size());
 }
 

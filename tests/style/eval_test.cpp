@@ -526,3 +526,45 @@ TEST(Eval, RebuiltClipsDropTheFramesPaddingHeld) {
 }
 
 }  // namespace
+
+// Whole-clip rows judge a result as a reader of the written file meets it: WrittenClip decodes,
+// writes and reads back as `mocap classify OUT.bvh` does, through the reading pipeline, whose
+// retargeting puts the floor found from the feet at y = 0. A result floating 5 cm above the floor
+// is read as standing on it, as the BVH written and read back from disk is.
+TEST(Eval, WrittenClipsAreReadAsTheWrittenFileIs) {
+  const auto synth = mocap::SynthesizeClip("walk", "proud", 1);
+  mocap::PipelineOptions po;
+  po.features.layout = mocap::Layout::Positions70;
+  po.fps = 30;
+  const auto clip = mocap::MotionToFeatures(mocap::Mocap21Skeleton(), synth.motion, po);
+  const int n = clip.num_frames(), d = static_cast<int>(clip.frames.cols());
+  std::vector<float> floating(clip.frames.data(), clip.frames.data() + clip.frames.size());
+  for (int f = 0; f < n; ++f)
+    for (int j = 0; j < 21; ++j) floating[static_cast<std::size_t>(f * d + 3 * j + 1)] += 0.05f;
+  style::ModelInfo info;
+  info.layout = mocap::Layout::Positions70;
+  info.fps = 30;
+  info.dims = d;
+  const auto written = style::WrittenClip(floating, n, info, nullptr, nullptr);
+  ASSERT_EQ(written.size(), floating.size());
+  // The file `mocap transfer` writes, read back from disk.
+  mocap::FeatureClip fc;
+  fc.layout = info.layout;
+  fc.fps = 30;
+  fc.frames = Eigen::Map<const mocap::FeatureMatrix>(floating.data(), n, d);
+  mocap::FeatureOptions fo;
+  fo.pin_max_correction = mocap::kModelPinReach;
+  const auto path = mocap_test::TempDir("eval_written") + "/out.bvh";
+  mocap::WriteFeatureClip(fc, fo, path);
+  const auto read = mocap::BvhToFeatures(path, po);
+  ASSERT_EQ(read.num_frames(), n);
+  double worst = 0, lift = 0;
+  for (int f = 0; f < n; ++f)
+    for (int c = 0; c < 63; ++c) {
+      worst =
+          std::max(worst, std::abs(static_cast<double>(written[f * d + c]) - read.frames(f, c)));
+      if (c % 3 == 1) lift += (written[f * d + c] - clip.frames(f, c)) / (n * 21.0);
+    }
+  EXPECT_LT(worst, 2e-3) << "metres: the text BVH's precision";
+  EXPECT_NEAR(lift, 0.0, 0.01) << "the float is gone, as from the file";
+}

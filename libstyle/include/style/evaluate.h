@@ -43,7 +43,8 @@ namespace style {
 // another activity. Each pair goes through TransferClip, the function `mocap transfer` calls,
 // with the run's stored mode and strength unless EvalOptions says otherwise; Model1 transfers to
 // the style clip's label. A result is judged as written: positions70 decoded to the skeleton
-// with the feet pinned (the BVH `mocap transfer` writes) and read back as features; a clip is
+// with the feet pinned (the BVH `mocap transfer` writes) and read back as features the way a file
+// is read (BvhToFeatures: its retargeting puts the floor found from the feet at y = 0); a clip is
 // judged by the classifiers on its windows every T/2 frames: the class of the highest mean
 // probability (the true clips, the reference, as they are). Foot skating (mocap::FootSkating,
 // 5 cm / 0.75 m/s) is measured on the written motion, for the result and for the content clip
