@@ -354,15 +354,19 @@ struct AdainNet : Net {
   RealismJudge r_judge{nullptr};    // w_realism > 0: real windows of a cell against transfers
 };
 
+// Column c of windows w (B x T x D) in physical units: normalized by `n` when it has the windows'
+// dims, else taken as physical already (the kinematic terms' "identity when n is empty").
+torch::Tensor PhysicalColumn(const torch::Tensor& w, int c, const Normalizer& n) {
+  const auto v = w.select(2, c);
+  if (n.dims() != w.size(2)) return v;
+  return v * n.b[static_cast<std::size_t>(c)] + n.a[static_cast<std::size_t>(c)];
+}
+
 }  // namespace
 
 torch::Tensor KinematicContent(const torch::Tensor& z, const torch::Tensor& x,
                                const Normalizer& n) {
-  const bool physical = n.dims() == x.size(2);
-  auto column = [&](const torch::Tensor& w, int c) {
-    const auto v = w.select(2, c);
-    return physical ? v * n.b[static_cast<std::size_t>(c)] + n.a[static_cast<std::size_t>(c)] : v;
-  };
+  auto column = [&](const torch::Tensor& w, int c) { return PhysicalColumn(w, c, n); };
   constexpr int kChest = 2;
   constexpr int kHands[2][2] = {{8, 6}, {12, 10}};  // LeftHand, LeftUpperArm; RightHand, ...
   auto excess = [](const torch::Tensor& d, double free, double unit) {
@@ -385,16 +389,10 @@ torch::Tensor KinematicContent(const torch::Tensor& z, const torch::Tensor& x,
 }
 
 torch::Tensor GroundContent(const torch::Tensor& z, const torch::Tensor& x, const Normalizer& n) {
-  const bool physical = n.dims() == x.size(2);
   constexpr int kFeet[4] = {15, 16, 19, 20};  // LeftFoot, LeftToes, RightFoot, RightToes
   auto lowest = [&](const torch::Tensor& w) {
     std::vector<torch::Tensor> heights;
-    for (int j : kFeet) {
-      const int c = 3 * j + 1;
-      const auto v = w.select(2, c);
-      heights.push_back(
-          physical ? v * n.b[static_cast<std::size_t>(c)] + n.a[static_cast<std::size_t>(c)] : v);
-    }
+    for (int j : kFeet) heights.push_back(PhysicalColumn(w, 3 * j + 1, n));
     return std::get<0>(torch::stack(heights, 2).min(2));
   };
   return (F::relu((lowest(z) - lowest(x)).abs() - 0.01) / 0.02).pow(2).mean();
