@@ -68,6 +68,23 @@ void ExpectAdainsAndNeedsTheCycle(const style::ModelOptions& o) {
   EXPECT_THROW(model2.Validate(), mocap::UsageError);
 }
 
+// The loss term `name` of `l`; an undefined tensor, and a failure, when there is none.
+torch::Tensor Term(const style::nn::Losses& l, const std::string& name) {
+  const auto t =
+      std::find_if(l.terms.begin(), l.terms.end(), [&](const auto& e) { return e.first == name; });
+  EXPECT_NE(t, l.terms.end()) << name;
+  return t == l.terms.end() ? torch::Tensor() : t->second;
+}
+
+// Whether a parameter whose name starts with `prefix` has a gradient that is not zero.
+bool GotGradient(torch::nn::Module& net, const std::string& prefix) {
+  bool got = false;
+  for (const auto& p : net.named_parameters())
+    if (p.key().rfind(prefix, 0) == 0)
+      got |= p.value().grad().defined() && p.value().grad().abs().sum().item<double>() > 0;
+  return got;
+}
+
 TEST(Adain, ATemporalCodeEveryFourFramesAndAStyleVector) {
   for (int window : {12, 13, 60}) {
     SCOPED_TRACE(window);
@@ -182,22 +199,14 @@ TEST(Adain, ContentAdversaryOnTheStyleCode) {
   Batch(&x, &s, &c);
   auto gen = at::make_generator<at::CPUGeneratorImpl>(2);
   const auto l = style::nn::ComputeLosses(net, x, s, c, &gen, true);
-  const auto term = std::find_if(l.terms.begin(), l.terms.end(),
-                                 [](const auto& t) { return t.first == "d_content"; });
-  ASSERT_NE(term, l.terms.end());
+  const auto term = Term(l, "d_content");
+  ASSERT_TRUE(term.defined());
   // A 2-way guess from a random code: near log 2 at the start.
-  EXPECT_NEAR(term->second.item<double>(), std::log(2.0), 0.5);
-  term->second.backward();
-  bool discriminator = false, style_encoder = false, content_encoder = false;
-  for (const auto& p : net->named_parameters()) {
-    const bool got = p.value().grad().defined() && p.value().grad().abs().sum().item<double>() > 0;
-    if (p.key().rfind("d_content", 0) == 0) discriminator |= got;
-    if (p.key().rfind("s_out", 0) == 0) style_encoder |= got;
-    if (p.key().rfind("e0", 0) == 0) content_encoder |= got;
-  }
-  EXPECT_TRUE(discriminator);
-  EXPECT_TRUE(style_encoder) << "the reversed gradient reaches the style encoder";
-  EXPECT_FALSE(content_encoder) << "and nothing else";
+  EXPECT_NEAR(term.item<double>(), std::log(2.0), 0.5);
+  term.backward();
+  EXPECT_TRUE(GotGradient(*net, "d_content"));
+  EXPECT_TRUE(GotGradient(*net, "s_out")) << "the reversed gradient reaches the style encoder";
+  EXPECT_FALSE(GotGradient(*net, "e0")) << "and nothing else";
   auto names = style::nn::LossNames(*style::nn::MakeNet(Tiny(), Shape()));
   EXPECT_EQ(std::count(names.begin(), names.end(), "d_content"), 0);
 }
@@ -218,19 +227,9 @@ TEST(Adain, ContentJudgeOnTheTransferMovesTheModelNotTheJudge) {
   const auto l = style::nn::ComputeLosses(net, x, s, c, &gen, true);
   auto grads = [&](const char* term) {
     net->zero_grad();
-    const auto t = std::find_if(l.terms.begin(), l.terms.end(),
-                                [&](const auto& e) { return e.first == term; });
-    EXPECT_NE(t, l.terms.end()) << term;
-    t->second.backward({}, /*retain_graph=*/true);
-    bool judge = false, decoder = false, content_encoder = false;
-    for (const auto& p : net->named_parameters()) {
-      const bool got =
-          p.value().grad().defined() && p.value().grad().abs().sum().item<double>() > 0;
-      if (p.key().rfind("j_content", 0) == 0) judge |= got;
-      if (p.key().rfind("d_out", 0) == 0) decoder |= got;
-      if (p.key().rfind("e0", 0) == 0) content_encoder |= got;
-    }
-    return std::array<bool, 3>{judge, decoder, content_encoder};
+    Term(l, term).backward({}, /*retain_graph=*/true);
+    return std::array<bool, 3>{GotGradient(*net, "j_content"), GotGradient(*net, "d_out"),
+                               GotGradient(*net, "e0")};
   };
   // The judge's own loss, on the real windows: the judge alone learns from it.
   EXPECT_EQ(grads("j_content"), (std::array<bool, 3>{true, false, false}));
@@ -256,30 +255,16 @@ TEST(Adain, RealismDiscriminatorLearnsRealCellsAndTheModelIsAskedToPassForThem) 
   EXPECT_EQ(std::count(names.begin(), names.end(), "realism"), 1);
   torch::Tensor x, s, c;
   Batch(&x, &s, &c);
-  auto term = [](const style::nn::Losses& l, const char* name) {
-    const auto t = std::find_if(l.terms.begin(), l.terms.end(),
-                                [&](const auto& e) { return e.first == name; });
-    EXPECT_NE(t, l.terms.end()) << name;
-    return t->second;
-  };
   auto gen = at::make_generator<at::CPUGeneratorImpl>(4);
   const auto l = style::nn::ComputeLosses(net, x, s, c, &gen, true);
   // Untrained, the logits are near 0: log 2 for each side.
-  EXPECT_NEAR(term(l, "d_real").item<double>(), 2 * std::log(2.0), 0.3);
-  EXPECT_NEAR(term(l, "realism").item<double>(), std::log(2.0), 0.3);
+  EXPECT_NEAR(Term(l, "d_real").item<double>(), 2 * std::log(2.0), 0.3);
+  EXPECT_NEAR(Term(l, "realism").item<double>(), std::log(2.0), 0.3);
   auto grads = [&](const char* name) {
     net->zero_grad();
-    term(l, name).backward({}, /*retain_graph=*/true);
-    bool judge = false, decoder = false, content_encoder = false, style_encoder = false;
-    for (const auto& p : net->named_parameters()) {
-      const bool got =
-          p.value().grad().defined() && p.value().grad().abs().sum().item<double>() > 0;
-      if (p.key().rfind("r_judge", 0) == 0) judge |= got;
-      if (p.key().rfind("d_out", 0) == 0) decoder |= got;
-      if (p.key().rfind("e0", 0) == 0) content_encoder |= got;
-      if (p.key().rfind("s_out", 0) == 0) style_encoder |= got;
-    }
-    return std::array<bool, 4>{judge, decoder, content_encoder, style_encoder};
+    Term(l, name).backward({}, /*retain_graph=*/true);
+    return std::array<bool, 4>{GotGradient(*net, "r_judge"), GotGradient(*net, "d_out"),
+                               GotGradient(*net, "e0"), GotGradient(*net, "s_out")};
   };
   EXPECT_EQ(grads("d_real"), (std::array<bool, 4>{true, false, false, false}));
   EXPECT_EQ(grads("realism"), (std::array<bool, 4>{false, true, true, true}));
@@ -295,10 +280,10 @@ TEST(Adain, RealismDiscriminatorLearnsRealCellsAndTheModelIsAskedToPassForThem) 
     auto g = at::make_generator<at::CPUGeneratorImpl>(4);
     const auto ls = style::nn::ComputeLosses(net, x, s, c, &g, true);
     net->zero_grad();
-    term(ls, "d_real").backward();
+    Term(ls, "d_real").backward();
     adam.step();
-    d_real = term(ls, "d_real").item<double>();
-    realism = term(ls, "realism").item<double>();
+    d_real = Term(ls, "d_real").item<double>();
+    realism = Term(ls, "realism").item<double>();
   }
   EXPECT_LT(d_real, 0.5);
   EXPECT_GT(realism, 1.5);
@@ -306,8 +291,8 @@ TEST(Adain, RealismDiscriminatorLearnsRealCellsAndTheModelIsAskedToPassForThem) 
   // Rows whose cell is unknown take no part: with no content label, both terms are 0.
   auto g = at::make_generator<at::CPUGeneratorImpl>(4);
   const auto none = style::nn::ComputeLosses(net, x, s, torch::full_like(c, -1), &g, true);
-  EXPECT_EQ(term(none, "d_real").item<double>(), 0.0);
-  EXPECT_EQ(term(none, "realism").item<double>(), 0.0);
+  EXPECT_EQ(Term(none, "d_real").item<double>(), 0.0);
+  EXPECT_EQ(Term(none, "realism").item<double>(), 0.0);
   // Off by default, and refused without the cycle or on another kind.
   const auto plain = style::nn::LossNames(*style::nn::MakeNet(Tiny(), Shape()));
   EXPECT_EQ(std::count(plain.begin(), plain.end(), "realism"), 0);
