@@ -329,6 +329,14 @@ const Registrar reg(kTrainCommand.order, [](CLI::App& app, Common& common) {
                       "(beyond the paper; default 0 = off; positions70 windows)")
           ->check(CLI::NonNegativeNumber));
   model_field(
+      &style::ModelOptions::w_cell,
+      sub->add_option("--w-cell", o->m.w_cell,
+                      "adain with --w-cycle: each transfer moves its source's per-feature mean "
+                      "and spread over the window as real windows of its activity move between "
+                      "its style and the partner's (the training split's cells; beyond the "
+                      "paper; default 0 = off; needs content labels)")
+          ->check(CLI::NonNegativeNumber));
+  model_field(
       &style::ModelOptions::cycle_residual,
       sub->add_flag("--cycle-residual", o->m.cycle_residual,
                     "Model2 with --w-cycle: the cycle transfers residually, as transfer --residual "

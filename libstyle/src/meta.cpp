@@ -66,6 +66,7 @@ std::string ToJson(const RunMeta& m) {
                 {"w_content_kin", o.w_content_kin},
                 {"w_realism", o.w_realism},
                 {"w_ground", o.w_ground},
+                {"w_cell", o.w_cell},
                 {"cycle_residual", o.cycle_residual},
                 {"content_norm", o.content_norm},
                 {"target", o.target}};
@@ -139,6 +140,7 @@ RunMeta RunMetaFromJson(const std::string& text, const std::string& source) {
     m.model.w_content_kin = o.value("w_content_kin", 0.0);
     m.model.w_realism = o.value("w_realism", 0.0);
     m.model.w_ground = o.value("w_ground", 0.0);
+    m.model.w_cell = o.value("w_cell", 0.0);
     m.model.cycle_residual = o.value("cycle_residual", false);
     m.model.content_norm = o.value("content_norm", std::string("instance"));
     m.model.target = o.at("target").get<std::string>();

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "meta.h"
+#include "style/data.h"
 #include "style/kinds.h"
 #include "style/options.h"
 
@@ -43,6 +44,30 @@ struct Shard {
   std::int64_t offset = 0;
   std::int64_t total = 0;
 };
+
+// What real windows of each (activity, style) cell look like, in normalized units: the per-feature
+// mean and standard deviation over a window's frames, averaged over the cell's windows (cell =
+// content * styles + style). adain's cell term (w_cell) moves each transfer by the difference
+// between two cells of one activity. Empty until the trainer measures the training split.
+struct CellMoments {
+  torch::Tensor mean, spread;  // cells x D
+  torch::Tensor count;         // cells (int64): the windows behind each row
+  std::int64_t styles = 0;
+  bool empty() const { return !mean.defined(); }
+};
+
+// The moments of the windows of `src` (normalized with `norm`) by cell; windows without both
+// labels are left out.
+CellMoments MomentsOfCells(const WindowSource& src, const Normalizer& norm, int contents,
+                           int styles);
+
+// adain's cell term (w_cell, net_adain.cpp): how far the transfer z (B x T x D, normalized) moves
+// its source x's per-feature mean and standard deviation over the window from what separates the
+// cell (content, style) from the cell (content, to_style) in `m`. Squared, averaged over features
+// and over the rows whose labels are known and whose two cells have windows; 0 when none has.
+torch::Tensor CellShift(const torch::Tensor& z, const torch::Tensor& x,
+                        const torch::Tensor& content, const torch::Tensor& style,
+                        const torch::Tensor& to_style, const CellMoments& m);
 
 struct Net : torch::nn::Module {
   Net(const ModelOptions& o, const DataShape& s) : options(o), shape(s) {}
@@ -73,6 +98,8 @@ struct Net : torch::nn::Module {
   // The windows' normalization (x = (physical - a) / b), for terms measured in physical units
   // (adain's w_content_kin). Set by the trainer and the checkpoint reader; empty: identity.
   Normalizer features;
+  // The training split's cells (adain's w_cell): set by the trainer before the first step.
+  CellMoments cells;
 };
 using NetPtr = std::shared_ptr<Net>;
 

@@ -23,7 +23,10 @@
 // With w_realism, a discriminator given the (activity, style) cell (RealismJudge below) tells
 // real windows of each cell from the transfers meant to be of it, and each transfer must pass
 // for a real window of its source's activity in its partner's style. With w_ground, each transfer
-// keeps its source's lowest foot on the floor (GroundContent below), by no model.
+// keeps its source's lowest foot on the floor (GroundContent below), by no model. With w_cell,
+// each residual transfer moves its source's per-feature mean and spread as real windows of its
+// activity differ between its style and its partner's (CellShift below, from the training
+// split's cells).
 #include <cmath>
 #include <vector>
 
@@ -338,6 +341,12 @@ struct AdainNet : Net {
                             RealismLoss(r_judge->forward(fake.detach(), false), fake_cells, false));
         l.Add("realism", RealismLoss(r_judge->forward(fake, true), fake_cells, true), o.w_realism);
       }
+      // The residual transfer, as `transfer --residual` makes it, moved as real windows of the
+      // source's activity move from the source's style to the partner's: the one supervision of
+      // a transfer that the data hold, since every activity was recorded in every style.
+      if (o.w_cell > 0)
+        l.Add("cell", CellShift(x + y - r, x, content, style, style.index_select(0, perm), cells),
+              o.w_cell);
     }
     return l;
   }
@@ -396,6 +405,78 @@ torch::Tensor GroundContent(const torch::Tensor& z, const torch::Tensor& x, cons
     return std::get<0>(torch::stack(heights, 2).min(2));
   };
   return (F::relu((lowest(z) - lowest(x)).abs() - 0.01) / 0.02).pow(2).mean();
+}
+
+namespace {
+// The mean and standard deviation over time of windows w (B x T x D): two B x D tensors.
+std::pair<torch::Tensor, torch::Tensor> WindowMoments(const torch::Tensor& w) {
+  const auto mean = w.mean(1);
+  const auto var = (w - mean.unsqueeze(1)).pow(2).mean(1);
+  return {mean, torch::sqrt(var + 1e-8)};
+}
+}  // namespace
+
+CellMoments MomentsOfCells(const WindowSource& src, const Normalizer& norm, int contents,
+                           int styles) {
+  const std::int64_t cells = static_cast<std::int64_t>(contents) * styles;
+  const std::int64_t d = src.dims();
+  CellMoments m;
+  m.styles = styles;
+  m.mean = torch::zeros({cells, d});
+  m.spread = torch::zeros({cells, d});
+  m.count = torch::zeros({cells}, torch::kLong);
+  if (cells == 0) return m;
+  torch::NoGradGuard no_grad;
+  const auto& ct = src.content();
+  const auto& st = src.style();
+  constexpr std::int64_t kChunk = 512;
+  for (std::int64_t b = 0; b < src.count(); b += kChunk) {
+    const std::int64_t e = std::min(src.count(), b + kChunk);
+    auto x = torch::empty({e - b, src.window(), d});
+    src.GatherRange(b, e, norm, x.data_ptr<float>());
+    std::vector<std::int64_t> rows, cell;
+    for (std::int64_t i = b; i < e; ++i) {
+      const auto c = ct[static_cast<std::size_t>(i)], s = st[static_cast<std::size_t>(i)];
+      if (c < 0 || s < 0 || c >= contents || s >= styles) continue;
+      rows.push_back(i - b);
+      cell.push_back(static_cast<std::int64_t>(c) * styles + s);
+    }
+    if (rows.empty()) continue;
+    const auto idx = torch::tensor(cell, torch::kLong);
+    const auto [mean, sd] = WindowMoments(x.index_select(0, torch::tensor(rows, torch::kLong)));
+    m.mean.index_add_(0, idx, mean);
+    m.spread.index_add_(0, idx, sd);
+    m.count.index_add_(0, idx, torch::ones({idx.size(0)}, torch::kLong));
+  }
+  const auto n = m.count.clamp_min(1).to(torch::kFloat).unsqueeze(1);
+  m.mean /= n;
+  m.spread /= n;
+  return m;
+}
+
+torch::Tensor CellShift(const torch::Tensor& z, const torch::Tensor& x,
+                        const torch::Tensor& content, const torch::Tensor& style,
+                        const torch::Tensor& to_style, const CellMoments& m) {
+  if (m.empty() || m.styles < 1) return z.sum() * 0;
+  const auto cells = m.count.size(0);
+  const auto known = (content >= 0)
+                         .logical_and(style >= 0)
+                         .logical_and(to_style >= 0)
+                         .logical_and(style < m.styles)
+                         .logical_and(to_style < m.styles)
+                         .logical_and(content * m.styles < cells);
+  const auto from = (content * m.styles + style).clamp(0, cells - 1);
+  const auto to = (content * m.styles + to_style).clamp(0, cells - 1);
+  const auto valid = known.logical_and(m.count.index_select(0, from) > 0)
+                         .logical_and(m.count.index_select(0, to) > 0);
+  const auto n = valid.sum();
+  if (n.item<std::int64_t>() == 0) return z.sum() * 0;
+  const auto [zm, zs] = WindowMoments(z);
+  const auto [xm, xs] = WindowMoments(x);
+  const auto want_m = m.mean.index_select(0, to) - m.mean.index_select(0, from);
+  const auto want_s = m.spread.index_select(0, to) - m.spread.index_select(0, from);
+  const auto per_row = ((zm - xm - want_m).pow(2) + (zs - xs - want_s).pow(2)).mean(1);
+  return (per_row * valid.to(per_row.dtype())).sum() / n.to(per_row.dtype());
 }
 
 NetPtr MakeAdainNet(const ModelOptions& options, const DataShape& shape) {

@@ -31,7 +31,7 @@ void ModelOptions::Validate() const {
     if (h < 1) throw mocap::UsageError("discriminator layer sizes must be >= 1");
   if (w_rec < 0 || w_velocity < 0 || w_prior < 0 || w_style_adv < 0 || w_style_cls < 0 ||
       w_cycle < 0 || w_content_adv < 0 || w_content_cls < 0 || w_content_judge < 0 ||
-      w_content_kin < 0 || w_realism < 0 || w_ground < 0)
+      w_content_kin < 0 || w_realism < 0 || w_ground < 0 || w_cell < 0)
     throw mocap::UsageError("loss weights must be >= 0");
   if (cycle_residual && !(w_cycle > 0))
     throw mocap::UsageError("--cycle-residual needs the cycle term (--w-cycle > 0)");
@@ -40,7 +40,8 @@ void ModelOptions::Validate() const {
        {std::pair<const char*, double>{"--w-content-judge", w_content_judge},
         std::pair<const char*, double>{"--w-content-kin", w_content_kin},
         std::pair<const char*, double>{"--w-realism", w_realism},
-        std::pair<const char*, double>{"--w-ground", w_ground}}) {
+        std::pair<const char*, double>{"--w-ground", w_ground},
+        std::pair<const char*, double>{"--w-cell", w_cell}}) {
     if (weight > 0 && kind != ModelKind::kAdain)
       throw mocap::UsageError(std::string(flag) + " is adain's (got --model " + ToString(kind) +
                               ")");

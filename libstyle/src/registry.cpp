@@ -19,7 +19,8 @@ bool ClassifierStyle(const ModelOptions& o) { return o.target == "style"; }
 bool ClassifierContent(const ModelOptions& o) { return o.target == "content"; }
 bool Model2Content(const ModelOptions& o) { return o.w_content_adv > 0 || o.w_content_cls > 0; }
 bool AdainContent(const ModelOptions& o) {
-  return o.w_content_cls > 0 || o.w_content_adv > 0 || o.w_content_judge > 0 || o.w_realism > 0;
+  return o.w_content_cls > 0 || o.w_content_adv > 0 || o.w_content_judge > 0 || o.w_realism > 0 ||
+         o.w_cell > 0;
 }
 
 // RESULTS.md steps 2 and 5 to 8 in one run: the cycle, a 16-dim content code, a stronger

@@ -357,6 +357,9 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
   const bool writer = group.rank() == 0;  // rank 0 alone writes the run folder
   const std::string ckpt = (fs::path(run_dir) / "checkpoint.pt").string();
   const std::string best = (fs::path(run_dir) / "model.pt").string();
+  if (m.model.w_cell > 0 && s.model->cells.empty())
+    s.model->cells =
+        nn::MomentsOfCells(s.train.src, m.normalizer, m.shape.contents, m.shape.styles);
   const auto names = nn::LossNames(*s.model);
   std::unique_ptr<CsvLog> log;
   if (writer)

@@ -14,6 +14,7 @@
 #include "meta.h"
 #include "mocap/error.h"
 #include "net.h"
+#include "support/sinusoid_windows.h"
 #include "support/test_support.h"
 
 namespace {
@@ -491,6 +492,123 @@ TEST(Adain, CheckpointRoundTripGivesIdenticalOutputs) {
   EXPECT_TRUE(torch::equal(a.style, b.style));
   EXPECT_TRUE(
       torch::equal(net->Decode(a.code, a.style, 12), ck.model->Decode(b.code, b.style, 12)));
+}
+
+// The cell table against sums written out by hand: every (activity, style) cell of a windows
+// folder, the per-feature mean and standard deviation over each window's frames, averaged over
+// the cell's windows, in normalized units.
+TEST(Adain, CellMomentsAreEachCellsAverageWindowMeanAndSpread) {
+  const auto dir = mocap_test::MakeSinusoidWindows("adain-cells", 14, 0, 0, 0.2);
+  const auto d = style::LoadWindows(dir);
+  const auto src = style::WindowSource::Open(d, "train", false);
+  const int styles = 3, contents = 2, T = d.window, D = d.dims;
+  const auto m = style::nn::MomentsOfCells(src, d.normalizer, contents, styles);
+  ASSERT_EQ(m.mean.size(0), contents * styles);
+  ASSERT_EQ(m.mean.size(1), D);
+  for (int c = 0; c < contents; ++c)
+    for (int s = 0; s < styles; ++s) {
+      const int cell = c * styles + s;
+      std::vector<double> mean(D, 0), spread(D, 0);
+      int n = 0;
+      for (int i = 0; i < d.train.count; ++i) {
+        if (d.train.content[i] != c || d.train.style[i] != s) continue;
+        ++n;
+        for (int j = 0; j < D; ++j) {
+          double sum = 0, sq = 0;
+          for (int t = 0; t < T; ++t) {
+            const double v = (d.train.windows[(static_cast<std::size_t>(i) * T + t) * D + j] -
+                              d.normalizer.a[j]) /
+                             d.normalizer.b[j];
+            sum += v;
+            sq += v * v;
+          }
+          const double mu = sum / T;
+          mean[j] += mu;
+          spread[j] += std::sqrt(std::max(0.0, sq / T - mu * mu));
+        }
+      }
+      ASSERT_EQ(m.count[cell].item<std::int64_t>(), n) << "cell " << cell;
+      ASSERT_GT(n, 0);
+      for (int j = 0; j < D; ++j) {
+        EXPECT_NEAR(m.mean[cell][j].item<double>(), mean[j] / n, 1e-4);
+        EXPECT_NEAR(m.spread[cell][j].item<double>(), spread[j] / n, 1e-3);
+      }
+    }
+}
+
+// The cell term on a table written by hand: a transfer must move its source's window mean and
+// spread by the difference between the two cells of its activity, and nothing else counts.
+TEST(Adain, CellTermAsksForTheShiftBetweenTwoCellsOfOneActivity) {
+  const int T = 8, D = 2, styles = 2;
+  style::nn::CellMoments m;
+  m.styles = styles;
+  // Cells: (activity 0, style 0), (0, 1), (1, 0), (1, 1).
+  m.mean = torch::tensor({0.0f, 0.0f, 1.0f, -2.0f, 5.0f, 5.0f, 5.0f, 7.0f}).view({4, D});
+  m.spread = torch::tensor({1.0f, 1.0f, 1.5f, 1.0f, 1.0f, 1.0f, 1.0f, 1.0f}).view({4, D});
+  m.count = torch::tensor({3, 4, 2, 0}, torch::kLong);
+  // A source: feature 0 alternates -1, 1 (mean 0, spread 1), feature 1 is constant 3.
+  auto x = torch::zeros({1, T, D});
+  for (int t = 0; t < T; ++t) {
+    x[0][t][0] = (t % 2 == 0) ? -1.0f : 1.0f;
+    x[0][t][1] = 3.0f;
+  }
+  auto term = [&](const torch::Tensor& z, int content, int from, int to) {
+    return style::nn::CellShift(z, x, torch::tensor({content}, torch::kLong),
+                                torch::tensor({from}, torch::kLong),
+                                torch::tensor({to}, torch::kLong), m)
+        .item<double>();
+  };
+  // Activity 0 from style 0 to style 1: feature 0's mean up 1 and spread times 1.5, feature 1's
+  // mean down 2, its spread unchanged. That exact transfer costs nothing.
+  auto z = x.clone();
+  z.select(2, 0).mul_(1.5).add_(1.0);
+  z.select(2, 1).add_(-2.0);
+  EXPECT_NEAR(term(z, 0, 0, 1), 0, 1e-6);
+  // The source unchanged misses by 1 and 0.5 (feature 0) and 2 (feature 1): (1 + 0.25 + 4) / 2.
+  EXPECT_NEAR(term(x, 0, 0, 1), 2.625, 1e-5);
+  // Back the other way, the unchanged source misses by the same amounts.
+  EXPECT_NEAR(term(x, 0, 1, 0), 2.625, 1e-5);
+  // Within one style the source is its own target.
+  EXPECT_NEAR(term(x, 0, 1, 1), 0, 1e-6);
+  // Activity 1 has no windows in style 1: nothing to ask, the term is 0 whatever z is.
+  EXPECT_NEAR(term(z, 1, 0, 1), 0, 1e-9);
+  EXPECT_NEAR(term(z, -1, 0, 1), 0, 1e-9) << "an unknown activity";
+  // Rows are averaged over those that count: the valid row's 2.625 with an unknown row beside it.
+  const auto two = style::nn::CellShift(
+      torch::cat({x, x}), torch::cat({x, x}), torch::tensor({0, 1}, torch::kLong),
+      torch::tensor({0, 0}, torch::kLong), torch::tensor({1, 1}, torch::kLong), m);
+  EXPECT_NEAR(two.item<double>(), 2.625, 1e-5);
+  // Its gradient reaches the transfer.
+  auto g = x.clone().requires_grad_(true);
+  style::nn::CellShift(g, x, torch::tensor({0}, torch::kLong), torch::tensor({0}, torch::kLong),
+                       torch::tensor({1}, torch::kLong), m)
+      .backward();
+  EXPECT_GT(g.grad().abs().sum().item<double>(), 0);
+  // An empty table asks nothing.
+  EXPECT_NEAR(
+      style::nn::CellShift(z, x, torch::tensor({0}, torch::kLong), torch::tensor({0}, torch::kLong),
+                           torch::tensor({1}, torch::kLong), style::nn::CellMoments{})
+          .item<double>(),
+      0, 1e-9);
+}
+
+TEST(Adain, CellTermIsAdainsAndRoundTripsInTheRunsMetadata) {
+  auto o = Tiny();
+  o.w_cell = 0.4;
+  const auto names = style::nn::LossNames(*style::nn::MakeNet(o, Shape()));
+  EXPECT_EQ(std::count(names.begin(), names.end(), "cell"), 1);
+  ExpectAdainsAndNeedsTheCycle(o);
+  auto negative = o;
+  negative.w_cell = -1;
+  EXPECT_THROW(negative.Validate(), mocap::UsageError);
+  style::RunMeta meta;
+  meta.model = o;
+  meta.shape = Shape();
+  meta.style_names = {"a", "b", "c"};
+  meta.content_names = {"x", "y"};
+  meta.normalizer.a.assign(5, 0.0f);
+  meta.normalizer.b.assign(5, 1.0f);
+  EXPECT_DOUBLE_EQ(style::RunMetaFromJson(style::ToJson(meta), "test").model.w_cell, 0.4);
 }
 
 }  // namespace

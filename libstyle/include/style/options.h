@@ -88,6 +88,15 @@ struct ModelOptions {
   // penalized squared in units of 2 cm. The transfer stands where its source stands and leaves
   // the floor only where the source does. positions70 windows only.
   double w_ground = 0.0;
+  // adain, with w_cycle > 0 (beyond the paper; 0 = off): a cell term, supervised by real windows
+  // of the transfer's own cell. Bandai-Namco and Emilya record every activity in every style, so
+  // the training split says how real windows of one activity differ between two styles: the
+  // per-feature mean and spread over a window, averaged over each (activity, style) cell. Each
+  // residual transfer of the cycle must move its source's mean and spread by what separates its
+  // activity's cell in its own style from the cell in its partner's style (a raise made
+  // feminine moves as real raises move from elderly to feminine, not as waves or walks do).
+  // Squared, in normalized units, averaged over features and rows. Needs content labels.
+  double w_cell = 0.0;
   // Model2, with w_cycle > 0 (beyond the paper): the cycle transfers residually, y = x +
   // d(c, s_partner) - d(c, s_own) (ResidualTransfer, model.h), so that training improves the
   // transfer that `transfer --residual` and `eval --residual` use. Default off.
