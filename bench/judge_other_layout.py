@@ -12,7 +12,7 @@ a clip shorter than one), the class of the highest mean probability.
 
 Usage (Debian's python3, with the module built: PYTHONPATH=build/python):
   bench/judge_other_layout.py EVAL_DIR --style-classifier S --content-classifier C \
-      --data BVH_DIR --windows W [--runs RUN ...]
+      --data BVH_DIR --windows W [--runs RUN ...] [--strength S]
 EVAL_DIR holds eval-seed*/eval.json; --windows is the judges' windows folder, whose test split
 gives the judges' accuracy on true clips (the denominators). --runs: the run folders, in the
 order of eval.json's models (default: the paths eval.json names).
@@ -47,6 +47,10 @@ def main():
     ap.add_argument("--runs", nargs="*", default=None)
     ap.add_argument("--max-pairs", type=int, default=0, help="the first N pairs of each seed")
     ap.add_argument("--max-true", type=int, default=0, help="the first N true test clips")
+    ap.add_argument("--strength", type=float, default=None,
+                    help="transfer residually at this strength instead of each run's stored "
+                    "transfer (0: the content clip through the writer alone, the judges' "
+                    "ceiling for the model's layout)")
     a = ap.parse_args()
     sc, cc = mocap.load_run(a.style_classifier), mocap.load_run(a.content_classifier)
     if sc.layout != cc.layout or sc.window != cc.window:
@@ -92,7 +96,11 @@ def main():
             if a.max_pairs:
                 pairs = pairs[:a.max_pairs]
             for p in pairs:
-                out = run.transfer(clip(p["content_file"]), clip(p["style_file"]))
+                if a.strength is None:
+                    out = run.transfer(clip(p["content_file"]), clip(p["style_file"]))
+                else:
+                    out = run.transfer(clip(p["content_file"]), clip(p["style_file"]),
+                                       strength=a.strength, residual=True)
                 ps, pc = judge(sc, layout, window, out), judge(cc, layout, window, out)
                 s = ps is not None and sc.style_names[ps] == p["target_style"]
                 c = pc is not None and cc.content_names[pc] == p["content"]

@@ -613,8 +613,8 @@ PYBIND11_MODULE(mocap, m) {
                 !named ? content_doc
                        : (py::isinstance<py::str>(rig) ? ReadForMotion(rig.cast<std::string>())
                                                        : *rig.cast<Doc>());
-            return std::make_shared<mocap::BvhDocument>(
-                mocap::ResultOnRig(mocap::FeaturesToMotion(t, fo), rig_doc, &content_doc));
+            return std::make_shared<mocap::BvhDocument>(mocap::ResultOnRig(
+                mocap::FeaturesToMotion(t, fo), rig_doc, &content_doc, {}, nullptr, true));
           },
           py::arg("content"), py::arg("style"), py::arg("strength") = py::none(),
           py::arg("residual") = py::none(), py::arg("hop") = 0, py::arg("pin_feet") = true,

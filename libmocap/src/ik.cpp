@@ -28,9 +28,13 @@ Eigen::Vector3d Capped(const Eigen::Vector3d& d, double cap) {
 
 }  // namespace
 
-void FitPoseToPositions(const Skeleton& skeleton, const Eigen::Vector3d* positions,
-                        const Eigen::Quaterniond* twist_reference,
-                        Eigen::Quaterniond* local_rotations, Eigen::Quaterniond* world_rotations) {
+namespace {
+
+// FitPoseToPositions with the twist reference given either in the world (world_reference) or
+// relative to each joint's fitted parent (local_reference); both null: the parent's rotation.
+void FitPose(const Skeleton& skeleton, const Eigen::Vector3d* positions,
+             const Eigen::Quaterniond* world_reference, const Eigen::Quaterniond* local_reference,
+             Eigen::Quaterniond* local_rotations, Eigen::Quaterniond* world_rotations) {
   const int n = skeleton.num_joints();
   // World rotations are needed for parents, and child lists for every joint: on the stack for
   // skeletons of up to 64 joints, so that a frame allocates nothing.
@@ -66,7 +70,10 @@ void FitPoseToPositions(const Skeleton& skeleton, const Eigen::Vector3d* positio
   for (int j = 0; j < n; ++j) {
     const int p = skeleton.parents[j];
     const Eigen::Quaterniond parent = p < 0 ? Eigen::Quaterniond::Identity() : world[p];
-    const Eigen::Quaterniond ref = twist_reference ? twist_reference[j] : parent;
+    const Eigen::Quaterniond ref = world_reference ? world_reference[j]
+                                   : local_reference
+                                       ? Eigen::Quaterniond(parent * local_reference[j])
+                                       : parent;
     int nc = 0;
     for (int k = first_child[j]; k >= 0 && nc < kMaxChildren; k = next_sibling[k])
       if (skeleton.offsets[k].squaredNorm() > kTiny &&
@@ -99,6 +106,20 @@ void FitPoseToPositions(const Skeleton& skeleton, const Eigen::Vector3d* positio
     world[j] = w;
     local_rotations[j] = (parent.conjugate() * w).normalized();
   }
+}
+
+}  // namespace
+
+void FitPoseToPositions(const Skeleton& skeleton, const Eigen::Vector3d* positions,
+                        const Eigen::Quaterniond* twist_reference,
+                        Eigen::Quaterniond* local_rotations, Eigen::Quaterniond* world_rotations) {
+  FitPose(skeleton, positions, twist_reference, nullptr, local_rotations, world_rotations);
+}
+
+void FitPoseKeepingTwist(const Skeleton& skeleton, const Eigen::Vector3d* positions,
+                         const Eigen::Quaterniond* local_reference,
+                         Eigen::Quaterniond* local_rotations, Eigen::Quaterniond* world_rotations) {
+  FitPose(skeleton, positions, nullptr, local_reference, local_rotations, world_rotations);
 }
 
 Motion FitMotionToPositions(const Skeleton& skeleton, const std::vector<Eigen::Vector3d>& positions,

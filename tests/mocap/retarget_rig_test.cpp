@@ -324,3 +324,72 @@ TEST(RigRetarget, DecodeWritesOnTheRigItIsGiven) {
 }
 
 }  // namespace
+
+namespace {
+
+// A clip's own positions70 features, decoded and written on its own skeleton with the clip as
+// the content (what `mocap transfer` writes at strength 0): every joint's local rotation against
+// the clip's own, the mean and the worst over frames, in degrees, for the joint whose mean is
+// worst.
+struct RotationGap {
+  std::string joint;
+  double mean_deg = 0, worst_deg = 0;
+};
+// twist: as every decoded result is written (WriteFeatureClipOnRig); false: the IK's own twist.
+RotationGap OwnFeaturesOntoOwnRig(const std::string& path, const std::string& out_dir,
+                                  bool twist = true) {
+  const auto doc = mocap::ReadBvhFile(path);
+  mocap::PipelineOptions po;
+  po.fps = 30;
+  const auto clip = mocap::DocumentToFeatures(doc, po);
+  mocap::FeatureOptions fo;
+  fo.pin_feet = false;  // pinning moves the legs on purpose; the question is the writer's
+  const std::string out = out_dir + "/" + std::filesystem::path(path).stem().string() + ".bvh";
+  if (twist)
+    mocap::WriteFeatureClipOnRig(clip, fo, out, doc, &doc);
+  else
+    mocap::WriteBvhFile(
+        mocap::ResultOnRig(mocap::FeaturesToMotion(clip, fo), doc, &doc, {}, nullptr, false), out);
+  mocap::Skeleton s, ws;
+  mocap::Motion m, wm;
+  mocap::ToSkeletonMotion(doc, &s, &m);
+  mocap::ToSkeletonMotion(mocap::ReadBvhFile(out), &ws, &wm);
+  EXPECT_EQ(wm.num_frames, m.num_frames);
+  RotationGap g;
+  for (int j = 0; j < s.num_joints(); ++j) {
+    if (s.is_end_site[j]) continue;
+    double sum = 0, worst = 0;
+    for (int f = 0; f < std::min(m.num_frames, wm.num_frames); ++f) {
+      const double a = mocap::RadToDeg(m.rotation(f, j).angularDistance(wm.rotation(f, j)));
+      sum += a;
+      worst = std::max(worst, a);
+    }
+    const double mean = sum / std::max(1, m.num_frames);
+    if (mean > g.mean_deg) g = {s.names[j], mean, worst};
+  }
+  return g;
+}
+
+}  // namespace
+
+// Positions say nothing of how a forearm or a hand turns about its own bone, so a decoded
+// result's IK picks a twist of its own. Written on the content's rig with the content kept, each
+// bone takes the content clip's twist: the clip's own features come back as the clip, joint by
+// joint (before, a raised arm came back turned 26 degrees about itself on average).
+TEST(RigRetarget, OwnFeaturesOnTheOwnRigGiveTheClipsRotationsBack) {
+  const auto bandai = mocap_test::BandaiDir();
+  MOCAP_REQUIRE_DATA(bandai, "Bandai-Namco clips");
+  const std::string dir = mocap_test::TempDir("own-twist");
+  for (const char* name :
+       {"dataset-2_raise-up-left-hand_masculine_043.bvh",
+        "dataset-2_wave-both-hands_elderly_010.bvh", "dataset-2_walk_normal_001.bvh"}) {
+    const auto g = OwnFeaturesOntoOwnRig(bandai + "/" + name, dir);
+    // float32 features: the positions, so the bones, agree to about 1e-7 of the figure.
+    EXPECT_LT(g.mean_deg, 0.01) << name << ": " << g.joint;
+    EXPECT_LT(g.worst_deg, 0.1) << name << ": " << g.joint;
+  }
+  // The IK's own twist, for the raise: the arm points where it should but turns about itself.
+  const auto before =
+      OwnFeaturesOntoOwnRig(bandai + "/dataset-2_raise-up-left-hand_masculine_043.bvh", dir, false);
+  EXPECT_GT(before.mean_deg, 10.0) << before.joint;
+}

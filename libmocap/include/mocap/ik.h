@@ -27,6 +27,17 @@ void FitPoseToPositions(const Skeleton& skeleton, const Eigen::Vector3d* positio
                         const Eigen::Quaterniond* twist_reference,
                         Eigen::Quaterniond* local_rotations, Eigen::Quaterniond* world_rotations);
 
+// FitPoseToPositions with the twist taken from another pose of the same skeleton:
+// `local_reference` (num_joints local rotations, required), each joint's reference being its
+// fitted parent times its local rotation there. A joint with one child gets the smallest swing
+// from that reference onto the observed bone, so it keeps the other pose's twist about the bone;
+// a leaf keeps the other pose's local rotation; joints with two or more children are fitted as
+// above. Fitting a pose's own positions with that pose as reference gives the pose back wherever
+// its joints with two or more children are their own best fit, as in every pose this IK makes.
+void FitPoseKeepingTwist(const Skeleton& skeleton, const Eigen::Vector3d* positions,
+                         const Eigen::Quaterniond* local_reference,
+                         Eigen::Quaterniond* local_rotations, Eigen::Quaterniond* world_rotations);
+
 // Whole motion from frame-major positions (num_frames * num_joints). Non-root translations are
 // the skeleton's offsets.
 Motion FitMotionToPositions(const Skeleton& skeleton, const std::vector<Eigen::Vector3d>& positions,
