@@ -163,6 +163,10 @@ int RunTransfer(const TransferCli& o, const Common& common) {
       fo.layout = info.layout;
       fo.pin_feet = !o.no_pin;
       fo.pin_max_correction = mocap::kModelPinReach;
+      // Positions do not fix how a bone turns about itself: the result's take the content's.
+      if (info.layout == mocap::Layout::Positions70 &&
+          content.canonical.num_frames == content.frames)
+        fo.twist_reference = &content.canonical;
     }
     mocap::Motion written;
     // The result's skeleton (the canonical one unless written on a rig) and its metres per unit.
@@ -208,7 +212,9 @@ int RunTransfer(const TransferCli& o, const Common& common) {
             Eigen::Map<const mocap::FeatureMatrix>(clip.values.data(), clip.frames, info.dims);
         f.root_extra = clip.features.root_extra;
         f.start = clip.features.start;
-        return mocap::ViewClipFromMotion(canonical, mocap::FeaturesToMotion(f, fo), label, 1.0);
+        mocap::FeatureOptions own = fo;
+        own.twist_reference = nullptr;  // the clip's own frames: no transfer, no content twist
+        return mocap::ViewClipFromMotion(canonical, mocap::FeaturesToMotion(f, own), label, 1.0);
       };
       std::vector<mocap::ViewClip> clips;
       clips.push_back(shown(job.in, content, "content: " + fs::path(job.in).stem().string()));

@@ -8,6 +8,7 @@
 #include "mocap/error.h"
 #include "mocap/features.h"
 #include "mocap/npy.h"
+#include "mocap/scene.h"
 #include "style/model.h"
 
 namespace mocap_cli {
@@ -18,6 +19,9 @@ struct Clip {
   std::vector<float> values;
   int frames = 0;
   mocap::FeatureClip features;  // BVH input only (root path and start for the way back)
+  // BVH input only: the clip on the layout's canonical skeleton, the motion its features were
+  // taken from (a transfer's bones take its twist: FeatureOptions::twist_reference).
+  mocap::Motion canonical;
 };
 
 inline Clip ReadClip(const std::string& path, const style::ModelInfo& info) {
@@ -38,7 +42,12 @@ inline Clip ReadClip(const std::string& path, const style::ModelInfo& info) {
   mocap::PipelineOptions po;
   po.features.layout = info.layout;
   po.fps = info.fps;
-  c.features = mocap::BvhToFeatures(path, po);
+  mocap::Skeleton skeleton;
+  mocap::Motion motion;
+  mocap::ToSkeletonMotion(mocap::ReadMotionFile(path), &skeleton, &motion);
+  c.canonical = mocap::ToCanonical(skeleton, motion, po);
+  c.features = mocap::ExtractFeatureClip(mocap::TargetSkeleton(mocap::LayoutTarget(info.layout)),
+                                         c.canonical, po.features);
   c.frames = c.features.num_frames();
   c.values.assign(c.features.frames.data(), c.features.frames.data() + c.features.frames.size());
   return c;

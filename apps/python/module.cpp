@@ -144,7 +144,10 @@ py::array_t<float> AsWindows(const std::vector<float>& v, const style::ModelInfo
 
 // A clip as the run's features: a path or a Bvh (retargeted, resampled to the run's rate) or a
 // frames x D array.
-mocap::FeatureClip ClipOf(const py::object& clip, const style::ModelInfo& info) {
+// `canonical` (may be null): for a BVH clip, the motion on the layout's canonical skeleton its
+// features were taken from (a transfer's bones take its twist, FeatureOptions::twist_reference).
+mocap::FeatureClip ClipOf(const py::object& clip, const style::ModelInfo& info,
+                          mocap::Motion* canonical = nullptr) {
   mocap::FeatureClip fc;
   if (py::isinstance<py::array>(clip)) {
     const F32 a = clip.cast<F32>();
@@ -160,7 +163,13 @@ mocap::FeatureClip ClipOf(const py::object& clip, const style::ModelInfo& info) 
   mocap::PipelineOptions po;
   po.features.layout = info.layout;
   po.fps = info.fps;
-  return mocap::DocumentToFeatures(doc, po);
+  if (!canonical) return mocap::DocumentToFeatures(doc, po);
+  mocap::Skeleton skeleton;
+  mocap::Motion motion;
+  mocap::ToSkeletonMotion(doc, &skeleton, &motion);
+  *canonical = mocap::ToCanonical(skeleton, motion, po);
+  return mocap::ExtractFeatureClip(mocap::TargetSkeleton(mocap::LayoutTarget(info.layout)),
+                                   *canonical, po.features);
 }
 
 std::vector<float> Values(const mocap::FeatureClip& c) {
@@ -170,9 +179,10 @@ std::vector<float> Values(const mocap::FeatureClip& c) {
 // The transfer `mocap transfer` runs: the content clip's features with the model's frames.
 mocap::FeatureClip Transfer(const style::Model& r, const py::object& content,
                             const py::object& style, std::optional<double> strength,
-                            std::optional<bool> residual, int hop, bool stance_root) {
+                            std::optional<bool> residual, int hop, bool stance_root,
+                            mocap::Motion* canonical = nullptr) {
   const auto& info = r.info();
-  const mocap::FeatureClip c = ClipOf(content, info);
+  const mocap::FeatureClip c = ClipOf(content, info, canonical);
   mocap::FeatureClip s;
   int style_index = -1;
   if (py::isinstance<py::str>(style) &&
@@ -590,10 +600,16 @@ PYBIND11_MODULE(mocap, m) {
           [](const style::Model& r, const py::object& content, const py::object& style,
              std::optional<double> strength, std::optional<bool> residual, int hop, bool pin_feet,
              bool stance_root, const py::object& rig) {
-            const auto t = Transfer(r, content, style, strength, residual, hop, stance_root);
+            mocap::Motion canonical;
+            const auto t =
+                Transfer(r, content, style, strength, residual, hop, stance_root, &canonical);
             mocap::FeatureOptions fo;
             fo.pin_feet = pin_feet;
             fo.pin_max_correction = mocap::kModelPinReach;
+            // As `mocap transfer`: the result's bones turn about themselves as the content's.
+            if (r.info().layout == mocap::Layout::Positions70 &&
+                canonical.num_frames == t.num_frames())
+              fo.twist_reference = &canonical;
             // The skeleton it is written on, as `mocap transfer --rig`: the content clip's own
             // (features have none), "canonical", or a Bvh or path.
             const bool named =

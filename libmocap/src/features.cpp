@@ -269,6 +269,16 @@ Motion DecodeFeatures(const FeatureMatrix& frames, double fps, const FeatureOpti
     h += frames(f, positions70::kTurn) * dt;
   }
   Motion m = FitMotionToPositions(skel, pos, nf, dt);
+  if (const Motion* ref = options.twist_reference) {
+    if (ref->num_frames != nf || ref->num_joints != kCount)
+      throw Error("decode: the twist reference has " + std::to_string(ref->num_frames) +
+                  " frames of " + std::to_string(ref->num_joints) + " joints, the clip " +
+                  std::to_string(nf) + " of " + std::to_string(kCount));
+    for (int f = 0; f < nf; ++f) {
+      const std::size_t row = static_cast<std::size_t>(f) * kCount;
+      FitPoseKeepingTwist(skel, &pos[row], &ref->rotations[row], &m.rotations[row], nullptr);
+    }
+  }
   if (report) {
     const WorldPose w = ForwardKinematics(skel, m);
     double sum = 0, worst = 0;

@@ -14,6 +14,7 @@
 #include "mocap/fk.h"
 #include "mocap/io.h"
 #include "mocap/npy.h"
+#include "mocap/rotation.h"
 #include "support/test_support.h"
 
 namespace {
@@ -337,4 +338,50 @@ TEST(FootSkating, CountsSlidingContactsOnly) {
   const auto bob = FootSkating(sk, make(1.5, 0.1));
   EXPECT_EQ(bob.contact_pairs, 0);
   EXPECT_DOUBLE_EQ(bob.share(), 0.0);
+}
+
+// Joint positions do not fix how a forearm, a hand or the head turns about its own bone. Decoded
+// with the clip's own canonical motion as the twist reference (what `mocap transfer` does with
+// its content clip), a clip's features give that motion's rotations back; with the IK's own
+// twist a raised arm comes back turned about itself. Feet unpinned: pinning moves the legs.
+TEST(Features, DecodingWithATwistReferenceGivesItsBonesTwistBack) {
+  MOCAP_REQUIRE_DATA(mocap_test::BandaiDir(), "Bandai-Namco clips");
+  const auto doc = mocap::ReadBvhFile(mocap_test::BandaiDir() +
+                                      "/dataset-2_raise-up-left-hand_masculine_043.bvh");
+  mocap::Skeleton s;
+  mocap::Motion m;
+  mocap::ToSkeletonMotion(doc, &s, &m);
+  mocap::PipelineOptions po;
+  po.fps = 30;
+  const mocap::Motion canonical = mocap::ToCanonical(s, m, po);
+  const auto clip = mocap::ExtractFeatureClip(mocap::Mocap21Skeleton(), canonical, po.features);
+  mocap::FeatureOptions fo;
+  fo.pin_feet = false;
+  // The worst joint's mean angle to the canonical motion's own local rotation, degrees.
+  auto gap = [&](const mocap::Motion& d) {
+    double worst = 0;
+    for (int j = 0; j < canonical.num_joints; ++j) {
+      double sum = 0;
+      for (int f = 0; f < canonical.num_frames; ++f)
+        sum += mocap::RadToDeg(d.rotation(f, j).angularDistance(canonical.rotation(f, j)));
+      worst = std::max(worst, sum / canonical.num_frames);
+    }
+    return worst;
+  };
+  const mocap::Motion own = mocap::FeaturesToMotion(clip, fo);
+  fo.twist_reference = &canonical;
+  const mocap::Motion kept = mocap::FeaturesToMotion(clip, fo);
+  EXPECT_GT(gap(own), 10.0);
+  EXPECT_LT(gap(kept), 0.5);
+  // The positions are the features' either way: the twist moves no joint.
+  const auto a = mocap::ForwardKinematics(mocap::Mocap21Skeleton(), own);
+  const auto b = mocap::ForwardKinematics(mocap::Mocap21Skeleton(), kept);
+  double moved = 0;
+  for (std::size_t i = 0; i < a.positions.size(); ++i)
+    moved = std::max(moved, (a.positions[i] - b.positions[i]).norm());
+  EXPECT_LT(moved, 1e-4);
+  // A reference of another length is refused.
+  const mocap::Motion shorter = mocap::Motion::Zero(3, canonical.num_joints, canonical.frame_time);
+  fo.twist_reference = &shorter;
+  EXPECT_THROW(mocap::FeaturesToMotion(clip, fo), mocap::Error);
 }

@@ -87,6 +87,11 @@ struct FeatureOptions {
   // Default 0.005: a round trip of captured motion needs no more. Model output drifts further,
   // so transfers, decodes and generations write with kModelPinReach.
   double pin_max_correction = 0.005;
+  // Decoding positions70: a motion on mocap21 with the clip's frame count (the content clip's
+  // own retarget, for a transfer) whose bones' twist the decoded ones take (FitPoseKeepingTwist,
+  // ik.h): joint positions do not fix how a forearm or the head turns about its bone. Null: the
+  // IK's own twist. Not owned; a frame count other than the clip's is refused.
+  const Motion* twist_reference = nullptr;
 };
 // The pin reach for motion that a model made (see FeatureOptions::pin_max_correction).
 inline constexpr double kModelPinReach = 0.15;
