@@ -443,7 +443,8 @@ CellMoments MomentsOfCells(const WindowSource& src, const Normalizer& norm, int 
     }
     if (rows.empty()) continue;
     const auto idx = torch::tensor(cell, torch::kLong);
-    const auto [mean, sd] = WindowMoments(x.index_select(0, torch::tensor(rows, torch::kLong)));
+    const auto w = x.index_select(0, torch::tensor(rows, torch::kLong));
+    const auto [mean, sd] = WindowMoments(w);
     m.mean.index_add_(0, idx, mean);
     m.spread.index_add_(0, idx, sd);
     m.count.index_add_(0, idx, torch::ones({idx.size(0)}, torch::kLong));
@@ -457,7 +458,8 @@ CellMoments MomentsOfCells(const WindowSource& src, const Normalizer& norm, int 
 torch::Tensor CellShift(const torch::Tensor& z, const torch::Tensor& x,
                         const torch::Tensor& content, const torch::Tensor& style,
                         const torch::Tensor& to_style, const CellMoments& m) {
-  if (m.empty() || m.styles < 1) return z.sum() * 0;
+  // No cells (windows without activity labels): nothing to ask.
+  if (m.empty() || m.styles < 1 || m.count.size(0) == 0) return z.sum() * 0;
   const auto cells = m.count.size(0);
   const auto known = (content >= 0)
                          .logical_and(style >= 0)
@@ -475,7 +477,8 @@ torch::Tensor CellShift(const torch::Tensor& z, const torch::Tensor& x,
   const auto [xm, xs] = WindowMoments(x);
   const auto want_m = m.mean.index_select(0, to) - m.mean.index_select(0, from);
   const auto want_s = m.spread.index_select(0, to) - m.spread.index_select(0, from);
-  const auto per_row = ((zm - xm - want_m).pow(2) + (zs - xs - want_s).pow(2)).mean(1);
+  auto per_feature = (zm - xm - want_m).pow(2) + (zs - xs - want_s).pow(2);
+  const auto per_row = per_feature.mean(1);
   return (per_row * valid.to(per_row.dtype())).sum() / n.to(per_row.dtype());
 }
 

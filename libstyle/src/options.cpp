@@ -46,7 +46,9 @@ void ModelOptions::Validate() const {
       throw mocap::UsageError(std::string(flag) + " is adain's (got --model " + ToString(kind) +
                               ")");
     if (weight > 0 && !(w_cycle > 0))
-      throw mocap::UsageError(std::string(flag) + " needs the cycle term (--w-cycle > 0)");
+      throw mocap::UsageError(std::string(flag) +
+                              " needs the cycle term (--w-cycle > 0), or pass " + flag +
+                              " 0 with --w-cycle 0");
   }
   if (content_norm != "instance" && content_norm != "mean" && content_norm != "none")
     throw mocap::UsageError("--content-norm must be instance, mean or none (got '" + content_norm +

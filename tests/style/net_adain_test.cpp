@@ -584,6 +584,17 @@ TEST(Adain, CellTermAsksForTheShiftBetweenTwoCellsOfOneActivity) {
                        torch::tensor({1}, torch::kLong), m)
       .backward();
   EXPECT_GT(g.grad().abs().sum().item<double>(), 0);
+  // A table of windows without activity labels has no cells: it asks nothing either.
+  style::nn::CellMoments none;
+  none.styles = 2;
+  none.mean = torch::zeros({0, D});
+  none.spread = torch::zeros({0, D});
+  none.count = torch::zeros({0}, torch::kLong);
+  EXPECT_NEAR(
+      style::nn::CellShift(z, x, torch::tensor({-1}, torch::kLong),
+                           torch::tensor({0}, torch::kLong), torch::tensor({1}, torch::kLong), none)
+          .item<double>(),
+      0, 1e-9);
   // An empty table asks nothing.
   EXPECT_NEAR(
       style::nn::CellShift(z, x, torch::tensor({0}, torch::kLong), torch::tensor({0}, torch::kLong),
