@@ -443,8 +443,7 @@ CellMoments MomentsOfCells(const WindowSource& src, const Normalizer& norm, int 
     }
     if (rows.empty()) continue;
     const auto idx = torch::tensor(cell, torch::kLong);
-    const auto w = x.index_select(0, torch::tensor(rows, torch::kLong));
-    const auto [mean, sd] = WindowMoments(w);
+    const auto [mean, sd] = WindowMoments(x.index_select(0, torch::tensor(rows, torch::kLong)));
     m.mean.index_add_(0, idx, mean);
     m.spread.index_add_(0, idx, sd);
     m.count.index_add_(0, idx, torch::ones({idx.size(0)}, torch::kLong));
@@ -477,8 +476,7 @@ torch::Tensor CellShift(const torch::Tensor& z, const torch::Tensor& x,
   const auto [xm, xs] = WindowMoments(x);
   const auto want_m = m.mean.index_select(0, to) - m.mean.index_select(0, from);
   const auto want_s = m.spread.index_select(0, to) - m.spread.index_select(0, from);
-  auto per_feature = (zm - xm - want_m).pow(2) + (zs - xs - want_s).pow(2);
-  const auto per_row = per_feature.mean(1);
+  const auto per_row = ((zm - xm - want_m).pow(2) + (zs - xs - want_s).pow(2)).mean(1);
   return (per_row * valid.to(per_row.dtype())).sum() / n.to(per_row.dtype());
 }
 
