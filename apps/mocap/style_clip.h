@@ -42,12 +42,7 @@ inline Clip ReadClip(const std::string& path, const style::ModelInfo& info) {
   mocap::PipelineOptions po;
   po.features.layout = info.layout;
   po.fps = info.fps;
-  mocap::Skeleton skeleton;
-  mocap::Motion motion;
-  mocap::ToSkeletonMotion(mocap::ReadMotionFile(path), &skeleton, &motion);
-  c.canonical = mocap::ToCanonical(skeleton, motion, po);
-  c.features = mocap::ExtractFeatureClip(mocap::TargetSkeleton(mocap::LayoutTarget(info.layout)),
-                                         c.canonical, po.features);
+  c.features = mocap::DocumentToFeatures(mocap::ReadMotionFile(path), po, nullptr, &c.canonical);
   c.frames = c.features.num_frames();
   c.values.assign(c.features.frames.data(), c.features.frames.data() + c.features.frames.size());
   return c;

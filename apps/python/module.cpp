@@ -163,13 +163,7 @@ mocap::FeatureClip ClipOf(const py::object& clip, const style::ModelInfo& info,
   mocap::PipelineOptions po;
   po.features.layout = info.layout;
   po.fps = info.fps;
-  if (!canonical) return mocap::DocumentToFeatures(doc, po);
-  mocap::Skeleton skeleton;
-  mocap::Motion motion;
-  mocap::ToSkeletonMotion(doc, &skeleton, &motion);
-  *canonical = mocap::ToCanonical(skeleton, motion, po);
-  return mocap::ExtractFeatureClip(mocap::TargetSkeleton(mocap::LayoutTarget(info.layout)),
-                                   *canonical, po.features);
+  return mocap::DocumentToFeatures(doc, po, nullptr, canonical);
 }
 
 std::vector<float> Values(const mocap::FeatureClip& c) {
@@ -629,8 +623,8 @@ PYBIND11_MODULE(mocap, m) {
                 !named ? content_doc
                        : (py::isinstance<py::str>(rig) ? ReadForMotion(rig.cast<std::string>())
                                                        : *rig.cast<Doc>());
-            return std::make_shared<mocap::BvhDocument>(mocap::ResultOnRig(
-                mocap::FeaturesToMotion(t, fo), rig_doc, &content_doc, {}, nullptr, true));
+            return std::make_shared<mocap::BvhDocument>(
+                mocap::ResultOnRig(mocap::FeaturesToMotion(t, fo), rig_doc, &content_doc));
           },
           py::arg("content"), py::arg("style"), py::arg("strength") = py::none(),
           py::arg("residual") = py::none(), py::arg("hop") = 0, py::arg("pin_feet") = true,

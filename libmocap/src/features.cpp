@@ -331,18 +331,21 @@ Motion ToCanonical(const Skeleton& source, const Motion& motion, const PipelineO
 }
 
 FeatureClip MotionToFeatures(const Skeleton& source, const Motion& motion,
-                             const PipelineOptions& options, RetargetReport* report) {
-  const Motion m = ToCanonical(source, motion, options, report);
-  return ExtractFeatureClip(TargetSkeleton(LayoutTarget(options.features.layout)), m,
-                            options.features);
+                             const PipelineOptions& options, RetargetReport* report,
+                             Motion* canonical) {
+  Motion m = ToCanonical(source, motion, options, report);
+  FeatureClip clip = ExtractFeatureClip(TargetSkeleton(LayoutTarget(options.features.layout)), m,
+                                        options.features);
+  if (canonical) *canonical = std::move(m);
+  return clip;
 }
 
 FeatureClip DocumentToFeatures(const BvhDocument& doc, const PipelineOptions& options,
-                               RetargetReport* report) {
+                               RetargetReport* report, Motion* canonical) {
   Skeleton s;
   Motion m;
   ToSkeletonMotion(doc, &s, &m);
-  return MotionToFeatures(s, m, options, report);
+  return MotionToFeatures(s, m, options, report, canonical);
 }
 
 FeatureClip BvhToFeatures(const std::string& path, const PipelineOptions& options,

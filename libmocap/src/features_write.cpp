@@ -57,8 +57,7 @@ Motion WriteFeatureClipOnRig(const FeatureClip& clip, const FeatureOptions& opti
                      " features do not decode onto mocap21, so not onto another rig");
   FeatureOptions fo = options;
   fo.layout = clip.layout;
-  const BvhDocument doc =
-      ResultOnRig(FeaturesToMotion(clip, fo, report), rig, content, {}, nullptr, true);
+  const BvhDocument doc = ResultOnRig(FeaturesToMotion(clip, fo, report), rig, content);
   Skeleton sk;
   Motion m;
   ToSkeletonMotion(doc, &sk, &m);

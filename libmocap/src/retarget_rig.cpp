@@ -8,7 +8,6 @@
 #include "mocap/canonical.h"
 #include "mocap/error.h"
 #include "mocap/fk.h"
-#include "mocap/ik.h"
 #include "mocap/ops.h"
 #include "mocap/retarget.h"
 
@@ -129,16 +128,12 @@ BvhDocument CanonicalToRig(const Motion& canonical, const BvhDocument& rig,
 
   Motion out = Motion::Zero(canonical.num_frames, nr, canonical.frame_time);
   std::vector<Eigen::Vector3d> pos(nr);
-  std::vector<Eigen::Quaterniond> world(nr), refit(can.num_joints());
+  std::vector<Eigen::Quaterniond> world(nr);
   for (int f = 0; f < canonical.num_frames; ++f) {
     ForwardKinematicsFrame(can, canonical, f, can_pos.data(), can_rot.data());
     if (options.keep) {
       ForwardKinematicsFrame(sk, *options.keep, f, keep_pos.data(), keep_rot.data());
       ForwardKinematicsFrame(can, keep_can, f, keep_can_pos.data(), keep_can_rot.data());
-      // The same joint positions, each bone turned about itself as the kept clip's is.
-      if (options.twist_from_keep)
-        FitPoseKeepingTwist(can, can_pos.data(), &keep_can.rotations[keep_can.Index(f, 0)],
-                            refit.data(), can_rot.data());
     }
     for (int j = 0; j < nr; ++j) {
       const int p = sk.parents[j];
@@ -191,10 +186,9 @@ BvhDocument CanonicalToRig(const Motion& canonical, const BvhDocument& rig,
 }
 
 BvhDocument ResultOnRig(const Motion& result, const BvhDocument& rig, const BvhDocument* content,
-                        const JointMap& map, RigReport* report, bool from_positions) {
+                        const JointMap& map, RigReport* report) {
   RigOptions o;
   o.map = map;
-  o.twist_from_keep = from_positions;
   Motion kept;
   if (content) {
     Skeleton rs, cs;

@@ -348,13 +348,12 @@ TEST(Features, DecodingWithATwistReferenceGivesItsBonesTwistBack) {
   MOCAP_REQUIRE_DATA(mocap_test::BandaiDir(), "Bandai-Namco clips");
   const auto doc = mocap::ReadBvhFile(mocap_test::BandaiDir() +
                                       "/dataset-2_raise-up-left-hand_masculine_043.bvh");
-  mocap::Skeleton s;
-  mocap::Motion m;
-  mocap::ToSkeletonMotion(doc, &s, &m);
   mocap::PipelineOptions po;
   po.fps = 30;
-  const mocap::Motion canonical = mocap::ToCanonical(s, m, po);
-  const auto clip = mocap::ExtractFeatureClip(mocap::Mocap21Skeleton(), canonical, po.features);
+  // The features and the canonical motion they were taken from, as `mocap transfer` reads them.
+  mocap::Motion canonical;
+  const auto clip = mocap::DocumentToFeatures(doc, po, nullptr, &canonical);
+  ASSERT_EQ(canonical.num_frames, clip.num_frames());
   mocap::FeatureOptions fo;
   fo.pin_feet = false;
   // The worst joint's mean angle to the canonical motion's own local rotation, degrees.

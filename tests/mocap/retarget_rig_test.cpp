@@ -335,21 +335,20 @@ struct RotationGap {
   std::string joint;
   double mean_deg = 0, worst_deg = 0;
 };
-// twist: as every decoded result is written (WriteFeatureClipOnRig); false: the IK's own twist.
+// twist: as `mocap transfer` and Run.transfer decode a result, with the content clip's canonical
+// motion as the twist reference; false: the IK's own twist.
 RotationGap OwnFeaturesOntoOwnRig(const std::string& path, const std::string& out_dir,
                                   bool twist = true) {
   const auto doc = mocap::ReadBvhFile(path);
   mocap::PipelineOptions po;
   po.fps = 30;
-  const auto clip = mocap::DocumentToFeatures(doc, po);
+  mocap::Motion canonical;
+  const auto clip = mocap::DocumentToFeatures(doc, po, nullptr, &canonical);
   mocap::FeatureOptions fo;
   fo.pin_feet = false;  // pinning moves the legs on purpose; the question is the writer's
+  if (twist) fo.twist_reference = &canonical;
   const std::string out = out_dir + "/" + std::filesystem::path(path).stem().string() + ".bvh";
-  if (twist)
-    mocap::WriteFeatureClipOnRig(clip, fo, out, doc, &doc);
-  else
-    mocap::WriteBvhFile(
-        mocap::ResultOnRig(mocap::FeaturesToMotion(clip, fo), doc, &doc, {}, nullptr, false), out);
+  mocap::WriteFeatureClipOnRig(clip, fo, out, doc, &doc);
   mocap::Skeleton s, ws;
   mocap::Motion m, wm;
   mocap::ToSkeletonMotion(doc, &s, &m);

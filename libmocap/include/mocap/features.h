@@ -149,10 +149,13 @@ struct PipelineOptions {
 // round trips are measured against).
 Motion ToCanonical(const Skeleton& source, const Motion& motion, const PipelineOptions& options,
                    RetargetReport* report = nullptr);
+// ToCanonical, then ExtractFeatureClip. `canonical` (may be null): also the canonical motion the
+// features were taken from (a transfer's twist reference, FeatureOptions::twist_reference).
 FeatureClip MotionToFeatures(const Skeleton& source, const Motion& motion,
-                             const PipelineOptions& options, RetargetReport* report = nullptr);
+                             const PipelineOptions& options, RetargetReport* report = nullptr,
+                             Motion* canonical = nullptr);
 FeatureClip DocumentToFeatures(const BvhDocument& doc, const PipelineOptions& options,
-                               RetargetReport* report = nullptr);
+                               RetargetReport* report = nullptr, Motion* canonical = nullptr);
 FeatureClip BvhToFeatures(const std::string& path, const PipelineOptions& options,
                           RetargetReport* report = nullptr);
 // The way back, on the layout's canonical skeleton.

@@ -165,12 +165,6 @@ struct RigOptions {
   // the rig's skeleton with the canonical motion's frame count (the content clip's own, when the
   // rig is its skeleton). Null: those joints keep the rig's rest pose.
   const Motion* keep = nullptr;
-  // The canonical motion was fitted to joint positions (a decoded model output: the IK gave each
-  // bone a twist of its own choosing). With keep, each frame is fitted again to the same joint
-  // positions with the twist of keep's own canonical retarget (FitPoseKeepingTwist, ik.h): the
-  // forearms, hands and head turn about their bones as the rig's own clip does, and a result
-  // whose positions are the kept clip's gives that clip back. Off: the rotations as they are.
-  bool twist_from_keep = false;
 };
 
 struct RigReport {
@@ -199,12 +193,9 @@ BvhDocument CanonicalToRig(const Motion& canonical, const BvhDocument& rig,
 // equal to the content's canonical retarget gives the content back. `content` may be null.
 // `map`: the rig's joint map (empty: detected). Values are rounded to the rig file's decimals,
 // and to no fewer than 6 (1e-6 degrees or units). Throws mocap::Error when the resampled
-// content and the result differ in frame count. `from_positions`: the result was decoded from
-// joint positions (positions70 features: a transfer, a decode), so with the content kept its
-// bones take the content's twist (RigOptions::twist_from_keep); false for a retarget, whose
-// rotations are the source's own.
+// content and the result differ in frame count. A result decoded from joint positions takes the
+// content's twist in the decode (FeatureOptions::twist_reference), not here.
 BvhDocument ResultOnRig(const Motion& result, const BvhDocument& rig, const BvhDocument* content,
-                        const JointMap& map = {}, RigReport* report = nullptr,
-                        bool from_positions = false);
+                        const JointMap& map = {}, RigReport* report = nullptr);
 
 }  // namespace mocap
