@@ -279,6 +279,7 @@ Motion DecodeFeatures(const FeatureMatrix& frames, double fps, const FeatureOpti
       FitPoseKeepingTwist(skel, &pos[row], &ref->rotations[row], &m.rotations[row], nullptr);
     }
   }
+  if (options.reach_feet) ReachFeet(skel, &m, pos);
   if (report) {
     const WorldPose w = ForwardKinematics(skel, m);
     double sum = 0, worst = 0;

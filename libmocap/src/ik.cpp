@@ -177,13 +177,61 @@ void SolveTwoBone(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eige
   *delta_b = swing * bend;
 }
 
+namespace {
+
+void RequireMocap21(const Skeleton& skeleton, const Motion& motion, const char* what) {
+  using namespace mocap21;
+  bool ok = skeleton.num_joints() == kCount && motion.num_joints == kCount;
+  for (int j = 0; ok && j < kCount; ++j) ok = skeleton.names[j] == kNames[j];
+  if (!ok) throw Error(std::string(what) + ": the skeleton is not mocap21");
+}
+
+}  // namespace
+
+void ReachFeet(const Skeleton& skeleton, Motion* motion,
+               const std::vector<Eigen::Vector3d>& positions) {
+  using namespace mocap21;
+  constexpr double kReach = 1e-4;  // metres
+  RequireMocap21(skeleton, *motion, "ReachFeet");
+  const int nf = motion->num_frames;
+  if (positions.size() != static_cast<std::size_t>(nf) * kCount)
+    throw Error("ReachFeet: " + std::to_string(positions.size()) + " positions for " +
+                std::to_string(nf) + " frames of " + std::to_string(kCount) + " joints");
+  std::vector<Eigen::Vector3d> pos(kCount);
+  std::vector<Eigen::Quaterniond> rot(kCount);
+  for (int f = 0; f < nf; ++f) {
+    const Eigen::Vector3d* want = &positions[static_cast<std::size_t>(f) * kCount];
+    for (int side = 0; side < 2; ++side) {
+      const int upper = side == 0 ? LeftUpperLeg : RightUpperLeg;
+      const int lower = upper + 1, foot = upper + 2, toes = upper + 3;
+      ForwardKinematicsFrame(skeleton, *motion, f, pos.data(), rot.data());
+      // Within kReach the foot is where it should be: a pose fitted to its own positions (float
+      // features of real motion) stays as it is, where a nearly straight knee would turn by a
+      // tenth of a degree for a micrometre.
+      if ((pos[foot] - want[foot]).norm() <= kReach && (pos[toes] - want[toes]).norm() <= kReach)
+        continue;
+      Eigen::Quaterniond da, db;
+      SolveTwoBone(pos[upper], pos[lower], pos[foot], want[foot], &da, &db);
+      const Eigen::Quaterniond wa = da * rot[upper];
+      const Eigen::Quaterniond wb = db * rot[lower];
+      motion->rotation(f, upper) = (rot[skeleton.parents[upper]].conjugate() * wa).normalized();
+      motion->rotation(f, lower) = (wa.conjugate() * wb).normalized();
+      motion->rotation(f, foot) = (wb.conjugate() * rot[foot]).normalized();
+      // The foot, now at its ankle goal, keeps its world orientation: turn it onto the toes.
+      ForwardKinematicsFrame(skeleton, *motion, f, pos.data(), rot.data());
+      const Eigen::Vector3d from = pos[toes] - pos[foot];
+      const Eigen::Vector3d to = want[toes] - pos[foot];
+      if (from.norm() > kTiny && to.norm() > kTiny)
+        motion->rotation(f, foot) =
+            (rot[lower].conjugate() * Swing(from, to) * rot[foot]).normalized();
+    }
+  }
+}
+
 void PinFeet(const Skeleton& skeleton, Motion* motion, const Eigen::MatrixXf& contacts,
              const FootPinOptions& options, FootPinReport* report) {
   using namespace mocap21;
-  if (skeleton.num_joints() != kCount || motion->num_joints != kCount)
-    throw Error("PinFeet: the skeleton is not mocap21");
-  for (int j = 0; j < kCount; ++j)
-    if (skeleton.names[j] != kNames[j]) throw Error("PinFeet: the skeleton is not mocap21");
+  RequireMocap21(skeleton, *motion, "PinFeet");
   const int nf = motion->num_frames;
   if (contacts.rows() != nf || contacts.cols() != 4)
     throw Error("PinFeet: contacts must be " + std::to_string(nf) + " x 4");

@@ -340,6 +340,36 @@ TEST(FootSkating, CountsSlidingContactsOnly) {
   EXPECT_DOUBLE_EQ(bob.share(), 0.0);
 }
 
+// A model's legs come out shorter or longer than the skeleton's. Here a real walk's features with
+// the body above the knees 3 cm lower over the same feet. Decoded with the skeleton's bone
+// lengths along the features' directions, the feet sink about 3 cm into the floor, and every
+// reader of the written file finds the floor from the feet: it sees the whole body 3 cm higher
+// than the features say. With the legs bent to reach the features' feet (reach_feet), the file
+// reads back at the features' height.
+TEST(Features, DecodedFeetStandWhereTheFeaturesPutThemSoAReaderSeesNoLift) {
+  MOCAP_REQUIRE_DATA(mocap_test::BandaiDir(), "Bandai-Namco clips");
+  const auto doc = mocap::ReadBvhFile(mocap_test::BandaiDir() + "/dataset-2_walk_normal_001.bvh");
+  mocap::PipelineOptions po;
+  po.fps = 30;
+  auto clip = mocap::DocumentToFeatures(doc, po);
+  for (int f = 0; f < clip.num_frames(); ++f)
+    for (int j = 0; j < 21; ++j)
+      if (j <= 13 || j == 17) clip.frames(f, 3 * j + 1) -= 0.03f;  // above the knees
+  mocap::FeatureOptions fo;
+  fo.pin_feet = false;  // pinning moves the feet on purpose; the question is the fit's
+  // The Hips' height read back from the written BVH, less the features', mean over frames.
+  auto lift = [&](bool reach) {
+    fo.reach_feet = reach;
+    const auto back = mocap::DocumentToFeatures(mocap::FeatureClipToBvh(clip, fo), po);
+    const int n = std::min(back.num_frames(), clip.num_frames());
+    double sum = 0;
+    for (int f = 0; f < n; ++f) sum += back.frames(f, 1) - clip.frames(f, 1);
+    return sum / n;
+  };
+  EXPECT_LT(std::abs(lift(true)), 0.005);
+  EXPECT_GT(lift(false), 0.02);
+}
+
 // Joint positions do not fix how a forearm, a hand or the head turns about its own bone. Decoded
 // with the clip's own canonical motion as the twist reference (what `mocap transfer` does with
 // its content clip), a clip's features give that motion's rotations back; with the IK's own

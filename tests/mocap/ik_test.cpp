@@ -6,6 +6,7 @@
 #include <random>
 
 #include "mocap/canonical.h"
+#include "mocap/error.h"
 #include "mocap/features.h"
 #include "mocap/fk.h"
 #include "mocap/rotation.h"
@@ -74,6 +75,45 @@ TEST(Ik, TwoBoneReachesAReachableGoal) {
   EXPECT_VEC_NEAR(c1, goal, 1e-9);
   EXPECT_NEAR((b1 - a).norm(), (b - a).norm(), 1e-12);
   EXPECT_NEAR((c1 - b1).norm(), (c - b).norm(), 1e-12);
+}
+
+// A model's legs are not the skeleton's length. Positions with the upper body 3 cm lower over
+// the same feet: the fit alone keeps bone lengths along the given directions, so its ankles land
+// about 3 cm below the given ones. ReachFeet bends the knees until ankles and toes are where the
+// positions put them, hips and bone lengths untouched.
+TEST(Ik, ReachFeetPutsShortLegsFeetWhereThePositionsAre) {
+  using namespace mocap::mocap21;
+  const auto s = mocap::Mocap21Skeleton();
+  const int n = 3;
+  auto m = mocap::Motion::Zero(n, s.num_joints(), 1.0 / 30);
+  for (int f = 0; f < n; ++f) {
+    for (int j = 0; j < s.num_joints(); ++j) m.translation(f, j) = s.offsets[j];
+    m.translation(f, 0).x() += 0.1 * f;
+    for (int k : {LeftUpperLeg, RightUpperLeg})
+      m.rotation(f, k) = Quaterniond(Eigen::AngleAxisd(-0.2 - 0.1 * f, Vector3d::UnitX()));
+    for (int k : {LeftLowerLeg, RightLowerLeg})
+      m.rotation(f, k) = Quaterniond(Eigen::AngleAxisd(0.4, Vector3d::UnitX()));
+  }
+  auto given = mocap::ForwardKinematics(s, m).positions;
+  for (int f = 0; f < n; ++f)
+    for (int j = 0; j < s.num_joints(); ++j)
+      if (j < LeftLowerLeg || j == RightUpperLeg) given[m.Index(f, j)].y() -= 0.03;
+  auto fitted = mocap::FitMotionToPositions(s, given, n, m.frame_time);
+  const auto before = mocap::ForwardKinematics(s, fitted);
+  for (int f = 0; f < n; ++f)
+    EXPECT_LT(before.position(f, LeftFoot).y(), given[m.Index(f, LeftFoot)].y() - 0.02);
+  mocap::ReachFeet(s, &fitted, given);
+  const auto after = mocap::ForwardKinematics(s, fitted);
+  for (int f = 0; f < n; ++f) {
+    for (int j : {LeftFoot, LeftToes, RightFoot, RightToes})
+      EXPECT_VEC_NEAR(after.position(f, j), given[m.Index(f, j)], 1e-6);
+    EXPECT_VEC_NEAR(after.position(f, Hips), given[m.Index(f, Hips)], 1e-12);
+    EXPECT_VEC_NEAR(after.position(f, LeftHand), before.position(f, LeftHand), 1e-12);
+    for (int j = 1; j < s.num_joints(); ++j)
+      EXPECT_NEAR((after.position(f, j) - after.position(f, s.parents[j])).norm(),
+                  s.offsets[j].norm(), 1e-9);
+  }
+  EXPECT_THROW(mocap::ReachFeet(s, &fitted, {}), mocap::Error);
 }
 
 TEST(Ik, PinFeetStopsASlidingStance) {

@@ -92,6 +92,12 @@ struct FeatureOptions {
   // ik.h): joint positions do not fix how a forearm or the head turns about its bone. Null: the
   // IK's own twist. Not owned; a frame count other than the clip's is refused.
   const Motion* twist_reference = nullptr;
+  // Decoding positions70: the legs bent so that the ankles and toes stand where the features
+  // put them (ReachFeet, ik.h), rather than where the skeleton's bone lengths carry them from
+  // the hips. A model's legs come out shorter or longer than the skeleton's; without this the
+  // feet of a shorter one sink into the floor, and a reader of the written file, which finds
+  // the floor from the feet, sees the whole body lifted. Default true.
+  bool reach_feet = true;
 };
 // The pin reach for motion that a model made (see FeatureOptions::pin_max_correction).
 inline constexpr double kModelPinReach = 0.15;

@@ -52,6 +52,18 @@ void SolveTwoBone(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eige
                   const Eigen::Vector3d& goal, Eigen::Quaterniond* delta_a,
                   Eigen::Quaterniond* delta_b);
 
+// mocap21 only. Each leg bent by two-bone IK (SolveTwoBone) so that its ankle reaches the ankle
+// position in `positions` (frame-major, num_frames * 21, the positions the motion was fitted
+// to), then its foot turned so that the toes point where the toes there do; the hips and the
+// leg's bend side stay. FitPoseToPositions keeps the skeleton's bone lengths by following
+// directions, so positions whose legs are shorter than the skeleton's (a model's output) put
+// the fitted feet below the given ones, into the floor; after this they stand where the
+// positions say, where the legs reach (a chain is never stretched). A leg whose ankle and toes
+// are within 0.1 mm already is left as it is. Throws mocap::Error on a
+// skeleton that is not mocap21 or a size mismatch.
+void ReachFeet(const Skeleton& mocap21_skeleton, Motion* motion,
+               const std::vector<Eigen::Vector3d>& positions);
+
 struct FootPinOptions {
   // Frames over which a pinned joint blends back to its free path before and after a contact
   // run. Default 4.
