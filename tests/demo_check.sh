@@ -35,22 +35,19 @@ else
 fi
 walk=("$out"/out/synth_walk_sad_*__to__proud.bvh)
 ((${#walk[@]} == 1)) || fail "no sad walk transferred to proud"
-# Every pair must take its target style. The activity: since the decoder takes the Hips' x and z
-# as the 0 they are (2026-12-16), the demo's tired run transferred to angry reads as a walk: the
-# model's noise in those channels had bent the written legs into something the content
-# classifier read as running. Until the model keeps the run itself (issue 14), one pair of three
-# may lose its activity, and it is printed; two may not.
-lost=0
+# Every pair must take its target style and keep its activity (issue 14). Until 2026-12-22 one
+# pair of three could lose it: the tired run made angry read as a walk, and with the cell term
+# the sad walk made proud read as a turn. The walk's decoded feet had sunk 2.4 cm into the floor
+# (the model's legs came out shorter than the skeleton's), so every reader of the written file,
+# which finds the floor from the feet, saw the whole body lifted; the decode now bends the legs to
+# reach the feet the features place (FeatureOptions::reach_feet).
 for b in "${bvh[@]}"; do
   name=$(basename "$b" .bvh)                       # synth_walk_sad_003__to__proud
   target=${name##*__to__}
   content=$(echo "${name%%__to__*}" | sed -E 's/^synth_(.*)_[^_]+_[^_]+$/\1/')
   "$mocap" classify "$out/runs/style-clf" "$b" --expect "$target" ||
     fail "the style classifier does not read $name as $target"
-  if ! "$mocap" classify "$out/runs/content-clf" "$b" --expect "$content"; then
-    lost=$((lost + 1))
-    echo "KNOWN (issue 14): the content classifier does not read $name as $content"
-  fi
+  "$mocap" classify "$out/runs/content-clf" "$b" --expect "$content" ||
+    fail "the content classifier does not read $name as $content"
 done
-((lost <= 1)) || fail "$lost of 3 pairs lost their activity"
 echo "demo end to end: ok"

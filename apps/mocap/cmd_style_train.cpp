@@ -16,6 +16,7 @@
 
 #include "command.h"
 #include "mocap/error.h"
+#include "mocap/windows.h"
 #include "style/kinds.h"
 #include "style/options.h"
 #include "style/trainer.h"
@@ -112,6 +113,42 @@ class Bar {
   std::chrono::steady_clock::time_point last_{};
 };
 
+// Whether the option with long name `flag` (e.g. "--w-cycle") was given on the command line.
+bool Given(const TrainCli& o, const std::string& flag) {
+  for (const auto& [opt, copy] : o.preset_fields)
+    if (opt->check_lname(flag.substr(2))) return opt->count() > 0;
+  return false;
+}
+
+// The preset's terms that this run cannot have, dropped; the same terms given on the command
+// line are kept, and refused by the options' and the trainer's checks with a message saying why.
+// With --w-cycle 0 the terms on the cycle's transfer go; on windows other than positions70 the
+// terms measured in metres on its joints do (a missing or unreadable manifest: the trainer says).
+void DropPresetTermsTheRunCannotHave(TrainCli& o) {
+  if (Given(o, "--w-cycle") && !(o.m.w_cycle > 0)) {
+    for (const auto& [flag, weight] :
+         {std::pair<const char*, double*>{"--w-content-judge", &o.m.w_content_judge},
+          {"--w-content-kin", &o.m.w_content_kin},
+          {"--w-realism", &o.m.w_realism},
+          {"--w-ground", &o.m.w_ground},
+          {"--w-cell", &o.m.w_cell}})
+      if (!Given(o, flag)) *weight = 0;
+    if (!Given(o, "--cycle-residual")) o.m.cycle_residual = false;
+  }
+  if ((o.m.w_ground > 0 && !Given(o, "--w-ground")) ||
+      (o.m.w_content_kin > 0 && !Given(o, "--w-content-kin"))) {
+    mocap::Layout layout = mocap::Layout::Positions70;
+    try {
+      layout = mocap::ReadWindowsManifest(o.data).layout;
+    } catch (const mocap::Error&) {
+      return;
+    }
+    if (layout == mocap::Layout::Positions70) return;
+    if (!Given(o, "--w-ground")) o.m.w_ground = 0;
+    if (!Given(o, "--w-content-kin")) o.m.w_content_kin = 0;
+  }
+}
+
 int RunTrain(TrainCli& o, const Common& common) {
   style::TrainHooks hooks;
   hooks.in_memory = o.in_memory;
@@ -158,6 +195,7 @@ int RunTrain(TrainCli& o, const Common& common) {
       style::ApplyPreset(o.preset, &pm, &pt);
       for (auto& [opt, copy] : o.preset_fields)
         if (opt->count() == 0) copy(o, pm, pt);
+      DropPresetTermsTheRunCannotHave(o);
     }
     if (o.epochs > 0) o.t.epochs = o.epochs;
     if (o.budget >= 0) o.t.time_budget_min = o.budget;
@@ -326,7 +364,8 @@ const Registrar reg(kTrainCommand.order, [](CLI::App& app, Common& common) {
       sub->add_option("--w-ground", o->m.w_ground,
                       "adain with --w-cycle: each transfer's lowest foot stays within 1 cm of its "
                       "source's height, frame by frame, so that it stands where the source stands "
-                      "(beyond the paper; default 0 = off; positions70 windows)")
+                      "(beyond the paper; 1 in adain's transfer preset, which drops it for "
+                      "windows other than positions70 and with --w-cycle 0; else 0 = off)")
           ->check(CLI::NonNegativeNumber));
   model_field(
       &style::ModelOptions::w_cell,
@@ -334,7 +373,8 @@ const Registrar reg(kTrainCommand.order, [](CLI::App& app, Common& common) {
                       "adain with --w-cycle: each transfer moves its source's per-feature mean "
                       "and spread over the window as real windows of its activity move between "
                       "its style and the partner's (the training split's cells; beyond the "
-                      "paper; default 0 = off; needs content labels)")
+                      "paper; 1 in adain's transfer preset, which drops it with --w-cycle 0; "
+                      "else 0 = off; needs content labels)")
           ->check(CLI::NonNegativeNumber));
   model_field(
       &style::ModelOptions::cycle_residual,

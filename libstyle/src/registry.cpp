@@ -48,6 +48,12 @@ void AdainTransfer(ModelOptions* m) {
   // often as true clips against 0.88x with instance norm, and keep the kinematic activity with
   // the style for 0.88 of the pairs against 0.83.
   m->content_norm = "mean";
+  // The cell term and the ground term (docs/RESULTS.md, "Feet where the features put them"):
+  // whole clips take the style 0.98x as often as true clips against 0.93x without them, the
+  // same activity kept (0.80x); the ground term keeps a transfer's feet at its source's height,
+  // which the cell term, moving each feature's spread, would otherwise push into the floor.
+  m->w_cell = 1;
+  m->w_ground = 1;
 }
 
 nn::NetPtr MakeRecurrent(const ModelOptions& o, const DataShape& s) {

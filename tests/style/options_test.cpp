@@ -67,6 +67,11 @@ TEST(Presets, TransferIsTheRecipeAndRefusesWhatItCannotDo) {
   EXPECT_THROW(style::ApplyPreset("fastest", &a, &ta), mocap::UsageError);
   style::ApplyPreset("transfer", &a, &ta);
   EXPECT_TRUE(ta.select_transfer);
+  // docs/models.md's recipe: the cycle with the cell and ground terms, mean-only content norm.
+  EXPECT_DOUBLE_EQ(a.w_cycle, 1);
+  EXPECT_DOUBLE_EQ(a.w_cell, 1);
+  EXPECT_DOUBLE_EQ(a.w_ground, 1);
+  EXPECT_EQ(a.content_norm, "mean");
   a.Validate();
 }
 

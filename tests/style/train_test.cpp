@@ -358,6 +358,45 @@ TEST(Cli, TrainResumeGenerateAndErrors) {
   EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
 }
 
+// The one command (adain, the transfer preset) on windows that are not positions70, and with
+// --w-cycle 0: the preset's terms that such a run cannot have are left out, not refused. Given
+// by hand, the same terms are refused with the reason. log.csv's header names the terms a run
+// trained with.
+TEST(Cli, ThePresetLeavesOutTheTermsARunCannotHave) {
+  const auto bin = mocap_test::MocapBinary();
+  if (!fs::exists(bin)) GTEST_SKIP() << bin << " not built";
+  const auto data = MakeWindows("style_data_preset_terms");  // custom layout, content labels
+  const auto dir = mocap_test::TempDir("style_run_preset_terms");
+  const std::string tiny = " --hidden 8 --code 4 --batch 8 --max-steps 2 -q";
+  auto header = [](const std::string& run) {
+    std::ifstream in(run + "/log.csv");
+    std::string line;
+    std::getline(in, line);
+    return "," + line + ",";
+  };
+  std::string out;
+  ASSERT_EQ(mocap_test::Run(bin + " train --data " + data + " -o " + dir + "/plain" + tiny, &out),
+            0)
+      << out;
+  EXPECT_NE(header(dir + "/plain").find(",cell,"), std::string::npos) << header(dir + "/plain");
+  EXPECT_EQ(header(dir + "/plain").find(",ground,"), std::string::npos) << header(dir + "/plain");
+  ASSERT_EQ(mocap_test::Run(
+                bin + " train --data " + data + " -o " + dir + "/nocycle --w-cycle 0" + tiny, &out),
+            0)
+      << out;
+  for (const char* term : {",cycle,", ",cell,", ",ground,"})
+    EXPECT_EQ(header(dir + "/nocycle").find(term), std::string::npos) << header(dir + "/nocycle");
+  EXPECT_EQ(mocap_test::Run(
+                bin + " train --data " + data + " -o " + dir + "/ground --w-ground 1" + tiny, &out),
+            2);
+  EXPECT_NE(out.find("--w-ground measures joints in metres"), std::string::npos) << out;
+  EXPECT_EQ(mocap_test::Run(bin + " train --data " + data + " -o " + dir + "/cell --w-cycle 0" +
+                                " --w-cell 1" + tiny,
+                            &out),
+            2);
+  EXPECT_NE(out.find("--w-cell needs the cycle term"), std::string::npos) << out;
+}
+
 // Issue 16's rough edges of train, classify and decode, as a script meets them.
 TEST(Cli, ProgressResumeExpectAndReportsForScripts) {
   const auto bin = mocap_test::MocapBinary();
