@@ -125,28 +125,24 @@ bool Given(const TrainCli& o, const std::string& flag) {
 // With --w-cycle 0 the terms on the cycle's transfer go; on windows other than positions70 the
 // terms measured in metres on its joints do (a missing or unreadable manifest: the trainer says).
 void DropPresetTermsTheRunCannotHave(TrainCli& o) {
+  // A term the preset set: nonzero and not given.
+  auto from_preset = [&](const style::TermWeight& t) {
+    return o.m.*t.weight > 0 && !Given(o, t.flag);
+  };
   if (Given(o, "--w-cycle") && !(o.m.w_cycle > 0)) {
-    for (const auto& [flag, weight] :
-         {std::pair<const char*, double*>{"--w-content-judge", &o.m.w_content_judge},
-          {"--w-content-kin", &o.m.w_content_kin},
-          {"--w-realism", &o.m.w_realism},
-          {"--w-ground", &o.m.w_ground},
-          {"--w-cell", &o.m.w_cell}})
-      if (!Given(o, flag)) *weight = 0;
+    for (const auto& t : style::CycleTerms())
+      if (from_preset(t)) o.m.*t.weight = 0;
     if (!Given(o, "--cycle-residual")) o.m.cycle_residual = false;
   }
-  if ((o.m.w_ground > 0 && !Given(o, "--w-ground")) ||
-      (o.m.w_content_kin > 0 && !Given(o, "--w-content-kin"))) {
-    mocap::Layout layout = mocap::Layout::Positions70;
-    try {
-      layout = mocap::ReadWindowsManifest(o.data).layout;
-    } catch (const mocap::Error&) {
-      return;
-    }
-    if (layout == mocap::Layout::Positions70) return;
-    if (!Given(o, "--w-ground")) o.m.w_ground = 0;
-    if (!Given(o, "--w-content-kin")) o.m.w_content_kin = 0;
+  const auto& metric = style::PositionTerms();
+  if (std::none_of(metric.begin(), metric.end(), from_preset)) return;
+  try {
+    if (mocap::ReadWindowsManifest(o.data).layout == mocap::Layout::Positions70) return;
+  } catch (const mocap::Error&) {
+    return;
   }
+  for (const auto& t : metric)
+    if (from_preset(t)) o.m.*t.weight = 0;
 }
 
 int RunTrain(TrainCli& o, const Common& common) {

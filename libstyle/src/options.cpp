@@ -19,6 +19,22 @@ CellType ParseCellType(const std::string& s) {
   throw mocap::UsageError("unknown cell '" + s + "' (expected lstm or gru)");
 }
 
+const std::vector<TermWeight>& CycleTerms() {
+  static const std::vector<TermWeight> terms = {
+      {"--w-content-judge", &ModelOptions::w_content_judge},
+      {"--w-content-kin", &ModelOptions::w_content_kin},
+      {"--w-realism", &ModelOptions::w_realism},
+      {"--w-ground", &ModelOptions::w_ground},
+      {"--w-cell", &ModelOptions::w_cell}};
+  return terms;
+}
+
+const std::vector<TermWeight>& PositionTerms() {
+  static const std::vector<TermWeight> terms = {{"--w-content-kin", &ModelOptions::w_content_kin},
+                                                {"--w-ground", &ModelOptions::w_ground}};
+  return terms;
+}
+
 void ModelOptions::Validate() const {
   if (layers < 1 || hidden < 1 || code < 1)
     throw mocap::UsageError("layers, hidden and code must be >= 1");
@@ -35,13 +51,9 @@ void ModelOptions::Validate() const {
     throw mocap::UsageError("loss weights must be >= 0");
   if (cycle_residual && !(w_cycle > 0))
     throw mocap::UsageError("--cycle-residual needs the cycle term (--w-cycle > 0)");
-  // adain's terms on the cycle's transfer.
-  for (const auto& [flag, weight] :
-       {std::pair<const char*, double>{"--w-content-judge", w_content_judge},
-        std::pair<const char*, double>{"--w-content-kin", w_content_kin},
-        std::pair<const char*, double>{"--w-realism", w_realism},
-        std::pair<const char*, double>{"--w-ground", w_ground},
-        std::pair<const char*, double>{"--w-cell", w_cell}}) {
+  for (const auto& term : CycleTerms()) {
+    const std::string flag = term.flag;
+    const double weight = this->*term.weight;
     if (weight > 0 && kind != ModelKind::kAdain)
       throw mocap::UsageError(std::string(flag) + " is adain's (got --model " + ToString(kind) +
                               ")");

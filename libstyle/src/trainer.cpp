@@ -666,10 +666,9 @@ TrainResult Train(const std::string& data_dir, const std::string& run_dir,
     };
     if (needs_style) require(false);
     if (needs_content) require(true);
-    for (const auto& [flag, weight] :
-         {std::pair<std::string, double>{"--w-content-kin", model.w_content_kin},
-          std::pair<std::string, double>{"--w-ground", model.w_ground}})
-      if (weight > 0 && d.layout != mocap::Layout::Positions70)
+    for (const auto& term : PositionTerms())
+      if (const std::string flag = term.flag;
+          model.*term.weight > 0 && d.layout != mocap::Layout::Positions70)
         throw mocap::UsageError(flag +
                                 " measures joints in metres: it needs positions70 windows (these "
                                 "are " +

@@ -111,6 +111,16 @@ struct ModelOptions {
   void Validate() const;         // throws mocap::UsageError
 };
 
+// A loss weight of ModelOptions and its `mocap train` flag.
+struct TermWeight {
+  const char* flag;
+  double ModelOptions::*weight;
+};
+// adain's terms on the cycle's transfer: each needs w_cycle > 0.
+const std::vector<TermWeight>& CycleTerms();
+// The terms measured in metres on joint positions: each needs positions70 windows.
+const std::vector<TermWeight>& PositionTerms();
+
 struct TrainOptions {
   int epochs = 100;            // upper bound on epochs
   int batch = 200;             // windows per step
