@@ -281,11 +281,11 @@ const Registrar reg(kTrainCommand.order, [](CLI::App& app, Common& common) {
   sub->add_option("--epochs", o->epochs, "epochs (default 100)");
   sub->add_option("--time-budget", o->budget, "stop after this many minutes (with a checkpoint)");
   sub->add_option("--max-steps", o->max_steps, "stop after this many steps in all");
-  train_field(
-      &style::TrainOptions::patience,
-      sub->add_option(
-          "--patience", o->t.patience,
-          "early stop after N epochs without a better validation reconstruction (0 = off)"));
+  train_field(&style::TrainOptions::patience,
+              sub->add_option(
+                  "--patience", o->t.patience,
+                  "early stop after N epochs without a better validation reconstruction (0 = off; "
+                  "default 10, 0 in the transfer preset)"));
   train_field(&style::TrainOptions::batch,
               sub->add_option("--batch", o->t.batch, "windows per step"));
   train_field(&style::TrainOptions::lr, sub->add_option("--lr", o->t.lr, "Adam learning rate"));
@@ -387,8 +387,9 @@ const Registrar reg(kTrainCommand.order, [](CLI::App& app, Common& common) {
                               "0.3)"));
   train_field(&style::TrainOptions::lr_late_at,
               sub->add_option("--lr-late-at", o->t.lr_late_at,
-                              "share of the time budget (else of the epochs) after which "
-                              "--lr-late applies (default 0.6)"));
+                              "share of the run after which --lr-late applies: of the time "
+                              "budget or of the epochs' steps, whichever is further along "
+                              "(default 0.6)"));
   train_field(&style::TrainOptions::balance,
               sub->add_option("--balance", o->t.balance,
                               "rows of an epoch: none (each window once; the paper) or cells "

@@ -1,6 +1,7 @@
 // Names and checks of the model and training options.
 #include "style/options.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <string>
 #include <utility>
@@ -102,7 +103,20 @@ void ApplyPreset(const std::string& preset, ModelOptions* m, TrainOptions* t) {
     t->lr_late = 0.3;
     t->lr_late_at = 0.6;
     t->select_transfer = true;
+    // No early stop on the validation reconstruction: the transfer keeps improving after the
+    // reconstruction stops (docs/RESULTS.md, "The one command on two threads"). On two quiet
+    // threads the one command stopped at epoch 45 of 100 after 17 of its 60 minutes, before its
+    // late drop, with a model a third weaker by the steps; the epochs and the budget end it.
+    t->patience = 0;
   }
+}
+
+double TrainOptions::LateFactor(double seconds, std::int64_t step, std::int64_t last_step) const {
+  if (lr_late >= 1.0) return 1.0;
+  double share =
+      static_cast<double>(step) / static_cast<double>(std::max<std::int64_t>(1, last_step));
+  if (time_budget_min > 0) share = std::max(share, seconds / (time_budget_min * 60));
+  return share >= lr_late_at ? lr_late : 1.0;
 }
 
 void DistOptions::Validate() const {

@@ -295,16 +295,6 @@ double SelectSeconds(const TrainOptions& t) {
   return std::clamp(t.time_budget_min * 60 * 0.05, 20.0, 120.0);
 }
 
-// The learning-rate factor at this point of the run (TrainOptions::lr_late): the share of the
-// time budget used, or of the planned steps without one.
-double LateFactor(const TrainOptions& t, double seconds, std::int64_t step, std::int64_t planned) {
-  if (t.lr_late >= 1.0) return 1.0;
-  const double share = t.time_budget_min > 0
-                           ? seconds / (t.time_budget_min * 60)
-                           : static_cast<double>(step) / std::max<std::int64_t>(1, planned);
-  return share >= t.lr_late_at ? t.lr_late : 1.0;
-}
-
 void SetLearningRate(torch::optim::Adam& opt, double lr) {
   for (auto& group : opt.param_groups()) {
     auto& o = static_cast<torch::optim::AdamOptions&>(group.options());
@@ -370,15 +360,16 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
   const std::int64_t n = s.train.n();
   const std::int64_t spe = (n + to.batch - 1) / to.batch;
   const std::int64_t planned = static_cast<std::int64_t>(to.epochs) * spe;
+  // The step the run ends at by count (the time budget may end it sooner).
+  const std::int64_t last_step =
+      to.max_steps > 0 ? std::min<std::int64_t>(planned, to.max_steps) : planned;
   std::int64_t run_steps = 0;
   double step_seconds = 0;  // time inside training steps
   TrainResult r;
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
   // To whichever end comes first: the planned epochs, --max-steps or the time budget.
   auto eta = [&](double steps_per_second) {
-    std::int64_t last = planned;
-    if (to.max_steps > 0) last = std::min<std::int64_t>(last, to.max_steps);
-    double t = static_cast<double>(std::max<std::int64_t>(0, last - m.global_step)) /
+    double t = static_cast<double>(std::max<std::int64_t>(0, last_step - m.global_step)) /
                std::max(1e-9, steps_per_second);
     if (to.time_budget_min > 0) t = std::min(t, std::max(0.0, to.time_budget_min * 60 - elapsed()));
     return t;
@@ -460,7 +451,7 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
           s.train.src.Prefetch(order.data() + c0 + next.lo, next.count);
         }
       }
-      SetLearningRate(*s.optimizer, to.lr * LateFactor(to, elapsed(), m.global_step, planned));
+      SetLearningRate(*s.optimizer, to.lr * to.LateFactor(elapsed(), m.global_step, last_step));
       auto l = s.model->ComputeLosses(x, s.train.style.index_select(0, idx),
                                       s.train.content.index_select(0, idx), &s.gen, true, sh.shard);
       s.optimizer->zero_grad();

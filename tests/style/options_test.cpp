@@ -42,9 +42,38 @@ TEST(Presets, PaperIsThePapersSettingsValueByValue) {
     EXPECT_EQ(t.batch, 200);
     EXPECT_DOUBLE_EQ(t.lr, 1e-3);
     EXPECT_DOUBLE_EQ(t.lr_late, 1.0);
+    EXPECT_EQ(t.patience, 10);
+    EXPECT_EQ(t.epochs, 100);
     EXPECT_FALSE(t.select_transfer);
     EXPECT_EQ(t.balance, "none");
   }
+}
+
+// The late learning-rate drop comes at lr_late_at of the run, whichever of its ends comes first:
+// the time budget or the steps of its epochs. A run of 100 epochs of 70 steps on a budget of 60
+// minutes that runs its epochs in 35 minutes (the one command on two quiet threads) must drop at
+// step 4,200 (0.6 of 7,000, 21 minutes in), not at 36 minutes, when it has already ended.
+TEST(Presets, TheLateDropComesAtItsShareOfWhicheverEndComesFirst) {
+  style::TrainOptions t;
+  t.lr_late = 0.3;
+  t.lr_late_at = 0.6;
+  t.time_budget_min = 60;
+  const std::int64_t last = 100 * 70;
+  const double per_step = 35.0 * 60 / last;  // seconds: the epochs end at 35 minutes
+  EXPECT_DOUBLE_EQ(t.LateFactor(per_step * 4199, 4199, last), 1.0);
+  EXPECT_DOUBLE_EQ(t.LateFactor(per_step * 4200, 4200, last), 0.3);
+  EXPECT_DOUBLE_EQ(t.LateFactor(per_step * 6999, 6999, last), 0.3);
+  // A slow machine: the budget ends the run first, and its share is the larger one.
+  EXPECT_DOUBLE_EQ(t.LateFactor(35.9 * 60, 2000, last), 1.0);
+  EXPECT_DOUBLE_EQ(t.LateFactor(36.0 * 60, 2000, last), 0.3);
+  // No budget: the steps alone; --max-steps below the epochs' steps is where the run ends.
+  t.time_budget_min = 0;
+  EXPECT_DOUBLE_EQ(t.LateFactor(1e6, 59, 100), 1.0);
+  EXPECT_DOUBLE_EQ(t.LateFactor(1e6, 60, 100), 0.3);
+  // Off (the paper): never.
+  t.lr_late = 1.0;
+  t.time_budget_min = 60;
+  EXPECT_DOUBLE_EQ(t.LateFactor(3600, last, last), 1.0);
 }
 
 TEST(Presets, TransferIsTheRecipeAndRefusesWhatItCannotDo) {
@@ -58,6 +87,7 @@ TEST(Presets, TransferIsTheRecipeAndRefusesWhatItCannotDo) {
   EXPECT_TRUE(m.cycle_residual);
   EXPECT_TRUE(t.select_transfer);
   EXPECT_LT(t.lr_late, 1.0);
+  EXPECT_EQ(t.patience, 0);  // the epochs and the budget end a transfer run, not the rec
   m.Validate();
   t.Validate();
   style::ModelOptions a;

@@ -132,8 +132,8 @@ struct TrainOptions {
                                // validation reconstruction (classifier: validation loss); 0 = off
   std::int64_t max_steps = 0;  // stop after this many steps in all (0 = none); for tests
   // A lower learning rate late in training (beyond the paper): from `lr_late_at` of the run
-  // (a share of the time budget, else of the planned epochs) Adam runs at lr * lr_late.
-  // 1 = off (the paper). The transfer preset uses 0.3 from 0.6.
+  // on, Adam runs at lr * lr_late (LateFactor). 1 = off (the paper). The transfer preset uses
+  // 0.3 from 0.6.
   double lr_late = 1.0;
   double lr_late_at = 0.6;
   // At the end of training, a kind that transfers chooses its transfer mode (plain decode or
@@ -146,6 +146,13 @@ struct TrainOptions {
   // cell of short clips, such as Bandai's lively raises, weighs as much as one of long waves.
   std::string balance = "none";
   void Validate() const;  // throws mocap::UsageError
+  // The factor on lr after `seconds` of training at global step `step`, for a run that ends by
+  // count at `last_step` (its epochs' steps, or max_steps when fewer): lr_late once the share
+  // of the run done reaches lr_late_at, else 1. That share is the larger of the time budget's
+  // share used (with a budget) and step / last_step, because the run ends at whichever comes
+  // first: a run that finishes its epochs before its budget (a fast machine) still gets its
+  // late drop.
+  double LateFactor(double seconds, std::int64_t step, std::int64_t last_step) const;
 };
 
 // One mode and strength as the choice of a run's transfer saw it (TransferRecipe::candidates).
