@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The portable build against a -march=native build (cmake -DMOCAP_NATIVE=ON), in one run,
 # interleaved REPS times: adain's training step as the one command trains it (the transfer
-# preset, batch 200, --threads 1 and 2), the features of every Bandai clip (bench_features), and
+# preset, batch 200, --threads 1 and 2), the features of every 4th Bandai clip (bench_features), and
 # the metrics' distance kernel (bench_metrics). Figures: docs/scaling.md ("A native build").
 #   bench/native.sh PORTABLE_BUILD NATIVE_BUILD WINDOWS_DIR     REPS=2 STEPS=30
 # Build the native one beside the usual one, for example:
@@ -18,6 +18,7 @@ for b in "$portable" "$native"; do
 done
 grep -q -- '-march=native' "$native/compile_commands.json" ||
   { echo "$native was not configured with -DMOCAP_NATIVE=ON" >&2; exit 1; }
+declare -A build=([portable]=$portable [native]=$native)
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 # Seconds a training step: step_seconds of --json (the steps alone, not start-up or loading).
@@ -31,15 +32,13 @@ declare -A t
 for ((r = 0; r < reps; ++r)); do
   for th in 1 2; do
     for which in portable native; do
-      [ $which = portable ] && b=$portable || b=$native
-      t[$which-$th]+="$(step "$b" "$th") "
+      t[$which-$th]+="$(step "${build[$which]}" "$th") "
     done
   done
   if [ -x "$portable/bin/bench_features" ] && [ -x "$native/bin/bench_features" ]; then
     for which in portable native; do
-      [ $which = portable ] && b=$portable || b=$native
       t0=$(date +%s%N)
-      "$b/bin/bench_features" --threads 1 --every 4 "$data"/*.bvh > /dev/null 2>&1 || true
+      "${build[$which]}/bin/bench_features" --threads 1 --every 4 "$data"/*.bvh > /dev/null 2>&1 || true
       t[$which-features]+="$(( ($(date +%s%N) - t0) / 1000000 )) "
     done
   fi

@@ -103,10 +103,10 @@ void ApplyPreset(const std::string& preset, ModelOptions* m, TrainOptions* t) {
     t->lr_late = 0.3;
     t->lr_late_at = 0.6;
     t->select_transfer = true;
-    // No early stop on the validation reconstruction: the transfer keeps improving after the
-    // reconstruction stops (docs/RESULTS.md, "The one command on two threads"). On two quiet
-    // threads the one command stopped at epoch 45 of 100 after 17 of its 60 minutes, before its
-    // late drop, with a model a third weaker by the steps; the epochs and the budget end it.
+    // No early stop on the validation reconstruction; the epochs and the budget end the run. On
+    // two quiet threads the one command stopped at epoch 45 of 100 after 17 of its 60 minutes,
+    // on a plateau that its late drop breaks (docs/RESULTS.md, "The one command on two
+    // threads": "both" 0.748 stopped there, 0.777 run to its 100 epochs).
     t->patience = 0;
   }
 }

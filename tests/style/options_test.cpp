@@ -51,8 +51,8 @@ TEST(Presets, PaperIsThePapersSettingsValueByValue) {
 
 // The late learning-rate drop comes at lr_late_at of the run, whichever of its ends comes first:
 // the time budget or the steps of its epochs. A run of 100 epochs of 70 steps on a budget of 60
-// minutes that runs its epochs in 35 minutes (the one command on two quiet threads) must drop at
-// step 4,200 (0.6 of 7,000, 21 minutes in), not at 36 minutes, when it has already ended.
+// minutes, on a machine fast enough to run its epochs in 35 minutes, must drop at step 4,200 (0.6
+// of 7,000, 21 minutes in), not at 36 minutes, when it has already ended.
 TEST(Presets, TheLateDropComesAtItsShareOfWhicheverEndComesFirst) {
   style::TrainOptions t;
   t.lr_late = 0.3;
