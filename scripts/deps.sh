@@ -16,7 +16,10 @@ pkgs=(build-essential cmake ninja-build pkg-config zstd python3 python3-numpy
       # peers the benchmarks and oracle tests compare against
       libassimp-dev assimp-utils python3-torch
       # headless browser for the glTF viewer check (three.js in Chromium)
-      chromium)
+      chromium
+      # Blender 3.4, the oracle that reads our BVH and writes the FBX and COLLADA files the
+      # scene reader is checked against (tests labelled oracle; they skip without it)
+      blender)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

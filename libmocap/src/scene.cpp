@@ -71,6 +71,27 @@ Quaterniond SampleRotation(const aiQuatKey* keys, unsigned n, double t) {
   return qa.normalized().slerp(u, Quaterniond(b.w, b.x, b.y, b.z).normalized());
 }
 
+// Whether a channel holds one pose for its whole span: every key of each kind the same as its
+// first, to float precision.
+bool HoldsOnePose(const aiNodeAnim* ch) {
+  const auto same = [](const aiVector3D& a, const aiVector3D& b) {
+    return (a - b).Length() <= 1e-6f * (1.0f + a.Length());
+  };
+  for (unsigned k = 1; k < ch->mNumPositionKeys; ++k)
+    if (!same(ch->mPositionKeys[k].mValue, ch->mPositionKeys[0].mValue)) return false;
+  for (unsigned k = 1; k < ch->mNumScalingKeys; ++k)
+    if (!same(ch->mScalingKeys[k].mValue, ch->mScalingKeys[0].mValue)) return false;
+  if (ch->mNumRotationKeys > 1) {
+    const aiQuaternion& a = ch->mRotationKeys[0].mValue;
+    const Quaterniond q0 = Quaterniond(a.w, a.x, a.y, a.z).normalized();
+    for (unsigned k = 1; k < ch->mNumRotationKeys; ++k) {
+      const aiQuaternion& b = ch->mRotationKeys[k].mValue;
+      if (std::abs(q0.dot(Quaterniond(b.w, b.x, b.y, b.z).normalized())) < 1 - 1e-9) return false;
+    }
+  }
+  return true;
+}
+
 double SnapFps(double fps) {
   for (double r : {24.0, 25.0, 30.0, 50.0, 60.0, 100.0, 120.0})
     if (std::abs(fps - r) < 1e-6 * r) return r;
@@ -98,6 +119,12 @@ BvhDocument ImportScene(const std::string& path, const SceneImportOptions& optio
   Assimp::Importer importer;
   // Fold FBX pivots into the nodes where assimp can; the helpers it still makes are folded below.
   importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
+  // COLLADA joints by their names (Blender writes id "Armature_Hips", name "Hips"), as the other
+  // formats and the retargeting presets name them.
+  importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_USE_COLLADA_NAMES, true);
+  // No dummy mesh "skinned" to every node of a file without meshes (assimp makes one so that a
+  // bare skeleton can be viewed): its bones would make joints of the nodes above the skeleton.
+  importer.SetPropertyBool(AI_CONFIG_IMPORT_NO_SKELETON_MESHES, true);
   const aiScene* scene = importer.ReadFile(path, aiProcess_ValidateDataStructure);
   if (!scene || !scene->mRootNode)
     throw Error(path + ": assimp cannot read it: " + importer.GetErrorString());
@@ -154,10 +181,11 @@ BvhDocument ImportScene(const std::string& path, const SceneImportOptions& optio
       channel[it->second] = anim->mChannels[c];
       joint[it->second] = !helper(it->first);
     }
+  std::vector<char> skinned(nodes.size(), 0);
   for (unsigned m = 0; m < scene->mNumMeshes; ++m)
     for (unsigned b = 0; b < scene->mMeshes[m]->mNumBones; ++b) {
       const auto it = by_name.find(scene->mMeshes[m]->mBones[b]->mName.C_Str());
-      if (it != by_name.end() && !helper(it->first)) joint[it->second] = 1;
+      if (it != by_name.end() && !helper(it->first)) joint[it->second] = skinned[it->second] = 1;
     }
   // A helper's animation belongs to the joint below it: the joint is one even if only its
   // helper is animated.
@@ -166,6 +194,27 @@ BvhDocument ImportScene(const std::string& path, const SceneImportOptions& optio
       for (int p = nodes[i].parent; p >= 0 && helper(nodes[p].name); p = nodes[p].parent)
         if (channel[p]) joint[i] = 1;
     }
+  // An FBX Null node (assimp's IsNull: not a bone) above every joint, whose channel holds one
+  // pose for the whole clip and that no mesh is skinned to, is not a joint: it is folded into the
+  // joints below it at that pose, as an unanimated node is. Blender's FBX export keys the
+  // armature object on every frame, with the turn between its axes and the file's, so without
+  // this each of its files would gain a root joint named after the armature. A bone that holds
+  // still (Bandai's joint_Root) stays a joint.
+  {
+    std::vector<char> joint_below(nodes.size(), 0);
+    for (int i = static_cast<int>(nodes.size()) - 1; i > 0; --i)
+      if (nodes[i].parent >= 0) joint_below[nodes[i].parent] |= joint_below[i] || joint[i];
+    std::vector<char> joint_above(nodes.size(), 0);
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      const int p = nodes[i].parent;
+      joint_above[i] = p >= 0 && (joint_above[p] || joint[p]);
+      bool null = false;
+      if (joint[i] && channel[i] && !skinned[i] && !joint_above[i] && joint_below[i] &&
+          nodes[i].node->mMetaData && nodes[i].node->mMetaData->Get("IsNull", null) && null &&
+          HoldsOnePose(channel[i]))
+        joint[i] = 0;
+    }
+  }
   std::vector<int> nearest(nodes.size(), -1);  // nearest joint at or above each node
   for (std::size_t i = 0; i < nodes.size(); ++i) {
     const int p = nodes[i].parent;

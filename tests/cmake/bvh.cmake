@@ -55,14 +55,28 @@ set(_bvh_oracle_files
     ${_bvh_b}/dataset-2_walk_normal_001.bvh ${_bvh_b}/dataset-2_raise-up-both-hands_active_001.bvh
     ${_bvh_b}/dataset-2_run_active_001.bvh ${_bvh_b}/dataset-2_wave-left-hand_active_001.bvh
     ${_bvh_b}/dataset-2_walk-turn-right_normal_001.bvh)
+# FBX and COLLADA in (issue 15): Blender writes each of these clips as FBX and COLLADA, and the
+# reader must give back the BVH's world positions (scene_blender_oracle.py says within what).
+set(_scene_oracle_files
+    ${_bvh_c}/bvh_python_20tab/test_freebvh.bvh ${_bvh_c}/bvh11/131_01.bvh
+    ${_bvh_c}/ammr/BVH_Xsens__S02_Trial01.bvh ${_bvh_c}/pymo/AV_8Walk_Meredith_HVHA_Rep1.bvh
+    ${_bvh_c}/fairmotion/sinusoidal.bvh ${_bvh_c}/zzzark_semi_mst/content__walk.bvh
+    ${_bvh_c}/deep_motion_editing/data__xia_test__angry_13_000.bvh
+    ${_bvh_b}/dataset-2_walk_normal_001.bvh ${_bvh_b}/dataset-2_raise-up-both-hands_active_001.bvh)
 if(MOCAP_BLENDER)
   add_test(NAME bvh_blender_oracle
-           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cmake/bvh_blender_oracle.sh ${MOCAP_BLENDER}
-                   ${_bvh_cli} ${_bvh_oracle_files})
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cmake/blender_oracle.sh bvh_blender_oracle.py
+                   ${MOCAP_BLENDER} ${_bvh_cli} ${_bvh_oracle_files})
+  add_test(NAME scene_blender_oracle
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cmake/blender_oracle.sh scene_blender_oracle.py
+                   ${MOCAP_BLENDER} ${_bvh_cli} ${_bvh_tmp}/scene-oracle ${_scene_oracle_files})
 else()
   add_test(NAME bvh_blender_oracle COMMAND sh -c "echo 'blender not found: BVH oracle skipped'; exit 77")
+  add_test(NAME scene_blender_oracle
+           COMMAND sh -c "echo 'blender not found: FBX and COLLADA oracle skipped'; exit 77")
 endif()
-set_tests_properties(bvh_blender_oracle PROPERTIES LABELS oracle SKIP_RETURN_CODE 77 TIMEOUT 600)
+set_tests_properties(bvh_blender_oracle scene_blender_oracle
+                     PROPERTIES LABELS oracle SKIP_RETURN_CODE 77 TIMEOUT 600)
 
 # info --activity: a skeleton the retargeter cannot map is a failed file that says why; a real
 # wave reads as one (skips without the Bandai clips).

@@ -3,6 +3,7 @@
 # height (`mocap info --json`).
 #
 #   blender -b --factory-startup --python tests/cmake/bvh_blender_oracle.py -- MOCAP FILE...
+#   (tests/cmake/blender_oracle.sh runs it for CTest)
 #
 # Exit 0 all agree, 1 a mismatch, 77 nothing to compare (missing files). Blender 3.4's importer
 # opens files with mode 'rU', which Python 3.11 removed: open() is wrapped to map it to 'r'.

@@ -5,7 +5,8 @@
 // What becomes the skeleton: the nodes an animation channel moves and the nodes a mesh is
 // skinned to (its bones), plus leaf nodes without meshes hanging from them (as End Sites). Other
 // nodes are folded: nodes above the skeleton (a scene root, an `Armature`, a `Z_UP` turn, a
-// centimetre scale) into the roots, nodes between two joints into the lower one, and assimp's
+// centimetre scale, or an armature node keyed with one pose for the whole clip, as Blender's FBX
+// export writes it) into the roots, nodes between two joints into the lower one, and assimp's
 // FBX pivot helpers (`X_$AssimpFbx$_Translation`, `_PreRotation`, ... which assimp makes when a
 // pivot cannot be baked, and which may carry the animation) into the joint they belong to. Every
 // frame, each node's world transform is taken from the animation (keys interpolated linearly,
@@ -20,10 +21,13 @@
 // float rounding of one, so a file's own rounded frame time such as 0.016667 s is kept);
 // SceneImportOptions::fps overrides. A file without animation gives one frame, its rest pose.
 //
-// Known assimp 5.2 limits (Debian 12): its own FBX and COLLADA exports of a BVH do not read back
+// COLLADA joints take the node's name, not its id (Blender's ids carry the armature's name).
+//
+// Checked by round trip: glTF written by `mocap convert` (tests/mocap/scene_test.cpp), and FBX and
+// COLLADA written by Blender 3.4 from corpus BVH files (the `scene_blender_oracle` test, where
+// Blender is installed). Assimp 5.2's own FBX and COLLADA exports of a BVH do not read back
 // (binary FBX fails to tokenize, ASCII FBX loses the root joint and keeps one key per second,
-// COLLADA fails to resolve its matrices), so only glTF is checked here by round trip; FBX and
-// COLLADA files from other tools go through assimp's importers as they are.
+// COLLADA fails to resolve its matrices), so they are not used.
 #pragma once
 
 #include <string>
