@@ -145,7 +145,16 @@ BvhDocument ImportScene(const std::string& path, const SceneImportOptions& optio
     for (unsigned c = n->mNumChildren; c-- > 0;) stack.push_back({n->mChildren[c], self});
   }
   std::map<std::string, int> by_name;
-  for (int i = static_cast<int>(nodes.size()) - 1; i >= 0; --i) by_name[nodes[i].name] = i;
+  // assimp binds channels and bones to nodes by name. Where names repeat, the name means the
+  // first node in tree order that holds no mesh, else the first: RobotExpressive has a mesh node
+  // "Torso" under the hips and the joint "Torso" under the abdomen, and the animations move the
+  // joint (Blender's glTF importer, which binds by node index, agrees).
+  for (int i = static_cast<int>(nodes.size()) - 1; i >= 0; --i) {
+    const auto it = by_name.find(nodes[i].name);
+    if (it == by_name.end() || nodes[i].node->mNumMeshes == 0 ||
+        nodes[it->second].node->mNumMeshes != 0)
+      by_name[nodes[i].name] = i;
+  }
 
   // The animation.
   const aiAnimation* anim = nullptr;

@@ -62,3 +62,23 @@ add_test(NAME mocap_onto
                  --refuse ${_chars}/Fox.glb)
 set_tests_properties(mocap_onto PROPERTIES LABELS oracle SKIP_RETURN_CODE 77 TIMEOUT 300
                      RUN_SERIAL TRUE)
+
+# The same outputs imported by Blender 3.4's glTF importer: one armature, the new action, and the
+# joints where the project's reader of the file puts them (tests/cmake/onto_blender_oracle.py).
+find_program(MOCAP_BLENDER blender)
+if(MOCAP_BLENDER AND TARGET mocap_python)
+  add_test(NAME onto_blender_oracle
+           COMMAND ${MOCAP_BLENDER} -b --factory-startup --python-exit-code 1
+                   --python ${CMAKE_CURRENT_SOURCE_DIR}/cmake/onto_blender_oracle.py --
+                   $<TARGET_FILE:mocap_cli> ${CMAKE_BINARY_DIR}/python
+                   ${CMAKE_BINARY_DIR}/test-tmp/onto-blender
+                   ${MOCAP_BANDAI_DIR}/dataset-2_walk_normal_001.bvh
+                   ${_chars}/Mannequiny.glb
+                   ${_chars}/CesiumMan.glb=${_maps}/cesium-man.json
+                   ${_chars}/RiggedFigure.glb=${_maps}/rigged-figure.json
+                   ${_chars}/RobotExpressive.glb=${_maps}/robot-expressive.json)
+else()
+  add_test(NAME onto_blender_oracle
+           COMMAND sh -c "echo 'blender or the Python module not found: --onto Blender oracle skipped'; exit 77")
+endif()
+set_tests_properties(onto_blender_oracle PROPERTIES LABELS oracle SKIP_RETURN_CODE 77 TIMEOUT 300)

@@ -96,13 +96,15 @@ TEST(SceneImport, AGltfTheProjectWritesReadsBackAsItsBvh) {
 }
 
 TEST(SceneImport, RealCharactersAnimationsReadAsTheirNodesPoseThem) {
-  // Third-party files (Blender, COLLADA2GLTF and FBX2glTF exports): every skin joint's world
+  // Third-party files (Blender, COLLADA2GLTF and FBX2glTF exports; RobotExpressive names mesh
+  // nodes like its joints, "Torso" twice): every skin joint's world
   // position at each key of each animation, as assimp reads it into the document, against the
   // test's own glTF evaluator (node tree, keys, the Z_UP and +90-degree roots included).
   const std::string chars = mocap_test::SharedDataDir() + "/characters";
   if (mocap_test::SharedDataDir().empty() || !std::filesystem::exists(chars + "/Mannequiny.glb"))
     GTEST_SKIP() << "../shared/data/characters not found";
-  for (const std::string name : {"Mannequiny", "CesiumMan", "RiggedFigure", "Fox"}) {
+  for (const std::string name :
+       {"Mannequiny", "CesiumMan", "RiggedFigure", "RobotExpressive", "Fox"}) {
     SCOPED_TRACE(name);
     const std::string path = chars + "/" + name + ".glb";
     const mocap_test::Glb g = mocap_test::LoadGlb(path);
