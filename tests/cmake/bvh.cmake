@@ -70,12 +70,19 @@ if(MOCAP_BLENDER)
   add_test(NAME scene_blender_oracle
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cmake/blender_oracle.sh scene_blender_oracle.py
                    ${MOCAP_BLENDER} ${_bvh_cli} ${_bvh_tmp}/scene-oracle ${_scene_oracle_files})
+  add_test(NAME retarget_blender_oracle
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cmake/retarget_blender_oracle.sh ${MOCAP_BLENDER}
+                   ${_bvh_cli} ${_bvh_tmp}/retarget-oracle ${_bvh_b}/dataset-2_walk_active_001.bvh
+                   ${_bvh_c}/assimp/01_01.bvh ${_bvh_c}/bvh_python_20tab/test_freebvh.bvh
+                   ${_bvh_c}/ammr/BVH_Xsens__S02_Trial01.bvh)
 else()
   add_test(NAME bvh_blender_oracle COMMAND sh -c "echo 'blender not found: BVH oracle skipped'; exit 77")
+  add_test(NAME retarget_blender_oracle
+           COMMAND sh -c "echo 'blender not found: retarget oracle skipped'; exit 77")
   add_test(NAME scene_blender_oracle
            COMMAND sh -c "echo 'blender not found: FBX and COLLADA oracle skipped'; exit 77")
 endif()
-set_tests_properties(bvh_blender_oracle scene_blender_oracle
+set_tests_properties(bvh_blender_oracle scene_blender_oracle retarget_blender_oracle
                      PROPERTIES LABELS oracle SKIP_RETURN_CODE 77 TIMEOUT 600)
 
 # info --activity: a skeleton the retargeter cannot map is a failed file that says why; a real
