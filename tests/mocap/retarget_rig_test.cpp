@@ -6,7 +6,9 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <iostream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "mocap/bvh.h"
@@ -204,6 +206,108 @@ TEST(RigRetarget, BandaiOntoCmuAndBackFollowsTheBonesAndComesBack) {
   for (std::size_t i = 0; i < src.positions.size(); ++i)
     worst = std::max(worst, (again.positions[i] - src.positions[i]).norm());
   EXPECT_LT(worst, 1e-5 * height);
+}
+
+// A figure's floor: the 5th percentile over frames of its lowest foot joint (the four given).
+double FeetFloor(const mocap::WorldPose& p, const int feet[4]) {
+  std::vector<double> lowest;
+  for (int f = 0; f < p.num_frames; ++f) {
+    double y = p.position(f, feet[0]).y();
+    for (int k = 1; k < 4; ++k) y = std::min(y, p.position(f, feet[k]).y());
+    lowest.push_back(y);
+  }
+  std::sort(lowest.begin(), lowest.end());
+  return lowest[static_cast<std::size_t>(0.05 * static_cast<double>(lowest.size() - 1))];
+}
+
+// Each foot's clearance, per frame: the lower of its ankle and toe above `floor`, in metres
+// (`per_metre` figure units to the metre).
+struct Clearance {
+  std::vector<double> left, right;
+};
+Clearance SoleClearance(const mocap::WorldPose& p, const int feet[4], double floor,
+                        double per_metre) {
+  Clearance c;
+  for (int f = 0; f < p.num_frames; ++f) {
+    c.left.push_back((std::min(p.position(f, feet[0]).y(), p.position(f, feet[1]).y()) - floor) /
+                     per_metre);
+    c.right.push_back((std::min(p.position(f, feet[2]).y(), p.position(f, feet[3]).y()) - floor) /
+                      per_metre);
+  }
+  return c;
+}
+
+TEST(RigRetarget, PlantedFeetKeepTheSourcesClearanceOnOtherRigs) {
+  // Issue 15: feet on contact frames stay on the ground. The truth is the source itself: on each
+  // frame where the source's ankle or toe is planted (below 13 or 7 cm and slower than 0.35 m/s,
+  // the feature pipeline's thresholds), the rig's lower foot joint stands as high above the rig
+  // clip's own floor, in metres by leg length, as the source's does above its floor.
+  const auto bandai = mocap_test::BandaiDir();
+  const auto corpus = mocap_test::CorpusDir();
+  MOCAP_REQUIRE_DATA(bandai, "Bandai-Namco clips");
+  MOCAP_REQUIRE_DATA(corpus, "the BVH corpus");
+  const auto bdoc = mocap::ReadBvhFile(bandai + "/dataset-2_walk_active_001.bvh");
+  mocap::Skeleton bs;
+  mocap::Motion bm;
+  mocap::ToSkeletonMotion(bdoc, &bs, &bm);
+  const mocap::Motion canonical = mocap::Retarget(bs, bm);
+  const auto cw = mocap::ForwardKinematics(mocap::Mocap21Skeleton(), canonical);
+  const int cfeet[4] = {mocap::mocap21::LeftFoot, mocap::mocap21::LeftToes,
+                        mocap::mocap21::RightFoot, mocap::mocap21::RightToes};
+  const Clearance src = SoleClearance(cw, cfeet, FeetFloor(cw, cfeet), 1.0);
+  std::vector<char> planted_l(cw.num_frames), planted_r(cw.num_frames);
+  for (int f = 0; f < cw.num_frames; ++f) {
+    const int f0 = std::max(0, f - 1), f1 = std::min(cw.num_frames - 1, f + 1);
+    const auto planted = [&](int j, double h) {
+      const double v =
+          (cw.position(f1, j) - cw.position(f0, j)).norm() / ((f1 - f0) * canonical.frame_time);
+      return cw.position(f, j).y() < h && v < 0.35;
+    };
+    planted_l[f] =
+        planted(mocap::mocap21::LeftFoot, 0.13) || planted(mocap::mocap21::LeftToes, 0.07);
+    planted_r[f] =
+        planted(mocap::mocap21::RightFoot, 0.13) || planted(mocap::mocap21::RightToes, 0.07);
+  }
+  struct Rig {
+    const char* file;
+    const char* feet[4];
+  };
+  const Rig rigs[] = {
+      {"/assimp/01_01.bvh", {"LeftFoot", "LeftToeBase", "RightFoot", "RightToeBase"}},
+      {"/bvh_python_20tab/test_freebvh.bvh",
+       {"mixamorig:LeftFoot", "mixamorig:LeftToeBase", "mixamorig:RightFoot",
+        "mixamorig:RightToeBase"}}};
+  for (const auto& rig : rigs) {
+    SCOPED_TRACE(rig.file);
+    const auto rdoc = mocap::ReadBvhFile(corpus + rig.file);
+    mocap::RigReport r;
+    const auto on = mocap::CanonicalToRig(canonical, rdoc, {}, &r);
+    ASSERT_EQ(r.rig_up, "+Y");
+    mocap::Skeleton os;
+    mocap::Motion om;
+    mocap::ToSkeletonMotion(on, &os, &om);
+    int feet[4];
+    for (int k = 0; k < 4; ++k) ASSERT_GE(feet[k] = os.Find(rig.feet[k]), 0) << rig.feet[k];
+    // The floor is the rig's own clip's: its frames place the root (CanonicalToRig).
+    const auto own = Pose(rdoc);
+    const Clearance got =
+        SoleClearance(mocap::ForwardKinematics(os, om), feet, FeetFloor(own, feet), r.root_scale);
+    double sum = 0, worst = 0;
+    int n = 0;
+    for (int f = 0; f < cw.num_frames; ++f)
+      for (const auto& [planted, a, b] : {std::tuple{planted_l[f], got.left[f], src.left[f]},
+                                          std::tuple{planted_r[f], got.right[f], src.right[f]}})
+        if (planted) {
+          sum += std::abs(a - b);
+          worst = std::max(worst, std::abs(a - b));
+          ++n;
+        }
+    ASSERT_GT(n, 50);
+    std::cout << rig.file << ": " << n << " planted foot frames, clearance off the source's by "
+              << 100 * sum / n << " cm on average, " << 100 * worst << " cm at worst\n";
+    EXPECT_LT(sum / n, 0.01);
+    EXPECT_LT(worst, 0.02);
+  }
 }
 
 TEST(RigRetarget, ARigWithoutTranslationChannelsAboveTheHipsIsRefused) {
