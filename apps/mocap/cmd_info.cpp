@@ -61,7 +61,8 @@ FileInfo Inspect(const std::string& path, bool quiet, bool activity) {
   try {
     mocap::BvhReadOptions ro;
     ro.warnings = &out.warnings;
-    const mocap::BvhDocument doc = mocap::ReadMotionFile(path, ro);
+    mocap::SceneImportReport scene;
+    const mocap::BvhDocument doc = mocap::ReadMotionFile(path, ro, &scene);
     mocap::Skeleton sk;
     mocap::Motion m;
     mocap::ToSkeletonMotion(doc, &sk, &m);
@@ -113,9 +114,28 @@ FileInfo Inspect(const std::string& path, bool quiet, bool activity) {
     js["bbox_min"] = {lo.x(), lo.y(), lo.z()};
     js["bbox_max"] = {hi.x(), hi.y(), hi.z()};
     js["height"] = height;
+    if (!scene.format.empty()) {
+      js["format"] = scene.format;
+      js["animation"] = scene.animation;
+      js["animations"] = scene.animations;
+    }
     std::ostringstream s;
-    s << path << "\n"
-      << "  joints     " << joints << " (+" << end_sites << " End Sites)\n"
+    s << path << "\n";
+    if (!scene.format.empty()) {
+      // Which of the file's animations this is, and how to read another (FILE#NAME or #INDEX).
+      s << "  animation  ";
+      if (scene.animations.empty()) {
+        s << "none (" << scene.format << "; its rest pose)\n";
+      } else {
+        const auto at =
+            std::find(scene.animations.begin(), scene.animations.end(), scene.animation);
+        s << '"' << scene.animation << "\" (index " << (at - scene.animations.begin()) << " of the "
+          << scene.animations.size() << " in this " << scene.format << " file";
+        if (scene.animations.size() > 1) s << "; another: FILE#NAME or FILE#INDEX";
+        s << ")\n";
+      }
+    }
+    s << "  joints     " << joints << " (+" << end_sites << " End Sites)\n"
       << "  channels   " << doc.num_channels << " per frame; layouts";
     for (const auto& o : orders) s << ' ' << o;
     s << "\n  frames     " << m.num_frames << " at " << std::setprecision(6) << fps << " fps ("
@@ -210,6 +230,9 @@ const Registrar reg(10, [](CLI::App& app, Common& common) {
   sub->footer(
       "Examples:\n  mocap info walk.bvh\n  mocap info --json walk.bvh\n"
       "  mocap info --quiet data/*.bvh && echo all good\n"
+      "  mocap info hero.glb#run   # one animation of a file of several (#NAME or #INDEX)\n"
+      "FBX, glTF and COLLADA files are read through assimp; every command takes FILE#NAME or\n"
+      "FILE#INDEX for one of their animations (default: the first).\n"
       "Height is the vertical (Y) extent of all joints (End Sites too), the median over the\n"
       "frames (as the retarget report measures it); the bounding box spans all joints over all\n"
       "frames, in the file's units. Exit 1 if any file failed, or standard output failed.");

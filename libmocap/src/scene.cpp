@@ -106,13 +106,44 @@ struct SceneNode {
 
 }  // namespace
 
-bool IsSceneFile(const std::string& path) {
+namespace {
+
+bool HasSceneExtension(const std::string& path) {
   const std::string ext = LowerExtension(path);
   return ext == ".fbx" || ext == ".gltf" || ext == ".glb" || ext == ".dae";
 }
 
-BvhDocument ImportScene(const std::string& path, const SceneImportOptions& options,
+}  // namespace
+
+bool SplitSceneAnimation(const std::string& path, std::string* file, std::string* animation) {
+  *file = path;
+  animation->clear();
+  const std::size_t hash = path.rfind('#');
+  std::error_code ec;
+  if (hash == std::string::npos || hash + 1 >= path.size() || std::filesystem::exists(path, ec) ||
+      !HasSceneExtension(path.substr(0, hash)))
+    return false;
+  *file = path.substr(0, hash);
+  *animation = path.substr(hash + 1);
+  return true;
+}
+
+bool IsSceneFile(const std::string& path) {
+  std::string file, animation;
+  SplitSceneAnimation(path, &file, &animation);
+  return HasSceneExtension(file);
+}
+
+BvhDocument ImportScene(const std::string& path_given, const SceneImportOptions& options_given,
                         SceneImportReport* report) {
+  SceneImportOptions options = options_given;
+  std::string path, fragment;
+  if (SplitSceneAnimation(path_given, &path, &fragment)) {
+    if (!options.animation.empty() && options.animation != fragment)
+      throw UsageError(path_given + ": two animations asked for, '" + fragment + "' and '" +
+                       options.animation + "'");
+    options.animation = fragment;
+  }
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
     throw IoError(path + ": cannot open (no such file)");
@@ -420,9 +451,10 @@ BvhDocument ImportScene(const std::string& path, const SceneImportOptions& optio
   return doc;
 }
 
-BvhDocument ReadMotionFile(const std::string& path, const BvhReadOptions& options) {
+BvhDocument ReadMotionFile(const std::string& path, const BvhReadOptions& options,
+                           SceneImportReport* report) {
   if (path == "-" || !IsSceneFile(path)) return ReadBvhFile(path, options);
-  return ImportScene(path);
+  return ImportScene(path, {}, report);
 }
 
 }  // namespace mocap

@@ -199,4 +199,58 @@ TEST(SceneImport, CommandsTakeAGlbClip) {
   EXPECT_NE(out.find("joints"), std::string::npos) << out;
 }
 
+TEST(SceneImport, AnAnimationOfAFileOfSeveralIsChosenAfterAHash) {
+  // Mannequiny holds 10 animations. FILE#INDEX and FILE#NAME read the one asked for, as
+  // SceneImportOptions::animation does (which the test above checks against the test's own glTF
+  // evaluator); every command takes such a path, and `info` says which animation it read.
+  const std::string chars = mocap_test::SharedDataDir() + "/characters";
+  if (mocap_test::SharedDataDir().empty() || !std::filesystem::exists(chars + "/Mannequiny.glb"))
+    GTEST_SKIP() << "../shared/data/characters not found";
+  const std::string file = chars + "/Mannequiny.glb";
+  mocap::SceneImportOptions so;
+  so.animation = "5";
+  mocap::SceneImportReport by_option;
+  const auto want = mocap::ImportScene(file, so, &by_option);
+  ASSERT_EQ(by_option.animations.size(), 10u);
+  const std::string name = by_option.animation;
+  EXPECT_NE(name, by_option.animations[0]);
+  for (const std::string& path : {file + "#5", file + "#" + name}) {
+    SCOPED_TRACE(path);
+    mocap::SceneImportReport r;
+    const auto got = mocap::ReadMotionFile(path, {}, &r);
+    EXPECT_EQ(r.animation, name);
+    EXPECT_EQ(got.num_frames, want.num_frames);
+    EXPECT_EQ(got.values, want.values);
+  }
+  // Without a hash: the first animation, as before.
+  mocap::SceneImportReport first;
+  mocap::ReadMotionFile(file, {}, &first);
+  EXPECT_EQ(first.animation, by_option.animations[0]);
+  // Two different animations asked for at once are refused.
+  EXPECT_THROW(mocap::ImportScene(file + "#5",
+                                  [] {
+                                    mocap::SceneImportOptions o;
+                                    o.animation = "2";
+                                    return o;
+                                  }()),
+               mocap::UsageError);
+
+  const std::string bin = mocap_test::MocapBinary();
+  std::string out;
+  ASSERT_EQ(mocap_test::Run(bin + " info --json '" + file + "#" + name + "'", &out, false), 0)
+      << out;
+  const auto j = nlohmann::json::parse(out).at(0);
+  EXPECT_EQ(j.at("animation"), name);
+  EXPECT_EQ(j.at("animations").size(), 10u);
+  EXPECT_EQ(j.at("frames"), want.num_frames);
+  ASSERT_EQ(mocap_test::Run(bin + " info '" + file + "'", &out), 0) << out;
+  EXPECT_NE(out.find("index 0 of the 10 in this glTF file; another: FILE#NAME or FILE#INDEX"),
+            std::string::npos)
+      << out;
+  // An animation the file lacks: a failed file, and the message lists those it has.
+  EXPECT_EQ(mocap_test::Run(bin + " info '" + file + "#nosuch'", &out), 1) << out;
+  EXPECT_NE(out.find("no animation 'nosuch'"), std::string::npos) << out;
+  EXPECT_NE(out.find("5 \"" + name + "\""), std::string::npos) << out;
+}
+
 }  // namespace

@@ -52,18 +52,30 @@ struct SceneImportReport {
   std::vector<std::string> folded;      // helper and in-between nodes folded into joints
 };
 
-// True for the extensions ImportScene reads: .fbx, .gltf, .glb, .dae (any case).
+// A scene path may end in `#ANIMATION`, an animation's name or index (`hero.glb#run`,
+// `hero.glb#2`), so that every command that takes a clip can read any animation of a file
+// that holds several. Splits PATH into the file and the animation when it ends so, the part
+// before the last '#' has a scene extension, and PATH itself names no file; else returns
+// false with *file = PATH and *animation empty.
+bool SplitSceneAnimation(const std::string& path, std::string* file, std::string* animation);
+
+// True for the extensions ImportScene reads: .fbx, .gltf, .glb, .dae (any case), with or
+// without a `#ANIMATION` suffix.
 bool IsSceneFile(const std::string& path);
 
-// Reads the file through assimp. Throws mocap::IoError when it cannot be opened, mocap::Error
-// (starting with the path) when assimp refuses it, when the animation asked for does not exist,
-// or when no node is animated or skinned (nothing to call a skeleton).
+// Reads the file through assimp; a `#ANIMATION` suffix of the path chooses the animation (as
+// SceneImportOptions::animation, which must then be empty or the same). Throws mocap::IoError
+// when it cannot be opened, mocap::Error (starting with the path) when assimp refuses it, when
+// the animation asked for does not exist (the message lists those it has), or when no node is
+// animated or skinned (nothing to call a skeleton).
 BvhDocument ImportScene(const std::string& path, const SceneImportOptions& options = {},
                         SceneImportReport* report = nullptr);
 
 // Any clip: ImportScene for IsSceneFile paths, ReadBvhFile otherwise ("-" is standard input,
 // BVH). `options` are the BVH reader's: a scene always gives at least one frame (its rest pose
 // when it has no animation), so require_frames holds for it, and it collects no warnings.
-BvhDocument ReadMotionFile(const std::string& path, const BvhReadOptions& options = {});
+// `report`, if given, is filled for a scene file and left alone for a BVH file.
+BvhDocument ReadMotionFile(const std::string& path, const BvhReadOptions& options = {},
+                           SceneImportReport* report = nullptr);
 
 }  // namespace mocap
