@@ -247,6 +247,21 @@ TEST(SceneImport, AnAnimationOfAFileOfSeveralIsChosenAfterAHash) {
   EXPECT_NE(out.find("index 0 of the 10 in this glTF file; another: FILE#NAME or FILE#INDEX"),
             std::string::npos)
       << out;
+  // `windows` takes two animations of one file as two clips.
+  const std::string dir = mocap_test::TempDir("scene_hash");
+  std::filesystem::remove_all(dir + "/w");
+  ASSERT_EQ(mocap_test::Run(bin + " windows '" + file + "#5' '" + file + "#0' -o " + dir +
+                                "/w --window 8 --stride 4 --split 50/50/0 -q",
+                            &out),
+            0)
+      << out;
+  std::ifstream manifest(dir + "/w/manifest.json");
+  const auto clips = nlohmann::json::parse(manifest).at("clips");
+  ASSERT_EQ(clips.size(), 2u);
+  std::map<std::string, int> frames;
+  for (const auto& c : clips) frames[c.at("file").get<std::string>()] = c.at("frames");
+  EXPECT_EQ(frames[file + "#5"], want.num_frames);
+  EXPECT_EQ(frames[file + "#0"], mocap::ImportScene(file).num_frames);
   // An animation the file lacks: a failed file, and the message lists those it has.
   EXPECT_EQ(mocap_test::Run(bin + " info '" + file + "#nosuch'", &out), 1) << out;
   EXPECT_NE(out.find("no animation 'nosuch'"), std::string::npos) << out;
