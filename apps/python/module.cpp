@@ -374,7 +374,8 @@ PYBIND11_MODULE(mocap, m) {
       },
       py::arg("path"), py::arg("animation") = "", py::arg("fps") = 0.0,
       "read any clip: BVH, or FBX, glTF (.gltf/.glb) and COLLADA (.dae) through assimp into "
-      "the same Bvh form (mocap/scene.h); animation: its name or index (default the first); "
+      "the same Bvh form (mocap/scene.h); animation: its name or index (default the first; a "
+      "path ending in #NAME or #INDEX says the same, as in every mocap command); "
       "fps: the rate to sample at (0: from the keys)");
   m.def(
       "onto",
