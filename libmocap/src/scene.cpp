@@ -104,10 +104,6 @@ struct SceneNode {
   std::string name;
 };
 
-}  // namespace
-
-namespace {
-
 bool HasSceneExtension(const std::string& path) {
   const std::string ext = LowerExtension(path);
   return ext == ".fbx" || ext == ".gltf" || ext == ".glb" || ext == ".dae";

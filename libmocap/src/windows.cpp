@@ -168,11 +168,10 @@ std::vector<std::pair<std::string, std::string>> CollectBvhFiles(
         out.emplace_back(p, it->path().lexically_relative(root).generic_string());
       }
       if (ec) throw IoError(in + ": cannot list: " + ec.message());
-    } else if (fs::is_regular_file(in, ec)) {
-      out.emplace_back(in, fs::path(in).generic_string());
     } else if (std::string file, animation;
-               SplitSceneAnimation(in, &file, &animation) && fs::is_regular_file(file, ec)) {
-      out.emplace_back(in, fs::path(in).generic_string());  // one animation of a scene file
+               fs::is_regular_file(in, ec) ||  // or one animation of a scene file, FILE#NAME
+               (SplitSceneAnimation(in, &file, &animation) && fs::is_regular_file(file, ec))) {
+      out.emplace_back(in, fs::path(in).generic_string());
     } else {
       throw IoError(in + ": no such file or folder");
     }

@@ -11,45 +11,29 @@
 # axes. Compared: every joint's bone head; an End Site where Blender keeps it as its parent's
 # bone tail (the parent's only child, offset longer than Blender's 0.001 minimum bone length).
 # Blender joins blank-separated name words with '_'.
-import builtins
-import json
-import subprocess
+import os
 import sys
 
 import bpy
 from mathutils import Matrix
 
-_open = builtins.open
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from blender_support import bvh_importer, run_json, script_args  # noqa: E402
 
-
-def _open_ru(file, mode="r", *args, **kwargs):
-    return _open(file, mode.replace("U", "") if isinstance(mode, str) else mode, *args, **kwargs)
-
-
-builtins.open = _open_ru
-
-from io_anim_bvh import import_bvh  # noqa: E402
-
-argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
-if len(argv) < 2:
-    print("usage: blender -b --python bvh_blender_oracle.py -- MOCAP FILE...")
-    sys.exit(2)
+import_bvh = bvh_importer()
+argv = script_args(2, "blender -b --python bvh_blender_oracle.py -- MOCAP FILE...")
 mocap, files = argv[0], argv[1:]
-
-
-def run_json(args):
-    return json.loads(subprocess.run([mocap] + args, check=True, capture_output=True,
-                                     text=True).stdout)
 
 
 worst_overall = 0.0
 failures = 0
 compared = 0
 for path in files:
-    info = run_json(["info", "--json", path])[0]  # always an array
+    info = run_json([mocap, "info", "--json", path])[0]  # always an array
     n = info["frames"]
     frames = sorted({1, max(1, n // 2), n})
-    ours = run_json(["positions", path, "--json", "--frames", ",".join(map(str, frames))])
+    ours = run_json([mocap, "positions", path, "--json", "--frames",
+                     ",".join(map(str, frames))])
     tol = 1e-4 * info["height"]
 
     bpy.ops.wm.read_factory_settings(use_empty=True)

@@ -18,7 +18,6 @@
 # Exit 0 all agree, 1 a mismatch, 77 nothing to compare (missing files or module).
 import json
 import os
-import subprocess
 import sys
 
 import numpy
@@ -27,10 +26,11 @@ numpy.bool = bool  # noqa: E305  (see above)
 
 import bpy  # noqa: E402
 
-argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
-if len(argv) < 5:
-    print("usage: blender -b --python onto_blender_oracle.py -- MOCAP PYDIR TMP CLIP CHARACTER[=MAP]...")
-    sys.exit(2)
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from blender_support import run_json, script_args  # noqa: E402
+
+argv = script_args(5, "blender -b --python onto_blender_oracle.py -- MOCAP PYDIR TMP CLIP "
+                      "CHARACTER[=MAP]...")
 mocap, pydir, tmp, clip, characters = argv[0], argv[1], argv[2], argv[3], argv[4:]
 for f in [clip] + [c.split("=")[0] for c in characters]:
     if not os.path.isfile(f):
@@ -130,7 +130,7 @@ for item in characters:
     cmd = [mocap, "convert", clip, "--onto", char, "-o", out, "--animation", ANIM, "--json"]
     if cmap:
         cmd += ["--onto-map", cmap]
-    report = json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
+    report = run_json(cmd)
     height = report["character"]["height"]
     own = len(armatures_of(char))
     arms = armatures_of(out)
@@ -151,9 +151,8 @@ for item in characters:
     last = int(round(acts[0].frame_range[1]))
     frames = sorted({0, last // 2, last})
     env = dict(os.environ, PYTHONPATH=pydir)
-    ours = json.loads(subprocess.run(["/usr/bin/python3", "-c", READ, out, ANIM,
-                                      ",".join(map(str, frames))],
-                                     check=True, capture_output=True, text=True, env=env).stdout)
+    ours = run_json(["/usr/bin/python3", "-c", READ, out, ANIM, ",".join(map(str, frames))],
+                    env=env)
     index = {n: i for i, n in enumerate(ours["joints"])}
     names = [b.name for b in arm.pose.bones if b.name in index]
     if len(names) < len(arm.pose.bones) // 2:

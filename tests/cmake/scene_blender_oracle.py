@@ -20,46 +20,27 @@
 # joints are not compared, nor End Sites within 0.0011 of their parent (Blender lengthens such
 # bones, as in the BVH oracle). Exit 0 all agree, 1 a mismatch, 77 nothing to compare (missing
 # files).
-import builtins
-import json
 import os
-import subprocess
 import sys
 
 import bpy
 from bpy_extras.io_utils import axis_conversion
 
-_open = builtins.open
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from blender_support import bvh_importer, run_json, script_args  # noqa: E402
 
-
-def _open_ru(file, mode="r", *args, **kwargs):
-    # Blender 3.4's BVH importer opens with mode 'rU', which Python 3.11 removed.
-    return _open(file, mode.replace("U", "") if isinstance(mode, str) else mode, *args, **kwargs)
-
-
-builtins.open = _open_ru
-
-from io_anim_bvh import import_bvh  # noqa: E402
-
-argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
-if len(argv) < 3:
-    print("usage: blender -b --python scene_blender_oracle.py -- MOCAP TMP FILE...")
-    sys.exit(2)
+import_bvh = bvh_importer()
+argv = script_args(3, "blender -b --python scene_blender_oracle.py -- MOCAP TMP FILE...")
 mocap, tmp, files = argv[0], argv[1], argv[2:]
 os.makedirs(tmp, exist_ok=True)
-
-
-def run_json(args):
-    return json.loads(subprocess.run([mocap] + args, check=True, capture_output=True,
-                                     text=True).stdout)
 
 
 failures = 0
 compared = 0
 worst_overall = {"FBX": 0.0, "COLLADA": 0.0}
 for path in files:
-    info = run_json(["info", "--json", path])[0]
-    ours = run_json(["positions", path, "--json", "-q"])
+    info = run_json([mocap, "info", "--json", path])[0]
+    ours = run_json([mocap, "positions", path, "--json", "-q"])
     n = len(ours["frames"])
     tol = 6e-5 * info["height"]
     stem = os.path.splitext(os.path.basename(path))[0]
@@ -96,7 +77,7 @@ for path in files:
             print(f"skip {path} as COLLADA: Blender's export loses the location of still bones "
                   f"{posed[:3]}")
             continue
-        back = run_json(["positions", out, "--json", "-q"])
+        back = run_json([mocap, "positions", out, "--json", "-q"])
         # Blender joins blank-separated name words with '_', as in the BVH oracle.
         want = {"_".join(name.split()): p for name, p in ours["joints"].items()}
         got = back["joints"]
