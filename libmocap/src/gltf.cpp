@@ -1,7 +1,8 @@
-// glTF 2.0 export: builds a tinygltf::Model (nodes, skin, body mesh, animations) and lets
-// tinygltf serialize it. The tinygltf library comes from Debian's libtinygltf-dev as a shared
-// library (its implementation and the stb image code it needs live there), so no
-// TINYGLTF_IMPLEMENTATION here and no stb definitions that could meet another file's.
+// glTF 2.0 export: builds a tinygltf::Model (nodes, skin, body mesh, animations), checks it,
+// and writes its JSON and GLB directly (tinygltf only for a .gltf with the buffer embedded). The
+// tinygltf library comes from Debian's libtinygltf-dev as a shared library (its implementation and
+// the stb image code it needs live there), so no TINYGLTF_IMPLEMENTATION here and no stb
+// definitions that could meet another file's.
 #include "mocap/gltf.h"
 #include "mocap/ops.h"
 
@@ -9,6 +10,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -445,16 +447,32 @@ void ValidateModel(const tinygltf::Model& model) {
     std::vector<double> lo(comps, std::numeric_limits<double>::infinity()), hi(comps, -lo[0]);
     if (a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT) {
       const unsigned char* base = data.data() + view.byteOffset + a.byteOffset;
+      // Finite unless every exponent bit is set; one pass without branches, then a second to
+      // name the first bad element, only when there is one.
+      std::uint32_t nonfinite = 0;
       for (std::size_t k = 0; k < n; ++k) {
-        float x;
-        std::memcpy(&x, base + k * sizeof(float), sizeof(float));
-        if (!std::isfinite(x))
-          throw Error(name + " holds a non-finite value (element " + std::to_string(k / comps) +
-                      ", component " + std::to_string(k % comps) +
-                      "): a value of the source beyond the range of a 32-bit float?");
-        lo[k % comps] = std::min(lo[k % comps], static_cast<double>(x));
-        hi[k % comps] = std::max(hi[k % comps], static_cast<double>(x));
+        std::uint32_t u;
+        std::memcpy(&u, base + k * sizeof(float), sizeof u);
+        nonfinite |= static_cast<std::uint32_t>((u & 0x7F800000u) == 0x7F800000u);
       }
+      if (nonfinite) {
+        for (std::size_t k = 0; k < n; ++k) {
+          float x;
+          std::memcpy(&x, base + k * sizeof(float), sizeof(float));
+          if (!std::isfinite(x))
+            throw Error(name + " holds a non-finite value (element " + std::to_string(k / comps) +
+                        ", component " + std::to_string(k % comps) +
+                        "): a value of the source beyond the range of a 32-bit float?");
+        }
+      }
+      if (!a.minValues.empty() || !a.maxValues.empty())
+        for (std::size_t e = 0; e < a.count; ++e)
+          for (int c = 0; c < comps; ++c) {
+            float x;
+            std::memcpy(&x, base + (e * comps + c) * sizeof(float), sizeof(float));
+            lo[c] = std::min(lo[c], static_cast<double>(x));
+            hi[c] = std::max(hi[c], static_cast<double>(x));
+          }
     }
     const bool has_bounds = !a.minValues.empty() || !a.maxValues.empty();
     if (needs_bounds[i] && !has_bounds) throw Error(name + " lacks the min and max glTF requires");
@@ -472,13 +490,393 @@ void ValidateModel(const tinygltf::Model& model) {
   }
 }
 
-// The GLB bytes tinygltf writes: header, JSON chunk, BIN chunk.
+// The glTF JSON of the model BuildModel makes, written directly: compact, keys in the order
+// tinygltf's writer gives them (sorted), each value as it holds it. Only the fields BuildModel
+// fills are written; the tests read the output back with tinygltf's loader and compare it with
+// what tinygltf writes of the same model. tinygltf's own writer builds a JSON tree of the whole
+// file and copies the buffer three times: for the 2,902 Bandai clips in one `mocap convert`
+// that was a fifth of the run (docs/bench-bvh.md, "Batch").
+class JsonWriter {
+ public:
+  explicit JsonWriter(std::string* out) : out_(out) {}
+  void Raw(const char* s) { out_->append(s); }
+  void Char(char c) { out_->push_back(c); }
+  void Key(const char* k) {
+    Comma();
+    Char('"');
+    Raw(k);
+    Raw("\":");
+    first_ = true;  // the value follows without a comma
+  }
+  void Open(char c) {
+    Comma();
+    Char(c);
+    first_ = true;
+  }
+  void Close(char c) {
+    Char(c);
+    first_ = false;
+  }
+  void Int(long long v) {
+    Comma();
+    char b[24];
+    const auto r = std::to_chars(b, b + sizeof b, v);
+    out_->append(b, r.ptr);
+    first_ = false;
+  }
+  // The shortest text that reads back as v, with ".0" on integral values, as nlohmann writes.
+  void Number(double v) {
+    Comma();
+    char b[40];
+    const auto r = std::to_chars(b, b + sizeof b, v);
+    out_->append(b, r.ptr);
+    if (std::none_of(b, r.ptr, [](char c) { return c == '.' || c == 'e' || c == 'n' || c == 'i'; }))
+      out_->append(".0");
+    first_ = false;
+  }
+  void String(const std::string& v) {
+    Comma();
+    Char('"');
+    static const char* hex = "0123456789abcdef";
+    for (const unsigned char c : v) {
+      switch (c) {
+        case '"':
+          Raw("\\\"");
+          break;
+        case '\\':
+          Raw("\\\\");
+          break;
+        case '\b':
+          Raw("\\b");
+          break;
+        case '\f':
+          Raw("\\f");
+          break;
+        case '\n':
+          Raw("\\n");
+          break;
+        case '\r':
+          Raw("\\r");
+          break;
+        case '\t':
+          Raw("\\t");
+          break;
+        default:
+          if (c < 0x20) {
+            Raw("\\u00");
+            Char(hex[c >> 4]);
+            Char(hex[c & 15]);
+          } else {
+            Char(static_cast<char>(c));
+          }
+      }
+    }
+    Char('"');
+    first_ = false;
+  }
+  template <typename T>
+  void Ints(const std::vector<T>& v) {
+    Open('[');
+    for (const auto x : v) Int(static_cast<long long>(x));
+    Close(']');
+  }
+  void Numbers(const std::vector<double>& v) {
+    Open('[');
+    for (const double x : v) Number(x);
+    Close(']');
+  }
+
+ private:
+  void Comma() {
+    if (!first_) Char(',');
+    first_ = false;
+  }
+  std::string* out_;
+  bool first_ = true;
+};
+
+const char* AccessorType(int type) {
+  switch (type) {
+    case TINYGLTF_TYPE_SCALAR:
+      return "SCALAR";
+    case TINYGLTF_TYPE_VEC2:
+      return "VEC2";
+    case TINYGLTF_TYPE_VEC3:
+      return "VEC3";
+    case TINYGLTF_TYPE_VEC4:
+      return "VEC4";
+    case TINYGLTF_TYPE_MAT4:
+      return "MAT4";
+    default:
+      throw Error("glTF export: an accessor of a type the writer does not know");
+  }
+}
+
+// The JSON of `model`; `uri` non-empty names the buffer's file (.gltf with a .bin beside it).
+std::string ModelJson(const tinygltf::Model& model, const std::string& uri) {
+  std::string out;
+  out.reserve(4096 + 160 * model.accessors.size() + 120 * model.nodes.size());
+  JsonWriter w(&out);
+  w.Open('{');
+  if (!model.accessors.empty()) {
+    w.Key("accessors");
+    w.Open('[');
+    for (const auto& a : model.accessors) {
+      w.Open('{');
+      w.Key("bufferView");
+      w.Int(a.bufferView);
+      if (a.byteOffset != 0) {
+        w.Key("byteOffset");
+        w.Int(static_cast<long long>(a.byteOffset));
+      }
+      w.Key("componentType");
+      w.Int(a.componentType);
+      w.Key("count");
+      w.Int(static_cast<long long>(a.count));
+      if (!a.maxValues.empty()) {
+        w.Key("max");
+        w.Numbers(a.maxValues);
+      }
+      if (!a.minValues.empty()) {
+        w.Key("min");
+        w.Numbers(a.minValues);
+      }
+      w.Key("type");
+      w.String(AccessorType(a.type));
+      w.Close('}');
+    }
+    w.Close(']');
+  }
+  if (!model.animations.empty()) {
+    w.Key("animations");
+    w.Open('[');
+    for (const auto& anim : model.animations) {
+      w.Open('{');
+      w.Key("channels");
+      w.Open('[');
+      for (const auto& ch : anim.channels) {
+        w.Open('{');
+        w.Key("sampler");
+        w.Int(ch.sampler);
+        w.Key("target");
+        w.Open('{');
+        w.Key("node");
+        w.Int(ch.target_node);
+        w.Key("path");
+        w.String(ch.target_path);
+        w.Close('}');
+        w.Close('}');
+      }
+      w.Close(']');
+      w.Key("name");
+      w.String(anim.name);
+      w.Key("samplers");
+      w.Open('[');
+      for (const auto& sm : anim.samplers) {
+        w.Open('{');
+        w.Key("input");
+        w.Int(sm.input);
+        w.Key("interpolation");
+        w.String(sm.interpolation);
+        w.Key("output");
+        w.Int(sm.output);
+        w.Close('}');
+      }
+      w.Close(']');
+      w.Close('}');
+    }
+    w.Close(']');
+  }
+  w.Key("asset");
+  w.Open('{');
+  w.Key("generator");
+  w.String(model.asset.generator);
+  w.Key("version");
+  w.String(model.asset.version);
+  w.Close('}');
+  if (!model.bufferViews.empty()) {
+    w.Key("bufferViews");
+    w.Open('[');
+    for (const auto& v : model.bufferViews) {
+      w.Open('{');
+      w.Key("buffer");
+      w.Int(v.buffer);
+      w.Key("byteLength");
+      w.Int(static_cast<long long>(v.byteLength));
+      if (v.byteOffset != 0) {
+        w.Key("byteOffset");
+        w.Int(static_cast<long long>(v.byteOffset));
+      }
+      if (v.target != 0) {
+        w.Key("target");
+        w.Int(v.target);
+      }
+      w.Close('}');
+    }
+    w.Close(']');
+  }
+  w.Key("buffers");
+  w.Open('[');
+  for (const auto& b : model.buffers) {
+    w.Open('{');
+    w.Key("byteLength");
+    w.Int(static_cast<long long>(b.data.size()));
+    if (!b.name.empty()) {
+      w.Key("name");
+      w.String(b.name);
+    }
+    if (!uri.empty()) {
+      w.Key("uri");
+      w.String(uri);
+    }
+    w.Close('}');
+  }
+  w.Close(']');
+  if (!model.materials.empty()) {
+    w.Key("materials");
+    w.Open('[');
+    for (const auto& m : model.materials) {
+      w.Open('{');
+      w.Key("name");
+      w.String(m.name);
+      w.Key("pbrMetallicRoughness");
+      w.Open('{');
+      w.Key("baseColorFactor");
+      w.Numbers(m.pbrMetallicRoughness.baseColorFactor);
+      w.Key("metallicFactor");
+      w.Number(m.pbrMetallicRoughness.metallicFactor);
+      w.Key("roughnessFactor");
+      w.Number(m.pbrMetallicRoughness.roughnessFactor);
+      w.Close('}');
+      w.Close('}');
+    }
+    w.Close(']');
+  }
+  if (!model.meshes.empty()) {
+    w.Key("meshes");
+    w.Open('[');
+    for (const auto& mesh : model.meshes) {
+      w.Open('{');
+      w.Key("name");
+      w.String(mesh.name);
+      w.Key("primitives");
+      w.Open('[');
+      for (const auto& prim : mesh.primitives) {
+        w.Open('{');
+        w.Key("attributes");
+        w.Open('{');
+        for (const auto& [name, a] : prim.attributes) {  // a std::map: sorted
+          w.Key(name.c_str());
+          w.Int(a);
+        }
+        w.Close('}');
+        if (prim.indices >= 0) {
+          w.Key("indices");
+          w.Int(prim.indices);
+        }
+        if (prim.material >= 0) {
+          w.Key("material");
+          w.Int(prim.material);
+        }
+        w.Key("mode");
+        w.Int(prim.mode);
+        w.Close('}');
+      }
+      w.Close(']');
+      w.Close('}');
+    }
+    w.Close(']');
+  }
+  w.Key("nodes");
+  w.Open('[');
+  for (const auto& n : model.nodes) {
+    w.Open('{');
+    if (!n.children.empty()) {
+      w.Key("children");
+      w.Ints(n.children);
+    }
+    if (n.mesh >= 0) {
+      w.Key("mesh");
+      w.Int(n.mesh);
+    }
+    w.Key("name");
+    w.String(n.name);
+    if (!n.rotation.empty()) {
+      w.Key("rotation");
+      w.Numbers(n.rotation);
+    }
+    if (n.skin >= 0) {
+      w.Key("skin");
+      w.Int(n.skin);
+    }
+    if (!n.translation.empty()) {
+      w.Key("translation");
+      w.Numbers(n.translation);
+    }
+    w.Close('}');
+  }
+  w.Close(']');
+  w.Key("scene");
+  w.Int(model.defaultScene);
+  w.Key("scenes");
+  w.Open('[');
+  for (const auto& sc : model.scenes) {
+    w.Open('{');
+    w.Key("name");
+    w.String(sc.name);
+    w.Key("nodes");
+    w.Ints(sc.nodes);
+    w.Close('}');
+  }
+  w.Close(']');
+  if (!model.skins.empty()) {
+    w.Key("skins");
+    w.Open('[');
+    for (const auto& sk : model.skins) {
+      w.Open('{');
+      if (sk.inverseBindMatrices >= 0) {
+        w.Key("inverseBindMatrices");
+        w.Int(sk.inverseBindMatrices);
+      }
+      w.Key("joints");
+      w.Ints(sk.joints);
+      w.Key("name");
+      w.String(sk.name);
+      if (sk.skeleton >= 0) {
+        w.Key("skeleton");
+        w.Int(sk.skeleton);
+      }
+      w.Close('}');
+    }
+    w.Close(']');
+  }
+  w.Close('}');
+  return out;
+}
+
+// The GLB bytes: header, JSON chunk (padded with spaces), BIN chunk (padded with zeros).
 std::string ToGlb(const tinygltf::Model& model) {
-  std::ostringstream out(std::ios::binary);
-  tinygltf::TinyGLTF writer;
-  if (!writer.WriteGltfSceneToStream(&model, out, false, true))
-    throw Error("glTF export: tinygltf could not serialize the model");
-  return std::move(out).str();
+  const std::string json = ModelJson(model, "");
+  const auto& data = model.buffers[0].data;
+  const std::size_t json_len = (json.size() + 3) & ~std::size_t{3};
+  const std::size_t bin_len = (data.size() + 3) & ~std::size_t{3};
+  const std::size_t total = 12 + 8 + json_len + (data.empty() ? 0 : 8 + bin_len);
+  std::string out;
+  out.reserve(total);
+  detail::AppendGlbU32(&out, detail::kGlbMagic);
+  detail::AppendGlbU32(&out, 2);
+  detail::AppendGlbU32(&out, static_cast<std::uint32_t>(total));
+  detail::AppendGlbU32(&out, static_cast<std::uint32_t>(json_len));
+  detail::AppendGlbU32(&out, detail::kGlbChunkJson);
+  out += json;
+  out.append(json_len - json.size(), ' ');
+  if (!data.empty()) {
+    detail::AppendGlbU32(&out, static_cast<std::uint32_t>(bin_len));
+    detail::AppendGlbU32(&out, detail::kGlbChunkBin);
+    out.append(reinterpret_cast<const char*>(data.data()), data.size());
+    out.append(bin_len - data.size(), '\0');
+  }
+  return out;
 }
 
 // Percent-encodes what a relative URI reference may not hold literally.
@@ -538,16 +936,10 @@ std::string ExportGltfString(const Skeleton& skeleton, const std::vector<GltfCli
     return std::move(out).str();
   }
   if (bin_uri.empty()) throw UsageError("glTF export: an external buffer needs a URI");
-  // tinygltf streams only embedded or GLB buffers; take its GLB and point the JSON at a file.
-  const std::string glb = ToGlb(model);
-  const std::uint32_t json_len = detail::GlbU32(glb, 12);
-  nlohmann::json doc = nlohmann::json::parse(glb.begin() + 20, glb.begin() + 20 + json_len);
-  doc["buffers"][0]["uri"] = bin_uri;
-  const std::size_t bin_at = 20 + json_len;
-  const std::uint32_t bin_len = glb.size() > bin_at + 8 ? detail::GlbU32(glb, bin_at) : 0;
-  bin->assign(glb, bin_at + 8, bin_len);
-  bin->resize(model.buffers[0].data.size());
-  return doc.dump(1) + "\n";
+  const auto& data = model.buffers[0].data;
+  bin->assign(reinterpret_cast<const char*>(data.data()), data.size());
+  // Indented, as a .gltf is the form people open in an editor.
+  return nlohmann::json::parse(ModelJson(model, bin_uri)).dump(1) + "\n";
 }
 
 void ExportGltfFile(const std::string& path, const Skeleton& skeleton,

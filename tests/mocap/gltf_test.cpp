@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 #include <tiny_gltf.h>
+#include <nlohmann/json.hpp>
+#include <sstream>
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -742,3 +744,77 @@ TEST(GltfExport, BandaiSeveralClipsInOneFile) {
 }
 
 }  // namespace
+
+namespace {
+
+// The two chunks of a GLB: its JSON, parsed, and its BIN bytes; the header checked on the way.
+std::pair<nlohmann::json, std::string> GlbChunks(const std::string& glb) {
+  EXPECT_GE(glb.size(), 20u);
+  std::uint32_t head[5];
+  std::memcpy(head, glb.data(), sizeof head);
+  EXPECT_EQ(head[0], 0x46546C67u);  // "glTF"
+  EXPECT_EQ(head[1], 2u);
+  EXPECT_EQ(head[2], glb.size());
+  EXPECT_EQ(head[3] % 4, 0u);
+  EXPECT_EQ(head[4], 0x4E4F534Au);  // JSON
+  const std::size_t bin_at = 20 + head[3];
+  std::string bin;
+  if (glb.size() > bin_at) {
+    std::uint32_t chunk[2];
+    std::memcpy(chunk, glb.data() + bin_at, sizeof chunk);
+    EXPECT_EQ(chunk[1], 0x004E4942u);  // BIN
+    EXPECT_EQ(bin_at + 8 + chunk[0], glb.size());
+    bin = glb.substr(bin_at + 8);
+  }
+  return {nlohmann::json::parse(glb.substr(20, head[3])), bin};
+}
+
+// What tinygltf's own writer makes of the model it reads from `glb`.
+std::string TinygltfRewrite(const std::string& glb) {
+  tinygltf::Model model = LoadGlb(glb);
+  std::ostringstream out(std::ios::binary);
+  tinygltf::TinyGLTF writer;
+  EXPECT_TRUE(writer.WriteGltfSceneToStream(&model, out, false, true));
+  return std::move(out).str();
+}
+
+}  // namespace
+
+// The exporter writes its GLB itself, not through tinygltf's writer. Read back by tinygltf and
+// written again by tinygltf's writer, every file gives the same JSON (as parsed values) and the
+// same BIN bytes: nothing is lost, mistyped or misplaced, on real files of every corpus family,
+// several clips, no mesh, STEP keys, Z up, and names that JSON must escape.
+TEST(GltfExport, TheWrittenGlbIsWhatTinygltfWritesOfTheSameModel) {
+  std::vector<std::pair<std::string, std::string>> cases;  // what, GLB bytes
+  {
+    auto s = Body();
+    s.names[1] = "quote \" backslash \\ tab \t bell \x07 \xc3\xa9";
+    mocap::GltfOptions opt;
+    opt.interpolation = mocap::GltfInterpolation::kStep;
+    opt.orientation = mocap::GltfZUpToYUp();
+    cases.emplace_back(
+        "odd names, STEP, Z up",
+        mocap::ExportGltfString(
+            s, {{"a \"b\"", BodyMotion(s, 25, 3)}, {"rest", BodyMotion(s, 1, 4)}}, opt, true));
+    opt.mesh = false;
+    cases.emplace_back("no mesh",
+                       mocap::ExportGltfString(s, {{"", BodyMotion(s, 7, 5)}}, opt, true));
+  }
+  const auto files = mocap_test::CorpusFiles();
+  for (std::size_t i = 0; i < files.size(); i += 3) {
+    mocap::Skeleton s;
+    mocap::Motion m;
+    mocap::ToSkeletonMotion(mocap::ReadBvhFile(files[i]), &s, &m);
+    mocap::GltfOptions opt;
+    opt.units_to_metres = mocap::GuessUnitsToMetres(s);
+    cases.emplace_back(files[i], mocap::ExportGltfString(s, {{"clip", m}}, opt, true));
+  }
+  for (const auto& [what, glb] : cases) {
+    SCOPED_TRACE(what);
+    const auto ours = GlbChunks(glb);
+    const auto theirs = GlbChunks(TinygltfRewrite(glb));
+    EXPECT_EQ(ours.first, theirs.first);
+    EXPECT_TRUE(ours.second == theirs.second) << "BIN chunks differ";
+  }
+  if (files.empty()) GTEST_SKIP() << "the BVH corpus is absent: only the hand-made cases ran";
+}
