@@ -381,6 +381,11 @@ const Registrar reg(kTrainCommand.order, [](CLI::App& app, Common& common) {
               sub->add_option("--content-norm", o->m.content_norm,
                               "adain: normalize the content code over time by instance (mean "
                               "and scale), mean (mean only; the transfer preset) or none"));
+  model_field(&style::ModelOptions::film_content,
+              sub->add_flag("--film-content,!--no-film-content", o->m.film_content,
+                            "adain: the decoder's scale and shift come from the style code and a "
+                            "summary of the content code, so that a style's posture can differ "
+                            "by activity (a feminine raise is not a feminine wave)"));
   train_field(&style::TrainOptions::lr_late,
               sub->add_option("--lr-late", o->t.lr_late,
                               "learning-rate factor late in training (1 = none; transfer preset "

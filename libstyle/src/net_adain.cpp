@@ -203,7 +203,8 @@ struct AdainNet : Net {
     d1 = register_module("d1", Conv(h, h, 5));
     d2 = register_module("d2", Conv(h, h, 5));
     d_out = register_module("d_out", Conv(h, d, 5));
-    film = register_module("film", Linear(o.style_code, 6 * h));
+    film = register_module("film", Linear(o.style_code + (o.film_content ? o.code : 0), 6 * h));
+    if (o.film_content) summary = register_module("summary", Conv(o.code, o.code, 3));
     c_style = register_module("c_style", Mlp(o.style_code, o.style_hidden, s.styles));
     d_style = register_module("d_style", TemporalHead(o.code, h, s.styles));
     if (o.w_content_cls > 0 && s.contents > 0)
@@ -243,7 +244,12 @@ struct AdainNet : Net {
 
   torch::Tensor Decode(const torch::Tensor& code, const torch::Tensor& style,
                        std::int64_t steps) override {
-    const auto p = film->forward(style).chunk(6, 1);
+    // With film_content, the scale and shift also see what the content does: a summary of its
+    // code (a convolution, then the mean over time), so that one style can stand differently in
+    // a raise and in a wave.
+    const auto condition =
+        summary ? torch::cat({style, Act(summary->forward(Temporal(code))).mean(2)}, 1) : style;
+    const auto p = film->forward(condition).chunk(6, 1);
     auto mod = [&](const torch::Tensor& h, int i) {
       return Act(InstanceNorm(h) * (1 + p[2 * i].unsqueeze(2)) + p[2 * i + 1].unsqueeze(2));
     };
@@ -356,7 +362,8 @@ struct AdainNet : Net {
   torch::nn::Conv1d s0{nullptr}, s1{nullptr}, s2{nullptr};  // style encoder
   Linear s_out{nullptr};
   torch::nn::Conv1d d0{nullptr}, d1{nullptr}, d2{nullptr}, d_out{nullptr};  // decoder
-  Linear film{nullptr};  // style code -> scale and shift of the three decoder stages
+  Linear film{nullptr};  // style code (and content summary) -> scale and shift of the decoder
+  torch::nn::Conv1d summary{nullptr};  // film_content: the content code's summary for FiLM
   Mlp c_style{nullptr}, d_content{nullptr};
   TemporalHead d_style{nullptr}, c_content{nullptr};
   FeatureJudge j_content{nullptr};  // w_content_judge > 0: the activity read from the motion

@@ -66,6 +66,8 @@ void ModelOptions::Validate() const {
   if (content_norm != "instance" && content_norm != "mean" && content_norm != "none")
     throw mocap::UsageError("--content-norm must be instance, mean or none (got '" + content_norm +
                             "')");
+  if (film_content && kind != ModelKind::kAdain)
+    throw mocap::UsageError("--film-content is adain's (got --model " + ToString(kind) + ")");
 }
 
 void TrainOptions::Validate() const {

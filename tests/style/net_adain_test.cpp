@@ -623,3 +623,58 @@ TEST(Adain, CellTermIsAdainsAndRoundTripsInTheRunsMetadata) {
 }
 
 }  // namespace
+
+// --film-content: the decoder's scale and shift read the content code's summary beside the style
+// code. Its convolution is trained by the reconstruction, the choice survives the run's metadata
+// and the checkpoint with identical outputs, and it is adain's alone.
+TEST(Adain, FilmContentConditionsTheStylesScaleAndShiftOnTheContent) {
+  torch::manual_seed(17);
+  auto o = Tiny();
+  o.film_content = true;
+  EXPECT_NO_THROW(o.Validate());
+  auto model2 = o;
+  model2.kind = ModelKind::kModel2;
+  EXPECT_THROW(model2.Validate(), mocap::UsageError);
+  auto net = style::nn::MakeNet(o, Shape());
+  std::map<std::string, torch::Tensor> params;
+  for (const auto& p : net->named_parameters()) params[p.key()] = p.value();
+  ASSERT_TRUE(params.count("summary.weight"));
+  EXPECT_EQ(params.at("film.weight").size(1), o.style_code + o.code);
+  auto plain = style::nn::MakeNet(Tiny(), Shape());
+  for (const auto& p : plain->named_parameters()) {
+    EXPECT_NE(p.key().rfind("summary", 0), 0u) << "no summary without the option";
+    if (p.key() == "film.weight") {
+      EXPECT_EQ(p.value().size(1), o.style_code);
+    }
+  }
+  torch::Tensor x, s, c;
+  Batch(&x, &s, &c);
+  auto gen = at::make_generator<at::CPUGeneratorImpl>(4);
+  const auto l = style::nn::ComputeLosses(net, x, s, c, &gen, true);
+  Term(l, "rec").backward();
+  EXPECT_TRUE(GotGradient(*net, "summary")) << "the reconstruction trains the summary";
+
+  style::RunMeta meta;
+  meta.model = o;
+  meta.shape = Shape();
+  meta.layout = mocap::Layout::Custom;
+  meta.style_names = {"a", "b", "c"};
+  meta.content_names = {"x", "y"};
+  meta.normalizer.a.assign(5, 0.0f);
+  meta.normalizer.b.assign(5, 1.0f);
+  EXPECT_TRUE(style::RunMetaFromJson(style::ToJson(meta), "test").model.film_content);
+  meta.model.film_content = false;
+  EXPECT_FALSE(style::RunMetaFromJson(style::ToJson(meta), "test").model.film_content);
+  meta.model.film_content = true;
+  auto opt = style::MakeOptimizer(*net, 1e-3);
+  const auto path = mocap_test::TempDir("adain_film") + "/c.pt";
+  style::SaveCheckpoint(path, meta, *net, opt.get(), &gen, {});
+  auto ck = style::LoadCheckpoint(path, true);
+  EXPECT_TRUE(ck.meta.model.film_content);
+  net->eval();
+  ck.model->eval();
+  torch::NoGradGuard g;
+  const auto a = net->Encode(x, false, nullptr), b = ck.model->Encode(x, false, nullptr);
+  EXPECT_TRUE(
+      torch::equal(net->Decode(a.code, a.style, 12), ck.model->Decode(b.code, b.style, 12)));
+}

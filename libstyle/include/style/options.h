@@ -107,6 +107,11 @@ struct ModelOptions {
   // keeps both and leaves the style to the adversary. The encoder's hidden layer is
   // instance-normalized whatever the choice.
   std::string content_norm = "instance";
+  // adain (beyond the paper): the decoder's scale and shift (FiLM) come from the style code and
+  // a summary of the content code, its mean over time after a convolution, instead of the style
+  // code alone. With the style alone, every activity of a style is given one posture: a raise
+  // made feminine takes the posture of feminine waves, which outnumber its raises. Default off.
+  bool film_content = false;
   std::string target = "style";  // classifier only: "style" or "content"
   void Validate() const;         // throws mocap::UsageError
 };
