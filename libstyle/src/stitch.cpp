@@ -129,6 +129,15 @@ std::vector<float> FinishClipTransfer(const Model& model, const ClipTransferPart
     out = ResidualTransfer(o.residual ? p.content : p.own, p.transferred, p.own, o.strength);
   }
   auto clip = BlendWindows(out, p.count, content_frames, info.dims, info.window, p.hop);
+  if (info.layout == mocap::Layout::Positions70) {
+    // Where the content turns, and by how much, is what it does: a transfer keeps its turn
+    // rate. The demo's model added about 33 degrees of turn to anything made proud, and its
+    // straight sad walk made proud was read as a turn.
+    for (int f = 0; f < content_frames; ++f) {
+      const std::size_t i = static_cast<std::size_t>(f) * info.dims + mocap::positions70::kTurn;
+      clip[i] = content_clip[i];
+    }
+  }
   if (o.stance_root && info.layout == mocap::Layout::Positions70) {
     const double fps = info.fps > 0 ? info.fps : 30.0;
     if (o.residual) {

@@ -337,3 +337,38 @@ TEST(Model, FittedCodeGaussianOfOneWindowGeneratesItsReconstruction) {
 }
 
 }  // namespace
+
+namespace {
+
+// A positions70 transfer, residual or decoded, keeps the content's turn rate, frame by frame:
+// where a clip turns, and by how much, is what it does. The demo's proud style had turned its
+// straight sad walk by 32 degrees. The other columns still take the style's change.
+TEST(Model, ResidualTransferKeepsTheContentsTurn) {
+  const auto [dir, run] = TinyPositions70Run("style_turn");
+  const auto model = style::Model::Load(run);
+  const auto data = style::LoadWindows(dir);
+  constexpr int D = 70;
+  const int frames = static_cast<int>(data.val.windows.size() / D);
+  ASSERT_GE(frames, 8);
+  std::vector<float> clip(data.val.windows.begin(), data.val.windows.end());
+  for (int f = 0; f < frames; ++f)
+    clip[f * D + mocap::positions70::kTurn] = 0.3f * std::sin(0.2f * f);
+  std::vector<float> style_clip(clip.rbegin(), clip.rend());
+  for (const bool residual : {true, false}) {
+    SCOPED_TRACE(residual ? "residual" : "decode");
+    style::ClipTransferOptions o;
+    o.residual = residual;
+    const auto out = style::TransferClip(model, clip, frames, style_clip, frames, -1, o);
+    ASSERT_EQ(out.size(), clip.size());
+    double other = 0;
+    for (int f = 0; f < frames; ++f) {
+      EXPECT_EQ(out[f * D + mocap::positions70::kTurn], clip[f * D + mocap::positions70::kTurn])
+          << f;
+      for (int j = 0; j < 63; ++j)
+        other = std::max(other, std::abs(double(out[f * D + j] - clip[f * D + j])));
+    }
+    EXPECT_GT(other, 1e-4) << "the joints still take the style's change";
+  }
+}
+
+}  // namespace
