@@ -54,6 +54,11 @@ void AdainTransfer(ModelOptions* m) {
   // which the cell term, moving each feature's spread, would otherwise push into the floor.
   m->w_cell = 1;
   m->w_ground = 1;
+  // The scale and shift read the content code's summary too (docs/RESULTS.md, "A style that
+  // sees what the motion does"): at the same 7,000 steps on two threads, two training seeds do
+  // both on whole clips in 0.790 and 0.818 of the pairs against 0.772 by the positions70 judges,
+  // and 0.655 and 0.658 against 0.613 by the euler70 judges, which the runs never saw.
+  m->film_content = true;
 }
 
 nn::NetPtr MakeRecurrent(const ModelOptions& o, const DataShape& s) {

@@ -39,6 +39,7 @@ TEST(Presets, PaperIsThePapersSettingsValueByValue) {
     EXPECT_DOUBLE_EQ(m.w_content_adv, 0);
     EXPECT_DOUBLE_EQ(m.w_content_cls, 0);
     EXPECT_FALSE(m.cycle_residual);
+    EXPECT_FALSE(m.film_content);
     EXPECT_EQ(t.batch, 200);
     EXPECT_DOUBLE_EQ(t.lr, 1e-3);
     EXPECT_DOUBLE_EQ(t.lr_late, 1.0);
@@ -102,6 +103,7 @@ TEST(Presets, TransferIsTheRecipeAndRefusesWhatItCannotDo) {
   EXPECT_DOUBLE_EQ(a.w_cell, 1);
   EXPECT_DOUBLE_EQ(a.w_ground, 1);
   EXPECT_EQ(a.content_norm, "mean");
+  EXPECT_TRUE(a.film_content);
   a.Validate();
 }
 
