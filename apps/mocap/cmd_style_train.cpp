@@ -385,7 +385,8 @@ const Registrar reg(kTrainCommand.order, [](CLI::App& app, Common& common) {
               sub->add_flag("--film-content,!--no-film-content", o->m.film_content,
                             "adain: the decoder's scale and shift come from the style code and a "
                             "summary of the content code, so that a style's posture can differ "
-                            "by activity (a feminine raise is not a feminine wave)"));
+                            "by activity (a feminine raise is not a feminine wave; on in adain's "
+                            "transfer preset, --no-film-content turns it off)"));
   train_field(&style::TrainOptions::lr_late,
               sub->add_option("--lr-late", o->t.lr_late,
                               "learning-rate factor late in training (1 = none; transfer preset "
