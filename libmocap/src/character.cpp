@@ -38,7 +38,6 @@ using json = nlohmann::ordered_json;
 
 namespace {
 
-using detail::AppendGlbU32;
 using detail::GlbU32;
 using detail::kGlbChunkBin;
 using detail::kGlbChunkJson;
@@ -894,21 +893,7 @@ std::string GltfCharacter::Animate(const std::vector<GltfClip>& clips,
                       reports ? &(*reports)[i] : nullptr);
   doc["buffers"][0]["byteLength"] = bin.size();
 
-  std::string text = doc.dump();
-  while (text.size() % 4) text.push_back(' ');
-  while (bin.size() % 4) bin.push_back('\0');
-  std::string out;
-  out.reserve(12 + 8 + text.size() + 8 + bin.size());
-  AppendGlbU32(&out, kGlbMagic);
-  AppendGlbU32(&out, 2);
-  AppendGlbU32(&out, static_cast<std::uint32_t>(12 + 8 + text.size() + 8 + bin.size()));
-  AppendGlbU32(&out, static_cast<std::uint32_t>(text.size()));
-  AppendGlbU32(&out, kGlbChunkJson);
-  out += text;
-  AppendGlbU32(&out, static_cast<std::uint32_t>(bin.size()));
-  AppendGlbU32(&out, kGlbChunkBin);
-  out += bin;
-  return out;
+  return detail::AssembleGlb(doc.dump(), bin.data(), bin.size());
 }
 
 void GltfCharacter::AnimateToFile(const std::vector<GltfClip>& clips, const std::string& path,

@@ -585,6 +585,40 @@ class JsonWriter {
     for (const double x : v) Number(x);
     Close(']');
   }
+  // A member: its key, then its value.
+  void Int(const char* k, long long v) {
+    Key(k);
+    Int(v);
+  }
+  void Number(const char* k, double v) {
+    Key(k);
+    Number(v);
+  }
+  void String(const char* k, const std::string& v) {
+    Key(k);
+    String(v);
+  }
+  template <typename T>
+  void Ints(const char* k, const std::vector<T>& v) {
+    Key(k);
+    Ints(v);
+  }
+  void Numbers(const char* k, const std::vector<double>& v) {
+    Key(k);
+    Numbers(v);
+  }
+  // Optional members, as tinygltf leaves them out: an index only when set (>= 0), an array
+  // only when it has values.
+  void IndexIfSet(const char* k, int v) {
+    if (v >= 0) Int(k, v);
+  }
+  template <typename T>
+  void IntsIfAny(const char* k, const std::vector<T>& v) {
+    if (!v.empty()) Ints(k, v);
+  }
+  void NumbersIfAny(const char* k, const std::vector<double>& v) {
+    if (!v.empty()) Numbers(k, v);
+  }
 
  private:
   void Comma() {
@@ -617,266 +651,123 @@ std::string ModelJson(const tinygltf::Model& model, const std::string& uri) {
   std::string out;
   out.reserve(4096 + 160 * model.accessors.size() + 120 * model.nodes.size());
   JsonWriter w(&out);
+  // Top-level arrays of objects, written only when not empty.
+  auto objects = [&w](const char* key, const auto& items, auto&& write) {
+    if (items.empty()) return;
+    w.Key(key);
+    w.Open('[');
+    for (const auto& item : items) {
+      w.Open('{');
+      write(item);
+      w.Close('}');
+    }
+    w.Close(']');
+  };
   w.Open('{');
-  if (!model.accessors.empty()) {
-    w.Key("accessors");
+  objects("accessors", model.accessors, [&](const tinygltf::Accessor& a) {
+    w.Int("bufferView", a.bufferView);
+    if (a.byteOffset != 0) w.Int("byteOffset", static_cast<long long>(a.byteOffset));
+    w.Int("componentType", a.componentType);
+    w.Int("count", static_cast<long long>(a.count));
+    w.NumbersIfAny("max", a.maxValues);
+    w.NumbersIfAny("min", a.minValues);
+    w.String("type", AccessorType(a.type));
+  });
+  objects("animations", model.animations, [&](const tinygltf::Animation& anim) {
+    w.Key("channels");
     w.Open('[');
-    for (const auto& a : model.accessors) {
+    for (const auto& ch : anim.channels) {
       w.Open('{');
-      w.Key("bufferView");
-      w.Int(a.bufferView);
-      if (a.byteOffset != 0) {
-        w.Key("byteOffset");
-        w.Int(static_cast<long long>(a.byteOffset));
-      }
-      w.Key("componentType");
-      w.Int(a.componentType);
-      w.Key("count");
-      w.Int(static_cast<long long>(a.count));
-      if (!a.maxValues.empty()) {
-        w.Key("max");
-        w.Numbers(a.maxValues);
-      }
-      if (!a.minValues.empty()) {
-        w.Key("min");
-        w.Numbers(a.minValues);
-      }
-      w.Key("type");
-      w.String(AccessorType(a.type));
+      w.Int("sampler", ch.sampler);
+      w.Key("target");
+      w.Open('{');
+      w.Int("node", ch.target_node);
+      w.String("path", ch.target_path);
+      w.Close('}');
       w.Close('}');
     }
     w.Close(']');
-  }
-  if (!model.animations.empty()) {
-    w.Key("animations");
+    w.String("name", anim.name);
+    w.Key("samplers");
     w.Open('[');
-    for (const auto& anim : model.animations) {
+    for (const auto& sm : anim.samplers) {
       w.Open('{');
-      w.Key("channels");
-      w.Open('[');
-      for (const auto& ch : anim.channels) {
-        w.Open('{');
-        w.Key("sampler");
-        w.Int(ch.sampler);
-        w.Key("target");
-        w.Open('{');
-        w.Key("node");
-        w.Int(ch.target_node);
-        w.Key("path");
-        w.String(ch.target_path);
-        w.Close('}');
-        w.Close('}');
-      }
-      w.Close(']');
-      w.Key("name");
-      w.String(anim.name);
-      w.Key("samplers");
-      w.Open('[');
-      for (const auto& sm : anim.samplers) {
-        w.Open('{');
-        w.Key("input");
-        w.Int(sm.input);
-        w.Key("interpolation");
-        w.String(sm.interpolation);
-        w.Key("output");
-        w.Int(sm.output);
-        w.Close('}');
-      }
-      w.Close(']');
+      w.Int("input", sm.input);
+      w.String("interpolation", sm.interpolation);
+      w.Int("output", sm.output);
       w.Close('}');
     }
     w.Close(']');
-  }
+  });
   w.Key("asset");
   w.Open('{');
-  w.Key("generator");
-  w.String(model.asset.generator);
-  w.Key("version");
-  w.String(model.asset.version);
+  w.String("generator", model.asset.generator);
+  w.String("version", model.asset.version);
   w.Close('}');
-  if (!model.bufferViews.empty()) {
-    w.Key("bufferViews");
-    w.Open('[');
-    for (const auto& v : model.bufferViews) {
-      w.Open('{');
-      w.Key("buffer");
-      w.Int(v.buffer);
-      w.Key("byteLength");
-      w.Int(static_cast<long long>(v.byteLength));
-      if (v.byteOffset != 0) {
-        w.Key("byteOffset");
-        w.Int(static_cast<long long>(v.byteOffset));
-      }
-      if (v.target != 0) {
-        w.Key("target");
-        w.Int(v.target);
-      }
-      w.Close('}');
-    }
-    w.Close(']');
-  }
-  w.Key("buffers");
-  w.Open('[');
-  for (const auto& b : model.buffers) {
+  objects("bufferViews", model.bufferViews, [&](const tinygltf::BufferView& v) {
+    w.Int("buffer", v.buffer);
+    w.Int("byteLength", static_cast<long long>(v.byteLength));
+    if (v.byteOffset != 0) w.Int("byteOffset", static_cast<long long>(v.byteOffset));
+    if (v.target != 0) w.Int("target", v.target);
+  });
+  objects("buffers", model.buffers, [&](const tinygltf::Buffer& b) {
+    w.Int("byteLength", static_cast<long long>(b.data.size()));
+    if (!b.name.empty()) w.String("name", b.name);
+    if (!uri.empty()) w.String("uri", uri);
+  });
+  objects("materials", model.materials, [&](const tinygltf::Material& m) {
+    w.String("name", m.name);
+    w.Key("pbrMetallicRoughness");
     w.Open('{');
-    w.Key("byteLength");
-    w.Int(static_cast<long long>(b.data.size()));
-    if (!b.name.empty()) {
-      w.Key("name");
-      w.String(b.name);
-    }
-    if (!uri.empty()) {
-      w.Key("uri");
-      w.String(uri);
-    }
+    w.Numbers("baseColorFactor", m.pbrMetallicRoughness.baseColorFactor);
+    w.Number("metallicFactor", m.pbrMetallicRoughness.metallicFactor);
+    w.Number("roughnessFactor", m.pbrMetallicRoughness.roughnessFactor);
     w.Close('}');
-  }
-  w.Close(']');
-  if (!model.materials.empty()) {
-    w.Key("materials");
+  });
+  objects("meshes", model.meshes, [&](const tinygltf::Mesh& mesh) {
+    w.String("name", mesh.name);
+    w.Key("primitives");
     w.Open('[');
-    for (const auto& m : model.materials) {
+    for (const auto& prim : mesh.primitives) {
       w.Open('{');
-      w.Key("name");
-      w.String(m.name);
-      w.Key("pbrMetallicRoughness");
+      w.Key("attributes");
       w.Open('{');
-      w.Key("baseColorFactor");
-      w.Numbers(m.pbrMetallicRoughness.baseColorFactor);
-      w.Key("metallicFactor");
-      w.Number(m.pbrMetallicRoughness.metallicFactor);
-      w.Key("roughnessFactor");
-      w.Number(m.pbrMetallicRoughness.roughnessFactor);
+      for (const auto& [name, a] : prim.attributes) w.Int(name.c_str(), a);  // a std::map: sorted
       w.Close('}');
+      w.IndexIfSet("indices", prim.indices);
+      w.IndexIfSet("material", prim.material);
+      w.Int("mode", prim.mode);
       w.Close('}');
     }
     w.Close(']');
-  }
-  if (!model.meshes.empty()) {
-    w.Key("meshes");
-    w.Open('[');
-    for (const auto& mesh : model.meshes) {
-      w.Open('{');
-      w.Key("name");
-      w.String(mesh.name);
-      w.Key("primitives");
-      w.Open('[');
-      for (const auto& prim : mesh.primitives) {
-        w.Open('{');
-        w.Key("attributes");
-        w.Open('{');
-        for (const auto& [name, a] : prim.attributes) {  // a std::map: sorted
-          w.Key(name.c_str());
-          w.Int(a);
-        }
-        w.Close('}');
-        if (prim.indices >= 0) {
-          w.Key("indices");
-          w.Int(prim.indices);
-        }
-        if (prim.material >= 0) {
-          w.Key("material");
-          w.Int(prim.material);
-        }
-        w.Key("mode");
-        w.Int(prim.mode);
-        w.Close('}');
-      }
-      w.Close(']');
-      w.Close('}');
-    }
-    w.Close(']');
-  }
-  w.Key("nodes");
-  w.Open('[');
-  for (const auto& n : model.nodes) {
-    w.Open('{');
-    if (!n.children.empty()) {
-      w.Key("children");
-      w.Ints(n.children);
-    }
-    if (n.mesh >= 0) {
-      w.Key("mesh");
-      w.Int(n.mesh);
-    }
-    w.Key("name");
-    w.String(n.name);
-    if (!n.rotation.empty()) {
-      w.Key("rotation");
-      w.Numbers(n.rotation);
-    }
-    if (n.skin >= 0) {
-      w.Key("skin");
-      w.Int(n.skin);
-    }
-    if (!n.translation.empty()) {
-      w.Key("translation");
-      w.Numbers(n.translation);
-    }
-    w.Close('}');
-  }
-  w.Close(']');
-  w.Key("scene");
-  w.Int(model.defaultScene);
-  w.Key("scenes");
-  w.Open('[');
-  for (const auto& sc : model.scenes) {
-    w.Open('{');
-    w.Key("name");
-    w.String(sc.name);
-    w.Key("nodes");
-    w.Ints(sc.nodes);
-    w.Close('}');
-  }
-  w.Close(']');
-  if (!model.skins.empty()) {
-    w.Key("skins");
-    w.Open('[');
-    for (const auto& sk : model.skins) {
-      w.Open('{');
-      if (sk.inverseBindMatrices >= 0) {
-        w.Key("inverseBindMatrices");
-        w.Int(sk.inverseBindMatrices);
-      }
-      w.Key("joints");
-      w.Ints(sk.joints);
-      w.Key("name");
-      w.String(sk.name);
-      if (sk.skeleton >= 0) {
-        w.Key("skeleton");
-        w.Int(sk.skeleton);
-      }
-      w.Close('}');
-    }
-    w.Close(']');
-  }
+  });
+  objects("nodes", model.nodes, [&](const tinygltf::Node& n) {
+    w.IntsIfAny("children", n.children);
+    w.IndexIfSet("mesh", n.mesh);
+    w.String("name", n.name);
+    w.NumbersIfAny("rotation", n.rotation);
+    w.IndexIfSet("skin", n.skin);
+    w.NumbersIfAny("translation", n.translation);
+  });
+  w.Int("scene", model.defaultScene);
+  objects("scenes", model.scenes, [&](const tinygltf::Scene& sc) {
+    w.String("name", sc.name);
+    w.Ints("nodes", sc.nodes);
+  });
+  objects("skins", model.skins, [&](const tinygltf::Skin& sk) {
+    w.IndexIfSet("inverseBindMatrices", sk.inverseBindMatrices);
+    w.Ints("joints", sk.joints);
+    w.String("name", sk.name);
+    w.IndexIfSet("skeleton", sk.skeleton);
+  });
   w.Close('}');
   return out;
 }
 
-// The GLB bytes: header, JSON chunk (padded with spaces), BIN chunk (padded with zeros).
+// The GLB bytes of the model.
 std::string ToGlb(const tinygltf::Model& model) {
-  const std::string json = ModelJson(model, "");
   const auto& data = model.buffers[0].data;
-  const std::size_t json_len = (json.size() + 3) & ~std::size_t{3};
-  const std::size_t bin_len = (data.size() + 3) & ~std::size_t{3};
-  const std::size_t total = 12 + 8 + json_len + (data.empty() ? 0 : 8 + bin_len);
-  std::string out;
-  out.reserve(total);
-  detail::AppendGlbU32(&out, detail::kGlbMagic);
-  detail::AppendGlbU32(&out, 2);
-  detail::AppendGlbU32(&out, static_cast<std::uint32_t>(total));
-  detail::AppendGlbU32(&out, static_cast<std::uint32_t>(json_len));
-  detail::AppendGlbU32(&out, detail::kGlbChunkJson);
-  out += json;
-  out.append(json_len - json.size(), ' ');
-  if (!data.empty()) {
-    detail::AppendGlbU32(&out, static_cast<std::uint32_t>(bin_len));
-    detail::AppendGlbU32(&out, detail::kGlbChunkBin);
-    out.append(reinterpret_cast<const char*>(data.data()), data.size());
-    out.append(bin_len - data.size(), '\0');
-  }
-  return out;
+  return detail::AssembleGlb(ModelJson(model, ""), data.data(), data.size());
 }
 
 // Percent-encodes what a relative URI reference may not hold literally.

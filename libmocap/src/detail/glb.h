@@ -25,4 +25,28 @@ inline void AppendGlbU32(std::string* s, std::uint32_t v) {
   s->append(b, 4);
 }
 
+// A GLB file: the header, the JSON chunk padded with spaces, and the BIN chunk padded with zeros
+// (left out when `bin` is empty), each chunk 4-byte aligned.
+inline std::string AssembleGlb(const std::string& json, const void* bin, std::size_t bin_size) {
+  const std::size_t json_len = (json.size() + 3) & ~std::size_t{3};
+  const std::size_t bin_len = (bin_size + 3) & ~std::size_t{3};
+  const std::size_t total = 12 + 8 + json_len + (bin_size == 0 ? 0 : 8 + bin_len);
+  std::string out;
+  out.reserve(total);
+  AppendGlbU32(&out, kGlbMagic);
+  AppendGlbU32(&out, 2);
+  AppendGlbU32(&out, static_cast<std::uint32_t>(total));
+  AppendGlbU32(&out, static_cast<std::uint32_t>(json_len));
+  AppendGlbU32(&out, kGlbChunkJson);
+  out += json;
+  out.append(json_len - json.size(), ' ');
+  if (bin_size > 0) {
+    AppendGlbU32(&out, static_cast<std::uint32_t>(bin_len));
+    AppendGlbU32(&out, kGlbChunkBin);
+    out.append(static_cast<const char*>(bin), bin_size);
+    out.append(bin_len - bin_size, '\0');
+  }
+  return out;
+}
+
 }  // namespace mocap::detail
