@@ -23,12 +23,12 @@ content is lost, not what the product can do.
 import collections
 import json
 import os
-import random
 import sys
 
 import numpy as np
 
 import mocap
+from probe_pairs import read_clip, test_pairs
 
 W, data, run_dir, ps, pc = sys.argv[1:6]
 limit = int(sys.argv[6]) if len(sys.argv) > 6 else 200
@@ -52,24 +52,14 @@ cols = slice(0, 63)
 
 
 def read(b):
-    w = mocap.windows(mocap.features(b, layout="positions70"), window=60, stride=30, pad_short=True)
-    out = []
-    for clf in (sc, cc):
-        _, p = clf.classify(w)
-        out.append(int(np.argmax(p.mean(axis=0))))
-    return sc.style_names[out[0]], cc.content_names[out[1]]
+    return read_clip(b, sc, cc)
 
 
-test = [c for c in m["clips"] if c["split"] == "test" and c.get("style", -1) >= 0]
-rng = random.Random(seed)
-rng.shuffle(test)
 tot = collections.Counter()
 dist = collections.Counter()
 n = raises = 0
 names = ["model", "cellmean", "cellmeansd", "model+cellmean"]
-for i, c in enumerate(test[:limit]):
-    others = [x for x in test if x["style"] != c["style"] and (i % 2 or x["content"] != c["content"])]
-    s = others[rng.randrange(len(others))]
+for c, s in test_pairs(m, limit, seed):
     cb = mocap.read_bvh(os.path.join(data, c["file"]))
     sb = mocap.read_bvh(os.path.join(data, s["file"]))
     f1 = run.transfer_features(cb, sb, strength=1.0, residual=True)

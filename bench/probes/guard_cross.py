@@ -16,12 +16,10 @@ not choose counts.
 import collections
 import json
 import os
-import random
 import sys
 
-import numpy as np
-
 import mocap
+from probe_pairs import read_clip, test_pairs
 
 W, data, run_dir, ps, pc, es, ec = sys.argv[1:8]
 limit = int(sys.argv[8]) if len(sys.argv) > 8 else 200
@@ -36,17 +34,9 @@ J = {"pos": ("positions70", mocap.load_run(ps), mocap.load_run(pc)),
 
 def read(fam, b):
     lay, sc, cc = J[fam]
-    w = mocap.windows(mocap.features(b, layout=lay), window=60, stride=30, pad_short=True)
-    out = []
-    for clf in (sc, cc):
-        _, p = clf.classify(w)
-        out.append(int(np.argmax(p.mean(axis=0))))
-    return sc.style_names[out[0]], cc.content_names[out[1]]
+    return read_clip(b, sc, cc, lay)
 
 
-test = [c for c in m["clips"] if c["split"] == "test" and c.get("style", -1) >= 0]
-rng = random.Random(seed)
-rng.shuffle(test)
 cache = {}
 
 
@@ -59,9 +49,7 @@ def bvh(f):
 tot = collections.Counter()
 used = collections.Counter()
 n = 0
-for i, c in enumerate(test[:limit]):
-    others = [x for x in test if x["style"] != c["style"] and (i % 2 or x["content"] != c["content"])]
-    s = others[rng.randrange(len(others))]
+for c, s in test_pairs(m, limit, seed):
     cb, sb = bvh(c["file"]), bvh(s["file"])
     own = {f: (read(f, sb)[0], read(f, cb)[1]) for f in J}
     res = [{f: read(f, run.transfer(cb, sb, strength=a, residual=True)) for f in J} for a in strengths]

@@ -15,12 +15,12 @@ loses the activity is the slow part of d, the posture.
 import collections
 import json
 import os
-import random
 import sys
 
 import numpy as np
 
 import mocap
+from probe_pairs import read_clip, test_pairs
 
 W, data, run_dir, ps, pc = sys.argv[1:6]
 limit = int(sys.argv[6]) if len(sys.argv) > 6 else 200
@@ -32,12 +32,7 @@ sc, cc = mocap.load_run(ps), mocap.load_run(pc)
 
 
 def read(b):
-    w = mocap.windows(mocap.features(b, layout="positions70"), window=60, stride=30, pad_short=True)
-    out = []
-    for clf in (sc, cc):
-        _, p = clf.classify(w)
-        out.append(int(np.argmax(p.mean(axis=0))))
-    return sc.style_names[out[0]], cc.content_names[out[1]]
+    return read_clip(b, sc, cc)
 
 
 def gauss(d, sigma):
@@ -49,15 +44,10 @@ def gauss(d, sigma):
 
 
 variants = {"as is": None, "gaussian 2": 2, "gaussian 4": 4, "gaussian 8": 8, "clip mean": 0}
-test = [c for c in m["clips"] if c["split"] == "test" and c.get("style", -1) >= 0]
-rng = random.Random(seed)
-rng.shuffle(test)
 tot = collections.Counter()
 n = 0
 cols = slice(0, 63)
-for i, c in enumerate(test[:limit]):
-    others = [x for x in test if x["style"] != c["style"] and (i % 2 or x["content"] != c["content"])]
-    s = others[rng.randrange(len(others))]
+for c, s in test_pairs(m, limit, seed):
     cb = mocap.read_bvh(os.path.join(data, c["file"]))
     sb = mocap.read_bvh(os.path.join(data, s["file"]))
     f1 = run.transfer_features(cb, sb, strength=1.0, residual=True)

@@ -58,6 +58,21 @@ void Batch(torch::Tensor* x, torch::Tensor* style, torch::Tensor* content, int T
   *content = torch::tensor(c);
 }
 
+// The run metadata of a tiny run with options o: three styles, two activities, an identity
+// normalizer of the shape's width.
+style::RunMeta Meta(const style::ModelOptions& o, const style::DataShape& shape,
+                    mocap::Layout layout) {
+  style::RunMeta meta;
+  meta.model = o;
+  meta.shape = shape;
+  meta.layout = layout;
+  meta.style_names = {"a", "b", "c"};
+  meta.content_names = {"x", "y"};
+  meta.normalizer.a.assign(shape.dims, 0.0f);
+  meta.normalizer.b.assign(shape.dims, 1.0f);
+  return meta;
+}
+
 // A term of adain's cycle: refused without the cycle, and on another kind.
 void ExpectAdainsAndNeedsTheCycle(const style::ModelOptions& o) {
   EXPECT_NO_THROW(o.Validate());
@@ -125,14 +140,7 @@ TEST(Adain, ContentNormTakesOutWhatItSaysAndIsStored) {
     o.content_norm = norm;
     auto net = style::nn::MakeNet(o, Shape(window));
     code[norm] = net->Encode(x, false, nullptr).code.view({2, 4, t2});
-    style::RunMeta meta;
-    meta.model = o;
-    meta.shape = Shape(window);
-    meta.layout = mocap::Layout::Custom;
-    meta.style_names = {"a", "b", "c"};
-    meta.content_names = {"x", "y"};
-    meta.normalizer.a.assign(5, 0.0f);
-    meta.normalizer.b.assign(5, 1.0f);
+    auto meta = Meta(o, Shape(window), mocap::Layout::Custom);
     const auto back = style::RunMetaFromJson(style::ToJson(meta), "test");
     EXPECT_EQ(back.model.content_norm, norm);
   }
@@ -384,13 +392,7 @@ TEST(Adain, KinematicContentTermIsAdainsAndNeedsJointPositions) {
   EXPECT_EQ(std::count(plain.begin(), plain.end(), "kin_content"), 0);
   EXPECT_THROW(style::nn::MakeNet(o, Shape()), mocap::UsageError) << "5 numbers a frame";
   ExpectAdainsAndNeedsTheCycle(o);
-  style::RunMeta meta;
-  meta.model = o;
-  meta.shape = shape;
-  meta.style_names = {"a", "b", "c"};
-  meta.content_names = {"x", "y"};
-  meta.normalizer.a.assign(70, 0.0f);
-  meta.normalizer.b.assign(70, 1.0f);
+  auto meta = Meta(o, shape, mocap::Layout::Positions70);
   EXPECT_DOUBLE_EQ(style::RunMetaFromJson(style::ToJson(meta), "test").model.w_content_kin, 1.0);
 }
 
@@ -448,13 +450,7 @@ TEST(Adain, GroundAndRealismTermsAreAdainsAndRoundTripInTheRunsMetadata) {
   auto negative = o;
   negative.w_ground = -1;
   EXPECT_THROW(negative.Validate(), mocap::UsageError);
-  style::RunMeta meta;
-  meta.model = o;
-  meta.shape = shape;
-  meta.style_names = {"a", "b", "c"};
-  meta.content_names = {"x", "y"};
-  meta.normalizer.a.assign(70, 0.0f);
-  meta.normalizer.b.assign(70, 1.0f);
+  auto meta = Meta(o, shape, mocap::Layout::Positions70);
   const auto back = style::RunMetaFromJson(style::ToJson(meta), "test").model;
   EXPECT_DOUBLE_EQ(back.w_ground, 0.7);
   EXPECT_DOUBLE_EQ(back.w_realism, 0.3);
@@ -462,14 +458,7 @@ TEST(Adain, GroundAndRealismTermsAreAdainsAndRoundTripInTheRunsMetadata) {
 
 TEST(Adain, CheckpointRoundTripGivesIdenticalOutputs) {
   torch::manual_seed(13);
-  style::RunMeta meta;
-  meta.model = Tiny();
-  meta.shape = Shape();
-  meta.layout = mocap::Layout::Custom;
-  meta.style_names = {"a", "b", "c"};
-  meta.content_names = {"x", "y"};
-  meta.normalizer.a.assign(5, 0.0f);
-  meta.normalizer.b.assign(5, 1.0f);
+  auto meta = Meta(Tiny(), Shape(), mocap::Layout::Custom);
   meta.transfer.mode = "residual";
   meta.transfer.strength = 0.75;
   meta.transfer.chosen = true;
@@ -612,13 +601,7 @@ TEST(Adain, CellTermIsAdainsAndRoundTripsInTheRunsMetadata) {
   auto negative = o;
   negative.w_cell = -1;
   EXPECT_THROW(negative.Validate(), mocap::UsageError);
-  style::RunMeta meta;
-  meta.model = o;
-  meta.shape = Shape();
-  meta.style_names = {"a", "b", "c"};
-  meta.content_names = {"x", "y"};
-  meta.normalizer.a.assign(5, 0.0f);
-  meta.normalizer.b.assign(5, 1.0f);
+  auto meta = Meta(o, Shape(), mocap::Layout::Positions70);
   EXPECT_DOUBLE_EQ(style::RunMetaFromJson(style::ToJson(meta), "test").model.w_cell, 0.4);
 }
 
@@ -654,14 +637,7 @@ TEST(Adain, FilmContentConditionsTheStylesScaleAndShiftOnTheContent) {
   Term(l, "rec").backward();
   EXPECT_TRUE(GotGradient(*net, "summary")) << "the reconstruction trains the summary";
 
-  style::RunMeta meta;
-  meta.model = o;
-  meta.shape = Shape();
-  meta.layout = mocap::Layout::Custom;
-  meta.style_names = {"a", "b", "c"};
-  meta.content_names = {"x", "y"};
-  meta.normalizer.a.assign(5, 0.0f);
-  meta.normalizer.b.assign(5, 1.0f);
+  auto meta = Meta(o, Shape(), mocap::Layout::Custom);
   EXPECT_TRUE(style::RunMetaFromJson(style::ToJson(meta), "test").model.film_content);
   meta.model.film_content = false;
   EXPECT_FALSE(style::RunMetaFromJson(style::ToJson(meta), "test").model.film_content);
