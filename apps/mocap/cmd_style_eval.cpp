@@ -87,6 +87,8 @@ const Registrar reg(kEvalCommand.order, [](CLI::App& app, Common& common) {
       ->capture_default_str();
   sub->add_option("--clip-strength", o->e.clip_strength,
                   "whole-clip strength (default: the run's)");
+  sub->add_flag("--clip-posture", o->e.clip_posture,
+                "whole clips transferred with the cells' posture (mocap transfer --posture)");
   sub->add_option("--threads", common.threads, "threads (default: all cores for the metrics)");
   sub->add_flag("--json", common.json, "print eval.json on standard output instead of the table");
   sub->add_flag("-q,--quiet", common.quiet,

@@ -405,6 +405,12 @@ const Registrar reg(kTrainCommand.order, [](CLI::App& app, Common& common) {
               sub->add_flag("--select-transfer,!--no-select-transfer", o->t.select_transfer,
                             "choose the run's default transfer mode and strength on the "
                             "validation split at the end (on with the transfer preset)"));
+  train_field(&style::TrainOptions::select_modes,
+              sub->add_option("--select-modes", o->t.select_modes,
+                              "the modes that choice compares: both (decode and residual), "
+                              "decode or residual (adain's transfer preset: decode; "
+                              "docs/RESULTS.md says why)")
+                  ->check(CLI::IsMember({"both", "decode", "residual"})));
   sub->add_option("--init", o->init,
                   "start from the weights of this run (its model.pt) or checkpoint file: "
                   "parameters matching by name and shape are copied, new heads start fresh; "

@@ -42,6 +42,7 @@ struct TransferCli {
   std::vector<std::string> contents;  // files, folders (their .bvh and .npy) or glob patterns
   int hop = 0;
   bool no_pin = false, residual = false, decode = false, no_stance_root = false;
+  bool posture = false;
   double strength = 1.0;
   bool strength_given = false;
 };
@@ -87,6 +88,11 @@ int RunTransfer(const TransferCli& o, const Common& common) {
     throw mocap::UsageError("transfer needs a run of a kind that transfers (this one is " +
                             info.traits.name + ")");
   if (o.residual && o.decode) throw mocap::UsageError("--residual and --decode exclude each other");
+  if (o.posture && !info.posture_ready)
+    throw mocap::UsageError(
+        "--posture needs a positions70 run with activity and style heads that holds its "
+        "training split's cells (adain or model2 with a content head; `mocap tune RUN` adds the "
+        "cells to a run trained before they were stored)");
   const int hop = o.hop > 0 ? o.hop : std::max(1, info.window / 2);
   Clip style_clip;
   int style = -1;
@@ -105,6 +111,7 @@ int RunTransfer(const TransferCli& o, const Common& common) {
   if (o.residual) to.residual = true;
   if (o.decode) to.residual = false;
   if (o.strength_given) to.strength = o.strength;
+  to.posture = o.posture;
   to.stance_root = !o.no_stance_root;
   if ((to.residual || to.strength != 1.0) && info.traits.style_label) {
     if (o.content_style.empty())
@@ -242,6 +249,7 @@ int RunTransfer(const TransferCli& o, const Common& common) {
     j["rig"] = character ? "canonical" : rig_used;
     if (character) j["onto"] = o.onto;
     j["strength"] = to.strength;
+    j["posture"] = to.posture;
     j["transfer_from"] =
         from_run ? (info.transfer.chosen ? "run (chosen on validation)" : "run (defaults)")
                  : "flags";
@@ -250,7 +258,8 @@ int RunTransfer(const TransferCli& o, const Common& common) {
     result.report = std::move(j);
     result.message = "wrote " + output + ": " + std::to_string(content.frames) + " frames, in " +
                      job.in + ", style " + style_name + ", " + mode + " at strength " +
-                     NumberText(to.strength) + (from_run ? " (the run's)" : "") + " (windows of " +
+                     NumberText(to.strength) + (to.posture ? " with the cells' posture" : "") +
+                     (from_run ? " (the run's)" : "") + " (windows of " +
                      std::to_string(info.window) + " every " + std::to_string(hop) +
                      " frames, blended), on the " +
                      (character                 ? "character " + o.onto
@@ -286,6 +295,11 @@ const Registrar reg(kTransferCommand.order, [](CLI::App& app, Common& common) {
                 "keeps the detail the model does not reproduce (docs/models.md); default: the "
                 "run's stored mode");
   sub->add_flag("--decode", o->decode, "the plain decode (the paper's transfer)");
+  sub->add_flag("--posture", o->posture,
+                "the cells' posture: the model's heads read the content clip's activity and both "
+                "styles, and the result's mean posture over the clip moves as the training "
+                "split's windows of that activity move between the two styles (its motion in "
+                "time stays the model's; docs/RESULTS.md has what it does to the judges)");
   auto* strength = sub->add_option(
       "--strength", o->strength,
       "how much of the style change to apply (0 = none, 1 = the model's, >1 more); default: "

@@ -56,6 +56,10 @@ const Registrar reg(kTuneCommand.order, [](CLI::App& app, Common& common) {
       ->check(CLI::ExistingDirectory);
   sub->add_option("--data", t->o.data_dir,
                   "windows folder (default: the one the run was trained on)");
+  sub->add_option("--modes", t->o.modes,
+                  "the modes compared: both, decode or residual (default: the run's, "
+                  "`mocap train --select-modes`)")
+      ->check(CLI::IsMember({"both", "decode", "residual"}));
   sub->add_option("--seconds", t->o.seconds,
                   "time for the judges and the clip pairs (at least 60 pairs are judged)")
       ->capture_default_str()
@@ -71,7 +75,8 @@ const Registrar reg(kTuneCommand.order, [](CLI::App& app, Common& common) {
       "one trained with --no-select-transfer, or on another windows folder. The choice is made\n"
       "on whole validation clips, transferred and written as `mocap transfer` writes them: two\n"
       "small judges trained on real training windows, and the kinematic reading of the motion\n"
-      "(no learned model), score decode and residual at strengths 0.5 to 1.5. The test split is\n"
+      "(no learned model), score decode and residual (or the run's --select-modes) at strengths\n"
+      "0.5 to 1.5. The test split is\n"
       "never used. The run's model.pt and checkpoint.pt keep their weights.\n"
       "Example:\n"
       "  mocap tune runs/adain && mocap transfer runs/adain --content walk.bvh --style proud.bvh"

@@ -173,7 +173,7 @@ std::vector<float> Values(const mocap::FeatureClip& c) {
 // The transfer `mocap transfer` runs: the content clip's features with the model's frames.
 mocap::FeatureClip Transfer(const style::Model& r, const py::object& content,
                             const py::object& style, std::optional<double> strength,
-                            std::optional<bool> residual, int hop, bool stance_root,
+                            std::optional<bool> residual, int hop, bool stance_root, bool posture,
                             mocap::Motion* canonical = nullptr) {
   const auto& info = r.info();
   const mocap::FeatureClip c = ClipOf(content, info, canonical);
@@ -188,6 +188,7 @@ mocap::FeatureClip Transfer(const style::Model& r, const py::object& content,
   to.hop = hop > 0 ? hop : std::max(1, info.window / 2);
   if (strength) to.strength = *strength;
   if (residual) to.residual = *residual;
+  to.posture = posture;
   to.stance_root = stance_root;
   py::gil_scoped_release release;
   const auto out =
@@ -594,10 +595,10 @@ PYBIND11_MODULE(mocap, m) {
           "transfer",
           [](const style::Model& r, const py::object& content, const py::object& style,
              std::optional<double> strength, std::optional<bool> residual, int hop, bool pin_feet,
-             bool stance_root, const py::object& rig) {
+             bool stance_root, const py::object& rig, bool posture) {
             mocap::Motion canonical;
-            const auto t =
-                Transfer(r, content, style, strength, residual, hop, stance_root, &canonical);
+            const auto t = Transfer(r, content, style, strength, residual, hop, stance_root,
+                                    posture, &canonical);
             mocap::FeatureOptions fo;
             fo.pin_feet = pin_feet;
             fo.pin_max_correction = mocap::kModelPinReach;
@@ -629,21 +630,24 @@ PYBIND11_MODULE(mocap, m) {
           },
           py::arg("content"), py::arg("style"), py::arg("strength") = py::none(),
           py::arg("residual") = py::none(), py::arg("hop") = 0, py::arg("pin_feet") = true,
-          py::arg("stance_root") = true, py::arg("rig") = "content",
+          py::arg("stance_root") = true, py::arg("rig") = "content", py::arg("posture") = false,
           "put the style of a clip (a path, a Bvh or frames x D features) or a style name on "
           "a whole content clip: the BVH `mocap transfer` writes, with the run's stored mode "
-          "and strength unless given, on the content clip's own skeleton (rig='content'), "
+          "and strength unless given (posture=True: `mocap transfer --posture`), on the content "
+          "clip's own skeleton (rig='content'), "
           "mocap21 (rig='canonical') or another Bvh's (a Bvh or a path)")
       .def(
           "transfer_features",
           [](const style::Model& r, const py::object& content, const py::object& style,
              std::optional<double> strength, std::optional<bool> residual, int hop,
-             bool stance_root) {
-            const auto t = Transfer(r, content, style, strength, residual, hop, stance_root);
+             bool stance_root, bool posture) {
+            const auto t =
+                Transfer(r, content, style, strength, residual, hop, stance_root, posture);
             return Float32(t.frames.data(), {t.frames.rows(), t.frames.cols()});
           },
           py::arg("content"), py::arg("style"), py::arg("strength") = py::none(),
           py::arg("residual") = py::none(), py::arg("hop") = 0, py::arg("stance_root") = true,
+          py::arg("posture") = false,
           "the same transfer as frames x D features (what `mocap transfer -o OUT.npy` writes)")
       .def(
           "transfer_windows",

@@ -40,6 +40,8 @@ void SaveCheckpoint(const std::string& path, const RunMeta& meta, nn::Net& model
   if (codebook.code_chol.defined()) book.write("code_chol", codebook.code_chol);
   if (codebook.style_means.defined()) book.write("style_means", codebook.style_means);
   if (codebook.style_seen.defined()) book.write("style_seen", codebook.style_seen);
+  if (codebook.cell_mean.defined()) book.write("cell_mean", codebook.cell_mean);
+  if (codebook.cell_count.defined()) book.write("cell_count", codebook.cell_count);
   root.write("codebook", book);
   std::ostringstream os;
   root.save_to(os);
@@ -95,11 +97,18 @@ Checkpoint LoadCheckpoint(const std::string& path, bool with_optimizer) {
     }
     torch::serialize::InputArchive book;
     if (root.try_read("codebook", book)) {
-      torch::Tensor t;
-      if (book.try_read("code_mean", t)) ck.codebook.code_mean = t.clone();
-      if (book.try_read("code_chol", t)) ck.codebook.code_chol = t.clone();
-      if (book.try_read("style_means", t)) ck.codebook.style_means = t.clone();
-      if (book.try_read("style_seen", t)) ck.codebook.style_seen = t.clone();
+      // A fresh tensor for each: try_read into a defined tensor sets it in place, keeping its
+      // dtype (the int64 counts would come back as floats).
+      auto read = [&](const char* key, torch::Tensor* into) {
+        torch::Tensor t;
+        if (book.try_read(key, t)) *into = t.clone();
+      };
+      read("code_mean", &ck.codebook.code_mean);
+      read("code_chol", &ck.codebook.code_chol);
+      read("style_means", &ck.codebook.style_means);
+      read("style_seen", &ck.codebook.style_seen);
+      read("cell_mean", &ck.codebook.cell_mean);
+      read("cell_count", &ck.codebook.cell_count);
     }
   } catch (const c10::Error& e) {
     throw mocap::Error(path + ": checkpoint tensors do not match its metadata (damaged file?): " +

@@ -1,7 +1,7 @@
 // Checkpoint files (private to libstyle): a torch archive holding "meta" (RunMeta as JSON),
 // "model" and "optimizer" (sub-archives), "rng" (the training generator's state) and
 // "codebook" (what generation samples from: SVAE code mean and Cholesky factor, Model2 mean
-// style code per style).
+// style code per style; and the training split's cells, for the cells' posture).
 #pragma once
 
 #include <torch/torch.h>
@@ -19,6 +19,9 @@ struct Codebook {
   torch::Tensor code_chol;    // SVAE: C x C
   torch::Tensor style_means;  // kinds with a style code: styles x style_code
   torch::Tensor style_seen;   // the same: styles (1 where the style had training windows)
+  // Runs with activity labels: the training split's cells (style::CellTable, physical units):
+  // cells x D float means and cells int64 window counts.
+  torch::Tensor cell_mean, cell_count;
 };
 
 struct Checkpoint {

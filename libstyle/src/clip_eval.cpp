@@ -176,8 +176,16 @@ ClipEvaluation EvaluateClips(const Model& model, const std::vector<SplitClip>& c
   if (o.clip_mode == "decode") to.residual = false;
   if (o.clip_mode == "residual") to.residual = true;
   if (std::isfinite(o.clip_strength)) to.strength = o.clip_strength;
+  if (o.clip_posture) {
+    if (!info.posture_ready)
+      throw mocap::UsageError(
+          "--clip-posture needs a positions70 run with activity and style heads and its "
+          "training split's cells (`mocap tune RUN` adds the cells)");
+    to.posture = true;
+  }
   ev.mode = to.residual ? "residual" : "decode";
   ev.strength = to.strength;
+  ev.posture = to.posture;
 
   ev.clips = static_cast<std::int64_t>(clips.size());
 

@@ -110,6 +110,7 @@ nlohmann::ordered_json ClipsJson(const ClipEvaluation& c, const Evaluation& e) {
   nlohmann::ordered_json j;
   j["transfer"] = c.mode;
   j["strength"] = c.strength;
+  j["posture"] = c.posture;
   j["pairs"] = c.pairs;
   j["style_hit"] = Num(c.style_hit);
   j["style_hit_over_true"] = Num(c.style_hit / e.style_true_clips);
@@ -149,14 +150,14 @@ std::string ClipTable(const Evaluation& e) {
   for (const auto& m : e.models) {
     if (!m.clips.done) continue;
     const auto& c = m.clips;
-    s << "  " << m.name << " (" << c.mode << " " << Fmt("%.2f", c.strength) << ", " << c.pairs
-      << " pairs): style " << Fmt("%.3f", c.style_hit) << " ("
-      << Fmt("%.2f", c.style_hit / e.style_true_clips) << "x), content "
-      << Fmt("%.3f", c.content_kept) << " (" << Fmt("%.2f", c.content_kept / e.content_true_clips)
-      << "x), both " << Fmt("%.3f", c.both) << "; kinematic activity kept "
-      << Fmt("%.3f", c.activity_kept) << ", with the style " << Fmt("%.3f", c.both_activity)
-      << "; skating " << Fmt("%.3f", c.skate_result) << " vs " << Fmt("%.3f", c.skate_content)
-      << "\n";
+    s << "  " << m.name << " (" << c.mode << " " << Fmt("%.2f", c.strength)
+      << (c.posture ? " + posture" : "") << ", " << c.pairs << " pairs): style "
+      << Fmt("%.3f", c.style_hit) << " (" << Fmt("%.2f", c.style_hit / e.style_true_clips)
+      << "x), content " << Fmt("%.3f", c.content_kept) << " ("
+      << Fmt("%.2f", c.content_kept / e.content_true_clips) << "x), both " << Fmt("%.3f", c.both)
+      << "; kinematic activity kept " << Fmt("%.3f", c.activity_kept) << ", with the style "
+      << Fmt("%.3f", c.both_activity) << "; skating " << Fmt("%.3f", c.skate_result) << " vs "
+      << Fmt("%.3f", c.skate_content) << "\n";
   }
   return s.str();
 }
@@ -550,13 +551,13 @@ std::string EvaluationMarkdown(const Evaluation& e) {
     for (const auto& m : e.models) {
       if (!m.clips.done) continue;
       const auto& c = m.clips;
-      s << "| " << m.name << " | " << c.mode << " " << Fmt("%.2f", c.strength) << " | " << c.pairs
-        << " | " << Fmt("%.3f", c.style_hit) << " | "
-        << Fmt("%.2f", c.style_hit / e.style_true_clips) << " | " << Fmt("%.3f", c.content_kept)
-        << " | " << Fmt("%.2f", c.content_kept / e.content_true_clips) << " | "
-        << Fmt("%.3f", c.both) << " | " << Fmt("%.3f", c.activity_kept) << " | "
-        << Fmt("%.3f", c.both_activity) << " | " << Fmt("%.3f", c.skate_result) << " / "
-        << Fmt("%.3f", c.skate_content) << " |\n";
+      s << "| " << m.name << " | " << c.mode << " " << Fmt("%.2f", c.strength)
+        << (c.posture ? " + posture" : "") << " | " << c.pairs << " | " << Fmt("%.3f", c.style_hit)
+        << " | " << Fmt("%.2f", c.style_hit / e.style_true_clips) << " | "
+        << Fmt("%.3f", c.content_kept) << " | "
+        << Fmt("%.2f", c.content_kept / e.content_true_clips) << " | " << Fmt("%.3f", c.both)
+        << " | " << Fmt("%.3f", c.activity_kept) << " | " << Fmt("%.3f", c.both_activity) << " | "
+        << Fmt("%.3f", c.skate_result) << " / " << Fmt("%.3f", c.skate_content) << " |\n";
     }
     for (const auto& m : e.models) {
       if (!m.clips.done) continue;

@@ -83,6 +83,7 @@ std::string ToJson(const RunMeta& m) {
                 {"lr_late", t.lr_late},
                 {"lr_late_at", t.lr_late_at},
                 {"select_transfer", t.select_transfer},
+                {"select_modes", t.select_modes},
                 {"balance", t.balance}};
   j["transfer"] = RecipeToJson(m.transfer);
   j["shape"] = {{"dims", m.shape.dims},
@@ -158,7 +159,8 @@ RunMeta RunMetaFromJson(const std::string& text, const std::string& source) {
     m.train.lr_late = t.value("lr_late", 1.0);  // absent before the transfer recipe
     m.train.lr_late_at = t.value("lr_late_at", 0.6);
     m.train.select_transfer = t.value("select_transfer", false);
-    m.train.balance = t.value("balance", std::string("none"));  // absent before balancing
+    m.train.select_modes = t.value("select_modes", std::string("both"));  // absent before it
+    m.train.balance = t.value("balance", std::string("none"));            // absent before balancing
     if (j.contains("transfer")) {
       const auto& r = j.at("transfer");
       m.transfer.mode = r.at("mode").get<std::string>();

@@ -89,6 +89,29 @@ Model Model::Load(const std::string& path) {
   i.steps = m.global_step;
   i.traits = Traits(m.model.kind);
   i.transfer = m.transfer;
+  const auto& book = impl->ck.codebook;
+  if (book.cell_mean.defined() && book.cell_count.defined()) {
+    const std::int64_t cells = static_cast<std::int64_t>(m.shape.contents) * m.shape.styles;
+    const auto mean = book.cell_mean.to(torch::kFloat).contiguous();
+    const auto count = book.cell_count.to(torch::kLong).contiguous();
+    if (mean.dim() != 2 || mean.size(0) != cells || mean.size(1) != m.shape.dims ||
+        count.numel() != cells)
+      throw mocap::Error(path + ": its cells do not match its labels and features (damaged?)");
+    i.cells.contents = m.shape.contents;
+    i.cells.styles = m.shape.styles;
+    i.cells.dims = m.shape.dims;
+    i.cells.mean.assign(mean.data_ptr<float>(), mean.data_ptr<float>() + mean.numel());
+    i.cells.count.assign(count.data_ptr<std::int64_t>(),
+                         count.data_ptr<std::int64_t>() + count.numel());
+  }
+  if (!i.cells.empty() && i.layout == mocap::Layout::Positions70 && i.dims >= 63 &&
+      i.traits.style_code) {
+    // The heads are there when they answer: one window of zeros.
+    torch::NoGradGuard guard;
+    const auto c = impl->ck.model->Encode(torch::zeros({1, i.window, i.dims}), false, nullptr);
+    i.posture_ready =
+        impl->ck.model->ContentLogits(c).defined() && impl->ck.model->StyleLogits(c).defined();
+  }
   return Model(std::move(impl));
 }
 
@@ -248,6 +271,28 @@ std::vector<float> Model::OwnDecode(const std::vector<float>& windows,
   impl_->Require(impl_->traits().transfers(), "an own-style decode");
   if (!impl_->traits().style_label) return Reconstruct(windows);
   return TransferToStyles(windows, styles);
+}
+
+void Model::HeadProbabilities(const std::vector<float>& windows, std::vector<float>* activity,
+                              std::vector<float>* style) const {
+  torch::NoGradGuard guard;
+  auto& model = impl_->ck.model;
+  std::vector<torch::Tensor> a, s;
+  const auto x = impl_->ToTensor(windows);
+  for (std::int64_t i = 0; i < x.size(0); i += 256) {
+    const auto c =
+        model->Encode(x.slice(0, i, std::min<std::int64_t>(x.size(0), i + 256)), false, nullptr);
+    if (activity) a.push_back(model->ContentLogits(c));
+    if (style) s.push_back(model->StyleLogits(c));
+  }
+  auto fill = [](std::vector<torch::Tensor>& logits, std::vector<float>* out) {
+    out->clear();
+    if (logits.empty() || !logits.front().defined()) return;
+    const auto p = torch::softmax(torch::cat(logits, 0), 1).contiguous();
+    out->assign(p.data_ptr<float>(), p.data_ptr<float>() + p.numel());
+  };
+  if (activity) fill(a, activity);
+  if (style) fill(s, style);
 }
 
 std::vector<int> Model::Classify(const std::vector<float>& windows,

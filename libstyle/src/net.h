@@ -85,6 +85,10 @@ struct Net : torch::nn::Module {
   virtual torch::Tensor OwnCondition(const Codes& codes, std::int64_t batch) const;
   // The condition for style labels (B int64, -1 = none): Model1's one-hot; undefined otherwise.
   virtual torch::Tensor LabelCondition(const torch::Tensor& labels) const;
+  // The activity and style logits (B x classes) that the network's own heads read from codes;
+  // undefined where it has no such head.
+  virtual torch::Tensor ContentLogits(const Codes&) { return {}; }
+  virtual torch::Tensor StyleLogits(const Codes&) { return {}; }
   // Content codes drawn from the prior, n x code_size() (generation).
   virtual torch::Tensor PriorCodes(std::int64_t n, at::Generator& gen) const;
   virtual std::int64_t code_size() const { return options.code; }

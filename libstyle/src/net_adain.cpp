@@ -267,6 +267,11 @@ struct AdainNet : Net {
 
   torch::Tensor OwnCondition(const Codes& c, std::int64_t) const override { return c.style; }
 
+  torch::Tensor ContentLogits(const Codes& c) override {
+    return c_content ? c_content->forward(Temporal(c.code)) : torch::Tensor();
+  }
+  torch::Tensor StyleLogits(const Codes& c) override { return c_style->forward(c.style); }
+
   torch::Tensor PriorCodes(std::int64_t, at::Generator&) const override {
     throw mocap::UsageError("adain has no prior over content codes: it transfers, not generates");
   }

@@ -84,6 +84,12 @@ struct SequenceModelImpl : Net {
                        std::int64_t steps) override;
   torch::Tensor OwnCondition(const Codes& codes, std::int64_t batch) const override;
   torch::Tensor LabelCondition(const torch::Tensor& labels) const override;
+  torch::Tensor ContentLogits(const Codes& c) override {
+    return c_content ? c_content->forward(c.code) : torch::Tensor();
+  }
+  torch::Tensor StyleLogits(const Codes& c) override {
+    return c_style ? c_style->forward(c.style) : torch::Tensor();
+  }
   Losses ComputeLosses(const torch::Tensor& x, const torch::Tensor& style,
                        const torch::Tensor& content, at::Generator* gen, bool sample,
                        Shard shard) override;

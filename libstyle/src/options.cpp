@@ -76,6 +76,8 @@ void TrainOptions::Validate() const {
   if (!(lr > 0)) throw mocap::UsageError("--lr must be > 0");
   if (threads < 1) throw mocap::UsageError("--threads must be >= 1");
   if (time_budget_min < 0) throw mocap::UsageError("--time-budget must be >= 0");
+  if (select_modes != "both" && select_modes != "decode" && select_modes != "residual")
+    throw mocap::UsageError("--select-modes must be both, decode or residual");
   if (patience < 0) throw mocap::UsageError("--patience must be >= 0");
   if (!(lr_late > 0) || lr_late > 1) throw mocap::UsageError("--lr-late must be in (0, 1]");
   if (!(lr_late_at >= 0) || lr_late_at > 1)
@@ -105,6 +107,7 @@ void ApplyPreset(const std::string& preset, ModelOptions* m, TrainOptions* t) {
     t->lr_late = 0.3;
     t->lr_late_at = 0.6;
     t->select_transfer = true;
+    if (m->kind == ModelKind::kAdain) t->select_modes = "decode";
     // No early stop on the validation reconstruction; the epochs and the budget end the run. On
     // two quiet threads the one command stopped at epoch 45 of 100 after 17 of its 60 minutes,
     // on a plateau that its late drop breaks (docs/RESULTS.md, "The one command on two

@@ -198,14 +198,18 @@ TransferRecipe SelectTransferOnClips(const Model& model, const std::vector<Split
     double style = 0, content = 0, activity = 0, joint = 0, skate = 0, own_skate = 0;
     int activity_n = 0, skate_n = 0;
   };
+  // The cells' posture is not a candidate: on Bandai it moved "both" by +0.01 by the positions70
+  // judges and by -0.02 by the euler70 ones (docs/RESULTS.md), so it stays a flag.
   std::vector<ClipTransferOptions> cands;
-  for (bool residual : {false, true})
+  for (bool residual : {false, true}) {
+    if (o.modes != "both" && o.modes != (residual ? "residual" : "decode")) continue;
     for (double a : kStrengths) {
       ClipTransferOptions c;
       c.residual = residual;
       c.strength = a;
       cands.push_back(c);
     }
+  }
   std::vector<Tally> tally(cands.size());
   std::map<int, std::pair<double, std::string>> own;  // content clip -> skating, reading
   const int threads = std::max(1, o.threads);

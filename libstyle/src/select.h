@@ -28,11 +28,14 @@ struct ClipChoiceOptions {
   double seconds = 180;    // judges and pairs together; pairs past min_pairs stop here
   std::uint64_t seed = 0;  // the judges' and the pairs'
   int threads = 1;         // for the written clips
+  // The modes compared (TrainOptions::select_modes): "both", "decode" or "residual".
+  std::string modes = "both";
 };
 
 // The same choice on whole validation clips, the path `mocap transfer` takes: judges trained as
 // above (for a third of the time), then pairs of validation clips (DrawClipPairs) transferred
-// by TransferClip in each of the ten candidates (decode and residual at strengths 0.5 to 1.5),
+// by TransferClip in each of the ten candidates (decode and residual at strengths 0.5 to 1.5;
+// five where options.modes names one),
 // written as `mocap transfer` writes them (WrittenClip) and read back. A candidate scores the
 // share of pairs whose result does all three at once: the style judge reads the target style,
 // the content judge the content clip's activity, and the kinematic reading (mocap::ReadActivity,

@@ -82,6 +82,48 @@ ClipTransferOptions ClipTransferOptions::FromRun(const ModelInfo& info) {
   return o;
 }
 
+void ApplyCellPosture(std::vector<float>* clip, const std::vector<float>& content, int frames,
+                      const CellTable& cells, const std::vector<float>& activity, int from_style,
+                      int to_style, double strength) {
+  const int d = cells.dims, nc = cells.contents, ns = cells.styles;
+  const std::size_t n = static_cast<std::size_t>(std::max(0, frames)) * std::max(0, d);
+  if (cells.empty() || d < 63 || frames < 1 || clip->size() != n || content.size() < n ||
+      cells.mean.size() != static_cast<std::size_t>(nc) * ns * d ||
+      cells.count.size() != static_cast<std::size_t>(nc) * ns ||
+      activity.size() != static_cast<std::size_t>(nc))
+    throw mocap::UsageError(
+        "ApplyCellPosture: the clip, the cells and the activity differ in size");
+  if (from_style < 0 || from_style >= ns || to_style < 0 || to_style >= ns)
+    throw mocap::UsageError("ApplyCellPosture: a style out of range");
+  constexpr int kCols = 63;  // positions70's 21 joint positions
+  // The transfer's own mean change, column by column.
+  std::vector<double> own(kCols, 0.0);
+  for (int f = 0; f < frames; ++f)
+    for (int j = 0; j < kCols; ++j) {
+      const std::size_t i = static_cast<std::size_t>(f) * d + j;
+      own[j] += (static_cast<double>((*clip)[i]) - content[i]) / frames;
+    }
+  // The change the cells ask for, activity by activity; a thin cell gives the transfer's own.
+  std::vector<double> want(kCols, 0.0);
+  for (int c = 0; c < nc; ++c) {
+    const double w = activity[static_cast<std::size_t>(c)];
+    if (w == 0) continue;
+    const std::size_t from = static_cast<std::size_t>(c) * ns + from_style;
+    const std::size_t to = static_cast<std::size_t>(c) * ns + to_style;
+    const bool known =
+        cells.count[from] >= kPostureMinWindows && cells.count[to] >= kPostureMinWindows;
+    for (int j = 0; j < kCols; ++j)
+      want[j] += w * (known ? strength * (static_cast<double>(cells.mean[to * d + j]) -
+                                          cells.mean[from * d + j])
+                            : own[j]);
+  }
+  for (int f = 0; f < frames; ++f)
+    for (int j = 0; j < kCols; ++j) {
+      const std::size_t i = static_cast<std::size_t>(f) * d + j;
+      (*clip)[i] = static_cast<float>((*clip)[i] + (want[j] - own[j]));
+    }
+}
+
 ClipTransferParts PrepareClipTransfer(const Model& model, const std::vector<float>& content_clip,
                                       int content_frames, const std::vector<float>& style_clip,
                                       int style_frames, int style, const ClipTransferOptions& o,
@@ -92,10 +134,11 @@ ClipTransferParts PrepareClipTransfer(const Model& model, const std::vector<floa
   ClipTransferParts p;
   p.hop = o.hop > 0 ? o.hop : std::max(1, info.window / 2);
   p.content = CutWindows(content_clip, content_frames, info.dims, info.window, p.hop, &p.count);
+  std::vector<float> style_windows;  // the style clip's, where its style code is the style
   if (info.traits.style_code && style < 0) {
     int m = 0;
-    const auto sw = CutWindows(style_clip, style_frames, info.dims, info.window, p.hop, &m);
-    const auto codes = model.StyleCodes(sw);
+    style_windows = CutWindows(style_clip, style_frames, info.dims, info.window, p.hop, &m);
+    const auto codes = model.StyleCodes(style_windows);
     const int k = info.options.style_code;
     std::vector<float> mean(k, 0.0f);
     for (int i = 0; i < m; ++i)
@@ -111,6 +154,35 @@ ClipTransferParts PrepareClipTransfer(const Model& model, const std::vector<floa
     p.own = model.OwnDecode(p.content, info.traits.style_label
                                            ? std::vector<int>(p.count, o.content_style)
                                            : std::vector<int>());
+  }
+  if (o.posture && !info.posture_ready)
+    throw mocap::UsageError(
+        "the cells' posture needs a positions70 run with activity and style heads and the "
+        "training split's cells (`mocap tune RUN` stores them)");
+  if (o.posture) {
+    // The model's own reading: the mean over windows of its heads' probabilities.
+    auto mean_of = [](const std::vector<float>& probs, std::size_t classes) {
+      std::vector<float> m(classes, 0.0f);
+      const std::size_t rows = probs.size() / std::max<std::size_t>(1, classes);
+      for (std::size_t r = 0; r < rows; ++r)
+        for (std::size_t k = 0; k < classes; ++k)
+          m[k] += probs[r * classes + k] / static_cast<float>(rows);
+      return m;
+    };
+    auto arg_max = [](const std::vector<float>& v) {
+      return static_cast<int>(std::max_element(v.begin(), v.end()) - v.begin());
+    };
+    const std::size_t styles = info.style_names.size();
+    std::vector<float> activity, own_style, other_style;
+    model.HeadProbabilities(p.content, &activity, &own_style);
+    p.activity = mean_of(activity, info.content_names.size());
+    p.from_style = arg_max(mean_of(own_style, styles));
+    if (style >= 0) {
+      p.to_style = style;
+    } else {
+      model.HeadProbabilities(style_windows, nullptr, &other_style);
+      p.to_style = arg_max(mean_of(other_style, styles));
+    }
   }
   return p;
 }
@@ -129,6 +201,12 @@ std::vector<float> FinishClipTransfer(const Model& model, const ClipTransferPart
     out = ResidualTransfer(o.residual ? p.content : p.own, p.transferred, p.own, o.strength);
   }
   auto clip = BlendWindows(out, p.count, content_frames, info.dims, info.window, p.hop);
+  if (o.posture) {
+    if (p.activity.empty())
+      throw mocap::UsageError("FinishClipTransfer: the parts lack the model's reading");
+    ApplyCellPosture(&clip, content_clip, content_frames, info.cells, p.activity, p.from_style,
+                     p.to_style, o.strength);
+  }
   if (info.layout == mocap::Layout::Positions70) {
     // Where the content turns, and by how much, is what it does: a transfer keeps its turn
     // rate. The demo's model added about 33 degrees of turn to anything made proud, and its

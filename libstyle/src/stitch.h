@@ -1,5 +1,6 @@
 // TransferClip in two steps (style/model.h), so that several modes and strengths of one pair
-// share the model's work: the choice of a run's transfer (select.h) tries ten of them per pair.
+// share the model's work: the choice of a run's transfer (select.h) tries ten or twenty of them per
+// pair.
 #pragma once
 
 #include <vector>
@@ -14,6 +15,11 @@ namespace style {
 struct ClipTransferParts {
   int count = 0, hop = 0;
   std::vector<float> content, transferred, own;  // count x T x D windows
+  // What the cells' posture needs (options.posture):
+  // the model's reading of the content clip's activity (one probability per activity) and of
+  // the two styles.
+  std::vector<float> activity;
+  int from_style = -1, to_style = -1;
 };
 ClipTransferParts PrepareClipTransfer(const Model& model, const std::vector<float>& content_clip,
                                       int content_frames, const std::vector<float>& style_clip,

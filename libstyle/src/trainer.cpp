@@ -133,6 +133,25 @@ Codebook ComputeCodebook(nn::Net& model, const Data& train, const Normalizer& no
   return b;
 }
 
+// The training split's cells (style::CellTable) into the codebook of a style-code kind with
+// activity labels, unless it holds them already: what the cells' posture moves a transfer by.
+// The means are measured on normalized windows and mapped back to physical units.
+void AddCells(Codebook* book, const nn::Net& model, const WindowSource& train,
+              const Normalizer& norm) {
+  if (book->cell_mean.defined() || !model.traits().style_code || model.shape.contents < 1 ||
+      model.shape.styles < 1 || train.count() == 0)
+    return;
+  const auto m = nn::MomentsOfCells(train, norm, model.shape.contents, model.shape.styles);
+  const auto d = m.mean.size(1);
+  auto a = torch::zeros({d}), b = torch::ones({d});
+  if (norm.dims() == d) {
+    a = torch::tensor(norm.a);
+    b = torch::tensor(norm.b);
+  }
+  book->cell_mean = m.mean * b.unsqueeze(0) + a.unsqueeze(0);
+  book->cell_count = m.count.clone();
+}
+
 class CsvLog {
  public:
   CsvLog(const std::string& path, const std::vector<std::string>& names, bool resume,
@@ -331,6 +350,7 @@ TransferRecipe ChooseFor(const std::string& weights, nn::Net& net, const RunMeta
     co.seconds = seconds;
     co.seed = seed;
     co.threads = threads;
+    co.modes = m.train.select_modes;
     const Model model = Model::Load(weights);
     auto r = SelectTransferOnClips(model, clips, train, m.normalizer, co);
     if (r.chosen) return r;
@@ -383,7 +403,12 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
     if (log) log->Plot(png);
   };
   auto codebook = [&] {
-    if (writer) s.codebook = ComputeCodebook(*s.model, s.train, m.normalizer);
+    if (!writer) return;
+    const Codebook before = s.codebook;
+    s.codebook = ComputeCodebook(*s.model, s.train, m.normalizer);
+    s.codebook.cell_mean = before.cell_mean;  // the cells do not change with the weights
+    s.codebook.cell_count = before.cell_count;
+    AddCells(&s.codebook, *s.model, s.train.src, m.normalizer);
   };
   const double t0_elapsed = m.elapsed_s;
   auto finish = [&](const std::string& reason) {
@@ -748,6 +773,10 @@ TransferRecipe ChooseTransfer(const std::string& run_dir, const ChooseOptions& o
   if (!Traits(b.meta.model.kind).transfers())
     throw mocap::UsageError(run_dir + " is a " + ToString(b.meta.model.kind) +
                             " run, which does not transfer");
+  if (!o.modes.empty()) {
+    b.meta.train.select_modes = o.modes;
+    b.meta.train.Validate();
+  }
   const auto& m = b.meta;
   const std::string dir = o.data_dir.empty() ? m.data_dir : o.data_dir;
   const WindowsData d = LoadWindowsManifest(dir);
@@ -756,14 +785,37 @@ TransferRecipe ChooseTransfer(const std::string& run_dir, const ChooseOptions& o
   SetThreads(threads);
   const auto train = WindowSource::Open(d, "train", false);
   const auto val = WindowSource::Open(d, "val", false);
+  // A run trained before the cells were stored gets them now, before the choice loads it.
+  const bool had_cells = b.codebook.cell_mean.defined();
+  AddCells(&b.codebook, *b.model, train, m.normalizer);
+  auto with_cells = [&](Checkpoint& c) {
+    if (!c.codebook.cell_mean.defined()) {
+      c.codebook.cell_mean = b.codebook.cell_mean;
+      c.codebook.cell_count = b.codebook.cell_count;
+    }
+  };
+  if (!had_cells && b.codebook.cell_mean.defined()) {
+    if (has_best) {
+      SaveCheckpoint(best, b.meta, *b.model, nullptr, nullptr, b.codebook);
+    } else {
+      Checkpoint c = LoadCheckpoint(ckpt, true);
+      with_cells(c);
+      auto gen = at::make_generator<at::CPUGeneratorImpl>(c.meta.train.seed + 1);
+      gen.set_state(c.rng_state);
+      SaveCheckpoint(ckpt, c.meta, *c.model, c.optimizer.get(), &gen, c.codebook);
+    }
+  }
   const auto recipe = ChooseFor(has_best ? best : ckpt, *b.model, m, dir, train, val, o.seconds,
                                 o.seed > 0 ? o.seed : m.train.seed + 31, threads);
   b.meta.transfer = recipe;
   if (has_best) SaveCheckpoint(best, b.meta, *b.model, nullptr, nullptr, b.codebook);
   if (fs::exists(ckpt)) {
-    // The latest state keeps its weights, optimizer and generator; only the choice changes.
+    // The latest state keeps its weights, optimizer and generator; only the choice (and cells
+    // a run lacked) change.
     Checkpoint c = LoadCheckpoint(ckpt, true);
+    with_cells(c);
     c.meta.transfer = recipe;
+    c.meta.train.select_modes = b.meta.train.select_modes;
     auto gen = at::make_generator<at::CPUGeneratorImpl>(c.meta.train.seed + 1);
     gen.set_state(c.rng_state);
     SaveCheckpoint(ckpt, c.meta, *c.model, c.optimizer.get(), &gen, c.codebook);

@@ -331,6 +331,20 @@ TEST(ChooseTransfer, ChoosesOnWholeClipsAndStoresTheBestCandidate) {
   EXPECT_EQ(again.strength, r.strength);
   for (std::size_t k = 0; k < 10; ++k)
     EXPECT_EQ(again.candidates[k].score, r.candidates[k].score) << k;
+  // The decode alone: its five candidates score as they did beside the residual ones, and the
+  // run keeps that the choice compares the decode only.
+  auto decode_only = o;
+  decode_only.modes = "decode";
+  const auto dec = style::ChooseTransfer(run, decode_only);
+  ASSERT_EQ(dec.candidates.size(), 5u);
+  for (std::size_t k = 0; k < 5; ++k) {
+    EXPECT_EQ(dec.candidates[k].mode, "decode");
+    EXPECT_EQ(dec.candidates[k].score, r.candidates[k].score) << k;
+  }
+  EXPECT_EQ(dec.mode, "decode");
+  EXPECT_EQ(style::ChooseTransfer(run, o).candidates.size(), 5u) << "the run's modes now";
+  o.modes = "both";
+  EXPECT_EQ(style::ChooseTransfer(run, o).candidates.size(), 10u);
   // The run resumes from its rewritten checkpoint.
   style::ResumeOptions ro;
   ro.epochs = 4;

@@ -18,6 +18,7 @@
 #include "mocap/fk.h"
 #include "mocap/io.h"
 #include "mocap/npy.h"
+#include "stitch.h"
 #include "style/data.h"
 #include "style/trainer.h"
 #include "support/sinusoid_windows.h"
@@ -372,3 +373,204 @@ TEST(Model, ResidualTransferKeepsTheContentsTurn) {
 }
 
 }  // namespace
+
+namespace {
+
+// A table of 2 activities x 2 styles over 70 columns, each cell's means given by `f`.
+style::CellTable HandTable(const std::vector<std::int64_t>& counts) {
+  style::CellTable t;
+  t.contents = 2;
+  t.styles = 2;
+  t.dims = 70;
+  t.count = counts;
+  t.mean.resize(4 * 70);
+  for (int cell = 0; cell < 4; ++cell)
+    for (int j = 0; j < 70; ++j) t.mean[cell * 70 + j] = static_cast<float>(cell * 10 + j * 0.01);
+  return t;
+}
+
+}  // namespace
+
+TEST(Posture, TheClipsMeanChangeBecomesTheCellsShiftAndItsCourseInTimeStays) {
+  constexpr int F = 5, D = 70;
+  std::vector<float> content(F * D), clip(F * D);
+  for (int f = 0; f < F; ++f)
+    for (int j = 0; j < D; ++j) {
+      content[f * D + j] = static_cast<float>(0.1 * j + f);
+      clip[f * D + j] = content[f * D + j] + static_cast<float>(0.5 + 0.2 * f - 0.01 * j);
+    }
+  const auto table = HandTable({20, 20, 20, 20});
+  // Activity 1 read for sure, from style 0 to style 1: cells 2 (1, 0) and 3 (1, 1), whose means
+  // differ by 10 in every column. The transfer's own mean change is 0.5 + 0.2 * 2 - 0.01 j.
+  auto out = clip;
+  style::ApplyCellPosture(&out, content, F, table, {0.0f, 1.0f}, 0, 1, 1.0);
+  for (int f = 0; f < F; ++f)
+    for (int j = 0; j < D; ++j) {
+      const double own = 0.5 + 0.2 * f - 0.01 * j, own_mean = 0.9 - 0.01 * j;
+      const double want = j < 63 ? content[f * D + j] + 10.0 + (own - own_mean) : clip[f * D + j];
+      EXPECT_NEAR(out[f * D + j], want, 1e-4) << f << " " << j;
+    }
+  // Half each activity: activity 0's cells (0 and 1) also differ by 10; at strength 0.5, 5.
+  out = clip;
+  style::ApplyCellPosture(&out, content, F, table, {0.5f, 0.5f}, 0, 1, 0.5);
+  double mean0 = 0;
+  for (int f = 0; f < F; ++f) mean0 += (out[f * D + 0] - content[f * D + 0]) / F;
+  EXPECT_NEAR(mean0, 5.0, 1e-4);
+  // The other way round, 1 to 0: -10.
+  out = clip;
+  style::ApplyCellPosture(&out, content, F, table, {1.0f, 0.0f}, 1, 0, 1.0);
+  mean0 = 0;
+  for (int f = 0; f < F; ++f) mean0 += (out[f * D + 7] - content[f * D + 7]) / F;
+  EXPECT_NEAR(mean0, -10.0, 1e-4);
+}
+
+TEST(Posture, AnActivityWhoseCellsAreThinKeepsTheTransfersOwnChangeForItsShare) {
+  constexpr int F = 4, D = 70;
+  std::vector<float> content(F * D, 1.0f), clip(F * D, 3.0f);  // own mean change 2
+  // Activity 0's cell (0, 1) rests on fewer windows than a posture needs; activity 1's do not.
+  const auto table = HandTable({20, style::kPostureMinWindows - 1, 20, 20});
+  auto out = clip;
+  style::ApplyCellPosture(&out, content, F, table, {1.0f, 0.0f}, 0, 1, 1.0);
+  EXPECT_EQ(out, clip) << "a thin cell moves nothing";
+  out = clip;
+  style::ApplyCellPosture(&out, content, F, table, {0.25f, 0.75f}, 0, 1, 1.0);
+  for (int f = 0; f < F; ++f) EXPECT_NEAR(out[f * D + 10], 1.0 + 0.25 * 2 + 0.75 * 10, 1e-4);
+  // Sizes and styles are checked.
+  EXPECT_THROW(style::ApplyCellPosture(&out, content, F, table, {1.0f}, 0, 1, 1.0),
+               mocap::UsageError);
+  EXPECT_THROW(style::ApplyCellPosture(&out, content, F, table, {1.0f, 0.0f}, 0, 2, 1.0),
+               mocap::UsageError);
+  EXPECT_THROW(style::ApplyCellPosture(&out, content, F + 1, table, {1.0f, 0.0f}, 0, 1, 1.0),
+               mocap::UsageError);
+}
+
+// A model2 run with a content head on positions70 windows whose (activity, style) cells stand
+// apart: 8 windows a cell, each cell's joints offset by its own amount.
+TEST(Posture, ARunStoresItsCellsAndATransferTakesTheirShift) {
+  constexpr int T = 8, D = 70, N = 48;
+  const auto dir = mocap_test::TempDir("style_posture_data");
+  std::vector<float> mean(D, 0.0f), sd(D, 1.0f);
+  std::vector<float> train;
+  std::vector<std::int32_t> train_labels;
+  for (const char* split : {"train", "val"}) {
+    std::vector<float> w(static_cast<std::size_t>(N) * T * D, 0.0f);
+    std::vector<std::int32_t> labels(2 * N), prov(2 * N, 0);
+    for (int i = 0; i < N; ++i) {
+      const int c = i % 2, s = (i / 2) % 3;
+      labels[2 * i] = c;
+      labels[2 * i + 1] = s;
+      prov[2 * i] = i;
+      for (int t = 0; t < T; ++t)
+        for (int d = 3; d < 66; ++d)
+          w[(static_cast<std::size_t>(i) * T + t) * D + d] =
+              static_cast<float>(std::sin(0.3 * t + 0.2 * d * (c + 1) + i) + 0.3 * s - 0.2 * c);
+    }
+    mocap_test::WriteWindowsSplit(dir, split, N, T, D, w, labels, prov);
+    if (std::string(split) == "train") {
+      train = w;
+      train_labels = labels;
+    }
+  }
+  mocap_test::WriteTestManifest(dir, "positions70", T, 4, D, N, N, 0, mean, sd);
+  const auto run = mocap_test::TempDir("style_posture_run");
+  auto mo = TinyModel(ModelKind::kModel2);
+  mo.w_content_cls = 1;
+  style::Train(dir, run, mo, QuickTraining(2));
+  const auto model = style::Model::Load(run);
+  const auto& info = model.info();
+  ASSERT_TRUE(info.posture_ready);
+  ASSERT_EQ(info.cells.contents, 2);
+  ASSERT_EQ(info.cells.styles, 3);
+  ASSERT_EQ(info.cells.dims, D);
+  // The table is the training windows' own: the mean over each cell's windows and frames.
+  for (int cell = 0; cell < 6; ++cell) {
+    EXPECT_EQ(info.cells.count[cell], 8) << cell;
+    for (int j = 0; j < D; ++j) {
+      double sum = 0;
+      int n = 0;
+      for (int i = 0; i < N; ++i) {
+        if (train_labels[2 * i] * 3 + train_labels[2 * i + 1] != cell) continue;
+        for (int t = 0; t < T; ++t) sum += train[(static_cast<std::size_t>(i) * T + t) * D + j];
+        n += T;
+      }
+      EXPECT_NEAR(info.cells.mean[cell * D + j], sum / n, 1e-4) << cell << " " << j;
+    }
+  }
+  // A whole clip of three val windows, in the style of another.
+  const auto data = style::LoadWindows(dir);
+  const int frames = 3 * T;
+  std::vector<float> clip(data.val.windows.begin(), data.val.windows.begin() + frames * D);
+  std::vector<float> style_clip(data.val.windows.begin() + 8 * T * D,
+                                data.val.windows.begin() + (8 * T + frames) * D);
+  style::ClipTransferOptions o;
+  o.residual = true;
+  o.stance_root = false;
+  const auto plain = style::TransferClip(model, clip, frames, style_clip, frames, -1, o);
+  o.posture = true;
+  const auto kept = style::TransferClip(model, clip, frames, style_clip, frames, -1, o);
+  // The two steps TransferClip is made of give the same, the parts made with the own decode too.
+  const auto parts =
+      style::PrepareClipTransfer(model, clip, frames, style_clip, frames, -1, o, true);
+  EXPECT_EQ(style::FinishClipTransfer(model, parts, clip, frames, o), kept);
+  // What the model reads: the activity (mean of its head over the clip's windows) and the styles.
+  int count = 0;
+  const auto windows = style::CutWindows(clip, frames, D, T, T / 2, &count);
+  std::vector<float> act, own_style, other_style;
+  model.HeadProbabilities(windows, &act, &own_style);
+  model.HeadProbabilities(style::CutWindows(style_clip, frames, D, T, T / 2, &count), nullptr,
+                          &other_style);
+  ASSERT_EQ(act.size(), static_cast<std::size_t>(2 * (act.size() / 2)));
+  auto mean_row = [](const std::vector<float>& p, int k) {
+    std::vector<double> m(k, 0.0);
+    const std::size_t rows = p.size() / k;
+    for (std::size_t r = 0; r < rows; ++r)
+      for (int j = 0; j < k; ++j) m[j] += p[r * k + j] / static_cast<double>(rows);
+    return m;
+  };
+  const auto pa = mean_row(act, 2), ps = mean_row(own_style, 3), pt = mean_row(other_style, 3);
+  const int from = static_cast<int>(std::max_element(ps.begin(), ps.end()) - ps.begin());
+  const int to = static_cast<int>(std::max_element(pt.begin(), pt.end()) - pt.begin());
+  double moved = 0;
+  for (int j = 3; j < 63; ++j) {
+    double change = 0, want = 0;
+    for (int f = 0; f < frames; ++f) change += (kept[f * D + j] - clip[f * D + j]) / frames;
+    for (int c = 0; c < 2; ++c)
+      want +=
+          pa[c] * (info.cells.mean[(c * 3 + to) * D + j] - info.cells.mean[(c * 3 + from) * D + j]);
+    EXPECT_NEAR(change, want, 1e-4) << j;
+    // The course in time is the plain transfer's.
+    for (int f = 1; f < frames; ++f)
+      EXPECT_NEAR(kept[f * D + j] - kept[j], plain[f * D + j] - plain[j], 1e-4) << f << " " << j;
+    moved = std::max(moved, std::abs(double(kept[j] - plain[j])));
+  }
+  if (from != to) {
+    EXPECT_GT(moved, 1e-3) << "the posture moves the transfer";
+  }
+  // At strength 0 the residual transfer is the content clip, posture or not.
+  o.strength = 0;
+  const auto none = style::TransferClip(model, clip, frames, style_clip, frames, -1, o);
+  for (int j = 0; j < 63; ++j) EXPECT_NEAR(none[j], clip[j], 1e-5) << j;
+
+  // `mocap transfer --posture` refuses a run without heads or cells, saying what it needs.
+  const auto bin = mocap_test::MocapBinary();
+  if (!fs::exists(bin)) GTEST_SKIP() << bin << " not built";
+  const auto [plain_dir, plain_run] = TinyPositions70Run("style_posture_plain");
+  const auto npy = plain_run + "/clip.npy";
+  mocap::WriteNpy(npy, mocap::NpyType::Float32, {T, D}, data.val.windows.data());
+  std::string out;
+  EXPECT_NE(mocap_test::Run(bin + " transfer " + plain_run + " --content " + npy + " --style " +
+                                npy + " -o " + plain_run + "/out.npy --posture 2>&1",
+                            &out, false),
+            0);
+  EXPECT_NE(out.find("--posture needs"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(plain_run + "/out.npy"));
+  // On the run with cells, --json says which was used.
+  const auto npy2 = run + "/clip.npy";
+  mocap::WriteNpy(npy2, mocap::NpyType::Float32, {frames, D}, clip.data());
+  ASSERT_EQ(mocap_test::Run(bin + " transfer " + run + " --content " + npy2 + " --style " + npy2 +
+                                " -o " + run + "/out.npy --posture --json -q",
+                            &out, false),
+            0)
+      << out;
+  EXPECT_EQ(nlohmann::json::parse(out.substr(out.find('{'))).at("posture"), true) << out;
+}

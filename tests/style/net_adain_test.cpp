@@ -466,12 +466,22 @@ TEST(Adain, CheckpointRoundTripGivesIdenticalOutputs) {
   auto opt = style::MakeOptimizer(*net, 1e-3);
   auto gen = at::make_generator<at::CPUGeneratorImpl>(3);
   const auto path = mocap_test::TempDir("adain_ckpt") + "/c.pt";
-  style::SaveCheckpoint(path, meta, *net, opt.get(), &gen, {});
+  // A codebook of float and int64 tensors, the counts read after a float one.
+  style::Codebook book;
+  book.style_means = torch::randn({2, 3});
+  book.style_seen = torch::ones({2});
+  book.cell_mean = torch::randn({4, 5});
+  book.cell_count = torch::tensor(std::vector<std::int64_t>{3, 0, 12, 7});
+  style::SaveCheckpoint(path, meta, *net, opt.get(), &gen, book);
   auto ck = style::LoadCheckpoint(path, true);
   EXPECT_EQ(ck.meta.model.kind, ModelKind::kAdain);
   EXPECT_EQ(ck.meta.transfer.mode, "residual");
   EXPECT_DOUBLE_EQ(ck.meta.transfer.strength, 0.75);
   EXPECT_TRUE(ck.meta.transfer.chosen);
+  EXPECT_TRUE(torch::equal(ck.codebook.style_means, book.style_means));
+  EXPECT_TRUE(torch::equal(ck.codebook.cell_mean, book.cell_mean));
+  ASSERT_EQ(ck.codebook.cell_count.scalar_type(), torch::kLong);
+  EXPECT_TRUE(torch::equal(ck.codebook.cell_count, book.cell_count));
   net->eval();
   ck.model->eval();
   torch::NoGradGuard g;

@@ -87,6 +87,7 @@ TEST(Presets, TransferIsTheRecipeAndRefusesWhatItCannotDo) {
   EXPECT_DOUBLE_EQ(m.w_content_cls, 1);
   EXPECT_TRUE(m.cycle_residual);
   EXPECT_TRUE(t.select_transfer);
+  EXPECT_EQ(t.select_modes, "both");  // Model2's transfer targets were met residually
   EXPECT_LT(t.lr_late, 1.0);
   EXPECT_EQ(t.patience, 0);  // the epochs and the budget end a transfer run, not the rec
   m.Validate();
@@ -98,6 +99,11 @@ TEST(Presets, TransferIsTheRecipeAndRefusesWhatItCannotDo) {
   EXPECT_THROW(style::ApplyPreset("fastest", &a, &ta), mocap::UsageError);
   style::ApplyPreset("transfer", &a, &ta);
   EXPECT_TRUE(ta.select_transfer);
+  // adain's choice compares the decode's strengths only (docs/RESULTS.md, the second family).
+  EXPECT_EQ(ta.select_modes, "decode");
+  ta.select_modes = "neither";
+  EXPECT_THROW(ta.Validate(), mocap::UsageError);
+  ta.select_modes = "decode";
   // docs/models.md's recipe: the cycle with the cell and ground terms, mean-only content norm.
   EXPECT_DOUBLE_EQ(a.w_cycle, 1);
   EXPECT_DOUBLE_EQ(a.w_cell, 1);

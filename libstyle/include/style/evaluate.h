@@ -68,6 +68,7 @@ struct ClipEvaluation {
   std::int64_t pairs = 0;
   std::string mode = "decode";  // the transfer used
   double strength = 1.0;
+  bool posture = false;       // with the cells' posture (ClipTransferOptions::posture)
   double style_hit = NAN;     // share of pairs read as the style clip's style
   double content_kept = NAN;  // share read as the content clip's activity
   double both = NAN;
@@ -108,6 +109,8 @@ struct EvalOptions {
   int clip_pairs = 200;
   std::string clip_mode = "run";
   double clip_strength = NAN;
+  // The whole clips' transfer with the cells' posture (ClipTransferOptions::posture).
+  bool clip_posture = false;
   // Called with a one-line description of each stage (for a progress display). May be empty.
   std::function<void(const std::string&)> progress;
   void Validate() const;  // throws mocap::UsageError

@@ -17,6 +17,17 @@
 
 namespace style {
 
+// What real windows of each (activity, style) cell of the training split hold: the per-feature
+// mean over a window's frames, averaged over the cell's windows (physical units; cell = content
+// * styles + style), and how many windows each cell rests on. Empty for a run whose windows have
+// no activity labels, or one trained before the table existed (`mocap tune RUN` adds it).
+struct CellTable {
+  int contents = 0, styles = 0, dims = 0;
+  std::vector<float> mean;          // contents * styles x dims
+  std::vector<std::int64_t> count;  // contents * styles
+  bool empty() const { return mean.empty(); }
+};
+
 struct ModelInfo {
   ModelOptions options;
   mocap::Layout layout = mocap::Layout::Positions70;
@@ -30,6 +41,11 @@ struct ModelInfo {
   std::int64_t steps = 0;
   KindTraits traits;        // what this kind can do
   TransferRecipe transfer;  // the run's default transfer (chosen on validation, or decode 1)
+  CellTable cells;          // the training split's cells (empty: none stored)
+  // The model's own heads read the activity and the style of a window (HeadProbabilities), it
+  // writes positions70, and the run holds its cells: a transfer can keep the cells' posture
+  // (ClipTransferOptions::posture).
+  bool posture_ready = false;
 };
 
 class Model {
@@ -72,6 +88,12 @@ class Model {
   // strength below 1 subtracts.
   std::vector<float> OwnDecode(const std::vector<float>& windows,
                                const std::vector<int>& styles = {}) const;
+  // Kinds with heads on their codes (adain; Model2 with a content head): the probabilities of
+  // each activity (n x contents) and of each style (n x styles) that the model's own heads read
+  // in each window, one encoding for both; either pointer may be null. A vector is left empty
+  // where the run has no such head.
+  void HeadProbabilities(const std::vector<float>& windows, std::vector<float>* activity,
+                         std::vector<float>* style) const;
   // Classifier: the predicted class of each window (n x classes probabilities if probs).
   std::vector<int> Classify(const std::vector<float>& windows,
                             std::vector<float>* probs = nullptr) const;
@@ -111,9 +133,28 @@ struct ClipTransferOptions {
   // positions70: the root velocity of the result rebuilt from its feet in contact
   // (mocap::RootFromStance), so that the decoder's root speed cannot make planted feet slide.
   bool stance_root = true;
+  // The cells' posture (ApplyCellPosture; positions70 runs with ModelInfo::posture_ready): the
+  // model's heads read the content clip's activity and both clips' styles, and the clip's mean
+  // change is set to the shift the training split's cells hold for that activity between the two
+  // styles. The model's change keeps its course in time; only its mean over the clip moves.
+  bool posture = false;
   // The run's own default: the mode and strength stored in it (ModelInfo::transfer).
   static ClipTransferOptions FromRun(const ModelInfo& info);
 };
+
+// The fewest windows a cell needs for ApplyCellPosture to take its mean.
+inline constexpr std::int64_t kPostureMinWindows = 8;
+
+// The cells' posture: moves `clip` (frames x cells.dims, a transfer of `content`, physical units)
+// so that its mean change over the clip, column by column, is `strength` times the shift from
+// the cell (activity, from_style) to the cell (activity, to_style), averaged over the
+// activities with the weights `activity` (one per activity, summing to 1). An activity whose
+// two cells do not both hold kPostureMinWindows windows keeps the transfer's own mean change for
+// its share. Only the joint-position columns of positions70 (0 to 62) move; a column's course
+// in time is the transfer's. Throws mocap::UsageError on sizes or styles out of range.
+void ApplyCellPosture(std::vector<float>* clip, const std::vector<float>& content, int frames,
+                      const CellTable& cells, const std::vector<float>& activity, int from_style,
+                      int to_style, double strength);
 
 // Whole-clip transfer (clips are frames x D, physical units). A style-code kind with style < 0:
 // the style code is the mean over the style clip's windows; otherwise `style` is the label

@@ -146,6 +146,12 @@ struct TrainOptions {
   // real training windows only, and stores them in the run (RunMeta::transfer). Off: the run
   // keeps decode at strength 1.
   bool select_transfer = false;
+  // The modes that choice compares on whole clips: "both" (decode and residual), "decode" or
+  // "residual". adain's transfer preset: "decode". On Bandai the residual transfer did "both"
+  // better than the decode for 2 of 3 adain runs by the positions70 judges, which read the
+  // features the residual copies from the content clip, and worse for all 3 by the euler70
+  // judges, which read the written file's joint angles (docs/RESULTS.md).
+  std::string select_modes = "both";
   // The rows of an epoch: "none" (every window once, shuffled; the paper) or "cells" (each
   // (content, style) cell of the labels the same share, BalancedOrder in style/data.h), so a
   // cell of short clips, such as Bandai's lively raises, weighs as much as one of long waves.

@@ -128,6 +128,7 @@ struct ChooseOptions {
   double seconds = 180;    // judges and clip pairs together (at least 60 pairs are judged)
   int threads = 0;         // 0: the run's
   std::uint64_t seed = 0;  // 0: the run's (its training seed + 31, as at the end of training)
+  std::string modes;  // both, decode or residual; empty: the run's (TrainOptions::select_modes)
 };
 TransferRecipe ChooseTransfer(const std::string& run_dir, const ChooseOptions& options = {});
 
