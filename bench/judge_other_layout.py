@@ -12,7 +12,8 @@ a clip shorter than one), the class of the highest mean probability.
 
 Usage (Debian's python3, with the module built: PYTHONPATH=build/python):
   bench/judge_other_layout.py EVAL_DIR --style-classifier S --content-classifier C \
-      --data BVH_DIR --windows W [--runs RUN ...] [--strength S]
+      --data BVH_DIR --windows W [--runs RUN ...] [--strength S] [--mode decode/residual]
+      [--posture]
 EVAL_DIR holds eval-seed*/eval.json; --windows is the judges' windows folder, whose test split
 gives the judges' accuracy on true clips (the denominators). --runs: the run folders, in the
 order of eval.json's models (default: the paths eval.json names).
@@ -51,6 +52,11 @@ def main():
                     help="transfer residually at this strength instead of each run's stored "
                     "transfer (0: the content clip through the writer alone, the judges' "
                     "ceiling for the model's layout)")
+    ap.add_argument("--mode", choices=["run", "decode", "residual"], default="run",
+                    help="with --strength: the transfer mode (default residual); without: decode "
+                    "or residual at strength 1 instead of each run's stored transfer")
+    ap.add_argument("--posture", action="store_true",
+                    help="transfer with the cells' posture (mocap transfer --posture)")
     a = ap.parse_args()
     sc, cc = mocap.load_run(a.style_classifier), mocap.load_run(a.content_classifier)
     if sc.layout != cc.layout or sc.window != cc.window:
@@ -96,11 +102,13 @@ def main():
             if a.max_pairs:
                 pairs = pairs[:a.max_pairs]
             for p in pairs:
-                if a.strength is None:
-                    out = run.transfer(clip(p["content_file"]), clip(p["style_file"]))
+                if a.strength is None and a.mode == "run":
+                    out = run.transfer(clip(p["content_file"]), clip(p["style_file"]),
+                                       posture=a.posture)
                 else:
                     out = run.transfer(clip(p["content_file"]), clip(p["style_file"]),
-                                       strength=a.strength, residual=True)
+                                       strength=1.0 if a.strength is None else a.strength,
+                                       residual=a.mode != "decode", posture=a.posture)
                 ps, pc = judge(sc, layout, window, out), judge(cc, layout, window, out)
                 s = ps is not None and sc.style_names[ps] == p["target_style"]
                 c = pc is not None and cc.content_names[pc] == p["content"]
