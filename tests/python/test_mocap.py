@@ -273,6 +273,17 @@ class Models(Tmp):
             self.path("cli.npy"), "-q")
         np.testing.assert_array_equal(r.transfer_features(content, style),
                                       np.load(self.path("cli.npy")))
+        # The cells' posture: the same as `mocap transfer --posture`, or refused by both alike.
+        args = [MOCAP, "transfer", self.run_dir, "--content", content, "--style", style, "-o",
+                self.path("posture.bvh"), "--posture", "-q"]
+        done = subprocess.run(args, capture_output=True, text=True)
+        if done.returncode == 0:
+            with open(self.path("posture.bvh")) as f:
+                self.assertEqual(r.transfer(content, style, posture=True).to_string(), f.read())
+        else:
+            self.assertIn("--posture needs", done.stderr)
+            with self.assertRaises(mocap.UsageError):
+                r.transfer(content, style, posture=True)
 
     def test_classify_and_generate(self):
         c = mocap.load_run(self.clf_dir)
