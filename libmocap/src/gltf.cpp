@@ -652,8 +652,9 @@ std::string ModelJson(const tinygltf::Model& model, const std::string& uri) {
   out.reserve(4096 + 160 * model.accessors.size() + 120 * model.nodes.size());
   JsonWriter w(&out);
   // Top-level arrays of objects, written only when not empty.
-  auto objects = [&w](const char* key, const auto& items, auto&& write) {
-    if (items.empty()) return;
+  // An array of objects, one per item; `objects` leaves an empty one out, as tinygltf does for
+  // the top-level arrays.
+  auto array = [&w](const char* key, const auto& items, auto&& write) {
     w.Key(key);
     w.Open('[');
     for (const auto& item : items) {
@@ -662,6 +663,9 @@ std::string ModelJson(const tinygltf::Model& model, const std::string& uri) {
       w.Close('}');
     }
     w.Close(']');
+  };
+  auto objects = [&array](const char* key, const auto& items, auto&& write) {
+    if (!items.empty()) array(key, items, write);
   };
   w.Open('{');
   objects("accessors", model.accessors, [&](const tinygltf::Accessor& a) {
@@ -674,30 +678,20 @@ std::string ModelJson(const tinygltf::Model& model, const std::string& uri) {
     w.String("type", AccessorType(a.type));
   });
   objects("animations", model.animations, [&](const tinygltf::Animation& anim) {
-    w.Key("channels");
-    w.Open('[');
-    for (const auto& ch : anim.channels) {
-      w.Open('{');
+    array("channels", anim.channels, [&](const tinygltf::AnimationChannel& ch) {
       w.Int("sampler", ch.sampler);
       w.Key("target");
       w.Open('{');
       w.Int("node", ch.target_node);
       w.String("path", ch.target_path);
       w.Close('}');
-      w.Close('}');
-    }
-    w.Close(']');
+    });
     w.String("name", anim.name);
-    w.Key("samplers");
-    w.Open('[');
-    for (const auto& sm : anim.samplers) {
-      w.Open('{');
+    array("samplers", anim.samplers, [&](const tinygltf::AnimationSampler& sm) {
       w.Int("input", sm.input);
       w.String("interpolation", sm.interpolation);
       w.Int("output", sm.output);
-      w.Close('}');
-    }
-    w.Close(']');
+    });
   });
   w.Key("asset");
   w.Open('{');
@@ -726,10 +720,7 @@ std::string ModelJson(const tinygltf::Model& model, const std::string& uri) {
   });
   objects("meshes", model.meshes, [&](const tinygltf::Mesh& mesh) {
     w.String("name", mesh.name);
-    w.Key("primitives");
-    w.Open('[');
-    for (const auto& prim : mesh.primitives) {
-      w.Open('{');
+    array("primitives", mesh.primitives, [&](const tinygltf::Primitive& prim) {
       w.Key("attributes");
       w.Open('{');
       for (const auto& [name, a] : prim.attributes) w.Int(name.c_str(), a);  // a std::map: sorted
@@ -737,9 +728,7 @@ std::string ModelJson(const tinygltf::Model& model, const std::string& uri) {
       w.IndexIfSet("indices", prim.indices);
       w.IndexIfSet("material", prim.material);
       w.Int("mode", prim.mode);
-      w.Close('}');
-    }
-    w.Close(']');
+    });
   });
   objects("nodes", model.nodes, [&](const tinygltf::Node& n) {
     w.IntsIfAny("children", n.children);
