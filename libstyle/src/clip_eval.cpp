@@ -14,6 +14,7 @@
 #include "mocap/random.h"
 #include "mocap/retarget.h"
 #include "mocap/windows.h"
+#include "stitch.h"
 
 namespace style {
 namespace {
@@ -126,11 +127,8 @@ int ClassifyClip(const Model& classifier, const std::vector<float>& clip, int fr
   const auto w = CutWindows(clip, frames, info.dims, info.window, std::max(1, info.window / 2), &n);
   std::vector<float> p;
   classifier.Classify(w, &p);
-  const std::size_t k = p.size() / static_cast<std::size_t>(n);
-  std::vector<float> mean(k, 0.0f);
-  for (int i = 0; i < n; ++i)
-    for (std::size_t j = 0; j < k; ++j) mean[j] += p[i * k + j] / static_cast<float>(n);
-  const int best = static_cast<int>(std::max_element(mean.begin(), mean.end()) - mean.begin());
+  auto mean = MeanOfRows(p, p.size() / static_cast<std::size_t>(n));
+  const int best = ArgMax(mean);
   if (probs) *probs = std::move(mean);
   return best;
 }

@@ -154,14 +154,6 @@ TransferRecipe SelectTransfer(nn::Net& net, const WindowSource& train, const Win
   return r;
 }
 
-namespace {
-
-int ArgMax(const std::vector<float>& p) {
-  return static_cast<int>(std::max_element(p.begin(), p.end()) - p.begin());
-}
-
-}  // namespace
-
 TransferRecipe SelectTransferOnClips(const Model& model, const std::vector<SplitClip>& val,
                                      const WindowSource& train, const Normalizer& norm,
                                      const ClipChoiceOptions& o) {

@@ -124,6 +124,19 @@ void ApplyCellPosture(std::vector<float>* clip, const std::vector<float>& conten
     }
 }
 
+std::vector<float> MeanOfRows(const std::vector<float>& values, std::size_t columns) {
+  std::vector<float> m(columns, 0.0f);
+  const std::size_t rows = values.size() / std::max<std::size_t>(1, columns);
+  for (std::size_t r = 0; r < rows; ++r)
+    for (std::size_t k = 0; k < columns; ++k)
+      m[k] += values[r * columns + k] / static_cast<float>(rows);
+  return m;
+}
+
+int ArgMax(const std::vector<float>& values) {
+  return static_cast<int>(std::max_element(values.begin(), values.end()) - values.begin());
+}
+
 ClipTransferParts PrepareClipTransfer(const Model& model, const std::vector<float>& content_clip,
                                       int content_frames, const std::vector<float>& style_clip,
                                       int style_frames, int style, const ClipTransferOptions& o,
@@ -161,27 +174,16 @@ ClipTransferParts PrepareClipTransfer(const Model& model, const std::vector<floa
         "training split's cells (`mocap tune RUN` stores them)");
   if (o.posture) {
     // The model's own reading: the mean over windows of its heads' probabilities.
-    auto mean_of = [](const std::vector<float>& probs, std::size_t classes) {
-      std::vector<float> m(classes, 0.0f);
-      const std::size_t rows = probs.size() / std::max<std::size_t>(1, classes);
-      for (std::size_t r = 0; r < rows; ++r)
-        for (std::size_t k = 0; k < classes; ++k)
-          m[k] += probs[r * classes + k] / static_cast<float>(rows);
-      return m;
-    };
-    auto arg_max = [](const std::vector<float>& v) {
-      return static_cast<int>(std::max_element(v.begin(), v.end()) - v.begin());
-    };
     const std::size_t styles = info.style_names.size();
     std::vector<float> activity, own_style, other_style;
     model.HeadProbabilities(p.content, &activity, &own_style);
-    p.activity = mean_of(activity, info.content_names.size());
-    p.from_style = arg_max(mean_of(own_style, styles));
+    p.activity = MeanOfRows(activity, info.content_names.size());
+    p.from_style = ArgMax(MeanOfRows(own_style, styles));
     if (style >= 0) {
       p.to_style = style;
     } else {
       model.HeadProbabilities(style_windows, nullptr, &other_style);
-      p.to_style = arg_max(mean_of(other_style, styles));
+      p.to_style = ArgMax(MeanOfRows(other_style, styles));
     }
   }
   return p;

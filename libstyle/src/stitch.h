@@ -3,6 +3,7 @@
 // pair.
 #pragma once
 
+#include <cstddef>
 #include <vector>
 
 #include "style/model.h"
@@ -25,6 +26,11 @@ ClipTransferParts PrepareClipTransfer(const Model& model, const std::vector<floa
                                       int content_frames, const std::vector<float>& style_clip,
                                       int style_frames, int style,
                                       const ClipTransferOptions& options, bool with_own);
+// The mean over the rows of `rows` x `columns` values (a clip's windows' class probabilities),
+// and the index of a largest value (the first of equals).
+std::vector<float> MeanOfRows(const std::vector<float>& values, std::size_t columns);
+int ArgMax(const std::vector<float>& values);
+
 // The rest: the mode and strength applied, the windows blended back and the root rebuilt from
 // the stance. TransferClip is FinishClipTransfer(PrepareClipTransfer(...)).
 std::vector<float> FinishClipTransfer(const Model& model, const ClipTransferParts& parts,

@@ -135,13 +135,18 @@ Codebook ComputeCodebook(nn::Net& model, const Data& train, const Normalizer& no
 
 // The training split's cells (style::CellTable) into the codebook of a style-code kind with
 // activity labels, unless it holds them already: what the cells' posture moves a transfer by.
-// The means are measured on normalized windows and mapped back to physical units.
+// The means are measured on normalized windows (the cell term's, where the model has them) and
+// mapped back to physical units.
 void AddCells(Codebook* book, const nn::Net& model, const WindowSource& train,
               const Normalizer& norm) {
   if (book->cell_mean.defined() || !model.traits().style_code || model.shape.contents < 1 ||
       model.shape.styles < 1 || train.count() == 0)
     return;
-  const auto m = nn::MomentsOfCells(train, norm, model.shape.contents, model.shape.styles);
+  // The cell term's moments (w_cell) are these, measured before the first step: taken, not
+  // measured again.
+  const auto m = model.cells.empty()
+                     ? nn::MomentsOfCells(train, norm, model.shape.contents, model.shape.styles)
+                     : model.cells;
   const auto d = m.mean.size(1);
   auto a = torch::zeros({d}), b = torch::ones({d});
   if (norm.dims() == d) {
