@@ -21,22 +21,15 @@ content is lost, not what the product can do.
       STYLE_CLF CONTENT_CLF [LIMIT] [SEED]
 """
 import collections
-import json
 import os
 import sys
 
 import numpy as np
 
 import mocap
-from probe_pairs import read_clip, test_pairs
+from probe_pairs import probe_setup, read_clip, test_pairs
 
-W, data, run_dir, ps, pc = sys.argv[1:6]
-limit = int(sys.argv[6]) if len(sys.argv) > 6 else 200
-seed = int(sys.argv[7]) if len(sys.argv) > 7 else 1
-m = json.load(open(os.path.join(W, "manifest.json")))
-S, C = m["labels"]["style"], m["labels"]["content"]
-run = mocap.load_run(run_dir)
-sc, cc = mocap.load_run(ps), mocap.load_run(pc)
+W, data, run_dir, run, sc, cc, limit, seed, m, S, C = probe_setup(sys.argv)
 X = np.load(os.path.join(W, "train/windows.npy"))
 L = np.load(os.path.join(W, "train/labels.npy"))  # content, style per window
 nc, ns = len(C), len(S)

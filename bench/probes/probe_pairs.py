@@ -1,6 +1,8 @@
 """What the issue-14 probes share (not a probe itself): a whole clip read by a pair of judges, and
 the seeded pairs of test clips that guard_cross.py, cell_posture.py and smooth_change.py use.
 """
+import json
+import os
 import random
 
 import numpy as np
@@ -30,3 +32,15 @@ def test_pairs(manifest, limit, seed):
         others = [x for x in test
                   if x["style"] != c["style"] and (i % 2 or x["content"] != c["content"])]
         yield c, others[rng.randrange(len(others))]
+
+
+def probe_setup(argv):
+    """What cell_posture.py and smooth_change.py read from `W60 DATA RUN STYLE_CLF CONTENT_CLF
+    [LIMIT] [SEED]`: (windows folder, data folder, run folder, run, style judge, content judge,
+    limit (200), seed (1), manifest, style names, content names)."""
+    W, data, run_dir, ps, pc = argv[1:6]
+    limit = int(argv[6]) if len(argv) > 6 else 200
+    seed = int(argv[7]) if len(argv) > 7 else 1
+    m = json.load(open(os.path.join(W, "manifest.json")))
+    return (W, data, run_dir, mocap.load_run(run_dir), mocap.load_run(ps), mocap.load_run(pc),
+            limit, seed, m, m["labels"]["style"], m["labels"]["content"])
