@@ -10,6 +10,7 @@
 
 #include "mocap/bvh.h"
 #include "mocap/io.h"
+#include "mocap/ops.h"
 
 namespace mocap {
 
@@ -320,6 +321,15 @@ BvhDocument MotionOnDocument(const BvhDocument& like, const Motion& motion) {
     }
   }
   return doc;
+}
+
+BvhDocument RetimeDocument(const BvhDocument& doc, double factor) {
+  if (!(factor > 0) || !std::isfinite(factor)) throw UsageError("retime: factor must be > 0");
+  if (factor == 1.0) return doc;
+  Skeleton skeleton;
+  Motion motion;
+  ToSkeletonMotion(doc, &skeleton, &motion);
+  return MotionOnDocument(doc, Retime(motion, factor));
 }
 
 }  // namespace mocap

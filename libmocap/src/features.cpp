@@ -505,4 +505,39 @@ void RootFromStance(float* x, int n, double fps) {
   last[kVel + 1] = last[kVel + 1 - kDims];
 }
 
+std::vector<float> RetimePositions70(const std::vector<float>& clip, int frames, double factor,
+                                     int* out_frames) {
+  if (!(factor > 0) || !std::isfinite(factor)) throw UsageError("retime: factor must be > 0");
+  if (frames < 1 || clip.size() != static_cast<std::size_t>(frames) * kFeatureDims)
+    throw UsageError("retime: want frames x " + std::to_string(kFeatureDims) + " values");
+  if (factor == 1.0) {
+    *out_frames = frames;
+    return clip;
+  }
+  // As Resample counts them: rounded frame times allowed for.
+  const int n = std::max(1, static_cast<int>(std::floor(frames * factor * (1 + 1e-5) + 1e-9)));
+  std::vector<float> out(static_cast<std::size_t>(n) * kFeatureDims);
+  const int last = frames - 1;
+  for (int i = 0; i < n; ++i) {
+    const double t = std::min<double>(last, i / factor);
+    const int f0 = std::min(last, static_cast<int>(std::floor(t + 1e-9)));
+    const int f1 = std::min(last, f0 + 1);
+    const double u = std::max(0.0, t - f0);
+    const float* a = clip.data() + static_cast<std::size_t>(f0) * kFeatureDims;
+    const float* b = clip.data() + static_cast<std::size_t>(f1) * kFeatureDims;
+    float* o = out.data() + static_cast<std::size_t>(i) * kFeatureDims;
+    for (int k = 0; k < kFeatureDims; ++k) {
+      const double v = (1 - u) * a[k] + u * b[k];
+      if (k >= positions70::kContactsBegin)
+        o[k] = u < 0.5 ? a[k] : b[k];
+      else if (k >= positions70::kRootVelX)
+        o[k] = static_cast<float>(v / factor);
+      else
+        o[k] = static_cast<float>(v);
+    }
+  }
+  *out_frames = n;
+  return out;
+}
+
 }  // namespace mocap

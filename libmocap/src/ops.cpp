@@ -112,6 +112,15 @@ Motion Resample(const Motion& motion, double fps) {
   return out;
 }
 
+Motion Retime(const Motion& motion, double factor) {
+  if (!(factor > 0) || !std::isfinite(factor)) throw UsageError("retime: factor must be > 0");
+  if (motion.num_frames <= 0) throw UsageError("retime: empty motion");
+  if (factor == 1.0 || !(motion.frame_time > 0)) return motion;
+  Motion out = Resample(motion, factor / motion.frame_time);
+  out.frame_time = motion.frame_time;
+  return out;
+}
+
 Motion Cut(const Motion& motion, int first, int count) {
   if (count < 0) count = motion.num_frames - first;
   if (first < 0 || count <= 0 || first + count > motion.num_frames)

@@ -445,7 +445,15 @@ void WriteWindows(const Dataset& ds, const std::string& out_dir) {
   json skipped = json::array();
   for (const auto& c : ds.clips) {
     if (!c.skipped.empty()) {
-      skipped.push_back({{"file", c.file}, {"reason", c.skipped}});
+      json e = {{"file", c.file}, {"reason", c.skipped}};
+      if (c.frames > 0) {
+        // Too short for a window: no split holds it, but its length and labels say how long
+        // that activity lasts in that style (the cells' durations, style::CellTable::frames).
+        e["frames"] = c.frames;
+        if (!c.labels.content.empty()) e["content"] = c.labels.content;
+        if (!c.labels.style.empty()) e["style"] = c.labels.style;
+      }
+      skipped.push_back(std::move(e));
       continue;
     }
     json e = {{"file", c.file},

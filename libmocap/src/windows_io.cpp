@@ -1,5 +1,6 @@
 // Reading a windows folder: the manifest's one set of rules, and a split's arrays
 // (mocap/windows.h, docs/formats.md).
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -81,6 +82,26 @@ WindowsManifest ReadWindowsManifest(const std::string& dir) {
           throw ParseError(path, 0, 0, "manifest: clip " + w.clip_files.back() + ": " + e.what());
         }
         w.clip_frames.push_back(c.value("frames", 0));
+        w.clip_contents.push_back(c.value("content", -1));
+        w.clip_styles.push_back(c.value("style", -1));
+      }
+    if (m.contains("skipped") && m.at("skipped").is_array())
+      for (const auto& c : m.at("skipped")) {
+        if (!c.is_object()) continue;
+        if (!c.contains("frames")) {
+          // A manifest written before the short clips' lengths were kept.
+          if (c.value("reason", std::string()).rfind("shorter than", 0) == 0)
+            w.short_lengths_known = false;
+          continue;
+        }
+        auto index = [&](const char* key, const std::vector<std::string>& names) {
+          const std::string name = c.value(key, std::string());
+          const auto it = std::find(names.begin(), names.end(), name);
+          return name.empty() || it == names.end() ? -1 : static_cast<int>(it - names.begin());
+        };
+        w.short_frames.push_back(c.value("frames", 0));
+        w.short_contents.push_back(index("content", w.content_names));
+        w.short_styles.push_back(index("style", w.style_names));
       }
     if (w.length < 1) throw ParseError(path, 0, 0, "manifest: window must be >= 1 frames");
     if (w.dims < 1) throw ParseError(path, 0, 0, "manifest: dims must be >= 1");

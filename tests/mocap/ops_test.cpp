@@ -5,6 +5,7 @@
 
 #include "mocap/bvh.h"
 #include "mocap/canonical.h"
+#include "mocap/features.h"
 #include "mocap/fk.h"
 #include "mocap/retarget.h"
 #include "support/test_support.h"
@@ -125,6 +126,87 @@ TEST(Ops, ResampleAtTheMotionsOwnRateIsTheIdentity) {
   EXPECT_FALSE(mocap::SameFrameRate(0.0333, 30));  // 30.03 fps
   EXPECT_FALSE(mocap::SameFrameRate(0.04, 24));
   EXPECT_EQ(mocap::Resample(Wobbly(8, 1.0 / 30), 15).num_frames, 4);
+}
+
+TEST(Ops, RetimePlaysTheMotionFasterAtItsOwnFrameTime) {
+  // Wobbly: joint j turns by 0.3 f + 0.7 j + 0.123 about one axis, and moves 0.1 per frame.
+  const auto m = Wobbly(9, 1.0 / 30);
+  const auto half = mocap::Retime(m, 0.5);
+  ASSERT_EQ(half.num_frames, 4);  // floor(9 * 0.5)
+  EXPECT_EQ(half.frame_time, m.frame_time);
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < m.num_joints; ++j) {
+      EXPECT_NEAR(half.translation(i, j).x(), 0.1 * (2 * i) + j, 1e-12);
+      EXPECT_TRUE(half.rotation(i, j).isApprox(m.rotation(2 * i, j), 1e-12));
+    }
+  // Two thirds: frame i is the source at 1.5 i, halfway between frames for odd i; about one
+  // axis, slerp turns by the mean angle.
+  const auto two_thirds = mocap::Retime(m, 2.0 / 3.0);
+  ASSERT_EQ(two_thirds.num_frames, 6);
+  const Vector3d axis = Vector3d(1, 2, 3).normalized();
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < m.num_joints; ++j) {
+      const double f = 1.5 * i;
+      EXPECT_NEAR(two_thirds.translation(i, j).x(), 0.1 * f + j, 1e-9);
+      const Quaterniond want(Eigen::AngleAxisd(0.3 * f + 0.7 * j + 0.123, axis));
+      EXPECT_NEAR(std::abs(two_thirds.rotation(i, j).dot(want)), 1.0, 1e-9) << i << " " << j;
+    }
+  EXPECT_EQ(mocap::Retime(m, 1.0).rotations, m.rotations);
+  EXPECT_THROW(mocap::Retime(m, 0.0), mocap::UsageError);
+  EXPECT_THROW(mocap::Retime(m, NAN), mocap::UsageError);
+  // A document through its own layout: the same frames as the motion retimed.
+  const mocap::Skeleton sk = mocap::Mocap21Skeleton();
+  mocap::Motion walk = mocap::Motion::Zero(12, sk.num_joints(), 1.0 / 30);
+  for (int f = 0; f < 12; ++f)
+    for (int j = 0; j < sk.num_joints(); ++j) {
+      walk.rotation(f, j) = Quaterniond(Eigen::AngleAxisd(0.05 * f + 0.1 * j, axis));
+      walk.translation(f, j) = j == 0 ? Vector3d(0.02 * f, 0.9, 0.01 * f) : sk.offsets[j];
+    }
+  const mocap::BvhDocument doc = mocap::FromSkeletonMotion(sk, walk);
+  const mocap::BvhDocument fast = mocap::RetimeDocument(doc, 0.5);
+  EXPECT_EQ(fast.num_frames, 6);
+  EXPECT_NEAR(fast.frame_time, doc.frame_time, 1e-12);
+  mocap::Skeleton s2;
+  mocap::Motion m2;
+  mocap::ToSkeletonMotion(fast, &s2, &m2);
+  for (int f = 0; f < 6; ++f) {
+    EXPECT_NEAR(m2.translation(f, 0).x(), 0.02 * 2 * f, 1e-6) << f;
+    EXPECT_NEAR(std::abs(m2.rotation(f, 3).dot(walk.rotation(2 * f, 3))), 1.0, 1e-9) << f;
+  }
+}
+
+TEST(Ops, RetimePositions70MovesAsFastAndScalesTheRootsSpeeds) {
+  constexpr int F = 10, D = mocap::kFeatureDims;
+  std::vector<float> clip(F * D);
+  for (int f = 0; f < F; ++f)
+    for (int k = 0; k < D; ++k) {
+      float v = static_cast<float>(k + f);                                // joints: one a frame
+      if (k == mocap::positions70::kRootVelX) v = 1.0f;                   // 1 m/s
+      if (k == mocap::positions70::kRootVelZ) v = static_cast<float>(f);  // speeding up
+      if (k == mocap::positions70::kTurn) v = 0.5f;                       // rad/s
+      if (k >= mocap::positions70::kContactsBegin) v = f < 5 ? 1.0f : 0.0f;
+      clip[f * D + k] = v;
+    }
+  int n = 0;
+  const auto out = mocap::RetimePositions70(clip, F, 0.4, &n);
+  ASSERT_EQ(n, 4);  // floor(10 * 0.4)
+  ASSERT_EQ(out.size(), static_cast<std::size_t>(n) * D);
+  for (int i = 0; i < n; ++i) {
+    const double t = 2.5 * i;  // the source frame
+    for (int k = 0; k < 63; ++k) EXPECT_NEAR(out[i * D + k], k + t, 1e-5) << i << " " << k;
+    // The same path in 0.4 of the time: 2.5 times as fast.
+    EXPECT_NEAR(out[i * D + mocap::positions70::kRootVelX], 2.5, 1e-5);
+    EXPECT_NEAR(out[i * D + mocap::positions70::kRootVelZ], t * 2.5, 1e-5);
+    EXPECT_NEAR(out[i * D + mocap::positions70::kTurn], 1.25, 1e-5);
+  }
+  // Contacts from the nearer frame: 2.5 -> frame 3 (in contact), 5 and 7.5 -> not.
+  EXPECT_EQ(out[1 * D + mocap::positions70::kContactsBegin], 1.0f);
+  EXPECT_EQ(out[2 * D + mocap::positions70::kContactsBegin], 0.0f);
+  EXPECT_EQ(out[3 * D + mocap::positions70::kContactsBegin + 3], 0.0f);
+  EXPECT_EQ(mocap::RetimePositions70(clip, F, 1.0, &n), clip);
+  EXPECT_EQ(n, F);
+  EXPECT_THROW(mocap::RetimePositions70(clip, F, -1.0, &n), mocap::UsageError);
+  EXPECT_THROW(mocap::RetimePositions70(clip, F + 1, 0.5, &n), mocap::UsageError);
 }
 
 TEST(Ops, BvhValueDecimalsAndRounding) {

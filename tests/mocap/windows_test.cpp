@@ -493,6 +493,27 @@ TEST_F(WindowsDataset, FolderOnDiskWindowsWithinClipsStatsFromTrain) {
   EXPECT_EQ(manifest["fps"], 30.0);
   EXPECT_EQ(manifest["clips"].size(), 21u);
   EXPECT_EQ(manifest["skipped"].size(), 2u);
+  // The clip too short for a window keeps its length and labels (how long a sad walk lasts);
+  // the file that does not parse has neither.
+  for (const auto& e : manifest["skipped"]) {
+    if (e["file"] == "synth_walk_sad_009.bvh") {
+      EXPECT_EQ(e["frames"], 20);
+      EXPECT_EQ(e["content"], "walk");
+      EXPECT_EQ(e["style"], "sad");
+    } else {
+      EXPECT_FALSE(e.contains("frames")) << e.dump();
+    }
+  }
+  const mocap::WindowsManifest read = mocap::ReadWindowsManifest(out);
+  EXPECT_TRUE(read.short_lengths_known);
+  EXPECT_EQ(read.short_frames, (std::vector<int>{20}));
+  EXPECT_EQ(read.short_contents, (std::vector<int>{0}));  // walk
+  EXPECT_EQ(read.short_styles, (std::vector<int>{1}));    // sad
+  ASSERT_EQ(read.clip_contents.size(), manifest["clips"].size());
+  for (std::size_t i = 0; i < read.clip_contents.size(); ++i) {
+    EXPECT_EQ(read.clip_contents[i], manifest["clips"][i]["content"].get<int>());
+    EXPECT_EQ(read.clip_styles[i], manifest["clips"][i]["style"].get<int>());
+  }
   // Clip index -> the clip's features (manifest order = used clips in file order).
   std::vector<const mocap::DatasetClip*> used;
   for (const auto& c : ds.clips)

@@ -159,4 +159,9 @@ BvhDocument FromSkeletonMotion(const Skeleton& skeleton, const Motion& motion,
 // Throws mocap::UsageError when the joint counts differ.
 BvhDocument MotionOnDocument(const BvhDocument& like, const Motion& motion);
 
+// The document's motion played `factor` times as long at its own frame time (mocap::Retime,
+// rotations by slerp), written back on its own layout (MotionOnDocument). Factor 1 returns it
+// as it is. Throws UsageError as Retime does.
+BvhDocument RetimeDocument(const BvhDocument& doc, double factor);
+
 }  // namespace mocap

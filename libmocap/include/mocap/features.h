@@ -233,6 +233,15 @@ double FootSlidingCm(const Skeleton& mocap21_skeleton, const Motion& motion,
 // 0.327 against 0.298, and is not done.)
 void RootFromStance(float* frames, int n, double fps);
 
+// A positions70 clip (frames x 70) played `factor` times as long at its own rate, as
+// mocap::Retime plays a motion: floor(frames * factor) frames (at least 1), frame i sampled at
+// source frame i / factor. Joint positions are interpolated linearly between the two nearest
+// frames, the root's velocities and turn rate too and scaled by 1 / factor (the same path in
+// less time), the contact flags taken from the nearer frame. Factor 1 returns the clip. Throws
+// UsageError if factor <= 0 (or not finite), frames < 1 or the sizes disagree.
+std::vector<float> RetimePositions70(const std::vector<float>& clip, int frames, double factor,
+                                     int* out_frames);
+
 // Foot skating judged from the motion alone, without contact flags (a model's flags are its
 // own output, and the decoder pins the feet where they are set): a foot joint (LeftFoot,
 // LeftToes, RightFoot, RightToes of mocap21) is in contact on a frame when it is within

@@ -27,6 +27,12 @@ bool SameFrameRate(double frame_time, double fps);
 // its frame time as it was. Throws UsageError if fps <= 0 or the motion has no frames.
 Motion Resample(const Motion& motion, double fps);
 
+// The motion played `factor` times as long (below 1: faster) at its own frame time: Resample to
+// factor / frame_time frames a second, then labelled at the old rate, so frame i is the source
+// at frame i / factor and there are floor(frames * factor) frames, at least 1. Factor 1 is the
+// identity. Throws UsageError if factor <= 0 (or not finite) or the motion has no frames.
+Motion Retime(const Motion& motion, double factor);
+
 // Frames [first, first + count); count < 0 means "to the end". Throws UsageError when the
 // range is empty or out of bounds.
 Motion Cut(const Motion& motion, int first, int count = -1);

@@ -240,6 +240,12 @@ struct WindowsManifest {
   std::vector<std::string> clip_files;  // "clips" order, as provenance refers to them
   std::vector<Split> clip_splits;       // each clip's split (None where the manifest has none)
   std::vector<int> clip_frames;         // each clip's own frames, padding not counted (0: absent)
+  std::vector<int> clip_contents, clip_styles;  // each clip's labels (-1: unknown)
+  // The clips too short for a window, which no split holds (manifests from 2026-12-24 on):
+  // their frames and labels (indices into content_names / style_names; -1 where the manifest
+  // names none, or a label no kept clip has).
+  std::vector<int> short_frames, short_contents, short_styles;
+  bool short_lengths_known = true;  // false: it skipped short clips without their lengths
   NormStats stats;
 };
 // Throws IoError when DIR has no manifest.json, ParseError (naming the file) for anything the
