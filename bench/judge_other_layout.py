@@ -12,8 +12,8 @@ a clip shorter than one), the class of the highest mean probability.
 
 Usage (Debian's python3, with the module built: PYTHONPATH=build/python):
   bench/judge_other_layout.py EVAL_DIR --style-classifier S --content-classifier C \
-      --data BVH_DIR --windows W [--runs RUN ...] [--strength S] [--mode decode/residual]
-      [--posture]
+      --data BVH_DIR --windows W [--split test|val] [--runs RUN ...] [--strength S] [--mode decode/residual]
+      [--posture] [--tempo run|on|off]
 EVAL_DIR holds eval-seed*/eval.json; --windows is the judges' windows folder, whose test split
 gives the judges' accuracy on true clips (the denominators). --runs: the run folders, in the
 order of eval.json's models (default: the paths eval.json names).
@@ -46,6 +46,8 @@ def main():
     ap.add_argument("--data", required=True, help="the folder of the BVH clips")
     ap.add_argument("--windows", required=True, help="the judges' windows folder (true clips)")
     ap.add_argument("--runs", nargs="*", default=None)
+    ap.add_argument("--split", default="test", choices=["test", "val"],
+                    help="the split of the true clips the judges are scored on (the eval's)")
     ap.add_argument("--max-pairs", type=int, default=0, help="the first N pairs of each seed")
     ap.add_argument("--max-true", type=int, default=0, help="the first N true test clips")
     ap.add_argument("--strength", type=float, default=None,
@@ -55,9 +57,13 @@ def main():
     ap.add_argument("--mode", choices=["run", "decode", "residual"], default="run",
                     help="with --strength: the transfer mode (default residual); without: decode "
                     "or residual at strength 1 instead of each run's stored transfer")
+    ap.add_argument("--tempo", choices=["run", "on", "off"], default="run",
+                    help="the style's tempo (mocap transfer --tempo / --no-tempo); default: "
+                    "each run's stored choice")
     ap.add_argument("--posture", action="store_true",
                     help="transfer with the cells' posture (mocap transfer --posture)")
     a = ap.parse_args()
+    tempo = {"run": None, "on": True, "off": False}[a.tempo]
     sc, cc = mocap.load_run(a.style_classifier), mocap.load_run(a.content_classifier)
     if sc.layout != cc.layout or sc.window != cc.window:
         sys.exit("the two classifiers must read the same layout and window")
@@ -74,7 +80,7 @@ def main():
     # The judges on the true test clips: the denominators.
     hit_s = hit_c = n = 0
     for c in manifest["clips"]:
-        if c["split"] != "test" or c.get("style", -1) < 0 or c.get("content", -1) < 0:
+        if c["split"] != a.split or c.get("style", -1) < 0 or c.get("content", -1) < 0:
             continue
         if a.max_true and n >= a.max_true:
             break
@@ -86,8 +92,8 @@ def main():
         hit_s += sc.style_names[ps] == styles[c["style"]]
         hit_c += cc.content_names[pc] == contents[c["content"]]
     true_s, true_c = hit_s / n, hit_c / n
-    print("judges (%s, window %d) on %d true test clips: style %.3f, content %.3f"
-          % (layout, window, n, true_s, true_c))
+    print("judges (%s, window %d) on %d true %s clips: style %.3f, content %.3f"
+          % (layout, window, n, a.split, true_s, true_c))
     evals = sorted(glob.glob(os.path.join(a.eval_dir, "eval-seed*", "eval.json")))
     if not evals:
         sys.exit("no eval-seed*/eval.json under " + a.eval_dir)
@@ -104,11 +110,11 @@ def main():
             for p in pairs:
                 if a.strength is None and a.mode == "run":
                     out = run.transfer(clip(p["content_file"]), clip(p["style_file"]),
-                                       posture=a.posture)
+                                       posture=a.posture, tempo=tempo)
                 else:
                     out = run.transfer(clip(p["content_file"]), clip(p["style_file"]),
                                        strength=1.0 if a.strength is None else a.strength,
-                                       residual=a.mode != "decode", posture=a.posture)
+                                       residual=a.mode != "decode", posture=a.posture, tempo=tempo)
                 ps, pc = judge(sc, layout, window, out), judge(cc, layout, window, out)
                 s = ps is not None and sc.style_names[ps] == p["target_style"]
                 c = pc is not None and cc.content_names[pc] == p["content"]

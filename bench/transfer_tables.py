@@ -30,9 +30,10 @@ def main(out):
         kin = [x.get("activity_kept") for x in c]
         kin_both = [x.get("both_activity") for x in c]
         have_kin = all(v is not None for v in kin)
-        print("| %s | %d | %s %.2f%s | %s | %s | %s | %s | %s | %s / %s | %s | %s |" % (
+        print("| %s | %d | %s %.2f%s%s | %s | %s | %s | %s | %s | %s / %s | %s | %s |" % (
             m["name"], m["steps"], c[0]["transfer"], c[0]["strength"],
             " + posture" if c[0].get("posture") else "",
+            " + tempo" if c[0].get("tempo") else "",
             rng([x["style_hit_over_true"] for x in c], "%.2f"),
             rng([x["content_kept_over_true"] for x in c], "%.2f"),
             rng([x["both"] for x in c]),

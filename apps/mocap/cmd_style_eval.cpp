@@ -89,6 +89,13 @@ const Registrar reg(kEvalCommand.order, [](CLI::App& app, Common& common) {
                   "whole-clip strength (default: the run's)");
   sub->add_flag("--clip-posture", o->e.clip_posture,
                 "whole clips transferred with the cells' posture (mocap transfer --posture)");
+  sub->add_option("--clip-tempo", o->e.clip_tempo,
+                  "whole clips with the style's tempo (mocap transfer --tempo): each content "
+                  "clip played faster as the training data's clips of its activity last in the "
+                  "two styles, then judged at its new length: run (the run's stored choice), on "
+                  "or off")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"run", "on", "off"}));
   sub->add_option("--threads", common.threads, "threads (default: all cores for the metrics)");
   sub->add_flag("--json", common.json, "print eval.json on standard output instead of the table");
   sub->add_flag("-q,--quiet", common.quiet,

@@ -411,6 +411,11 @@ const Registrar reg(kTrainCommand.order, [](CLI::App& app, Common& common) {
                               "decode or residual (adain's transfer preset: decode; "
                               "docs/RESULTS.md says why)")
                   ->check(CLI::IsMember({"both", "decode", "residual"})));
+  train_field(&style::TrainOptions::select_tempo,
+              sub->add_flag("--select-tempo,!--no-select-tempo", o->t.select_tempo,
+                            "that choice, and the run's transfer, take the style's tempo (the "
+                            "content clip played faster as the training clips of its activity "
+                            "last in the two styles; adain's transfer preset: on)"));
   sub->add_option("--init", o->init,
                   "start from the weights of this run (its model.pt) or checkpoint file: "
                   "parameters matching by name and shape are copied, new heads start fresh; "

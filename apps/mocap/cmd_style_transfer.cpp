@@ -42,7 +42,7 @@ struct TransferCli {
   std::vector<std::string> contents;  // files, folders (their .bvh and .npy) or glob patterns
   int hop = 0;
   bool no_pin = false, residual = false, decode = false, no_stance_root = false;
-  bool posture = false;
+  bool posture = false, tempo = false, no_tempo = false;
   double strength = 1.0;
   bool strength_given = false;
 };
@@ -106,12 +106,20 @@ int RunTransfer(const TransferCli& o, const Common& common) {
   }
   // The run's stored transfer (chosen on its validation split) unless a flag says otherwise.
   auto to = style::ClipTransferOptions::FromRun(info);
-  const bool from_run = !o.residual && !o.decode && !o.strength_given;
+  const bool from_run = !o.residual && !o.decode && !o.strength_given && !o.tempo && !o.no_tempo;
   to.hop = hop;
   if (o.residual) to.residual = true;
   if (o.decode) to.residual = false;
   if (o.strength_given) to.strength = o.strength;
   to.posture = o.posture;
+  if (o.tempo && o.no_tempo) throw mocap::UsageError("--tempo and --no-tempo exclude each other");
+  if (o.tempo) to.tempo = true;
+  if (o.no_tempo) to.tempo = false;
+  if (o.tempo && !info.tempo_ready)
+    throw mocap::UsageError(
+        "--tempo needs a positions70 run with activity and style heads that holds its cells' "
+        "clip lengths (`mocap tune RUN --data W` adds them to an older run, with W made by "
+        "`mocap windows` from 2026-12-24 on)");
   to.stance_root = !o.no_stance_root;
   if ((to.residual || to.strength != 1.0) && info.traits.style_label) {
     if (o.content_style.empty())
@@ -155,7 +163,27 @@ int RunTransfer(const TransferCli& o, const Common& common) {
   const auto one = [&](const BatchJob& job) {
     const std::string& output = job.out;
     const std::string format = OutputFormat("transfer", output, formats, ".bvh");
-    const Clip content = ReadClip(job.in, info);
+    const bool content_bvh = !EndsWith(job.in, ".npy");
+    // The content clip's document: read once, retimed with it (the joints a rig keeps).
+    mocap::BvhDocument content_doc;
+    if (content_bvh) content_doc = mocap::ReadMotionFile(job.in);
+    Clip content = content_bvh ? ClipFromDocument(content_doc, info) : ReadClip(job.in, info);
+    const int source_frames = content.frames;
+    double tempo = 1.0;
+    if (to.tempo) {
+      tempo = style::TempoFactor(model, content.values, content.frames, style_clip.values,
+                                 style_clip.frames, style, hop);
+      if (tempo != 1.0) {
+        if (content_bvh) {
+          // Through the document, so that its features, canonical motion and the joints a rig
+          // keeps all agree.
+          content_doc = mocap::RetimeDocument(content_doc, tempo);
+          content = ClipFromDocument(content_doc, info);
+        } else {
+          content = RetimeFeatureClip(content, tempo, info);
+        }
+      }
+    }
     const auto out = style::TransferClip(model, content.values, content.frames, style_clip.values,
                                          style_clip.frames, style, to);
     mocap::FeatureClip fc;
@@ -182,7 +210,6 @@ int RunTransfer(const TransferCli& o, const Common& common) {
       written_skeleton = mocap::TargetSkeleton(mocap::LayoutTarget(info.layout));
     double written_units = 1.0;
     std::string rig_used = "canonical";
-    const bool content_bvh = !EndsWith(job.in, ".npy");
     if (format == ".npy") {
       mocap::WriteNpy(output, mocap::NpyType::Float32, {content.frames, info.dims}, out.data());
       if (!o.view.empty()) written = mocap::FeaturesToMotion(fc, fo);
@@ -198,7 +225,6 @@ int RunTransfer(const TransferCli& o, const Common& common) {
     } else if (on_canonical || (o.rig == "content" && !content_bvh)) {
       written = mocap::WriteFeatureClip(fc, fo, output);
     } else {
-      const mocap::BvhDocument content_doc = mocap::ReadMotionFile(job.in);
       const mocap::BvhDocument& rig = o.rig == "content" ? content_doc : rig_file;
       NamingFileOnError(o.rig == "content" ? job.in : o.rig, &rig, [&] {
         written =
@@ -250,6 +276,8 @@ int RunTransfer(const TransferCli& o, const Common& common) {
     if (character) j["onto"] = o.onto;
     j["strength"] = to.strength;
     j["posture"] = to.posture;
+    j["tempo"] = tempo;  // the result lasts this times the content clip (1 without --tempo)
+    j["content_frames"] = source_frames;
     j["transfer_from"] =
         from_run ? (info.transfer.chosen ? "run (chosen on validation)" : "run (defaults)")
                  : "flags";
@@ -259,6 +287,9 @@ int RunTransfer(const TransferCli& o, const Common& common) {
     result.message = "wrote " + output + ": " + std::to_string(content.frames) + " frames, in " +
                      job.in + ", style " + style_name + ", " + mode + " at strength " +
                      NumberText(to.strength) + (to.posture ? " with the cells' posture" : "") +
+                     (to.tempo ? ", the style's tempo x" + NumberText(tempo) + " (from " +
+                                     std::to_string(source_frames) + " frames)"
+                               : "") +
                      (from_run ? " (the run's)" : "") + " (windows of " +
                      std::to_string(info.window) + " every " + std::to_string(hop) +
                      " frames, blended), on the " +
@@ -295,6 +326,14 @@ const Registrar reg(kTransferCommand.order, [](CLI::App& app, Common& common) {
                 "keeps the detail the model does not reproduce (docs/models.md); default: the "
                 "run's stored mode");
   sub->add_flag("--decode", o->decode, "the plain decode (the paper's transfer)");
+  sub->add_flag("--tempo", o->tempo,
+                "the style's tempo: the model's heads read the content clip's activity and both "
+                "styles, and the content clip is played faster by the ratio of how long the "
+                "training data's clips of that activity last in the two styles (never slower); "
+                "the result is then shorter than the content clip (--json: tempo, frames). "
+                "Default: the run's stored choice (adain's transfer preset: on)");
+  sub->add_flag("--no-tempo", o->no_tempo,
+                "keep the content clip's timing: the result has its frames, one for one");
   sub->add_flag("--posture", o->posture,
                 "the cells' posture: the model's heads read the content clip's activity and both "
                 "styles, and the result's mean posture over the clip moves as the training "

@@ -60,6 +60,10 @@ const Registrar reg(kTuneCommand.order, [](CLI::App& app, Common& common) {
                   "the modes compared: both, decode or residual (default: the run's, "
                   "`mocap train --select-modes`)")
       ->check(CLI::IsMember({"both", "decode", "residual"}));
+  sub->add_option("--tempo", t->o.tempo,
+                  "the candidates with the style's tempo: on or off (default: the run's, "
+                  "`mocap train --select-tempo`)")
+      ->check(CLI::IsMember({"on", "off"}));
   sub->add_option("--seconds", t->o.seconds,
                   "time for the judges and the clip pairs (at least 60 pairs are judged)")
       ->capture_default_str()

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "command.h"
+#include "mocap/bvh.h"
 #include "mocap/error.h"
 #include "mocap/features.h"
 #include "mocap/npy.h"
@@ -24,6 +25,17 @@ struct Clip {
   mocap::Motion canonical;
 };
 
+inline Clip ClipFromDocument(const mocap::BvhDocument& doc, const style::ModelInfo& info) {
+  Clip c;
+  mocap::PipelineOptions po;
+  po.features.layout = info.layout;
+  po.fps = info.fps;
+  c.features = mocap::DocumentToFeatures(doc, po, nullptr, &c.canonical);
+  c.frames = c.features.num_frames();
+  c.values.assign(c.features.frames.data(), c.features.frames.data() + c.features.frames.size());
+  return c;
+}
+
 inline Clip ReadClip(const std::string& path, const style::ModelInfo& info) {
   Clip c;
   if (EndsWith(path, ".npy")) {
@@ -39,12 +51,18 @@ inline Clip ReadClip(const std::string& path, const style::ModelInfo& info) {
                             ": the run's features are of the custom layout, which is not "
                             "made from BVH; give a frames x " +
                             std::to_string(info.dims) + " .npy");
-  mocap::PipelineOptions po;
-  po.features.layout = info.layout;
-  po.fps = info.fps;
-  c.features = mocap::DocumentToFeatures(mocap::ReadMotionFile(path), po, nullptr, &c.canonical);
-  c.frames = c.features.num_frames();
-  c.values.assign(c.features.frames.data(), c.features.frames.data() + c.features.frames.size());
+  return ClipFromDocument(mocap::ReadMotionFile(path), info);
+}
+
+// The style's tempo (style::TempoFactor, `--tempo`) for an .npy clip: its features played
+// `factor` times as long (mocap::RetimePositions70). A BVH clip is retimed through its document
+// (mocap::RetimeDocument) and read again.
+inline Clip RetimeFeatureClip(const Clip& clip, double factor, const style::ModelInfo& info) {
+  if (factor == 1.0) return clip;
+  if (info.layout != mocap::Layout::Positions70)
+    throw mocap::UsageError("the style's tempo retimes positions70 features only");
+  Clip c;
+  c.values = mocap::RetimePositions70(clip.values, clip.frames, factor, &c.frames);
   return c;
 }
 

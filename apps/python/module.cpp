@@ -171,12 +171,15 @@ std::vector<float> Values(const mocap::FeatureClip& c) {
 }
 
 // The transfer `mocap transfer` runs: the content clip's features with the model's frames.
+// tempo: the style's tempo (`mocap transfer --tempo`): the content clip retimed first, a BVH
+// through its document, which `retimed` (may be null) then holds for the joints a rig keeps.
 mocap::FeatureClip Transfer(const style::Model& r, const py::object& content,
                             const py::object& style, std::optional<double> strength,
                             std::optional<bool> residual, int hop, bool stance_root, bool posture,
-                            mocap::Motion* canonical = nullptr) {
+                            std::optional<bool> tempo_given, mocap::Motion* canonical = nullptr,
+                            std::optional<mocap::BvhDocument>* retimed = nullptr) {
   const auto& info = r.info();
-  const mocap::FeatureClip c = ClipOf(content, info, canonical);
+  mocap::FeatureClip c = ClipOf(content, info, canonical);
   mocap::FeatureClip s;
   int style_index = -1;
   if (py::isinstance<py::str>(style) &&
@@ -190,6 +193,32 @@ mocap::FeatureClip Transfer(const style::Model& r, const py::object& content,
   if (residual) to.residual = *residual;
   to.posture = posture;
   to.stance_root = stance_root;
+  if (tempo_given) to.tempo = *tempo_given;
+  if (to.tempo) {
+    if (!info.tempo_ready)
+      throw mocap::UsageError(
+          "tempo=True needs a positions70 run with activity and style heads that holds its "
+          "cells' clip lengths (`mocap tune RUN --data W`)");
+    const double k = style::TempoFactor(r, Values(c), c.num_frames(), Values(s), s.num_frames(),
+                                        style_index, to.hop);
+    if (k != 1.0) {
+      if (py::isinstance<py::array>(content)) {
+        int n = 0;
+        const auto v = mocap::RetimePositions70(Values(c), c.num_frames(), k, &n);
+        c.frames = Eigen::Map<const mocap::FeatureMatrix>(v.data(), n, info.dims);
+      } else {
+        const mocap::BvhDocument doc = py::isinstance<py::str>(content)
+                                           ? ReadForMotion(content.cast<std::string>())
+                                           : *content.cast<Doc>();
+        mocap::BvhDocument again = mocap::RetimeDocument(doc, k);
+        mocap::PipelineOptions po;
+        po.features.layout = info.layout;
+        po.fps = info.fps;
+        c = mocap::DocumentToFeatures(again, po, nullptr, canonical);
+        if (retimed) *retimed = std::move(again);
+      }
+    }
+  }
   py::gil_scoped_release release;
   const auto out =
       style::TransferClip(r, Values(c), c.num_frames(), Values(s), s.num_frames(), style_index, to);
@@ -595,10 +624,11 @@ PYBIND11_MODULE(mocap, m) {
           "transfer",
           [](const style::Model& r, const py::object& content, const py::object& style,
              std::optional<double> strength, std::optional<bool> residual, int hop, bool pin_feet,
-             bool stance_root, const py::object& rig, bool posture) {
+             bool stance_root, const py::object& rig, bool posture, std::optional<bool> tempo) {
             mocap::Motion canonical;
+            std::optional<mocap::BvhDocument> retimed;
             const auto t = Transfer(r, content, style, strength, residual, hop, stance_root,
-                                    posture, &canonical);
+                                    posture, tempo, &canonical, &retimed);
             mocap::FeatureOptions fo;
             fo.pin_feet = pin_feet;
             fo.pin_max_correction = mocap::kModelPinReach;
@@ -618,7 +648,8 @@ PYBIND11_MODULE(mocap, m) {
               throw mocap::UsageError(
                   "transfer: rig= needs a run whose features decode onto mocap21");
             if (!onto) return std::make_shared<mocap::BvhDocument>(mocap::FeatureClipToBvh(t, fo));
-            const mocap::BvhDocument content_doc = py::isinstance<py::str>(content)
+            const mocap::BvhDocument content_doc = retimed ? *retimed
+                                                   : py::isinstance<py::str>(content)
                                                        ? ReadForMotion(content.cast<std::string>())
                                                        : *content.cast<Doc>();
             const mocap::BvhDocument rig_doc =
@@ -631,23 +662,26 @@ PYBIND11_MODULE(mocap, m) {
           py::arg("content"), py::arg("style"), py::arg("strength") = py::none(),
           py::arg("residual") = py::none(), py::arg("hop") = 0, py::arg("pin_feet") = true,
           py::arg("stance_root") = true, py::arg("rig") = "content", py::arg("posture") = false,
+          py::arg("tempo") = py::none(),
           "put the style of a clip (a path, a Bvh or frames x D features) or a style name on "
           "a whole content clip: the BVH `mocap transfer` writes, with the run's stored mode "
-          "and strength unless given (posture=True: `mocap transfer --posture`), on the content "
+          "and strength unless given (posture=True: `mocap transfer --posture`; tempo: the "
+          "run's stored choice unless True or False, `--tempo` / `--no-tempo`; with it the "
+          "result can be shorter), on the content "
           "clip's own skeleton (rig='content'), "
           "mocap21 (rig='canonical') or another Bvh's (a Bvh or a path)")
       .def(
           "transfer_features",
           [](const style::Model& r, const py::object& content, const py::object& style,
              std::optional<double> strength, std::optional<bool> residual, int hop,
-             bool stance_root, bool posture) {
+             bool stance_root, bool posture, std::optional<bool> tempo) {
             const auto t =
-                Transfer(r, content, style, strength, residual, hop, stance_root, posture);
+                Transfer(r, content, style, strength, residual, hop, stance_root, posture, tempo);
             return Float32(t.frames.data(), {t.frames.rows(), t.frames.cols()});
           },
           py::arg("content"), py::arg("style"), py::arg("strength") = py::none(),
           py::arg("residual") = py::none(), py::arg("hop") = 0, py::arg("stance_root") = true,
-          py::arg("posture") = false,
+          py::arg("posture") = false, py::arg("tempo") = py::none(),
           "the same transfer as frames x D features (what `mocap transfer -o OUT.npy` writes)")
       .def(
           "transfer_windows",

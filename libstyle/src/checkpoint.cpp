@@ -42,6 +42,8 @@ void SaveCheckpoint(const std::string& path, const RunMeta& meta, nn::Net& model
   if (codebook.style_seen.defined()) book.write("style_seen", codebook.style_seen);
   if (codebook.cell_mean.defined()) book.write("cell_mean", codebook.cell_mean);
   if (codebook.cell_count.defined()) book.write("cell_count", codebook.cell_count);
+  if (codebook.cell_frames.defined()) book.write("cell_frames", codebook.cell_frames);
+  if (codebook.cell_clips.defined()) book.write("cell_clips", codebook.cell_clips);
   root.write("codebook", book);
   std::ostringstream os;
   root.save_to(os);
@@ -109,6 +111,8 @@ Checkpoint LoadCheckpoint(const std::string& path, bool with_optimizer) {
       read("style_seen", &ck.codebook.style_seen);
       read("cell_mean", &ck.codebook.cell_mean);
       read("cell_count", &ck.codebook.cell_count);
+      read("cell_frames", &ck.codebook.cell_frames);
+      read("cell_clips", &ck.codebook.cell_clips);
     }
   } catch (const c10::Error& e) {
     throw mocap::Error(path + ": checkpoint tensors do not match its metadata (damaged file?): " +

@@ -22,6 +22,9 @@ struct Codebook {
   // Runs with activity labels: the training split's cells (style::CellTable, physical units):
   // cells x D float means and cells int64 window counts.
   torch::Tensor cell_mean, cell_count;
+  // The same cells' clip lengths (style::CellTable::frames): cells float median frames and
+  // cells int64 clip counts, over the training split and the clips too short for a window.
+  torch::Tensor cell_frames, cell_clips;
 };
 
 struct Checkpoint {

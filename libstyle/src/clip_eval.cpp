@@ -181,6 +181,15 @@ ClipEvaluation EvaluateClips(const Model& model, const std::vector<SplitClip>& c
           "training split's cells (`mocap tune RUN` adds the cells)");
     to.posture = true;
   }
+  if (o.clip_tempo == "off") to.tempo = false;
+  if (o.clip_tempo == "on") {
+    if (!info.tempo_ready)
+      throw mocap::UsageError(
+          "--clip-tempo needs a positions70 run with activity and style heads and its cells' "
+          "clip lengths (`mocap tune RUN --data W` adds them)");
+    to.tempo = true;
+  }
+  ev.tempo = to.tempo;
   ev.mode = to.residual ? "residual" : "decode";
   ev.strength = to.strength;
   ev.posture = to.posture;
@@ -208,15 +217,24 @@ ClipEvaluation EvaluateClips(const Model& model, const std::vector<SplitClip>& c
     r.target_style = s.style;
     auto pair_to = to;
     pair_to.content_style = c.style;
-    const auto y = TransferClip(model, c.values, c.frames, s.values, s.frames,
-                                info.traits.style_code ? -1 : s.style, pair_to);
+    const int style_label = info.traits.style_code ? -1 : s.style;
+    // With the style's tempo, the content clip as `mocap transfer --tempo` retimes it.
+    std::vector<float> retimed;
+    int frames = c.frames;
+    if (to.tempo) {
+      r.tempo = TempoFactor(model, c.values, c.frames, s.values, s.frames, style_label, to.hop);
+      if (r.tempo != 1.0) retimed = mocap::RetimePositions70(c.values, c.frames, r.tempo, &frames);
+    }
+    const auto& content_values = retimed.empty() ? c.values : retimed;
+    const auto y =
+        TransferClip(model, content_values, frames, s.values, s.frames, style_label, pair_to);
     // Judged as written: decoded to the skeleton with the feet pinned (the BVH `mocap
     // transfer` writes), skating measured there, and read back as features.
     double skate = NAN;
-    const auto written = WrittenClip(y, c.frames, info, &skate, &r.activity_result);
+    const auto written = WrittenClip(y, frames, info, &skate, &r.activity_result);
     std::vector<float> ps, pc;
-    r.predicted_style = ClassifyClip(style_clf, written, c.frames, &ps);
-    r.predicted_content = ClassifyClip(content_clf, written, c.frames, &pc);
+    r.predicted_style = ClassifyClip(style_clf, written, frames, &ps);
+    r.predicted_content = ClassifyClip(content_clf, written, frames, &pc);
     r.p_target_style = ps[r.target_style];
     r.p_content = pc[r.content];
     r.style_hit = r.predicted_style == r.target_style;

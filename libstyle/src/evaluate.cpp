@@ -111,6 +111,7 @@ nlohmann::ordered_json ClipsJson(const ClipEvaluation& c, const Evaluation& e) {
   j["transfer"] = c.mode;
   j["strength"] = c.strength;
   j["posture"] = c.posture;
+  j["tempo"] = c.tempo;
   j["pairs"] = c.pairs;
   j["style_hit"] = Num(c.style_hit);
   j["style_hit_over_true"] = Num(c.style_hit / e.style_true_clips);
@@ -136,7 +137,8 @@ nlohmann::ordered_json ClipsJson(const ClipEvaluation& c, const Evaluation& e) {
                      {"activity_content", r.activity_content},
                      {"activity_result", r.activity_result},
                      {"skating_content", Num(r.skate_content)},
-                     {"skating_result", Num(r.skate_result)}});
+                     {"skating_result", Num(r.skate_result)},
+                     {"tempo", r.tempo}});
   j["pairs_detail"] = pairs;
   j["worst"] = c.worst;
   return j;
@@ -151,13 +153,14 @@ std::string ClipTable(const Evaluation& e) {
     if (!m.clips.done) continue;
     const auto& c = m.clips;
     s << "  " << m.name << " (" << c.mode << " " << Fmt("%.2f", c.strength)
-      << (c.posture ? " + posture" : "") << ", " << c.pairs << " pairs): style "
-      << Fmt("%.3f", c.style_hit) << " (" << Fmt("%.2f", c.style_hit / e.style_true_clips)
-      << "x), content " << Fmt("%.3f", c.content_kept) << " ("
-      << Fmt("%.2f", c.content_kept / e.content_true_clips) << "x), both " << Fmt("%.3f", c.both)
-      << "; kinematic activity kept " << Fmt("%.3f", c.activity_kept) << ", with the style "
-      << Fmt("%.3f", c.both_activity) << "; skating " << Fmt("%.3f", c.skate_result) << " vs "
-      << Fmt("%.3f", c.skate_content) << "\n";
+      << (c.posture ? " + posture" : "") << (c.tempo ? " + tempo" : "") << ", " << c.pairs
+      << " pairs): style " << Fmt("%.3f", c.style_hit) << " ("
+      << Fmt("%.2f", c.style_hit / e.style_true_clips) << "x), content "
+      << Fmt("%.3f", c.content_kept) << " (" << Fmt("%.2f", c.content_kept / e.content_true_clips)
+      << "x), both " << Fmt("%.3f", c.both) << "; kinematic activity kept "
+      << Fmt("%.3f", c.activity_kept) << ", with the style " << Fmt("%.3f", c.both_activity)
+      << "; skating " << Fmt("%.3f", c.skate_result) << " vs " << Fmt("%.3f", c.skate_content)
+      << "\n";
   }
   return s.str();
 }
@@ -177,6 +180,8 @@ void EvalOptions::Validate() const {
   if (clip_pairs < 0) throw mocap::UsageError("--clip-pairs must be >= 0");
   if (clip_mode != "run" && clip_mode != "decode" && clip_mode != "residual")
     throw mocap::UsageError("--clip-mode must be run, decode or residual");
+  if (clip_tempo != "run" && clip_tempo != "on" && clip_tempo != "off")
+    throw mocap::UsageError("--clip-tempo must be run, on or off");
   if (std::isfinite(clip_strength) && clip_strength < 0)
     throw mocap::UsageError("--clip-strength must be >= 0");
   if (prior != "model" && prior != "fitted")
@@ -552,12 +557,13 @@ std::string EvaluationMarkdown(const Evaluation& e) {
       if (!m.clips.done) continue;
       const auto& c = m.clips;
       s << "| " << m.name << " | " << c.mode << " " << Fmt("%.2f", c.strength)
-        << (c.posture ? " + posture" : "") << " | " << c.pairs << " | " << Fmt("%.3f", c.style_hit)
-        << " | " << Fmt("%.2f", c.style_hit / e.style_true_clips) << " | "
-        << Fmt("%.3f", c.content_kept) << " | "
-        << Fmt("%.2f", c.content_kept / e.content_true_clips) << " | " << Fmt("%.3f", c.both)
-        << " | " << Fmt("%.3f", c.activity_kept) << " | " << Fmt("%.3f", c.both_activity) << " | "
-        << Fmt("%.3f", c.skate_result) << " / " << Fmt("%.3f", c.skate_content) << " |\n";
+        << (c.posture ? " + posture" : "") << (c.tempo ? " + tempo" : "") << " | " << c.pairs
+        << " | " << Fmt("%.3f", c.style_hit) << " | "
+        << Fmt("%.2f", c.style_hit / e.style_true_clips) << " | " << Fmt("%.3f", c.content_kept)
+        << " | " << Fmt("%.2f", c.content_kept / e.content_true_clips) << " | "
+        << Fmt("%.3f", c.both) << " | " << Fmt("%.3f", c.activity_kept) << " | "
+        << Fmt("%.3f", c.both_activity) << " | " << Fmt("%.3f", c.skate_result) << " / "
+        << Fmt("%.3f", c.skate_content) << " |\n";
     }
     for (const auto& m : e.models) {
       if (!m.clips.done) continue;

@@ -15,6 +15,7 @@ nlohmann::json RecipeToJson(const TransferRecipe& r) {
   auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
   nlohmann::json j = {{"mode", r.mode},
                       {"strength", r.strength},
+                      {"tempo", r.tempo},
                       {"chosen", r.chosen},
                       {"basis", r.basis},
                       {"judge_style_true", r.judge_style_true},
@@ -84,6 +85,7 @@ std::string ToJson(const RunMeta& m) {
                 {"lr_late_at", t.lr_late_at},
                 {"select_transfer", t.select_transfer},
                 {"select_modes", t.select_modes},
+                {"select_tempo", t.select_tempo},
                 {"balance", t.balance}};
   j["transfer"] = RecipeToJson(m.transfer);
   j["shape"] = {{"dims", m.shape.dims},
@@ -160,11 +162,13 @@ RunMeta RunMetaFromJson(const std::string& text, const std::string& source) {
     m.train.lr_late_at = t.value("lr_late_at", 0.6);
     m.train.select_transfer = t.value("select_transfer", false);
     m.train.select_modes = t.value("select_modes", std::string("both"));  // absent before it
+    m.train.select_tempo = t.value("select_tempo", false);                // absent before it
     m.train.balance = t.value("balance", std::string("none"));            // absent before balancing
     if (j.contains("transfer")) {
       const auto& r = j.at("transfer");
       m.transfer.mode = r.at("mode").get<std::string>();
       m.transfer.strength = r.at("strength").get<double>();
+      m.transfer.tempo = r.value("tempo", false);  // absent before the style's tempo
       m.transfer.chosen = r.at("chosen").get<bool>();
       m.transfer.judge_style_true = r.value("judge_style_true", 0.0);
       m.transfer.judge_content_true = r.value("judge_content_true", 0.0);

@@ -104,6 +104,16 @@ Model Model::Load(const std::string& path) {
     i.cells.count.assign(count.data_ptr<std::int64_t>(),
                          count.data_ptr<std::int64_t>() + count.numel());
   }
+  if (book.cell_frames.defined() && book.cell_clips.defined() && !i.cells.empty()) {
+    const auto frames = book.cell_frames.to(torch::kFloat).contiguous();
+    const auto clips = book.cell_clips.to(torch::kLong).contiguous();
+    if (frames.numel() != static_cast<std::int64_t>(i.cells.count.size()) ||
+        clips.numel() != frames.numel())
+      throw mocap::Error(path + ": its cells' lengths do not match its labels (damaged?)");
+    i.cells.frames.assign(frames.data_ptr<float>(), frames.data_ptr<float>() + frames.numel());
+    i.cells.clips.assign(clips.data_ptr<std::int64_t>(),
+                         clips.data_ptr<std::int64_t>() + clips.numel());
+  }
   if (!i.cells.empty() && i.layout == mocap::Layout::Positions70 && i.dims >= 63 &&
       i.traits.style_code) {
     // The heads are there when they answer: one window of zeros.
@@ -111,6 +121,7 @@ Model Model::Load(const std::string& path) {
     const auto c = impl->ck.model->Encode(torch::zeros({1, i.window, i.dims}), false, nullptr);
     i.posture_ready =
         impl->ck.model->ContentLogits(c).defined() && impl->ck.model->StyleLogits(c).defined();
+    i.tempo_ready = i.posture_ready && !i.cells.frames.empty();
   }
   return Model(std::move(impl));
 }

@@ -107,7 +107,10 @@ void ApplyPreset(const std::string& preset, ModelOptions* m, TrainOptions* t) {
     t->lr_late = 0.3;
     t->lr_late_at = 0.6;
     t->select_transfer = true;
-    if (m->kind == ModelKind::kAdain) t->select_modes = "decode";
+    if (m->kind == ModelKind::kAdain) {
+      t->select_modes = "decode";
+      t->select_tempo = true;
+    }
     // No early stop on the validation reconstruction; the epochs and the budget end the run. On
     // two quiet threads the one command stopped at epoch 45 of 100 after 17 of its 60 minutes,
     // on a plateau that its late drop breaks (docs/RESULTS.md, "The one command on two

@@ -11,6 +11,7 @@
 
 #include "clip_eval.h"
 #include "judges.h"
+#include "mocap/features.h"
 #include "nn.h"
 #include "stitch.h"
 
@@ -202,6 +203,8 @@ TransferRecipe SelectTransferOnClips(const Model& model, const std::vector<Split
       cands.push_back(c);
     }
   }
+  const bool tempo = o.tempo && info.tempo_ready;
+  r.tempo = tempo;
   std::vector<Tally> tally(cands.size());
   std::map<int, std::pair<double, std::string>> own;  // content clip -> skating, reading
   const int threads = std::max(1, o.threads);
@@ -210,10 +213,20 @@ TransferRecipe SelectTransferOnClips(const Model& model, const std::vector<Split
     if (done >= o.min_pairs && used() > o.seconds) break;
     const auto& c = val[pr.content];
     const auto& s = val[pr.style];
+    const int style_label = info.traits.style_code ? -1 : s.style;
     ClipTransferOptions base;
     base.content_style = c.style;
-    const auto parts = PrepareClipTransfer(model, c.values, c.frames, s.values, s.frames,
-                                           info.traits.style_code ? -1 : s.style, base, true);
+    // With the style's tempo, the content clip as `mocap transfer` retimes it; its own skating
+    // and reading stay the clip's as it is.
+    std::vector<float> retimed;
+    int frames = c.frames;
+    if (tempo) {
+      const double k = TempoFactor(model, c.values, c.frames, s.values, s.frames, style_label);
+      if (k != 1.0) retimed = mocap::RetimePositions70(c.values, c.frames, k, &frames);
+    }
+    const auto& cv = retimed.empty() ? c.values : retimed;
+    const auto parts =
+        PrepareClipTransfer(model, cv, frames, s.values, s.frames, style_label, base, true);
     if (!own.count(pr.content)) {
       double sk = NAN;
       std::string act;
@@ -232,16 +245,16 @@ TransferRecipe SelectTransferOnClips(const Model& model, const std::vector<Split
              k += static_cast<std::size_t>(threads)) {
           auto co = cands[k];
           co.content_style = c.style;
-          const auto y = FinishClipTransfer(model, parts, c.values, c.frames, co);
-          written[k] = WrittenClip(y, c.frames, info, &skate[k], &activity[k]);
+          const auto y = FinishClipTransfer(model, parts, cv, frames, co);
+          written[k] = WrittenClip(y, frames, info, &skate[k], &activity[k]);
         }
       });
     for (auto& th : pool) th.join();
     for (std::size_t k = 0; k < cands.size(); ++k) {
       auto& t = tally[k];
-      const bool hit = ArgMax(JudgeClip(judges.style, written[k], c.frames, T, D, norm)) == s.style;
+      const bool hit = ArgMax(JudgeClip(judges.style, written[k], frames, T, D, norm)) == s.style;
       const bool kept =
-          ArgMax(JudgeClip(judges.content, written[k], c.frames, T, D, norm)) == c.content;
+          ArgMax(JudgeClip(judges.content, written[k], frames, T, D, norm)) == c.content;
       const bool reads = own_activity.empty() || activity[k] == own_activity;
       t.style += hit;
       t.content += kept;

@@ -30,6 +30,10 @@ struct ClipChoiceOptions {
   int threads = 1;         // for the written clips
   // The modes compared (TrainOptions::select_modes): "both", "decode" or "residual".
   std::string modes = "both";
+  // Every candidate with the style's tempo (TrainOptions::select_tempo): each content clip
+  // retimed by TempoFactor first, as `mocap transfer` retimes it. Ignored (and the recipe's
+  // `tempo` false) for a run that is not ModelInfo::tempo_ready.
+  bool tempo = false;
 };
 
 // The same choice on whole validation clips, the path `mocap transfer` takes: judges trained as

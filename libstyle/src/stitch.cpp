@@ -79,6 +79,7 @@ ClipTransferOptions ClipTransferOptions::FromRun(const ModelInfo& info) {
   ClipTransferOptions o;
   o.residual = info.transfer.mode == "residual";
   o.strength = info.transfer.strength;
+  o.tempo = info.transfer.tempo && info.tempo_ready;
   return o;
 }
 
@@ -137,6 +138,67 @@ int ArgMax(const std::vector<float>& values) {
   return static_cast<int>(std::max_element(values.begin(), values.end()) - values.begin());
 }
 
+namespace {
+
+// The model's own reading of a transfer: the content windows' activity (the mean over windows of
+// its heads' probabilities) and style, and the style clip's style (or the label `style` >= 0).
+void HeadReading(const Model& model, const std::vector<float>& content_windows,
+                 const std::vector<float>& style_windows, int style, ClipTransferParts* p) {
+  const auto& info = model.info();
+  const std::size_t styles = info.style_names.size();
+  std::vector<float> activity, own_style, other_style;
+  model.HeadProbabilities(content_windows, &activity, &own_style);
+  p->activity = MeanOfRows(activity, info.content_names.size());
+  p->from_style = ArgMax(MeanOfRows(own_style, styles));
+  if (style >= 0) {
+    p->to_style = style;
+  } else {
+    model.HeadProbabilities(style_windows, nullptr, &other_style);
+    p->to_style = ArgMax(MeanOfRows(other_style, styles));
+  }
+}
+
+}  // namespace
+
+double TempoFactor(const Model& model, const std::vector<float>& content_clip, int content_frames,
+                   const std::vector<float>& style_clip, int style_frames, int style, int hop) {
+  const auto& info = model.info();
+  if (!info.tempo_ready)
+    throw mocap::UsageError(
+        "the style's tempo needs a positions70 run with activity and style heads and its "
+        "cells' clip lengths (`mocap tune RUN --data W` adds them, W made by `mocap windows` "
+        "from 2026-12-24 on)");
+  if (style >= static_cast<int>(info.style_names.size()))
+    throw mocap::UsageError("tempo: style " + std::to_string(style) + " out of range");
+  if (hop <= 0) hop = std::max(1, info.window / 2);
+  ClipTransferParts p;
+  int n = 0;
+  const auto content = CutWindows(content_clip, content_frames, info.dims, info.window, hop, &n);
+  std::vector<float> style_windows;
+  if (style < 0)
+    style_windows = CutWindows(style_clip, style_frames, info.dims, info.window, hop, &n);
+  HeadReading(model, content, style_windows, style, &p);
+  const auto& cells = info.cells;
+  double log_factor = 0;
+  for (int c = 0; c < cells.contents; ++c) {
+    const double w = p.activity[static_cast<std::size_t>(c)];
+    const std::size_t from = static_cast<std::size_t>(c) * cells.styles + p.from_style;
+    const std::size_t to = static_cast<std::size_t>(c) * cells.styles + p.to_style;
+    if (w <= 0 || cells.clips[from] < kTempoMinClips || cells.clips[to] < kTempoMinClips ||
+        !(cells.frames[from] > 0) || !(cells.frames[to] > 0))
+      continue;
+    // An activity that travels keeps its steps' timing: the decoder sets its stride, and a
+    // faster clip would take the style's pace twice (Bandai's walks made lively read as runs).
+    auto travel = [&](std::size_t cell) {
+      const float* m = cells.mean.data() + cell * static_cast<std::size_t>(cells.dims);
+      return std::hypot(m[mocap::positions70::kRootVelX], m[mocap::positions70::kRootVelZ]);
+    };
+    if (travel(from) > kTempoMaxTravel || travel(to) > kTempoMaxTravel) continue;
+    log_factor += w * std::log(static_cast<double>(cells.frames[to]) / cells.frames[from]);
+  }
+  return std::min(1.0, std::exp(log_factor));
+}
+
 ClipTransferParts PrepareClipTransfer(const Model& model, const std::vector<float>& content_clip,
                                       int content_frames, const std::vector<float>& style_clip,
                                       int style_frames, int style, const ClipTransferOptions& o,
@@ -172,20 +234,7 @@ ClipTransferParts PrepareClipTransfer(const Model& model, const std::vector<floa
     throw mocap::UsageError(
         "the cells' posture needs a positions70 run with activity and style heads and the "
         "training split's cells (`mocap tune RUN` stores them)");
-  if (o.posture) {
-    // The model's own reading: the mean over windows of its heads' probabilities.
-    const std::size_t styles = info.style_names.size();
-    std::vector<float> activity, own_style, other_style;
-    model.HeadProbabilities(p.content, &activity, &own_style);
-    p.activity = MeanOfRows(activity, info.content_names.size());
-    p.from_style = ArgMax(MeanOfRows(own_style, styles));
-    if (style >= 0) {
-      p.to_style = style;
-    } else {
-      model.HeadProbabilities(style_windows, nullptr, &other_style);
-      p.to_style = ArgMax(MeanOfRows(other_style, styles));
-    }
-  }
+  if (o.posture) HeadReading(model, p.content, style_windows, style, &p);
   return p;
 }
 

@@ -20,6 +20,7 @@
 #include "dist.h"
 #include "mocap/error.h"
 #include "mocap/io.h"
+#include "mocap/windows.h"
 #include "plot.h"
 #include "select.h"
 #include "style/data.h"
@@ -155,6 +156,44 @@ void AddCells(Codebook* book, const nn::Net& model, const WindowSource& train,
   }
   book->cell_mean = m.mean * b.unsqueeze(0) + a.unsqueeze(0);
   book->cell_count = m.count.clone();
+}
+
+// The cells' clip lengths (style::CellTable::frames), unless the codebook holds them: the median
+// frames of each (activity, style) cell's clips over the training split and the clips too short
+// for a window (which no split holds; the validation and test clips are not looked at). Left
+// out for a manifest that skipped short clips without their lengths: the medians would rest on
+// the long clips alone.
+void AddCellTimes(Codebook* book, const nn::Net& model, const std::string& data_dir) {
+  if (book->cell_frames.defined() || !model.traits().style_code || model.shape.contents < 1 ||
+      model.shape.styles < 1)
+    return;
+  const mocap::WindowsManifest w = mocap::ReadWindowsManifest(data_dir);
+  if (!w.short_lengths_known || w.clip_contents.size() != w.clip_files.size()) return;
+  const int nc = model.shape.contents, ns = model.shape.styles;
+  std::vector<std::vector<int>> lengths(static_cast<std::size_t>(nc) * ns);
+  auto add = [&](int content, int style, int frames) {
+    if (content >= 0 && content < nc && style >= 0 && style < ns && frames > 0)
+      lengths[static_cast<std::size_t>(content) * ns + style].push_back(frames);
+  };
+  for (std::size_t i = 0; i < w.clip_files.size(); ++i)
+    if (w.clip_splits[i] == mocap::Split::Train)
+      add(w.clip_contents[i], w.clip_styles[i], w.clip_frames[i]);
+  for (std::size_t i = 0; i < w.short_frames.size(); ++i)
+    add(w.short_contents[i], w.short_styles[i], w.short_frames[i]);
+  if (std::all_of(lengths.begin(), lengths.end(), [](const auto& v) { return v.empty(); }))
+    return;  // a manifest without its clips' lengths
+  auto frames = torch::zeros({nc * ns});
+  auto clips = torch::zeros({nc * ns}, torch::kLong);
+  for (std::size_t k = 0; k < lengths.size(); ++k) {
+    auto& v = lengths[k];
+    if (v.empty()) continue;
+    std::sort(v.begin(), v.end());
+    const std::size_t h = v.size() / 2;
+    frames[static_cast<std::int64_t>(k)] = v.size() % 2 ? v[h] : 0.5 * (v[h - 1] + v[h]);
+    clips[static_cast<std::int64_t>(k)] = static_cast<std::int64_t>(v.size());
+  }
+  book->cell_frames = frames;
+  book->cell_clips = clips;
 }
 
 class CsvLog {
@@ -356,6 +395,7 @@ TransferRecipe ChooseFor(const std::string& weights, nn::Net& net, const RunMeta
     co.seed = seed;
     co.threads = threads;
     co.modes = m.train.select_modes;
+    co.tempo = m.train.select_tempo;
     const Model model = Model::Load(weights);
     auto r = SelectTransferOnClips(model, clips, train, m.normalizer, co);
     if (r.chosen) return r;
@@ -413,7 +453,10 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
     s.codebook = ComputeCodebook(*s.model, s.train, m.normalizer);
     s.codebook.cell_mean = before.cell_mean;  // the cells do not change with the weights
     s.codebook.cell_count = before.cell_count;
+    s.codebook.cell_frames = before.cell_frames;
+    s.codebook.cell_clips = before.cell_clips;
     AddCells(&s.codebook, *s.model, s.train.src, m.normalizer);
+    AddCellTimes(&s.codebook, *s.model, s.data_dir);
   };
   const double t0_elapsed = m.elapsed_s;
   auto finish = [&](const std::string& reason) {
@@ -782,6 +825,10 @@ TransferRecipe ChooseTransfer(const std::string& run_dir, const ChooseOptions& o
     b.meta.train.select_modes = o.modes;
     b.meta.train.Validate();
   }
+  if (o.tempo == "on" || o.tempo == "off")
+    b.meta.train.select_tempo = o.tempo == "on";
+  else if (!o.tempo.empty())
+    throw mocap::UsageError("tune: --tempo is on or off, not '" + o.tempo + "'");
   const auto& m = b.meta;
   const std::string dir = o.data_dir.empty() ? m.data_dir : o.data_dir;
   const WindowsData d = LoadWindowsManifest(dir);
@@ -791,15 +838,20 @@ TransferRecipe ChooseTransfer(const std::string& run_dir, const ChooseOptions& o
   const auto train = WindowSource::Open(d, "train", false);
   const auto val = WindowSource::Open(d, "val", false);
   // A run trained before the cells were stored gets them now, before the choice loads it.
-  const bool had_cells = b.codebook.cell_mean.defined();
+  const bool had_cells = b.codebook.cell_mean.defined() && b.codebook.cell_frames.defined();
   AddCells(&b.codebook, *b.model, train, m.normalizer);
+  AddCellTimes(&b.codebook, *b.model, dir);
   auto with_cells = [&](Checkpoint& c) {
     if (!c.codebook.cell_mean.defined()) {
       c.codebook.cell_mean = b.codebook.cell_mean;
       c.codebook.cell_count = b.codebook.cell_count;
     }
+    if (!c.codebook.cell_frames.defined()) {
+      c.codebook.cell_frames = b.codebook.cell_frames;
+      c.codebook.cell_clips = b.codebook.cell_clips;
+    }
   };
-  if (!had_cells && b.codebook.cell_mean.defined()) {
+  if (!had_cells && (b.codebook.cell_mean.defined() || b.codebook.cell_frames.defined())) {
     if (has_best) {
       SaveCheckpoint(best, b.meta, *b.model, nullptr, nullptr, b.codebook);
     } else {
@@ -821,6 +873,7 @@ TransferRecipe ChooseTransfer(const std::string& run_dir, const ChooseOptions& o
     with_cells(c);
     c.meta.transfer = recipe;
     c.meta.train.select_modes = b.meta.train.select_modes;
+    c.meta.train.select_tempo = b.meta.train.select_tempo;
     auto gen = at::make_generator<at::CPUGeneratorImpl>(c.meta.train.seed + 1);
     gen.set_state(c.rng_state);
     SaveCheckpoint(ckpt, c.meta, *c.model, c.optimizer.get(), &gen, c.codebook);

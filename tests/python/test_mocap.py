@@ -6,6 +6,7 @@ Run by CTest (`python_module`) with Debian's /usr/bin/python3:
     PYTHONPATH=build/python MOCAP_BIN=build/bin/mocap /usr/bin/python3 -m unittest discover tests/python
 """
 import glob
+import json
 import os
 import shutil
 import subprocess
@@ -284,6 +285,21 @@ class Models(Tmp):
             self.assertIn("--posture needs", done.stderr)
             with self.assertRaises(mocap.UsageError):
                 r.transfer(content, style, posture=True)
+        # The style's tempo: the same as `mocap transfer --tempo`, or refused by both alike.
+        args = [MOCAP, "transfer", self.run_dir, "--content", content, "--style", style, "-o",
+                self.path("tempo.bvh"), "--tempo", "--json", "-q"]
+        done = subprocess.run(args, capture_output=True, text=True)
+        if done.returncode == 0:
+            report = json.loads(done.stdout[done.stdout.index("{"):])
+            with open(self.path("tempo.bvh")) as f:
+                written = f.read()
+            self.assertEqual(r.transfer(content, style, tempo=True).to_string(), written)
+            self.assertLessEqual(report["tempo"], 1.0)
+            self.assertEqual(mocap.parse_bvh(written).num_frames, report["frames"])
+        else:
+            self.assertIn("--tempo needs", done.stderr)
+            with self.assertRaises(mocap.UsageError):
+                r.transfer(content, style, tempo=True)
 
     def test_classify_and_generate(self):
         c = mocap.load_run(self.clf_dir)

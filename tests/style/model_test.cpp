@@ -15,6 +15,7 @@
 #include "mocap/bvh.h"
 #include "mocap/canonical.h"
 #include "mocap/error.h"
+#include "mocap/features.h"
 #include "mocap/fk.h"
 #include "mocap/io.h"
 #include "mocap/npy.h"
@@ -442,6 +443,194 @@ TEST(Posture, AnActivityWhoseCellsAreThinKeepsTheTransfersOwnChangeForItsShare) 
                mocap::UsageError);
   EXPECT_THROW(style::ApplyCellPosture(&out, content, F + 1, table, {1.0f, 0.0f}, 0, 1, 1.0),
                mocap::UsageError);
+}
+
+// How long each cell's clips last: the median over the training split and the short clips no
+// split holds; the style's tempo is the ratio for the activity the model reads, capped at 1.
+TEST(Tempo, ARunStoresItsCellsLengthsAndATransferTakesTheirRatio) {
+  constexpr int T = 8, D = 70, N = 48;
+  const auto dir = mocap_test::TempDir("style_tempo_data");
+  // Window i of a split is a clip of its own: clip i (train) or N + i (val) of the manifest.
+  for (const char* split : {"train", "val"}) {
+    const bool val = std::string(split) == "val";
+    std::vector<float> w(static_cast<std::size_t>(N) * T * D, 0.0f);
+    std::vector<std::int32_t> labels(2 * N), prov(2 * N, 0);
+    for (int i = 0; i < N; ++i) {
+      const int c = i % 2, s = (i / 2) % 3;
+      labels[2 * i] = c;
+      labels[2 * i + 1] = s;
+      prov[2 * i] = val ? N + i : i;
+      for (int t = 0; t < T; ++t) {
+        float* row = &w[(static_cast<std::size_t>(i) * T + t) * D];
+        for (int d = 3; d < 63; ++d)
+          row[d] =
+              static_cast<float>(std::sin(0.3 * t + 0.2 * d * (c + 1) + i) + 0.8 * s - 0.4 * c);
+        // Walks travel forward at 1.2 m/s; runs stand (in this data set).
+        row[mocap::positions70::kRootVelZ] = c == 0 ? 1.2f : 0.0f;
+      }
+    }
+    mocap_test::WriteWindowsSplit(dir, split, N, T, D, w, labels, prov);
+  }
+  mocap_test::WriteTestManifest(dir, "positions70", T, 4, D, N, N, 0, std::vector<float>(D, 0.0f),
+                                std::vector<float>(D, 1.0f));
+  // The 8 training clips of cell (c, s) last 100 (s + 1) + 10 c + r - 3 frames, r = 0 to 7;
+  // four of (run, happy)'s have no length (too few to use); (run, angry) also has three clips
+  // too short for a window. The val clips (8 frames) are not looked at.
+  auto m = nlohmann::json::parse(mocap::ReadFileToString(dir + "/manifest.json"));
+  for (int k = 0; k < 2 * N; ++k) {
+    const int i = k % N, c = i % 2, s = (i / 2) % 3, r = i / 6;
+    const bool train = k < N;
+    int frames = train ? 100 * (s + 1) + 10 * c + r - 3 : T;
+    if (train && c == 1 && s == 1 && r >= 4) frames = 0;
+    m["clips"].push_back({{"file", "clip" + std::to_string(k) + ".bvh"},
+                          {"split", train ? "train" : "val"},
+                          {"content", c},
+                          {"style", s},
+                          {"frames", frames},
+                          {"windows", 1}});
+  }
+  m["skipped"] = nlohmann::json::array();
+  for (int i = 0; i < 3; ++i)
+    m["skipped"].push_back({{"file", "short" + std::to_string(i) + ".bvh"},
+                            {"reason", "shorter than a window of 8 frames"},
+                            {"frames", 40},
+                            {"content", "run"},
+                            {"style", "angry"}});
+  m["skipped"].push_back({{"file", "broken.bvh"}, {"reason", "broken.bvh: line 3: no MOTION"}});
+  mocap::WriteFileAtomic(dir + "/manifest.json", m.dump());
+  const auto run = mocap_test::TempDir("style_tempo_run");
+  auto mo = TinyModel(ModelKind::kModel2);
+  mo.w_content_cls = 1;
+  style::Train(dir, run, mo, QuickTraining(2));
+  const auto model = style::Model::Load(run);
+  const auto& info = model.info();
+  ASSERT_TRUE(info.tempo_ready);
+  // cell = content * 3 + style; 8 lengths L - 3 to L + 4: L + 0.5. (run, happy): L - 3 to L, so
+  // L - 1.5; (run, angry): 40, 40, 40, L - 3, ..., L + 4, the sixth of 11: L - 1.
+  const std::vector<float> medians = {100.5f, 200.5f, 300.5f, 110.5f, 208.5f, 309};
+  const std::vector<std::int64_t> clips = {8, 8, 8, 8, 4, 11};
+  EXPECT_EQ(info.cells.frames, medians);
+  EXPECT_EQ(info.cells.clips, clips);
+
+  // The factor for clips of the val windows, as the model reads them.
+  const auto data = style::LoadWindows(dir);
+  const int frames = 2 * T;
+  auto val_clip = [&](int first) {
+    return std::vector<float>(data.val.windows.begin() + first * T * D,
+                              data.val.windows.begin() + (first + 2) * T * D);
+  };
+  auto mean_row = [](const std::vector<float>& p, int n) {
+    std::vector<double> r(n, 0.0);
+    const std::size_t rows = p.size() / n;
+    for (std::size_t i = 0; i < rows; ++i)
+      for (int j = 0; j < n; ++j) r[j] += p[i * n + j] / static_cast<double>(rows);
+    return r;
+  };
+  double fastest = 1;
+  int fast_content = -1, fast_style = -1;
+  for (int a = 0; a + 2 <= N; a += 6)
+    for (int b = 0; b + 2 <= N; b += 5) {
+      const auto content = val_clip(a), style_clip = val_clip(b);
+      const double got = style::TempoFactor(model, content, frames, style_clip, frames, -1);
+      int count = 0;
+      std::vector<float> act, own, other;
+      model.HeadProbabilities(style::CutWindows(content, frames, D, T, T / 2, &count), &act, &own);
+      model.HeadProbabilities(style::CutWindows(style_clip, frames, D, T, T / 2, &count), nullptr,
+                              &other);
+      const auto pa = mean_row(act, 2), ps = mean_row(own, 3), pt = mean_row(other, 3);
+      const int from = static_cast<int>(std::max_element(ps.begin(), ps.end()) - ps.begin());
+      const int to = static_cast<int>(std::max_element(pt.begin(), pt.end()) - pt.begin());
+      double log_factor = 0;
+      for (int c = 1; c < 2; ++c) {  // walks travel: their share keeps its timing
+        if (clips[c * 3 + from] < style::kTempoMinClips ||
+            clips[c * 3 + to] < style::kTempoMinClips)
+          continue;  // (run, happy): 4 clips
+        log_factor += pa[c] * std::log(medians[c * 3 + to] / medians[c * 3 + from]);
+      }
+      EXPECT_NEAR(got, std::min(1.0, std::exp(log_factor)), 1e-6) << a << " " << b;
+      EXPECT_LE(got, 1.0) << "never slower";
+      if (got < fastest) {
+        fastest = got;
+        fast_content = a;
+        fast_style = b;
+      }
+    }
+  // The label instead of a style clip; out of range refused.
+  const auto c0 = val_clip(0);
+  EXPECT_LE(style::TempoFactor(model, c0, frames, {}, 0, 0), 1.0);
+  EXPECT_THROW(style::TempoFactor(model, c0, frames, {}, 0, 3), mocap::UsageError);
+  ASSERT_LT(fastest, 0.9) << "some pair of the val clips is made faster";
+
+  // `mocap transfer --tempo` plays the content that much faster; --json says by how much.
+  const auto bin = mocap_test::MocapBinary();
+  if (!fs::exists(bin)) GTEST_SKIP() << bin << " not built";
+  const auto content = val_clip(fast_content), style_clip = val_clip(fast_style);
+  mocap::WriteNpy(run + "/content.npy", mocap::NpyType::Float32, {frames, D}, content.data());
+  mocap::WriteNpy(run + "/style.npy", mocap::NpyType::Float32, {frames, D}, style_clip.data());
+  std::string out;
+  ASSERT_EQ(
+      mocap_test::Run(bin + " transfer " + run + " --content " + run + "/content.npy" +
+                          " --style " + run + "/style.npy -o " + run + "/out.npy --tempo --json -q",
+                      &out, false),
+      0)
+      << out;
+  const auto j = nlohmann::json::parse(out.substr(out.find('{')));
+  EXPECT_NEAR(j.at("tempo").get<double>(), fastest, 1e-6) << out;
+  EXPECT_EQ(j.at("content_frames"), frames);
+  const auto written = mocap::ReadNpy(run + "/out.npy");
+  int want = 0;
+  mocap::RetimePositions70(content, frames, fastest, &want);
+  EXPECT_EQ(written.shape[0], want);
+  EXPECT_EQ(j.at("frames"), want);
+  // `--no-tempo` keeps the content's frames, one for one.
+  ASSERT_EQ(mocap_test::Run(bin + " transfer " + run + " --content " + run + "/content.npy" +
+                                " --style " + run + "/style.npy -o " + run +
+                                "/same.npy --no-tempo --json -q",
+                            &out, false),
+            0)
+      << out;
+  EXPECT_EQ(mocap::ReadNpy(run + "/same.npy").shape[0], frames);
+  // The choice with the tempo (`mocap tune RUN --tempo on`, adain's preset in training): the
+  // candidates are judged on retimed clips, the recipe says so, and `mocap transfer RUN` then
+  // retimes with no flag.
+  EXPECT_FALSE(info.transfer.tempo);
+  style::ChooseOptions co;
+  co.tempo = "on";
+  co.seconds = 600;
+  co.seed = 3;
+  const auto recipe = style::ChooseTransfer(run, co);
+  ASSERT_TRUE(recipe.chosen);
+  EXPECT_EQ(recipe.basis, "clips");
+  EXPECT_TRUE(recipe.tempo);
+  const auto tuned = style::Model::Load(run);
+  EXPECT_TRUE(tuned.info().transfer.tempo);
+  EXPECT_TRUE(style::ClipTransferOptions::FromRun(tuned.info()).tempo);
+  ASSERT_EQ(mocap_test::Run(bin + " transfer " + run + " --content " + run + "/content.npy" +
+                                " --style " + run + "/style.npy -o " + run + "/run.npy --json -q",
+                            &out, false),
+            0)
+      << out;
+  const auto jr = nlohmann::json::parse(out.substr(out.find('{')));
+  EXPECT_EQ(jr.at("transfer_from"), "run (chosen on validation)");
+  EXPECT_NEAR(jr.at("tempo").get<double>(), fastest, 1e-6) << out;
+  EXPECT_EQ(mocap::ReadNpy(run + "/run.npy").shape[0], want);
+  EXPECT_THROW(
+      [&] {
+        style::ChooseOptions bad;
+        bad.tempo = "maybe";
+        style::ChooseTransfer(run, bad);
+      }(),
+      mocap::UsageError);
+
+  // A run without the lengths refuses, saying what it needs, and writes nothing.
+  const auto [plain_dir, plain_run] = TinyPositions70Run("style_tempo_plain");
+  EXPECT_NE(mocap_test::Run(bin + " transfer " + plain_run + " --content " + run +
+                                "/content.npy --style " + run + "/style.npy -o " + plain_run +
+                                "/out.npy --tempo 2>&1",
+                            &out, false),
+            0);
+  EXPECT_NE(out.find("--tempo needs"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(plain_run + "/out.npy"));
 }
 
 // A model2 run with a content head on positions70 windows whose (activity, style) cells stand

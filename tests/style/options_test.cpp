@@ -46,6 +46,7 @@ TEST(Presets, PaperIsThePapersSettingsValueByValue) {
     EXPECT_EQ(t.patience, 10);
     EXPECT_EQ(t.epochs, 100);
     EXPECT_FALSE(t.select_transfer);
+    EXPECT_FALSE(t.select_tempo);
     EXPECT_EQ(t.balance, "none");
   }
 }
@@ -88,6 +89,7 @@ TEST(Presets, TransferIsTheRecipeAndRefusesWhatItCannotDo) {
   EXPECT_TRUE(m.cycle_residual);
   EXPECT_TRUE(t.select_transfer);
   EXPECT_EQ(t.select_modes, "both");  // Model2's transfer targets were met residually
+  EXPECT_FALSE(t.select_tempo);       // measured on adain only
   EXPECT_LT(t.lr_late, 1.0);
   EXPECT_EQ(t.patience, 0);  // the epochs and the budget end a transfer run, not the rec
   m.Validate();
@@ -104,6 +106,9 @@ TEST(Presets, TransferIsTheRecipeAndRefusesWhatItCannotDo) {
   ta.select_modes = "neither";
   EXPECT_THROW(ta.Validate(), mocap::UsageError);
   ta.select_modes = "decode";
+  // ... with the style's tempo: the euler70 judges kept 0.96x of the activity with it, 0.86x
+  // without (docs/RESULTS.md).
+  EXPECT_TRUE(ta.select_tempo);
   // docs/models.md's recipe: the cycle with the cell and ground terms, mean-only content norm.
   EXPECT_DOUBLE_EQ(a.w_cycle, 1);
   EXPECT_DOUBLE_EQ(a.w_cell, 1);

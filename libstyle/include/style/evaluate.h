@@ -61,6 +61,7 @@ struct ClipPairResult {
   // of the content clip and of the result, both as written; positions70 only, else "".
   std::string activity_content, activity_result;
   bool activity_kept = false;
+  double tempo = 1.0;  // the style's tempo the content clip was retimed by (clip_tempo), else 1
 };
 struct ClipEvaluation {
   bool done = false;
@@ -69,6 +70,7 @@ struct ClipEvaluation {
   std::string mode = "decode";  // the transfer used
   double strength = 1.0;
   bool posture = false;       // with the cells' posture (ClipTransferOptions::posture)
+  bool tempo = false;         // with the style's tempo (ClipTransferOptions::tempo)
   double style_hit = NAN;     // share of pairs read as the style clip's style
   double content_kept = NAN;  // share read as the content clip's activity
   double both = NAN;
@@ -111,6 +113,10 @@ struct EvalOptions {
   double clip_strength = NAN;
   // The whole clips' transfer with the cells' posture (ClipTransferOptions::posture).
   bool clip_posture = false;
+  // ... and with the style's tempo (ClipTransferOptions::tempo): each content clip retimed by
+  // TempoFactor (RetimePositions70) before TransferClip, judged at its new length. "run" (the
+  // run's stored choice, as for the mode), "on" or "off".
+  std::string clip_tempo = "run";
   // Called with a one-line description of each stage (for a progress display). May be empty.
   std::function<void(const std::string&)> progress;
   void Validate() const;  // throws mocap::UsageError

@@ -25,6 +25,12 @@ struct CellTable {
   int contents = 0, styles = 0, dims = 0;
   std::vector<float> mean;          // contents * styles x dims
   std::vector<std::int64_t> count;  // contents * styles
+  // How long a clip of each cell lasts: the median of its clips' frames (at the run's fps) over
+  // the training split and the clips too short for a window, which no split holds; and how many
+  // clips that median rests on. Empty for runs trained before 2026-12-24 (`mocap tune RUN`
+  // adds them) or windows folders whose manifest lacks the short clips' lengths.
+  std::vector<float> frames;        // contents * styles
+  std::vector<std::int64_t> clips;  // contents * styles
   bool empty() const { return mean.empty(); }
 };
 
@@ -46,6 +52,9 @@ struct ModelInfo {
   // writes positions70, and the run holds its cells: a transfer can keep the cells' posture
   // (ClipTransferOptions::posture).
   bool posture_ready = false;
+  // The same heads, and the cells' clip lengths: a transfer can take the style's tempo
+  // (ClipTransferOptions::tempo, TempoFactor).
+  bool tempo_ready = false;
 };
 
 class Model {
@@ -138,6 +147,10 @@ struct ClipTransferOptions {
   // change is set to the shift the training split's cells hold for that activity between the two
   // styles. The model's change keeps its course in time; only its mean over the clip moves.
   bool posture = false;
+  // The style's tempo (TempoFactor). TransferClip keeps the content clip's length, so the
+  // callers that honour this (`mocap transfer`, Run.transfer, `mocap eval --clip-tempo`)
+  // retime the content clip by the factor first (mocap::Retime, RetimePositions70).
+  bool tempo = false;
   // The run's own default: the mode and strength stored in it (ModelInfo::transfer).
   static ClipTransferOptions FromRun(const ModelInfo& info);
 };
@@ -155,6 +168,26 @@ inline constexpr std::int64_t kPostureMinWindows = 8;
 void ApplyCellPosture(std::vector<float>* clip, const std::vector<float>& content, int frames,
                       const CellTable& cells, const std::vector<float>& activity, int from_style,
                       int to_style, double strength);
+
+// The fewest clips a cell's median length needs for TempoFactor to use it.
+inline constexpr std::int64_t kTempoMinClips = 5;
+// The root speed (m/s, of the cell's mean root velocity) above which an activity travels, and
+// TempoFactor keeps its timing. Bandai's walks and runs: 0.65 to 3.5; its raises and waves: 0.01
+// at most.
+inline constexpr double kTempoMaxTravel = 0.25;
+
+// The style's tempo: how long the transfer of `content_clip` into the style of `style_clip` (or
+// the label `style` >= 0) should last, as a factor on the content clip's length, at most 1 (a
+// transfer is made faster, never slower: slowed, a raise's hold reads as a wave's). The model's
+// heads read the content clip's activity (probabilities, the mean over its windows) and the two
+// clips' styles; for each activity the factor is the ratio of the cells' median clip lengths,
+// (activity, target style) over (activity, content style), averaged in the log with the
+// activity's probability (1 for an activity whose two cells rest on fewer than kTempoMinClips
+// clips, or either of which travels faster than kTempoMaxTravel: a walk keeps its steps'
+// timing, as the decoder gives it the style's stride), then capped at 1. Needs
+// ModelInfo::tempo_ready; throws mocap::UsageError otherwise.
+double TempoFactor(const Model& model, const std::vector<float>& content_clip, int content_frames,
+                   const std::vector<float>& style_clip, int style_frames, int style, int hop = 0);
 
 // Whole-clip transfer (clips are frames x D, physical units). A style-code kind with style < 0:
 // the style code is the mean over the style clip's windows; otherwise `style` is the label

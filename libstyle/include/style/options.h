@@ -152,6 +152,12 @@ struct TrainOptions {
   // features the residual copies from the content clip, and worse for all 3 by the euler70
   // judges, which read the written file's joint angles (docs/RESULTS.md).
   std::string select_modes = "both";
+  // That choice's candidates take the style's tempo (style::TempoFactor): each validation content
+  // clip is retimed first, and the recipe stores `tempo`, so that `mocap transfer RUN` retimes
+  // too. adain's transfer preset: on. On Bandai the euler70 judges kept the activity 0.96x
+  // instead of 0.86x with it, and our positions70 ones 0.82x instead of 0.81x (docs/RESULTS.md).
+  // Needs a run with heads and its cells' lengths; others choose without it.
+  bool select_tempo = false;
   // The rows of an epoch: "none" (every window once, shuffled; the paper) or "cells" (each
   // (content, style) cell of the labels the same share, BalancedOrder in style/data.h), so a
   // cell of short clips, such as Bandai's lively raises, weighs as much as one of long waves.
@@ -185,6 +191,8 @@ struct TransferCandidate {
 struct TransferRecipe {
   std::string mode = "decode";  // "decode" (the paper's) or "residual" (ResidualTransfer)
   double strength = 1.0;
+  // With the style's tempo (ClipTransferOptions::tempo): the content clip is retimed first.
+  bool tempo = false;
   bool chosen = false;  // chosen on the validation split (else the defaults above)
   // What it was chosen on: "clips" (whole validation clips through TransferClip, as written,
   // the path `mocap transfer` takes) or "windows" (validation windows: a windows folder without

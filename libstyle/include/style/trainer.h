@@ -129,6 +129,7 @@ struct ChooseOptions {
   int threads = 0;         // 0: the run's
   std::uint64_t seed = 0;  // 0: the run's (its training seed + 31, as at the end of training)
   std::string modes;  // both, decode or residual; empty: the run's (TrainOptions::select_modes)
+  std::string tempo;  // on or off; empty: the run's (TrainOptions::select_tempo)
 };
 TransferRecipe ChooseTransfer(const std::string& run_dir, const ChooseOptions& options = {});
 
