@@ -24,9 +24,10 @@ inline std::string RecipeLine(const style::TransferRecipe& r) {
   };
   std::string s = "default transfer (chosen on " + std::to_string(r.pairs) + " validation " +
                   (r.basis == "clips" ? "clip" : "window") + " pairs): " + r.mode +
-                  " at strength " + f(r.strength) + "; the judges read the target style " +
-                  f(r.style_hit) + " (true " + f(r.judge_style_true) + ") and keep the activity " +
-                  f(r.content_kept) + " (true " + f(r.judge_content_true) + ")";
+                  " at strength " + f(r.strength) + (r.tempo ? " with the style's tempo" : "") +
+                  "; the judges read the target style " + f(r.style_hit) + " (true " +
+                  f(r.judge_style_true) + ") and keep the activity " + f(r.content_kept) +
+                  " (true " + f(r.judge_content_true) + ")";
   if (std::isfinite(r.activity_kept)) s += "; the kinematic reading keeps it " + f(r.activity_kept);
   if (std::isfinite(r.skating_ratio))
     s += "; foot skating " + f(r.skating_ratio) + "x the content's";
