@@ -221,10 +221,9 @@ ClipEvaluation EvaluateClips(const Model& model, const std::vector<SplitClip>& c
     // With the style's tempo, the content clip as `mocap transfer --tempo` retimes it.
     std::vector<float> retimed;
     int frames = c.frames;
-    if (to.tempo) {
-      r.tempo = TempoFactor(model, c.values, c.frames, s.values, s.frames, style_label, to.hop);
-      if (r.tempo != 1.0) retimed = mocap::RetimePositions70(c.values, c.frames, r.tempo, &frames);
-    }
+    if (to.tempo)
+      retimed = TempoRetimed(model, c.values, c.frames, s.values, s.frames, style_label, to.hop,
+                             &frames, &r.tempo);
     const auto& content_values = retimed.empty() ? c.values : retimed;
     const auto y =
         TransferClip(model, content_values, frames, s.values, s.frames, style_label, pair_to);

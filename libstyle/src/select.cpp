@@ -11,7 +11,6 @@
 
 #include "clip_eval.h"
 #include "judges.h"
-#include "mocap/features.h"
 #include "nn.h"
 #include "stitch.h"
 
@@ -220,10 +219,9 @@ TransferRecipe SelectTransferOnClips(const Model& model, const std::vector<Split
     // and reading stay the clip's as it is.
     std::vector<float> retimed;
     int frames = c.frames;
-    if (tempo) {
-      const double k = TempoFactor(model, c.values, c.frames, s.values, s.frames, style_label);
-      if (k != 1.0) retimed = mocap::RetimePositions70(c.values, c.frames, k, &frames);
-    }
+    if (tempo)
+      retimed =
+          TempoRetimed(model, c.values, c.frames, s.values, s.frames, style_label, 0, &frames);
     const auto& cv = retimed.empty() ? c.values : retimed;
     const auto parts =
         PrepareClipTransfer(model, cv, frames, s.values, s.frames, style_label, base, true);

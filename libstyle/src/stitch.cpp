@@ -199,6 +199,17 @@ double TempoFactor(const Model& model, const std::vector<float>& content_clip, i
   return std::min(1.0, std::exp(log_factor));
 }
 
+std::vector<float> TempoRetimed(const Model& model, const std::vector<float>& content_clip,
+                                int content_frames, const std::vector<float>& style_clip,
+                                int style_frames, int style, int hop, int* frames, double* factor) {
+  const double k =
+      TempoFactor(model, content_clip, content_frames, style_clip, style_frames, style, hop);
+  if (factor) *factor = k;
+  *frames = content_frames;
+  if (k == 1.0) return {};
+  return mocap::RetimePositions70(content_clip, content_frames, k, frames);
+}
+
 ClipTransferParts PrepareClipTransfer(const Model& model, const std::vector<float>& content_clip,
                                       int content_frames, const std::vector<float>& style_clip,
                                       int style_frames, int style, const ClipTransferOptions& o,

@@ -26,6 +26,14 @@ ClipTransferParts PrepareClipTransfer(const Model& model, const std::vector<floa
                                       int content_frames, const std::vector<float>& style_clip,
                                       int style_frames, int style,
                                       const ClipTransferOptions& options, bool with_own);
+// The content clip as a transfer with the style's tempo plays it, for the callers that hold
+// features only (mocap eval, the run's choice): TempoFactor, then mocap::RetimePositions70.
+// Empty where the factor is 1 (the clip as it is); *frames is the length to transfer and
+// *factor (may be null) the factor.
+std::vector<float> TempoRetimed(const Model& model, const std::vector<float>& content_clip,
+                                int content_frames, const std::vector<float>& style_clip,
+                                int style_frames, int style, int hop, int* frames,
+                                double* factor = nullptr);
 // The mean over the rows of `rows` x `columns` values (a clip's windows' class probabilities),
 // and the index of a largest value (the first of equals).
 std::vector<float> MeanOfRows(const std::vector<float>& values, std::size_t columns);

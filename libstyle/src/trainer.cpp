@@ -415,6 +415,9 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
   if (m.model.w_cell > 0 && s.model->cells.empty())
     s.model->cells =
         nn::MomentsOfCells(s.train.src, m.normalizer, m.shape.contents, m.shape.styles);
+  // The cells' clip lengths do not change with the weights: read from the manifest once (the
+  // codebook keeps them from epoch to epoch; a resumed run has them already).
+  if (writer) AddCellTimes(&s.codebook, *s.model, s.data_dir);
   const auto names = nn::LossNames(*s.model);
   std::unique_ptr<CsvLog> log;
   if (writer)
@@ -456,7 +459,6 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
     s.codebook.cell_frames = before.cell_frames;
     s.codebook.cell_clips = before.cell_clips;
     AddCells(&s.codebook, *s.model, s.train.src, m.normalizer);
-    AddCellTimes(&s.codebook, *s.model, s.data_dir);
   };
   const double t0_elapsed = m.elapsed_s;
   auto finish = [&](const std::string& reason) {

@@ -390,6 +390,49 @@ style::CellTable HandTable(const std::vector<std::int64_t>& counts) {
   return t;
 }
 
+// A model2 run with a content head, trained briefly on the windows folder `dir`: its folder.
+std::string TrainWithContentHead(const std::string& dir, const std::string& name) {
+  const auto run = mocap_test::TempDir(name);
+  auto mo = TinyModel(ModelKind::kModel2);
+  mo.w_content_cls = 1;
+  style::Train(dir, run, mo, QuickTraining(2));
+  return run;
+}
+
+// What the model's own heads read in a transfer, as TransferClip reads it (windows every half
+// window): the content clip's activity probabilities (act: per window; activity: their mean)
+// and style, and the style clip's style (the largest mean probability).
+struct HeadRead {
+  std::vector<float> act;
+  std::vector<double> activity;
+  int from = -1, to = -1;
+};
+HeadRead ReadByHeads(const style::Model& model, const std::vector<float>& clip,
+                     const std::vector<float>& style_clip, int frames) {
+  const auto& info = model.info();
+  const int T = info.window, D = info.dims;
+  auto mean_row = [](const std::vector<float>& p, std::size_t k) {
+    std::vector<double> m(k, 0.0);
+    const std::size_t rows = p.size() / k;
+    for (std::size_t r = 0; r < rows; ++r)
+      for (std::size_t j = 0; j < k; ++j) m[j] += p[r * k + j] / static_cast<double>(rows);
+    return m;
+  };
+  auto arg_max = [](const std::vector<double>& v) {
+    return static_cast<int>(std::max_element(v.begin(), v.end()) - v.begin());
+  };
+  HeadRead h;
+  int count = 0;
+  std::vector<float> own, other;
+  model.HeadProbabilities(style::CutWindows(clip, frames, D, T, T / 2, &count), &h.act, &own);
+  model.HeadProbabilities(style::CutWindows(style_clip, frames, D, T, T / 2, &count), nullptr,
+                          &other);
+  h.activity = mean_row(h.act, info.content_names.size());
+  h.from = arg_max(mean_row(own, info.style_names.size()));
+  h.to = arg_max(mean_row(other, info.style_names.size()));
+  return h;
+}
+
 }  // namespace
 
 TEST(Posture, TheClipsMeanChangeBecomesTheCellsShiftAndItsCourseInTimeStays) {
@@ -498,10 +541,7 @@ TEST(Tempo, ARunStoresItsCellsLengthsAndATransferTakesTheirRatio) {
                             {"style", "angry"}});
   m["skipped"].push_back({{"file", "broken.bvh"}, {"reason", "broken.bvh: line 3: no MOTION"}});
   mocap::WriteFileAtomic(dir + "/manifest.json", m.dump());
-  const auto run = mocap_test::TempDir("style_tempo_run");
-  auto mo = TinyModel(ModelKind::kModel2);
-  mo.w_content_cls = 1;
-  style::Train(dir, run, mo, QuickTraining(2));
+  const auto run = TrainWithContentHead(dir, "style_tempo_run");
   const auto model = style::Model::Load(run);
   const auto& info = model.info();
   ASSERT_TRUE(info.tempo_ready);
@@ -519,27 +559,15 @@ TEST(Tempo, ARunStoresItsCellsLengthsAndATransferTakesTheirRatio) {
     return std::vector<float>(data.val.windows.begin() + first * T * D,
                               data.val.windows.begin() + (first + 2) * T * D);
   };
-  auto mean_row = [](const std::vector<float>& p, int n) {
-    std::vector<double> r(n, 0.0);
-    const std::size_t rows = p.size() / n;
-    for (std::size_t i = 0; i < rows; ++i)
-      for (int j = 0; j < n; ++j) r[j] += p[i * n + j] / static_cast<double>(rows);
-    return r;
-  };
   double fastest = 1;
   int fast_content = -1, fast_style = -1;
   for (int a = 0; a + 2 <= N; a += 6)
     for (int b = 0; b + 2 <= N; b += 5) {
       const auto content = val_clip(a), style_clip = val_clip(b);
       const double got = style::TempoFactor(model, content, frames, style_clip, frames, -1);
-      int count = 0;
-      std::vector<float> act, own, other;
-      model.HeadProbabilities(style::CutWindows(content, frames, D, T, T / 2, &count), &act, &own);
-      model.HeadProbabilities(style::CutWindows(style_clip, frames, D, T, T / 2, &count), nullptr,
-                              &other);
-      const auto pa = mean_row(act, 2), ps = mean_row(own, 3), pt = mean_row(other, 3);
-      const int from = static_cast<int>(std::max_element(ps.begin(), ps.end()) - ps.begin());
-      const int to = static_cast<int>(std::max_element(pt.begin(), pt.end()) - pt.begin());
+      const auto read = ReadByHeads(model, content, style_clip, frames);
+      const auto& pa = read.activity;
+      const int from = read.from, to = read.to;
       double log_factor = 0;
       for (int c = 1; c < 2; ++c) {  // walks travel: their share keeps its timing
         if (clips[c * 3 + from] < style::kTempoMinClips ||
@@ -661,10 +689,7 @@ TEST(Posture, ARunStoresItsCellsAndATransferTakesTheirShift) {
     }
   }
   mocap_test::WriteTestManifest(dir, "positions70", T, 4, D, N, N, 0, mean, sd);
-  const auto run = mocap_test::TempDir("style_posture_run");
-  auto mo = TinyModel(ModelKind::kModel2);
-  mo.w_content_cls = 1;
-  style::Train(dir, run, mo, QuickTraining(2));
+  const auto run = TrainWithContentHead(dir, "style_posture_run");
   const auto model = style::Model::Load(run);
   const auto& info = model.info();
   ASSERT_TRUE(info.posture_ready);
@@ -702,23 +727,10 @@ TEST(Posture, ARunStoresItsCellsAndATransferTakesTheirShift) {
       style::PrepareClipTransfer(model, clip, frames, style_clip, frames, -1, o, true);
   EXPECT_EQ(style::FinishClipTransfer(model, parts, clip, frames, o), kept);
   // What the model reads: the activity (mean of its head over the clip's windows) and the styles.
-  int count = 0;
-  const auto windows = style::CutWindows(clip, frames, D, T, T / 2, &count);
-  std::vector<float> act, own_style, other_style;
-  model.HeadProbabilities(windows, &act, &own_style);
-  model.HeadProbabilities(style::CutWindows(style_clip, frames, D, T, T / 2, &count), nullptr,
-                          &other_style);
-  ASSERT_EQ(act.size(), static_cast<std::size_t>(2 * (act.size() / 2)));
-  auto mean_row = [](const std::vector<float>& p, int k) {
-    std::vector<double> m(k, 0.0);
-    const std::size_t rows = p.size() / k;
-    for (std::size_t r = 0; r < rows; ++r)
-      for (int j = 0; j < k; ++j) m[j] += p[r * k + j] / static_cast<double>(rows);
-    return m;
-  };
-  const auto pa = mean_row(act, 2), ps = mean_row(own_style, 3), pt = mean_row(other_style, 3);
-  const int from = static_cast<int>(std::max_element(ps.begin(), ps.end()) - ps.begin());
-  const int to = static_cast<int>(std::max_element(pt.begin(), pt.end()) - pt.begin());
+  const auto read = ReadByHeads(model, clip, style_clip, frames);
+  ASSERT_EQ(read.act.size(), static_cast<std::size_t>(2 * (read.act.size() / 2)));
+  const auto& pa = read.activity;
+  const int from = read.from, to = read.to;
   double moved = 0;
   for (int j = 3; j < 63; ++j) {
     double change = 0, want = 0;

@@ -154,8 +154,9 @@ struct TrainOptions {
   std::string select_modes = "both";
   // That choice's candidates take the style's tempo (style::TempoFactor): each validation content
   // clip is retimed first, and the recipe stores `tempo`, so that `mocap transfer RUN` retimes
-  // too. adain's transfer preset: on. On Bandai the euler70 judges kept the activity 0.96x
-  // instead of 0.86x with it, and our positions70 ones 0.82x instead of 0.81x (docs/RESULTS.md).
+  // too. adain's transfer preset: on. On Bandai's validation split the euler70 judges kept the
+  // activity 0.93x instead of 0.88x with it, and our positions70 ones 0.87x instead of 0.85x
+  // (docs/RESULTS.md).
   // Needs a run with heads and its cells' lengths; others choose without it.
   bool select_tempo = false;
   // The rows of an epoch: "none" (every window once, shuffled; the paper) or "cells" (each
