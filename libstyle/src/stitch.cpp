@@ -160,6 +160,23 @@ void HeadReading(const Model& model, const std::vector<float>& content_windows,
 
 }  // namespace
 
+bool ActivityTravels(const CellTable& cells, int c) {
+  const std::size_t n = static_cast<std::size_t>(std::max(0, cells.contents)) *
+                        static_cast<std::size_t>(std::max(0, cells.styles));
+  if (c < 0 || c >= cells.contents || cells.dims < 70 || cells.count.size() != n ||
+      cells.mean.size() != n * static_cast<std::size_t>(cells.dims))
+    return true;  // nothing to read it from: keep the timing
+  double fastest = -1;
+  for (int s = 0; s < cells.styles; ++s) {
+    const std::size_t cell = static_cast<std::size_t>(c) * cells.styles + s;
+    if (cells.count[cell] < 1) continue;
+    const float* m = cells.mean.data() + cell * static_cast<std::size_t>(cells.dims);
+    fastest = std::max<double>(
+        fastest, std::hypot(m[mocap::positions70::kRootVelX], m[mocap::positions70::kRootVelZ]));
+  }
+  return fastest < 0 || fastest > kTempoMaxTravel;
+}
+
 double TempoFactor(const Model& model, const std::vector<float>& content_clip, int content_frames,
                    const std::vector<float>& style_clip, int style_frames, int style, int hop) {
   const auto& info = model.info();
@@ -189,11 +206,7 @@ double TempoFactor(const Model& model, const std::vector<float>& content_clip, i
       continue;
     // An activity that travels keeps its steps' timing: the decoder sets its stride, and a
     // faster clip would take the style's pace twice (Bandai's walks made lively read as runs).
-    auto travel = [&](std::size_t cell) {
-      const float* m = cells.mean.data() + cell * static_cast<std::size_t>(cells.dims);
-      return std::hypot(m[mocap::positions70::kRootVelX], m[mocap::positions70::kRootVelZ]);
-    };
-    if (travel(from) > kTempoMaxTravel || travel(to) > kTempoMaxTravel) continue;
+    if (ActivityTravels(cells, c)) continue;
     log_factor += w * std::log(static_cast<double>(cells.frames[to]) / cells.frames[from]);
   }
   return std::min(1.0, std::exp(log_factor));

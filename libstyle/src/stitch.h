@@ -34,6 +34,12 @@ std::vector<float> TempoRetimed(const Model& model, const std::vector<float>& co
                                 int content_frames, const std::vector<float>& style_clip,
                                 int style_frames, int style, int hop, int* frames,
                                 double* factor = nullptr);
+// Whether activity `c` travels (TempoFactor keeps its timing): the fastest mean root speed of
+// its cells that hold windows is above kTempoMaxTravel. A cell without windows is not looked
+// at: its stored mean is the normalizer's offset, the whole data's mean speed (Bandai's
+// one-hand raises of style active are all too short for a window and read as travelling at
+// 0.57 m/s). An activity with no windows at all counts as travelling: its timing is kept.
+bool ActivityTravels(const CellTable& cells, int c);
 // The mean over the rows of `rows` x `columns` values (a clip's windows' class probabilities),
 // and the index of a largest value (the first of equals).
 std::vector<float> MeanOfRows(const std::vector<float>& values, std::size_t columns);

@@ -488,6 +488,35 @@ TEST(Posture, AnActivityWhoseCellsAreThinKeepsTheTransfersOwnChangeForItsShare) 
                mocap::UsageError);
 }
 
+// Whether an activity keeps its timing, from hand-set cell means: the fastest root speed of its
+// cells that hold windows, against kTempoMaxTravel (0.25 m/s). A cell without windows holds the
+// normalizer's offset (the whole data's mean, here a walking speed), which says nothing of it.
+TEST(Tempo, AnActivityTravelsByItsCellsThatHoldWindows) {
+  style::CellTable t;
+  t.contents = 3;
+  t.styles = 2;
+  t.dims = 70;
+  t.count = {20, 20, 20, 0, 0, 0};
+  t.mean.assign(6 * 70, 0.0f);
+  auto speed = [&](int cell, float x, float z) {
+    t.mean[cell * 70 + mocap::positions70::kRootVelX] = x;
+    t.mean[cell * 70 + mocap::positions70::kRootVelZ] = z;
+  };
+  speed(0, 0.3f, 0.4f);    // walk, style 0: 0.5 m/s
+  speed(1, 0.0f, 0.1f);    // walk, style 1: a slow shuffle, 0.1 m/s
+  speed(2, 0.12f, 0.16f);  // raise, style 0: 0.2 m/s of sway
+  speed(3, 0.0f, 0.6f);    // raise, style 1: no windows; the data's mean
+  speed(4, 0.0f, 0.6f);    // wave: no windows at all
+  speed(5, 0.0f, 0.6f);
+  EXPECT_TRUE(style::ActivityTravels(t, 0)) << "its fastest cell walks";
+  EXPECT_FALSE(style::ActivityTravels(t, 1)) << "the empty cell's offset is not its speed";
+  EXPECT_TRUE(style::ActivityTravels(t, 2)) << "no window to read it from: keeps its timing";
+  t.count[3] = 1;  // one window that moves at 0.6 m/s
+  EXPECT_TRUE(style::ActivityTravels(t, 1));
+  EXPECT_TRUE(style::ActivityTravels(t, 3)) << "out of range";
+  EXPECT_TRUE(style::ActivityTravels(t, -1)) << "out of range";
+}
+
 // How long each cell's clips last: the median over the training split and the short clips no
 // split holds; the style's tempo is the ratio for the activity the model reads, capped at 1.
 TEST(Tempo, ARunStoresItsCellsLengthsAndATransferTakesTheirRatio) {

@@ -171,7 +171,7 @@ void ApplyCellPosture(std::vector<float>* clip, const std::vector<float>& conten
 
 // The fewest clips a cell's median length needs for TempoFactor to use it.
 inline constexpr std::int64_t kTempoMinClips = 5;
-// The root speed (m/s, of the cell's mean root velocity) above which an activity travels, and
+// The root speed (m/s, of a cell's mean root velocity) above which an activity travels, and
 // TempoFactor keeps its timing. Bandai's walks and runs: 0.65 to 3.5; its raises and waves: 0.01
 // at most.
 inline constexpr double kTempoMaxTravel = 0.25;
@@ -183,8 +183,9 @@ inline constexpr double kTempoMaxTravel = 0.25;
 // clips' styles; for each activity the factor is the ratio of the cells' median clip lengths,
 // (activity, target style) over (activity, content style), averaged in the log with the
 // activity's probability (1 for an activity whose two cells rest on fewer than kTempoMinClips
-// clips, or either of which travels faster than kTempoMaxTravel: a walk keeps its steps'
-// timing, as the decoder gives it the style's stride), then capped at 1. Needs
+// clips, or whose cells that hold windows travel faster than kTempoMaxTravel: a walk keeps its
+// steps' timing, as the decoder gives it the style's stride; a cell of clips all too short for
+// a window, such as Bandai's active one-hand raises, takes its activity's), then capped at 1. Needs
 // ModelInfo::tempo_ready; throws mocap::UsageError otherwise.
 double TempoFactor(const Model& model, const std::vector<float>& content_clip, int content_frames,
                    const std::vector<float>& style_clip, int style_frames, int style, int hop = 0);
