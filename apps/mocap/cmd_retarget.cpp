@@ -70,7 +70,13 @@ BatchResult RetargetOne(const mocap::RetargetOptions& ro, const mocap::BvhChanne
                   {"root_scale", rr.root_scale},
                   {"root_carrier", rr.root_carrier},
                   {"own_skeleton", rr.kept_content},
-                  {"kept", rr.kept}};
+                  {"kept", rr.kept},
+                  {"feet_levelled",
+                   {{"contact_frames", rr.contact_frames},
+                    {"mean_before_m", rr.feet_mean_before},
+                    {"mean_after_m", rr.feet_mean_after},
+                    {"worst_before_m", rr.feet_off_before},
+                    {"worst_after_m", rr.feet_off_after}}}};
     j["input"] = input;
     j["output"] = output;
     j["target"] = mocap::RetargetTargetName(ro.target);
@@ -144,6 +150,12 @@ BatchResult RetargetOne(const mocap::RetargetOptions& ro, const mocap::BvhChanne
                << std::setprecision(4) << rr.root_scale << " through " << rr.root_carrier << "; "
                << rr.kept.size() << " joints not driven keep "
                << (rr.kept_content ? "the input's own rotations" : "the rig's rest pose") << ")\n";
+    if (rig && rr.contact_frames > 0)
+      out_text << "  feet levelled on " << rr.contact_frames
+               << " planted foot frames, off the input's clearance by " << std::setprecision(2)
+               << 100 * rr.feet_mean_before << " cm on average (worst " << 100 * rr.feet_off_before
+               << ") before, " << 100 * rr.feet_mean_after << " cm (worst "
+               << 100 * rr.feet_off_after << ") after\n";
     result.message = out_text.str();
   }
   return result;

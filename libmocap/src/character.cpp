@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "detail/feet_level.h"
 #include "detail/glb.h"
 #include "mocap/bvh.h"
 #include "mocap/canonical.h"
@@ -660,18 +661,9 @@ GltfCharacter::Impl::FeetReport GltfCharacter::Impl::StandOnFeet(const Motion& c
 
   // Contacts from the canonical motion (floor y = 0, metres).
   const WorldPose cw = ForwardKinematics(Mocap21Skeleton(), canonical);
-  const ContactOptions th;
-  std::vector<std::vector<char>> planted(feet.size(), std::vector<char>(nf, 0));
-  for (std::size_t k = 0; k < feet.size(); ++k)
-    for (int f = 0; f < nf; ++f) {
-      const int f0 = std::max(0, f - 1), f1 = std::min(nf - 1, f + 1);
-      for (const auto& [cj, h] :
-           {std::pair{feet[k].c_ankle, th.foot_height}, std::pair{feet[k].c_toe, th.toes_height}}) {
-        const double speed =
-            (cw.position(f1, cj) - cw.position(f0, cj)).norm() / ((f1 - f0) * canonical.frame_time);
-        if (cw.position(f, cj).y() < h && speed < th.max_speed) planted[k][f] = 1;
-      }
-    }
+  std::vector<std::vector<char>> planted;
+  for (const auto& foot : feet)
+    planted.push_back(detail::PlantedFrames(cw, canonical.frame_time, foot.c_ankle, foot.c_toe));
 
   const std::vector<Vector3d> rest = RestPositions(rsk);
   std::vector<Vector3d> pos(nr);
@@ -707,22 +699,7 @@ GltfCharacter::Impl::FeetReport GltfCharacter::Impl::StandOnFeet(const Motion& c
   out.before_mean = sum / out.contact_frames;
   // Between contacts the shift goes linearly from one planted frame's to the next's (held at the
   // ends), then a 5-frame moving mean takes the steps out.
-  int last = -1;
-  for (int f = 0; f <= nf; ++f) {
-    if (f < nf && !known[f]) continue;
-    const double a = last >= 0 ? shift[last] : shift[f];
-    const double b = f < nf ? shift[f] : a;
-    for (int g = last + 1; g < f; ++g)
-      shift[g] = last < 0 ? b : a + (b - a) * (g - last) / static_cast<double>(f - last);
-    last = f;
-  }
-  std::vector<double> smooth(nf);
-  for (int f = 0; f < nf; ++f) {
-    double s = 0;
-    int n = 0;
-    for (int g = std::max(0, f - 2); g <= std::min(nf - 1, f + 2); ++g, ++n) s += shift[g];
-    smooth[f] = s / n;
-  }
+  const std::vector<double> smooth = detail::CarryAndSmooth(shift, known);
   sum = 0;
   for (int f = 0; f < nf; ++f) {
     ForwardKinematicsFrame(rsk, *rm, f, pos.data(), rot.data());
@@ -751,6 +728,7 @@ void GltfCharacter::Impl::AppendAnimation(json* doc_out, std::string* bin, const
   canonical.Validate();
   RigOptions ro;
   ro.map = c.map;
+  ro.level_feet = false;  // StandOnFeet below puts the feet at the character's rest heights
   RigReport rr;
   BvhDocument moved;
   try {

@@ -2,8 +2,11 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "detail/feet_level.h"
+#include "detail/order_stats.h"
 #include "mocap/bvh.h"
 #include "mocap/canonical.h"
 #include "mocap/error.h"
@@ -30,6 +33,103 @@ bool HasTranslation(const BvhJoint& j) {
   return false;
 }
 
+// A figure's floor along `up`: the 5th percentile over its frames of its lowest foot joint.
+double FeetFloor(const WorldPose& p, const std::vector<int>& joints, const Eigen::Vector3d& up) {
+  std::vector<double> lowest;
+  for (int f = 0; f < p.num_frames; ++f) {
+    double y = up.dot(p.position(f, joints[0]));
+    for (int j : joints) y = std::min(y, up.dot(p.position(f, j)));
+    lowest.push_back(y);
+  }
+  return lowest.empty() ? 0.0 : detail::LowerQuantile(&lowest, 0.05);
+}
+
+// The rig's planted feet as high above the rig's own floor as the canonical feet above theirs,
+// by leg length (RigOptions::level_feet). The rig's bones follow the canonical directions with
+// the rig's own lengths and foot shape, so a planted foot can float or sink (CMU's toes by up to
+// 1.7 cm on a Bandai walk). On each frame where a canonical foot is planted (PlantedFrames), the
+// lower of the rig's ankle and toe is compared with the canonical's lower one, each above its
+// figure's floor (the 5th percentile of its lowest foot joint: the rig's own clip's, or its rest
+// pose), and the body moves along up by the mean of what the planted feet are off, carried
+// across the frames between contacts and smoothed over 5 frames. No bone turns, so a rig whose
+// two legs differ in length (CMU's subjects) keeps what one shift cannot share between two
+// planted feet, and the smoothing blurs the change from one foot's stance to the other's.
+void LevelFeet(const Motion& canonical, const Skeleton& sk, const Motion& own, const JointMap& map,
+               int carrier, const Eigen::Vector3d& up, double scale, Motion* out,
+               RigReport* report) {
+  const auto rig = [&](int c) { return map.source[c].empty() ? -1 : sk.Find(map.source[c]); };
+  struct Foot {
+    int ankle, toe, c_ankle, c_toe;
+  };
+  std::vector<Foot> feet;
+  std::vector<int> rig_joints, can_joints;
+  for (const auto& [a, t] : {std::pair{mocap21::LeftFoot, mocap21::LeftToes},
+                             std::pair{mocap21::RightFoot, mocap21::RightToes}}) {
+    if (rig(a) < 0) continue;
+    feet.push_back({rig(a), rig(t), a, t});
+    rig_joints.push_back(rig(a));
+    if (rig(t) >= 0) rig_joints.push_back(rig(t));
+    can_joints.push_back(a);
+    can_joints.push_back(t);
+  }
+  const int nf = out->num_frames, nr = sk.num_joints();
+  if (feet.empty() || nf < 2) return;
+  const WorldPose cw = ForwardKinematics(Mocap21Skeleton(), canonical);
+  const Eigen::Vector3d y = Eigen::Vector3d::UnitY();
+  const double can_floor = FeetFloor(cw, can_joints, y);
+  const double rig_floor = FeetFloor(ForwardKinematics(sk, own), rig_joints, up);
+  std::vector<std::vector<char>> planted;
+  for (const auto& foot : feet)
+    planted.push_back(detail::PlantedFrames(cw, canonical.frame_time, foot.c_ankle, foot.c_toe));
+
+  std::vector<Eigen::Vector3d> pos(nr);
+  std::vector<Eigen::Quaterniond> rot(nr);
+  std::vector<double> shift(nf, 0.0);
+  std::vector<char> known(nf, 0);
+  std::vector<std::vector<double>> off(feet.size(), std::vector<double>(nf, 0.0));
+  for (int f = 0; f < nf; ++f) {
+    ForwardKinematicsFrame(sk, *out, f, pos.data(), rot.data());
+    int n = 0;
+    for (std::size_t k = 0; k < feet.size(); ++k) {
+      const Foot& ft = feet[k];
+      double r = up.dot(pos[ft.ankle]);
+      if (ft.toe >= 0) r = std::min(r, up.dot(pos[ft.toe]));
+      const double c = std::min(cw.position(f, ft.c_ankle).y(), cw.position(f, ft.c_toe).y());
+      off[k][f] = (r - rig_floor) - (c - can_floor) / scale;
+      if (!planted[k][f]) continue;
+      shift[f] += off[k][f];
+      ++n;
+    }
+    if (n) {
+      shift[f] /= n;
+      known[f] = 1;
+    }
+  }
+  const std::vector<double> smooth = detail::CarryAndSmooth(shift, known);
+  int contacts = 0;
+  double before = 0, after = 0, sum_before = 0, sum_after = 0;
+  for (int f = 0; f < nf; ++f) {
+    ForwardKinematicsFrame(sk, *out, f, pos.data(), rot.data());
+    const int cp = sk.parents[carrier];
+    const Eigen::Vector3d d = up * smooth[f];
+    out->translation(f, carrier) -= cp < 0 ? d : Eigen::Vector3d(rot[cp].conjugate() * d);
+    for (std::size_t k = 0; k < feet.size(); ++k)
+      if (planted[k][f]) {
+        ++contacts;
+        sum_before += std::abs(off[k][f]);
+        sum_after += std::abs(off[k][f] - smooth[f]);
+        before = std::max(before, std::abs(off[k][f]));
+        after = std::max(after, std::abs(off[k][f] - smooth[f]));
+      }
+  }
+  if (report) {
+    report->contact_frames = contacts;
+    report->feet_off_before = before * scale;
+    report->feet_off_after = after * scale;
+    report->feet_mean_before = contacts ? sum_before * scale / contacts : 0.0;
+    report->feet_mean_after = contacts ? sum_after * scale / contacts : 0.0;
+  }
+}
 }  // namespace
 
 BvhDocument CanonicalToRig(const Motion& canonical, const BvhDocument& rig,
@@ -167,8 +267,11 @@ BvhDocument CanonicalToRig(const Motion& canonical, const BvhDocument& rig,
     const int cp = sk.parents[carrier];
     out.translation(f, carrier) += cp < 0 ? delta : Eigen::Vector3d(world[cp].conjugate() * delta);
   }
+  RigReport feet_report;
+  if (!options.keep && options.level_feet)
+    LevelFeet(canonical, sk, own, map, carrier, up, scale, &out, &feet_report);
   if (report) {
-    *report = RigReport{};
+    *report = feet_report;
     report->preset = map.preset;
     report->rig_up = rr.source_up;
     report->alignment = rr.alignment;

@@ -163,9 +163,14 @@ TEST(RigRetarget, BandaiOntoCmuAndBackFollowsTheBonesAndComesBack) {
   mocap::ToSkeletonMotion(bdoc, &bs, &bm);
   mocap::ToSkeletonMotion(cdoc, &cs, &cm);
 
+  // The mapping itself, without the feet levelled (PlantedFeetKeepTheSourcesClearance... levels
+  // them): the way back must undo it exactly.
   mocap::RigReport r;
-  const auto on_cmu = mocap::CanonicalToRig(mocap::Retarget(bs, bm), cdoc, {}, &r);
+  mocap::RigOptions exact;
+  exact.level_feet = false;
+  const auto on_cmu = mocap::CanonicalToRig(mocap::Retarget(bs, bm), cdoc, exact, &r);
   EXPECT_EQ(r.preset, "cmu");
+  EXPECT_EQ(r.contact_frames, 0);
   EXPECT_EQ(on_cmu.frame_time, bdoc.frame_time);
   EXPECT_EQ(on_cmu.joints.size(), cdoc.joints.size());
   // CMU's joints that mocap21 has none for keep the rest pose: the hip joints, the lower back,
@@ -185,9 +190,17 @@ TEST(RigRetarget, BandaiOntoCmuAndBackFollowsTheBonesAndComesBack) {
                         {"LowerLeg_R", "Foot_R", "RightLeg", "RightFoot"},
                         {"UpperArm_L", "LowerArm_L", "LeftArm", "LeftForeArm"},
                         {"LowerArm_R", "Hand_R", "RightForeArm", "RightHand"}};
-  for (const auto& b : bones)
+  // Levelled, the body only moves up or down: every bone points as before.
+  mocap::Skeleton ls;
+  mocap::Motion lm;
+  mocap::ToSkeletonMotion(mocap::CanonicalToRig(mocap::Retarget(bs, bm), cdoc), &ls, &lm);
+  const auto levelled = mocap::ForwardKinematics(ls, lm);
+  for (const auto& b : bones) {
     EXPECT_LT(WorstBoneAngle(src, bs, b.sa, b.sb, got, os, b.da, b.db, bm.num_frames), 0.01)
         << b.sa << " -> " << b.sb;
+    EXPECT_LT(WorstBoneAngle(src, bs, b.sa, b.sb, levelled, ls, b.da, b.db, bm.num_frames), 0.01)
+        << b.sa << " -> " << b.sb << ", levelled";
+  }
   // The CMU figure walks as far as the Bandai one, in its own units, by leg length.
   const int bh = bs.Find("Hips"), ch = os.Find("Hips");
   const int last = bm.num_frames - 1;
@@ -280,33 +293,56 @@ TEST(RigRetarget, PlantedFeetKeepTheSourcesClearanceOnOtherRigs) {
   for (const auto& rig : rigs) {
     SCOPED_TRACE(rig.file);
     const auto rdoc = mocap::ReadBvhFile(corpus + rig.file);
-    mocap::RigReport r;
-    const auto on = mocap::CanonicalToRig(canonical, rdoc, {}, &r);
-    ASSERT_EQ(r.rig_up, "+Y");
-    mocap::Skeleton os;
-    mocap::Motion om;
-    mocap::ToSkeletonMotion(on, &os, &om);
-    int feet[4];
-    for (int k = 0; k < 4; ++k) ASSERT_GE(feet[k] = os.Find(rig.feet[k]), 0) << rig.feet[k];
     // The floor is the rig's own clip's: its frames place the root (CanonicalToRig).
     const auto own = Pose(rdoc);
-    const Clearance got =
-        SoleClearance(mocap::ForwardKinematics(os, om), feet, FeetFloor(own, feet), r.root_scale);
-    double sum = 0, worst = 0;
-    int n = 0;
-    for (int f = 0; f < cw.num_frames; ++f)
-      for (const auto& [planted, a, b] : {std::tuple{planted_l[f], got.left[f], src.left[f]},
-                                          std::tuple{planted_r[f], got.right[f], src.right[f]}})
-        if (planted) {
-          sum += std::abs(a - b);
-          worst = std::max(worst, std::abs(a - b));
-          ++n;
-        }
-    ASSERT_GT(n, 50);
-    std::cout << rig.file << ": " << n << " planted foot frames, clearance off the source's by "
-              << 100 * sum / n << " cm on average, " << 100 * worst << " cm at worst\n";
-    EXPECT_LT(sum / n, 0.01);
-    EXPECT_LT(worst, 0.02);
+    double mean_as_mapped = 0, worst_as_mapped = 0;
+    for (const bool level : {false, true}) {
+      mocap::RigOptions o;
+      o.level_feet = level;
+      mocap::RigReport r;
+      const auto on = mocap::CanonicalToRig(canonical, rdoc, o, &r);
+      ASSERT_EQ(r.rig_up, "+Y");
+      mocap::Skeleton os;
+      mocap::Motion om;
+      mocap::ToSkeletonMotion(on, &os, &om);
+      int feet[4];
+      for (int k = 0; k < 4; ++k) ASSERT_GE(feet[k] = os.Find(rig.feet[k]), 0) << rig.feet[k];
+      const Clearance got =
+          SoleClearance(mocap::ForwardKinematics(os, om), feet, FeetFloor(own, feet), r.root_scale);
+      double sum = 0, worst = 0;
+      int n = 0;
+      for (int f = 0; f < cw.num_frames; ++f)
+        for (const auto& [planted, a, b] : {std::tuple{planted_l[f], got.left[f], src.left[f]},
+                                            std::tuple{planted_r[f], got.right[f], src.right[f]}})
+          if (planted) {
+            sum += std::abs(a - b);
+            worst = std::max(worst, std::abs(a - b));
+            ++n;
+          }
+      ASSERT_GT(n, 50);
+      std::cout << rig.file << (level ? ", levelled" : ", as mapped") << ": " << n
+                << " planted foot frames, clearance off the source's by " << 100 * sum / n
+                << " cm on average, " << 100 * worst << " cm at worst\n";
+      if (!level) {
+        mean_as_mapped = sum / n;
+        worst_as_mapped = worst;
+        EXPECT_EQ(r.contact_frames, 0);
+        continue;
+      }
+      // Levelled, the planted feet are nearer the source's clearance on average. Issue 15 asks
+      // for 1 cm on every planted frame: CMU's worst (1.8 cm) is where both feet are planted or
+      // the stance changes feet, and its two legs differ in length, which one vertical shift of
+      // the body cannot share between two feet (not met; the leg's own IK would be next).
+      EXPECT_LT(sum / n, 0.005);
+      EXPECT_LT(sum / n, 0.5 * mean_as_mapped);
+      EXPECT_LT(worst, 0.02);
+      // The report counts the same frames and says how far they were off.
+      EXPECT_EQ(r.contact_frames, n);
+      EXPECT_NEAR(r.feet_off_before, worst_as_mapped, 1e-6);
+      EXPECT_NEAR(r.feet_off_after, worst, 1e-6);
+      EXPECT_NEAR(r.feet_mean_before, mean_as_mapped, 1e-6);
+      EXPECT_NEAR(r.feet_mean_after, sum / n, 1e-6);
+    }
   }
 }
 
@@ -346,6 +382,11 @@ TEST(RigRetarget, CliWritesOnTheRigAndRefusesARigNoMapFits) {
   const auto j = nlohmann::json::parse(out);
   EXPECT_EQ(j.at("rig").at("preset"), "mixamo");
   EXPECT_EQ(j.at("rig").at("own_skeleton"), false);
+  // The feet levelled on another rig, as CanonicalToRig reports them (202 planted foot frames of
+  // this walk: PlantedFeetKeepTheSourcesClearanceOnOtherRigs).
+  const auto& feet = j.at("rig").at("feet_levelled");
+  EXPECT_EQ(feet.at("contact_frames"), 202);
+  EXPECT_LT(feet.at("mean_after_m").get<double>(), feet.at("mean_before_m").get<double>());
   const auto written = mocap::ReadBvhFile(dir + "/on_mixamo.bvh");
   const auto mixamo = mocap::ReadBvhFile(rig);
   ASSERT_EQ(written.joints.size(), mixamo.joints.size());

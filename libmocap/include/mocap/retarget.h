@@ -155,9 +155,11 @@ Motion Retarget(const Skeleton& source, const Motion& motion, const RetargetOpti
 // the rig's rest pose, or the local rotations of RigOptions::keep. The root (the rig joint of
 // the canonical Hips) is placed at W p(t) / s, s the canonical over rig leg length, raised by the
 // rig clip's own floor offset, through the nearest joint at or above it that has translation
-// channels. A clip retargeted onto its own skeleton comes back: Retarget's canonical rotations
-// are the source's times a constant alignment wherever the source's bones are rigid, and this
-// alignment is its inverse (README, "Your own character", gives the measured round trips).
+// channels; on another rig than the motion's own its planted feet are then levelled
+// (RigOptions::level_feet). A clip retargeted onto its own skeleton comes back: Retarget's
+// canonical rotations are the source's times a constant alignment wherever the source's bones are
+// rigid, and this alignment is its inverse (README, "Your own character", gives the measured round
+// trips).
 struct RigOptions {
   // Rig joints by canonical (mocap21) joint; empty source list = DetectJointMap(rig).
   JointMap map;
@@ -165,6 +167,13 @@ struct RigOptions {
   // the rig's skeleton with the canonical motion's frame count (the content clip's own, when the
   // rig is its skeleton). Null: those joints keep the rig's rest pose.
   const Motion* keep = nullptr;
+  // Without keep (a rig other than the motion's own): on the canonical motion's contact frames
+  // the rig's planted feet stand as high above the rig's floor as the canonical feet above
+  // theirs, by leg length: the body moves up or down (along the rig's up axis, through the root
+  // carrier), carried across the frames between contacts and smoothed over 5 frames; no bone
+  // turns. The floors are the 5th percentile of each figure's lowest foot joint (the rig's own
+  // clip, or its rest pose). False: the root where the canonical root says, nothing else.
+  bool level_feet = true;
 };
 
 struct RigReport {
@@ -176,6 +185,12 @@ struct RigReport {
   std::vector<std::string> driven;  // "rig joint <- canonical joint", rig order
   std::vector<std::string> kept;    // rig joints that keep the rest pose or RigOptions::keep
   bool kept_content = false;        // ResultOnRig: the rig is the content's own skeleton
+  // RigOptions::level_feet: the planted foot frames levelled, and how far they are off the
+  // canonical's clearance before and after (the worst and the mean), in metres by leg length
+  // (0 when not levelled).
+  int contact_frames = 0;
+  double feet_off_before = 0.0, feet_off_after = 0.0;
+  double feet_mean_before = 0.0, feet_mean_after = 0.0;
 };
 
 // A mocap21 motion onto the rig of a BVH document (its frames, if any, are the rig's own clip:
