@@ -678,8 +678,12 @@ GltfCharacter::Impl::FeetReport GltfCharacter::Impl::StandOnFeet(const Motion& c
   std::vector<char> known(nf, 0);
   std::vector<std::vector<double>> lifts(feet.size(), std::vector<double>(nf, 0.0));
   double sum = 0;
+  // The hips' parent's world rotation each frame: moving the hips does not turn it.
+  const int hp = rsk.parents[hips];
+  std::vector<Quaterniond> parent(nf, Quaterniond::Identity());
   for (int f = 0; f < nf; ++f) {
     ForwardKinematicsFrame(rsk, *rm, f, pos.data(), rot.data());
+    if (hp >= 0) parent[f] = rot[hp];
     int n = 0;
     for (std::size_t k = 0; k < feet.size(); ++k) {
       lifts[k][f] = lift(feet[k]);
@@ -702,10 +706,7 @@ GltfCharacter::Impl::FeetReport GltfCharacter::Impl::StandOnFeet(const Motion& c
   const std::vector<double> smooth = detail::CarryAndSmooth(shift, known);
   sum = 0;
   for (int f = 0; f < nf; ++f) {
-    ForwardKinematicsFrame(rsk, *rm, f, pos.data(), rot.data());
-    const int p = rsk.parents[hips];
-    const Quaterniond parent = p >= 0 ? rot[p] : Quaterniond::Identity();
-    rm->translation(f, hips) -= parent.conjugate() * Vector3d(0, smooth[f], 0);
+    rm->translation(f, hips) -= parent[f].conjugate() * Vector3d(0, smooth[f], 0);
     for (std::size_t k = 0; k < feet.size(); ++k)
       if (planted[k][f]) {
         const double e = std::abs(lifts[k][f] - smooth[f]);

@@ -87,8 +87,12 @@ void LevelFeet(const Motion& canonical, const Skeleton& sk, const Motion& own, c
   std::vector<double> shift(nf, 0.0);
   std::vector<char> known(nf, 0);
   std::vector<std::vector<double>> off(feet.size(), std::vector<double>(nf, 0.0));
+  // The carrier's parent's world rotation each frame: moving the carrier does not turn it.
+  const int cp = sk.parents[carrier];
+  std::vector<Eigen::Quaterniond> parent(nf, Eigen::Quaterniond::Identity());
   for (int f = 0; f < nf; ++f) {
     ForwardKinematicsFrame(sk, *out, f, pos.data(), rot.data());
+    if (cp >= 0) parent[f] = rot[cp];
     int n = 0;
     for (std::size_t k = 0; k < feet.size(); ++k) {
       const Foot& ft = feet[k];
@@ -109,10 +113,7 @@ void LevelFeet(const Motion& canonical, const Skeleton& sk, const Motion& own, c
   int contacts = 0;
   double before = 0, after = 0, sum_before = 0, sum_after = 0;
   for (int f = 0; f < nf; ++f) {
-    ForwardKinematicsFrame(sk, *out, f, pos.data(), rot.data());
-    const int cp = sk.parents[carrier];
-    const Eigen::Vector3d d = up * smooth[f];
-    out->translation(f, carrier) -= cp < 0 ? d : Eigen::Vector3d(rot[cp].conjugate() * d);
+    out->translation(f, carrier) -= parent[f].conjugate() * (up * smooth[f]);
     for (std::size_t k = 0; k < feet.size(); ++k)
       if (planted[k][f]) {
         ++contacts;
