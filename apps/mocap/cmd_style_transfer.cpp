@@ -188,6 +188,8 @@ int RunTransfer(const TransferCli& o, const Common& common) {
                                          style_clip.frames, style, to);
     mocap::FeatureClip fc;
     mocap::FeatureOptions fo;
+    const mocap::FeatureMatrix content_frames =
+        Eigen::Map<const mocap::FeatureMatrix>(content.values.data(), content.frames, info.dims);
     if (mocap::HasSkeleton(info.layout)) {
       fc.layout = info.layout;
       fc.fps = info.fps;
@@ -202,6 +204,10 @@ int RunTransfer(const TransferCli& o, const Common& common) {
       if (info.layout == mocap::Layout::Positions70 &&
           content.canonical.num_frames == content.frames)
         fo.twist_reference = &content.canonical;
+      // A residual result is the content clip plus a change: its pins take out the sliding the
+      // change adds and keep the content's own (at strength 0 the clip comes back unmoved).
+      if (info.layout == mocap::Layout::Positions70 && to.residual)
+        fo.pin_reference = &content_frames;
     }
     mocap::Motion written;
     // The result's skeleton (the canonical one unless written on a rig) and its metres per unit.

@@ -177,7 +177,8 @@ mocap::FeatureClip Transfer(const style::Model& r, const py::object& content,
                             const py::object& style, std::optional<double> strength,
                             std::optional<bool> residual, int hop, bool stance_root, bool posture,
                             std::optional<bool> tempo_given, mocap::Motion* canonical = nullptr,
-                            std::optional<mocap::BvhDocument>* retimed = nullptr) {
+                            std::optional<mocap::BvhDocument>* retimed = nullptr,
+                            mocap::FeatureMatrix* residual_of = nullptr) {
   const auto& info = r.info();
   mocap::FeatureClip c = ClipOf(content, info, canonical);
   mocap::FeatureClip s;
@@ -222,6 +223,9 @@ mocap::FeatureClip Transfer(const style::Model& r, const py::object& content,
   py::gil_scoped_release release;
   const auto out =
       style::TransferClip(r, Values(c), c.num_frames(), Values(s), s.num_frames(), style_index, to);
+  // A residual result's pins keep the content clip's own foot drift, as `mocap transfer`'s do.
+  if (residual_of && to.residual && info.layout == mocap::Layout::Positions70)
+    *residual_of = c.frames;
   mocap::FeatureClip t = c;  // its root path and start; the run's layout and rate
   t.layout = info.layout;
   t.fps = info.fps;
@@ -627,11 +631,13 @@ PYBIND11_MODULE(mocap, m) {
              bool stance_root, const py::object& rig, bool posture, std::optional<bool> tempo) {
             mocap::Motion canonical;
             std::optional<mocap::BvhDocument> retimed;
+            mocap::FeatureMatrix residual_of;
             const auto t = Transfer(r, content, style, strength, residual, hop, stance_root,
-                                    posture, tempo, &canonical, &retimed);
+                                    posture, tempo, &canonical, &retimed, &residual_of);
             mocap::FeatureOptions fo;
             fo.pin_feet = pin_feet;
             fo.pin_max_correction = mocap::kModelPinReach;
+            if (residual_of.rows() > 0) fo.pin_reference = &residual_of;
             // As `mocap transfer`: the result's bones turn about themselves as the content's.
             if (r.info().layout == mocap::Layout::Positions70 &&
                 canonical.num_frames == t.num_frames())

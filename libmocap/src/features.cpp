@@ -218,6 +218,38 @@ FeatureMatrix ExtractFeatures(const Skeleton& canonical, const Motion& motion,
   return ExtractFeatureClip(canonical, motion, options).frames;
 }
 
+namespace {
+
+// The world position of every mocap21 joint in every frame of positions70 features: the
+// root-frame positions turned by the integrated heading, about the integrated root path.
+std::vector<Vector3d> Positions70World(const FeatureMatrix& frames, double dt,
+                                       const RootStart& start) {
+  using namespace mocap21;
+  const int nf = static_cast<int>(frames.rows());
+  std::vector<Vector3d> pos(static_cast<std::size_t>(nf) * kCount);
+  double h = start.heading, rx = start.x, rz = start.z;
+  for (int f = 0; f < nf; ++f) {
+    const double c = std::cos(h), s = std::sin(h);
+    for (int j = 0; j < kCount; ++j) {
+      // The root frame stands under the Hips, so their x and z are 0 by definition: a model's
+      // value there is noise (the channels' std is 1 in the statistics, so training barely
+      // sees it) and would tilt the pelvis, spine and legs when the bones are fitted.
+      const bool under = j == Hips;
+      const Vector3d local(under ? 0.0 : frames(f, 3 * j), frames(f, 3 * j + 1),
+                           under ? 0.0 : frames(f, 3 * j + 2));
+      pos[static_cast<std::size_t>(f) * kCount + j] = TurnY(c, s, local) + Vector3d(rx, 0, rz);
+    }
+    const Vector3d v = TurnY(
+        c, s, Vector3d(frames(f, positions70::kRootVelX), 0, frames(f, positions70::kRootVelZ)));
+    rx += v.x() * dt;
+    rz += v.z() * dt;
+    h += frames(f, positions70::kTurn) * dt;
+  }
+  return pos;
+}
+
+}  // namespace
+
 Motion DecodeFeatures(const FeatureMatrix& frames, double fps, const FeatureOptions& options,
                       DecodeReport* report, const FeatureMatrix* root_extra,
                       const RootStart& start) {
@@ -249,25 +281,7 @@ Motion DecodeFeatures(const FeatureMatrix& frames, double fps, const FeatureOpti
   }
   using namespace mocap21;
   const Skeleton skel = Mocap21Skeleton();
-  std::vector<Vector3d> pos(static_cast<std::size_t>(nf) * kCount);
-  double h = start.heading, rx = start.x, rz = start.z;
-  for (int f = 0; f < nf; ++f) {
-    const double c = std::cos(h), s = std::sin(h);
-    for (int j = 0; j < kCount; ++j) {
-      // The root frame stands under the Hips, so their x and z are 0 by definition: a model's
-      // value there is noise (the channels' std is 1 in the statistics, so training barely
-      // sees it) and would tilt the pelvis, spine and legs when the bones are fitted.
-      const bool under = j == Hips;
-      const Vector3d local(under ? 0.0 : frames(f, 3 * j), frames(f, 3 * j + 1),
-                           under ? 0.0 : frames(f, 3 * j + 2));
-      pos[static_cast<std::size_t>(f) * kCount + j] = TurnY(c, s, local) + Vector3d(rx, 0, rz);
-    }
-    const Vector3d v = TurnY(
-        c, s, Vector3d(frames(f, positions70::kRootVelX), 0, frames(f, positions70::kRootVelZ)));
-    rx += v.x() * dt;
-    rz += v.z() * dt;
-    h += frames(f, positions70::kTurn) * dt;
-  }
+  const std::vector<Vector3d> pos = Positions70World(frames, dt, start);
   Motion m = FitMotionToPositions(skel, pos, nf, dt);
   if (const Motion* ref = options.twist_reference) {
     if (ref->num_frames != nf || ref->num_joints != kCount)
@@ -301,6 +315,15 @@ Motion DecodeFeatures(const FeatureMatrix& frames, double fps, const FeatureOpti
     FootPinOptions po;
     po.blend_frames = options.pin_blend_frames;
     po.max_correction = options.pin_max_correction;
+    std::vector<Vector3d> reference;
+    if (const FeatureMatrix* r = options.pin_reference) {
+      if (r->rows() != nf || r->cols() != frames.cols())
+        throw Error("decode: the pin reference has " + std::to_string(r->rows()) + " x " +
+                    std::to_string(r->cols()) + " features, the clip " + std::to_string(nf) +
+                    " x " + std::to_string(frames.cols()));
+      reference = Positions70World(*r, dt, start);
+      po.reference = &reference;
+    }
     FootPinReport pr;
     PinFeet(skel, &m, contacts, po, &pr);
     if (report) report->slide_after_cm = pr.slide_after_cm;

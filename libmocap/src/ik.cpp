@@ -239,6 +239,11 @@ void PinFeet(const Skeleton& skeleton, Motion* motion, const Eigen::MatrixXf& co
     report->slide_before_cm = FootSlidingCm(skeleton, *motion, contacts);
     report->contact_frames = static_cast<int>((contacts.array() > 0.5f).count());
   }
+  const std::vector<Eigen::Vector3d>* ref = options.reference;
+  if (ref && ref->size() != static_cast<std::size_t>(nf) * kCount)
+    throw Error("PinFeet: the reference has " + std::to_string(ref->size()) +
+                " positions, the motion " + std::to_string(nf) + " frames of " +
+                std::to_string(kCount) + " joints");
   if (nf == 0) return;
   const int blend = std::max(0, options.blend_frames);
   std::vector<Eigen::Vector3d> pos(kCount);
@@ -257,9 +262,13 @@ void PinFeet(const Skeleton& skeleton, Motion* motion, const Eigen::MatrixXf& co
         continue;
       }
       int e = f;
-      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      while (e < nf && contacts(e, k) > 0.5f) mean += world.position(e++, j);
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero(), ref_mean = Eigen::Vector3d::Zero();
+      for (; e < nf && contacts(e, k) > 0.5f; ++e) {
+        mean += world.position(e, j);
+        if (ref) ref_mean += (*ref)[static_cast<std::size_t>(e) * kCount + j];
+      }
       mean /= (e - f);
+      ref_mean /= (e - f);
       for (int g = std::max(0, f - blend); g < std::min(nf, e + blend); ++g) {
         double w = 1.0;
         if (g < f) w = 1.0 - static_cast<double>(f - g) / (blend + 1);
@@ -267,7 +276,8 @@ void PinFeet(const Skeleton& skeleton, Motion* motion, const Eigen::MatrixXf& co
         const std::size_t i = static_cast<std::size_t>(g) * 4 + k;
         if (w > weight[i]) {
           weight[i] = w;
-          goal[i] = mean;
+          goal[i] =
+              ref ? mean + ((*ref)[static_cast<std::size_t>(g) * kCount + j] - ref_mean) : mean;
         }
       }
       f = e;

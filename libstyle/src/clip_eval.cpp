@@ -134,7 +134,8 @@ int ClassifyClip(const Model& classifier, const std::vector<float>& clip, int fr
 }
 
 std::vector<float> WrittenClip(const std::vector<float>& clip, int frames, const ModelInfo& info,
-                               double* skating, std::string* activity) {
+                               double* skating, std::string* activity,
+                               const std::vector<float>* residual_of) {
   if (info.layout != mocap::Layout::Positions70) {
     if (skating) *skating = NAN;
     if (activity) activity->clear();
@@ -149,6 +150,13 @@ std::vector<float> WrittenClip(const std::vector<float>& clip, int frames, const
   fo.layout = layout;
   fo.pin_feet = true;
   fo.pin_max_correction = mocap::kModelPinReach;
+  mocap::FeatureMatrix reference;
+  if (residual_of) {
+    if (residual_of->size() != clip.size())
+      throw mocap::UsageError("WrittenClip: the residual's content clip differs in size");
+    reference = Eigen::Map<const mocap::FeatureMatrix>(residual_of->data(), frames, info.dims);
+    fo.pin_reference = &reference;
+  }
   const auto motion = mocap::FeaturesToMotion(fc, fo);
   const auto sk = mocap::TargetSkeleton(mocap::LayoutTarget(layout));
   if (skating) *skating = mocap::FootSkating(sk, motion).share();
@@ -230,7 +238,8 @@ ClipEvaluation EvaluateClips(const Model& model, const std::vector<SplitClip>& c
     // Judged as written: decoded to the skeleton with the feet pinned (the BVH `mocap
     // transfer` writes), skating measured there, and read back as features.
     double skate = NAN;
-    const auto written = WrittenClip(y, frames, info, &skate, &r.activity_result);
+    const auto written = WrittenClip(y, frames, info, &skate, &r.activity_result,
+                                     pair_to.residual ? &content_values : nullptr);
     std::vector<float> ps, pc;
     r.predicted_style = ClassifyClip(style_clf, written, frames, &ps);
     r.predicted_content = ClassifyClip(content_clf, written, frames, &pc);

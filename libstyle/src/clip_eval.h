@@ -51,8 +51,11 @@ ClipEvaluation EvaluateClips(const Model& model, const std::vector<SplitClip>& c
 // pinned at the model pin reach) and read back as features, which is what a classifier of the
 // written BVH sees; `skating` gets its foot skating (mocap::FootSkating). Other layouts: the
 // clip itself and NaN. `activity` (may be null) gets the label of the written motion's kinematic
-// reading (mocap::ReadActivity(...).Label()); "" for other layouts.
+// reading (mocap::ReadActivity(...).Label()); "" for other layouts. `residual_of` (may be null):
+// the content clip (frames x dims) of a residual transfer, whose own foot drift the pins keep,
+// as `mocap transfer` pins a residual result (FeatureOptions::pin_reference).
 std::vector<float> WrittenClip(const std::vector<float>& clip, int frames, const ModelInfo& info,
-                               double* skating, std::string* activity = nullptr);
+                               double* skating, std::string* activity = nullptr,
+                               const std::vector<float>* residual_of = nullptr);
 
 }  // namespace style

@@ -244,7 +244,8 @@ TransferRecipe SelectTransferOnClips(const Model& model, const std::vector<Split
           auto co = cands[k];
           co.content_style = c.style;
           const auto y = FinishClipTransfer(model, parts, cv, frames, co);
-          written[k] = WrittenClip(y, frames, info, &skate[k], &activity[k]);
+          written[k] =
+              WrittenClip(y, frames, info, &skate[k], &activity[k], co.residual ? &cv : nullptr);
         }
       });
     for (auto& th : pool) th.join();

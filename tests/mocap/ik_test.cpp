@@ -140,4 +140,55 @@ TEST(Ik, PinFeetStopsASlidingStance) {
     EXPECT_NEAR((w.position(5, j) - w.position(5, s.parents[j])).norm(), s.offsets[j].norm(), 1e-9);
 }
 
+// A stance that drifts along +X by `drift` metres a frame, knees bent a little so that two-bone IK
+// has room.
+mocap::Motion DriftingStance(const mocap::Skeleton& s, int n, double drift) {
+  auto m = mocap::Motion::Zero(n, s.num_joints(), 1.0 / 30);
+  for (int f = 0; f < n; ++f) {
+    for (int j = 0; j < s.num_joints(); ++j) m.translation(f, j) = s.offsets[j];
+    m.translation(f, 0).x() += drift * f;
+    for (int k : {13, 17})
+      m.rotation(f, k) = Quaterniond(Eigen::AngleAxisd(-0.3, Vector3d::UnitX()));
+    for (int k : {14, 18})
+      m.rotation(f, k) = Quaterniond(Eigen::AngleAxisd(0.6, Vector3d::UnitX()));
+  }
+  return m;
+}
+
+// With a reference (the clip a residual transfer started from), a pin keeps the reference's own
+// drift and takes out only what was added: the reference pinned against itself does not move,
+// and a motion that slides 0.5 mm a frame more than its reference's 0.3 mm comes back to 0.3 mm.
+TEST(Ik, PinFeetWithAReferenceKeepsTheReferencesOwnDrift) {
+  const auto s = mocap::Mocap21Skeleton();
+  const int n = 20;
+  const auto reference = DriftingStance(s, n, 0.0003);
+  const auto ref_pos = mocap::ForwardKinematics(s, reference).positions;
+  const Eigen::MatrixXf contacts = Eigen::MatrixXf::Ones(n, 4);
+  mocap::FootPinOptions po;
+  po.reference = &ref_pos;
+  auto same = reference;
+  mocap::FootPinReport r;
+  mocap::PinFeet(s, &same, contacts, po, &r);
+  EXPECT_NEAR(r.slide_before_cm, 0.03, 1e-9);
+  EXPECT_NEAR(r.slide_after_cm, 0.03, 1e-9);
+  for (std::size_t i = 0; i < same.rotations.size(); ++i)
+    EXPECT_LT(same.rotations[i].angularDistance(reference.rotations[i]), 1e-9) << i;
+  // Without it, the same motion is held still.
+  auto held = reference;
+  mocap::PinFeet(s, &held, contacts, {}, &r);
+  EXPECT_LT(r.slide_after_cm, 0.005);
+
+  auto more = DriftingStance(s, n, 0.0008);
+  mocap::PinFeet(s, &more, contacts, po, &r);
+  EXPECT_NEAR(r.slide_before_cm, 0.08, 1e-9);
+  EXPECT_NEAR(r.slide_after_cm, 0.03, 0.002);
+  const auto w = mocap::ForwardKinematics(s, more);
+  for (int f = 1; f < n; ++f)
+    for (int j : {mocap::mocap21::LeftFoot, mocap::mocap21::RightFoot})
+      EXPECT_NEAR(w.position(f, j).x() - w.position(f - 1, j).x(), 0.0003, 2e-5) << f;
+  const std::vector<Vector3d> short_ref(ref_pos.begin(), ref_pos.end() - 1);
+  po.reference = &short_ref;
+  EXPECT_THROW(mocap::PinFeet(s, &more, contacts, po), mocap::Error);
+}
+
 }  // namespace

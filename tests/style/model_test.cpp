@@ -221,6 +221,19 @@ TEST(Model, TransferWritesOnTheContentClipsOwnSkeleton) {
   for (std::size_t i = 0; i < want.positions.size(); ++i)
     worst = std::max(worst, (got.positions[i] - want.positions[i]).norm());
   EXPECT_LT(worst, 0.5) << "centimetres";
+  // With the feet pinned (the default), as the issue asks: the pins of a residual result keep
+  // the content's own drift of each foot over a contact (they held a Bandai toe still, 3.7 cm
+  // from where the clip has it, before 2026-12-24).
+  const std::string pinned = bin + " transfer " + run + " --content " + content + " --style " +
+                             style + " --residual --strength 0 -o " + run + "/pinned.bvh -q";
+  ASSERT_EQ(mocap_test::Run(pinned), 0);
+  mocap::Skeleton ps;
+  const auto kept = pose(run + "/pinned.bvh", &ps);
+  ASSERT_EQ(kept.num_frames, want.num_frames);
+  double worst_pinned = 0;
+  for (std::size_t i = 0; i < want.positions.size(); ++i)
+    worst_pinned = std::max(worst_pinned, (kept.positions[i] - want.positions[i]).norm());
+  EXPECT_LT(worst_pinned, 0.5) << "centimetres";
 
   ASSERT_EQ(mocap_test::Run(base + " -o " + run + "/canonical.bvh --rig canonical -q"), 0);
   mocap::Skeleton ks;

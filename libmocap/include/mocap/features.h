@@ -87,6 +87,12 @@ struct FeatureOptions {
   // Default 0.005: a round trip of captured motion needs no more. Model output drifts further,
   // so transfers, decodes and generations write with kModelPinReach.
   double pin_max_correction = 0.005;
+  // Decoding positions70 with pin_feet: the frames (the clip's frame count, 70 columns) of the
+  // clip a residual transfer started from, or null. The pins then keep that clip's own drift of
+  // each foot over a contact and take out only what the transfer added (FootPinOptions::
+  // reference): at strength 0 the content clip comes back as it was, its feet unmoved. A plain
+  // decode is made anew and has no such reference. Not owned; another frame count is refused.
+  const FeatureMatrix* pin_reference = nullptr;
   // Decoding positions70: a motion on mocap21 with the clip's frame count (the content clip's
   // own retarget, for a transfer) whose bones' twist the decoded ones take (FitPoseKeepingTwist,
   // ik.h): joint positions do not fix how a forearm or the head turns about its bone. Null: the

@@ -71,6 +71,12 @@ struct FootPinOptions {
   // Largest horizontal distance (skeleton units) a joint is moved towards its pin; a contact
   // run whose joint drifts further is only partly pinned. Default 0.005 (5 mm on mocap21).
   double max_correction = 0.005;
+  // The world positions (num_frames x mocap21::kCount, frame after frame) of the motion that
+  // this one was made from by a residual transfer, or null. A pinned joint is then held at its
+  // run's mean plus the reference joint's own horizontal drift from its mean over the same
+  // frames: the pin takes out the sliding the transfer added and keeps the reference's own roll
+  // of the foot, so a motion equal to its reference is not moved. Not owned.
+  const std::vector<Eigen::Vector3d>* reference = nullptr;
 };
 
 struct FootPinReport {
@@ -81,9 +87,10 @@ struct FootPinReport {
 
 // mocap21 only. `contacts`: num_frames x 4 (LeftFoot, LeftToes, RightFoot, RightToes, > 0.5 =
 // in contact). During each contact run of an ankle, the ankle is held at its mean position
-// over the run (height kept per frame, moved at most max_correction) by two-bone IK on the leg; a
-// toe contact turns the foot so that the toe stays at its run's mean. Throws mocap::Error on a
-// skeleton that is not mocap21 or a size mismatch.
+// over the run (height kept per frame, moved at most max_correction; with a reference, the mean
+// plus the reference's drift) by two-bone IK on the leg; a toe contact turns the foot so that the
+// toe stays at its run's mean. Throws mocap::Error on a skeleton that is not mocap21 or a size
+// mismatch (of the contacts or the reference).
 void PinFeet(const Skeleton& mocap21_skeleton, Motion* motion, const Eigen::MatrixXf& contacts,
              const FootPinOptions& options = {}, FootPinReport* report = nullptr);
 
