@@ -141,7 +141,7 @@ Motion FitMotionToPositions(const Skeleton& skeleton, const std::vector<Eigen::V
 
 void SolveTwoBone(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
                   const Eigen::Vector3d& goal, Eigen::Quaterniond* delta_a,
-                  Eigen::Quaterniond* delta_b) {
+                  Eigen::Quaterniond* delta_b, bool may_straighten) {
   const double lab = (b - a).norm();
   const double lcb = (c - b).norm();
   *delta_a = Eigen::Quaterniond::Identity();
@@ -150,7 +150,7 @@ void SolveTwoBone(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eige
   const double eps = 1e-6 * (lab + lcb);
   // Never stretch the chain beyond its current extension: straightening a nearly straight
   // knee to reach a goal moves the knee far more than the goal asks.
-  const double current = (c - a).norm();
+  const double current = may_straighten ? lab + lcb : (c - a).norm();
   const double lat =
       std::clamp((goal - a).norm(), std::abs(lab - lcb) + eps,
                  std::max(std::abs(lab - lcb) + eps, std::min(current, lab + lcb - eps)));

@@ -11,8 +11,10 @@
 #include "mocap/canonical.h"
 #include "mocap/error.h"
 #include "mocap/fk.h"
+#include "mocap/ik.h"
 #include "mocap/ops.h"
 #include "mocap/retarget.h"
+#include "mocap/rotation.h"
 
 namespace mocap {
 
@@ -44,6 +46,57 @@ double FeetFloor(const WorldPose& p, const std::vector<int>& joints, const Eigen
   return lowest.empty() ? 0.0 : detail::LowerQuantile(&lowest, 0.05);
 }
 
+// The largest turn of a planted leg's thigh or shin that BendLegs makes, degrees: the issue's
+// bar for a mapped bone is 5 degrees off the source's at worst.
+constexpr double kLegTurnCapDegrees = 4.0;
+// Frames over which a leg's correction blends in before a planted run and out after it.
+constexpr int kLegBlendFrames = 4;
+// A foot less than this off (metres, by leg length) is left as it is: IK on a straight leg bends
+// its knee a little whatever the goal (SolveTwoBone never reaches the chain's full length).
+constexpr double kLegLeaveMetres = 1e-4;
+
+bool Above(const Skeleton& sk, int ancestor, int j) {
+  for (j = sk.parents[j]; j >= 0; j = sk.parents[j])
+    if (j == ancestor) return true;
+  return false;
+}
+
+// The angle between two directions, degrees.
+double TurnDegrees(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  if (a.norm() < 1e-12 || b.norm() < 1e-12) return 0.0;
+  return RadToDeg(std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)));
+}
+
+// One leg of frame f moved so that its ankle goes `drop` rig units down along `up` (up when
+// negative) by two-bone IK on thigh, knee and ankle, the ankle's world rotation kept; if the
+// thigh or the shin would turn by more than kLegTurnCapDegrees, the largest part of the move
+// that turns neither by more. pos and rot: frame f's world pose before, updated by the caller.
+void BendLeg(const Skeleton& sk, int thigh, int knee, int ankle, const Eigen::Vector3d& up,
+             double drop, const std::vector<Eigen::Vector3d>& pos,
+             const std::vector<Eigen::Quaterniond>& rot, Motion* out, int f) {
+  Eigen::Quaterniond da, db;
+  const auto solve = [&](double part) {
+    SolveTwoBone(pos[thigh], pos[knee], pos[ankle], pos[ankle] - up * (drop * part), &da, &db,
+                 true);
+    return std::max(TurnDegrees(pos[knee] - pos[thigh], da * (pos[knee] - pos[thigh])),
+                    TurnDegrees(pos[ankle] - pos[knee], db * (pos[ankle] - pos[knee])));
+  };
+  if (solve(1.0) > kLegTurnCapDegrees) {
+    double lo = 0.0, hi = 1.0;
+    for (int i = 0; i < 20; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (solve(mid) > kLegTurnCapDegrees ? hi : lo) = mid;
+    }
+    solve(lo);
+  }
+  // The thigh and what hangs from it above the knee turn by da, the knee and below by db.
+  const int pt = sk.parents[thigh], pk = sk.parents[knee], pa = sk.parents[ankle];
+  const Eigen::Quaterniond thigh_parent = pt < 0 ? Eigen::Quaterniond::Identity() : rot[pt];
+  out->rotation(f, thigh) = (thigh_parent.conjugate() * da * rot[thigh]).normalized();
+  out->rotation(f, knee) = ((da * rot[pk]).conjugate() * db * rot[knee]).normalized();
+  out->rotation(f, ankle) = ((db * rot[pa]).conjugate() * rot[ankle]).normalized();
+}
+
 // The rig's planted feet as high above the rig's own floor as the canonical feet above theirs,
 // by leg length (RigOptions::level_feet). The rig's bones follow the canonical directions with
 // the rig's own lengths and foot shape, so a planted foot can float or sink (CMU's toes by up to
@@ -51,22 +104,24 @@ double FeetFloor(const WorldPose& p, const std::vector<int>& joints, const Eigen
 // lower of the rig's ankle and toe is compared with the canonical's lower one, each above its
 // figure's floor (the 5th percentile of its lowest foot joint: the rig's own clip's, or its rest
 // pose), and the body moves along up by the mean of what the planted feet are off, carried
-// across the frames between contacts and smoothed over 5 frames. No bone turns, so a rig whose
-// two legs differ in length (CMU's subjects) keeps what one shift cannot share between two
-// planted feet, and the smoothing blurs the change from one foot's stance to the other's.
+// across the frames between contacts and smoothed over 5 frames. A rig whose two legs differ in
+// length needs another shift on each leg's stance (CMU 01_01's by about 3 cm on a Bandai walk),
+// and the smoothing leaves the feet either side of each change of stance off by up to 1.9 cm:
+// there the leg itself finishes the job (BendLeg).
 void LevelFeet(const Motion& canonical, const Skeleton& sk, const Motion& own, const JointMap& map,
                int carrier, const Eigen::Vector3d& up, double scale, Motion* out,
                RigReport* report) {
   const auto rig = [&](int c) { return map.source[c].empty() ? -1 : sk.Find(map.source[c]); };
   struct Foot {
-    int ankle, toe, c_ankle, c_toe;
+    int ankle, toe, c_ankle, c_toe, thigh, knee;
   };
   std::vector<Foot> feet;
   std::vector<int> rig_joints, can_joints;
   for (const auto& [a, t] : {std::pair{mocap21::LeftFoot, mocap21::LeftToes},
                              std::pair{mocap21::RightFoot, mocap21::RightToes}}) {
     if (rig(a) < 0) continue;
-    feet.push_back({rig(a), rig(t), a, t});
+    // mocap21's legs: upper leg, lower leg, foot, toes in a row.
+    feet.push_back({rig(a), rig(t), a, t, rig(a - 2), rig(a - 1)});
     rig_joints.push_back(rig(a));
     if (rig(t) >= 0) rig_joints.push_back(rig(t));
     can_joints.push_back(a);
@@ -110,18 +165,67 @@ void LevelFeet(const Motion& canonical, const Skeleton& sk, const Motion& own, c
     }
   }
   const std::vector<double> smooth = detail::CarryAndSmooth(shift, known);
+  for (int f = 0; f < nf; ++f)
+    out->translation(f, carrier) -= parent[f].conjugate() * (up * smooth[f]);
+
+  // Then each leg: what the shift leaves of each planted foot's offset, taken out by that leg's own
+  // two-bone IK (thigh, knee, ankle), blended in and out over kLegBlendFrames around each
+  // planted run and capped at kLegTurnCapDegrees of turn, so that the mapped bones stay within
+  // the 5 degrees of the source's. A leg whose thigh, knee and ankle do not hang one
+  // below the other is left as it is.
+  std::vector<std::vector<double>> drop(feet.size(), std::vector<double>(nf, 0.0));
+  std::vector<char> bend(feet.size(), 0);
+  for (std::size_t k = 0; k < feet.size(); ++k) {
+    const Foot& ft = feet[k];
+    if (ft.thigh < 0 || ft.knee < 0 || !Above(sk, ft.thigh, ft.knee) ||
+        !Above(sk, ft.knee, ft.ankle))
+      continue;
+    bend[k] = 1;
+    std::vector<double> weight(nf, 0.0);
+    for (int f = 0; f < nf;) {
+      if (!planted[k][f]) {
+        ++f;
+        continue;
+      }
+      int e = f;
+      while (e < nf && planted[k][e]) {
+        drop[k][e] = off[k][e] - smooth[e];
+        weight[e] = 1.0;
+        ++e;
+      }
+      for (int d = 1; d <= kLegBlendFrames; ++d) {
+        const double w = 1.0 - static_cast<double>(d) / (kLegBlendFrames + 1);
+        for (const auto& [g, from] : {std::pair{f - d, f}, std::pair{e - 1 + d, e - 1}})
+          if (g >= 0 && g < nf && !planted[k][g] && w > weight[g]) {
+            weight[g] = w;
+            drop[k][g] = w * drop[k][from];
+          }
+      }
+      f = e;
+    }
+  }
   int contacts = 0;
   double before = 0, after = 0, sum_before = 0, sum_after = 0;
   for (int f = 0; f < nf; ++f) {
-    out->translation(f, carrier) -= parent[f].conjugate() * (up * smooth[f]);
+    ForwardKinematicsFrame(sk, *out, f, pos.data(), rot.data());
     for (std::size_t k = 0; k < feet.size(); ++k)
-      if (planted[k][f]) {
-        ++contacts;
-        sum_before += std::abs(off[k][f]);
-        sum_after += std::abs(off[k][f] - smooth[f]);
-        before = std::max(before, std::abs(off[k][f]));
-        after = std::max(after, std::abs(off[k][f] - smooth[f]));
+      if (bend[k] && std::abs(drop[k][f]) * scale > kLegLeaveMetres) {
+        BendLeg(sk, feet[k].thigh, feet[k].knee, feet[k].ankle, up, drop[k][f], pos, rot, out, f);
+        ForwardKinematicsFrame(sk, *out, f, pos.data(), rot.data());
       }
+    for (std::size_t k = 0; k < feet.size(); ++k) {
+      if (!planted[k][f]) continue;
+      const Foot& ft = feet[k];
+      double r = up.dot(pos[ft.ankle]);
+      if (ft.toe >= 0) r = std::min(r, up.dot(pos[ft.toe]));
+      const double c = std::min(cw.position(f, ft.c_ankle).y(), cw.position(f, ft.c_toe).y());
+      const double now = std::abs((r - rig_floor) - (c - can_floor) / scale);
+      ++contacts;
+      sum_before += std::abs(off[k][f]);
+      sum_after += now;
+      before = std::max(before, std::abs(off[k][f]));
+      after = std::max(after, now);
+    }
   }
   if (report) {
     report->contact_frames = contacts;

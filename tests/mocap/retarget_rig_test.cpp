@@ -133,21 +133,24 @@ TEST(RigRetarget, EveryCorpusClipOntoItsOwnSkeletonComesBack) {
   EXPECT_GE(checked, 40);
 }
 
-// The source's and the result's world direction of the bone from joint a to joint b.
+// The angle, degrees, between the source's and the result's world direction of the bone from
+// joint a to joint b: the worst over the frames, and (mean, may be null) the mean.
 double WorstBoneAngle(const mocap::WorldPose& src, const mocap::Skeleton& ss, const char* sa,
                       const char* sb, const mocap::WorldPose& dst, const mocap::Skeleton& ds,
-                      const char* da, const char* db, int frames) {
+                      const char* da, const char* db, int frames, double* mean = nullptr) {
   const int ia = ss.Find(sa), ib = ss.Find(sb), ja = ds.Find(da), jb = ds.Find(db);
   EXPECT_TRUE(ia >= 0 && ib >= 0 && ja >= 0 && jb >= 0) << sa << sb << da << db;
   if (ia < 0 || ib < 0 || ja < 0 || jb < 0) return 180;
-  double worst = 0;
+  double worst = 0, sum = 0;
   for (int f = 0; f < frames; ++f) {
     const Vector3d u = src.position(f, ib) - src.position(f, ia);
     const Vector3d v = dst.position(f, jb) - dst.position(f, ja);
-    worst = std::max(
-        worst,
-        mocap::RadToDeg(std::acos(std::clamp(u.normalized().dot(v.normalized()), -1.0, 1.0))));
+    const double a =
+        mocap::RadToDeg(std::acos(std::clamp(u.normalized().dot(v.normalized()), -1.0, 1.0)));
+    worst = std::max(worst, a);
+    sum += a;
   }
+  if (mean) *mean = frames > 0 ? sum / frames : 0.0;
   return worst;
 }
 
@@ -190,17 +193,29 @@ TEST(RigRetarget, BandaiOntoCmuAndBackFollowsTheBonesAndComesBack) {
                         {"LowerLeg_R", "Foot_R", "RightLeg", "RightFoot"},
                         {"UpperArm_L", "LowerArm_L", "LeftArm", "LeftForeArm"},
                         {"LowerArm_R", "Hand_R", "RightForeArm", "RightHand"}};
-  // Levelled, the body only moves up or down: every bone points as before.
+  // Levelled, the body moves up or down and a planted leg may bend or straighten to put its foot
+  // down (CMU 01_01's legs differ in length): the arms point as before, the legs within the
+  // issue's bars, 2 degrees on average and 5 at worst (the leveller caps a leg's turn at 4).
   mocap::Skeleton ls;
   mocap::Motion lm;
   mocap::ToSkeletonMotion(mocap::CanonicalToRig(mocap::Retarget(bs, bm), cdoc), &ls, &lm);
   const auto levelled = mocap::ForwardKinematics(ls, lm);
+  double legs_worst = 0;
   for (const auto& b : bones) {
     EXPECT_LT(WorstBoneAngle(src, bs, b.sa, b.sb, got, os, b.da, b.db, bm.num_frames), 0.01)
         << b.sa << " -> " << b.sb;
-    EXPECT_LT(WorstBoneAngle(src, bs, b.sa, b.sb, levelled, ls, b.da, b.db, bm.num_frames), 0.01)
-        << b.sa << " -> " << b.sb << ", levelled";
+    double mean = 0;
+    const double worst =
+        WorstBoneAngle(src, bs, b.sa, b.sb, levelled, ls, b.da, b.db, bm.num_frames, &mean);
+    const bool leg = std::string(b.sa).find("Leg") != std::string::npos;
+    EXPECT_LT(worst, leg ? 4.0 + 1e-6 : 0.01) << b.sa << " -> " << b.sb << ", levelled";
+    EXPECT_LT(mean, leg ? 2.0 : 0.01) << b.sa << " -> " << b.sb << ", levelled";
+    if (leg) legs_worst = std::max(legs_worst, worst);
+    std::cout << b.sa << " -> " << b.sb << ", levelled: " << mean << " degrees off on average, "
+              << worst << " at worst\n";
   }
+  // And some leg did bend: the leveller's IK is what this checks.
+  EXPECT_GT(legs_worst, 0.05);
   // The CMU figure walks as far as the Bandai one, in its own units, by leg length.
   const int bh = bs.Find("Hips"), ch = os.Find("Hips");
   const int last = bm.num_frames - 1;
@@ -329,13 +344,13 @@ TEST(RigRetarget, PlantedFeetKeepTheSourcesClearanceOnOtherRigs) {
         EXPECT_EQ(r.contact_frames, 0);
         continue;
       }
-      // Levelled, the planted feet are nearer the source's clearance on average. Issue 15 asks
-      // for 1 cm on every planted frame: CMU's worst (1.8 cm) is where both feet are planted or
-      // the stance changes feet, and its two legs differ in length, which one vertical shift of
-      // the body cannot share between two feet (not met; the leg's own IK would be next).
+      // Levelled, the planted feet are nearer the source's clearance on average, and within
+      // issue 15's 1 cm on every planted frame. CMU's two legs differ in length, so one shift of
+      // the body leaves them up to 1.9 cm off either side of each change of stance; each leg's
+      // own IK takes that out (before 2026-12-24, evening: 1.77 cm at worst).
       EXPECT_LT(sum / n, 0.005);
       EXPECT_LT(sum / n, 0.5 * mean_as_mapped);
-      EXPECT_LT(worst, 0.02);
+      EXPECT_LT(worst, 0.01);
       // The report counts the same frames and says how far they were off.
       EXPECT_EQ(r.contact_frames, n);
       EXPECT_NEAR(r.feet_off_before, worst_as_mapped, 1e-6);
@@ -458,9 +473,13 @@ TEST(RigRetarget, DecodeWritesOnTheRigItIsGiven) {
   EXPECT_EQ(written.joints.size(), mocap::ReadBvhFile(rig).joints.size());
   ASSERT_EQ(um.num_frames, cm.num_frames);
   const auto cp = mocap::ForwardKinematics(cs, cm), up = mocap::ForwardKinematics(us, um);
+  // The arm points where the decode's does; a leg may bend by up to 4 degrees to put its foot
+  // down (CMU 01_01's legs differ in length: the leveller's leg IK, CanonicalToRig).
+  double mean = 0;
   EXPECT_LT(WorstBoneAngle(cp, cs, "LeftUpperLeg", "LeftLowerLeg", up, us, "LeftUpLeg", "LeftLeg",
-                           cm.num_frames),
-            0.01);
+                           cm.num_frames, &mean),
+            4.0 + 1e-6);
+  EXPECT_LT(mean, 2.0);
   EXPECT_LT(WorstBoneAngle(cp, cs, "RightLowerArm", "RightHand", up, us, "RightForeArm",
                            "RightHand", cm.num_frames),
             0.01);

@@ -46,11 +46,11 @@ Motion FitMotionToPositions(const Skeleton& skeleton, const std::vector<Eigen::V
 // Two-bone IK: world positions of a chain a -> b -> c (hip, knee, ankle) and a goal for c.
 // Returns the world rotation deltas to apply (pre-multiply) to a's and b's world rotations
 // so that c reaches the goal, keeping the bend on the side given by the current knee position.
-// The chain is never stretched beyond its current extension: a goal farther away is only
-// pointed at.
+// The chain is never stretched beyond its current extension (a goal farther away is only
+// pointed at), unless `may_straighten`: then up to its full length, the straight chain.
 void SolveTwoBone(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
                   const Eigen::Vector3d& goal, Eigen::Quaterniond* delta_a,
-                  Eigen::Quaterniond* delta_b);
+                  Eigen::Quaterniond* delta_b, bool may_straighten = false);
 
 // mocap21 only. Each leg bent by two-bone IK (SolveTwoBone) so that its ankle reaches the ankle
 // position in `positions` (frame-major, num_frames * 21, the positions the motion was fitted

@@ -170,9 +170,13 @@ struct RigOptions {
   // Without keep (a rig other than the motion's own): on the canonical motion's contact frames
   // the rig's planted feet stand as high above the rig's floor as the canonical feet above
   // theirs, by leg length: the body moves up or down (along the rig's up axis, through the root
-  // carrier), carried across the frames between contacts and smoothed over 5 frames; no bone
-  // turns. The floors are the 5th percentile of each figure's lowest foot joint (the rig's own
-  // clip, or its rest pose). False: the root where the canonical root says, nothing else.
+  // carrier), carried across the frames between contacts and smoothed over 5 frames, and what
+  // that leaves of a planted foot's offset (a rig whose legs differ in length) is taken out by
+  // the leg's own two-bone IK on its thigh, knee and ankle (the foot's world rotation kept,
+  // blended over 4 frames around each contact, each bone turned at most 4 degrees). The arms
+  // and the spine do not turn. The floors are the 5th percentile of each figure's lowest foot
+  // joint (the rig's own clip, or its rest pose). False: the root where the canonical root
+  // says, nothing else.
   bool level_feet = true;
 };
 
