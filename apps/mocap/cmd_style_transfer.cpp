@@ -188,8 +188,7 @@ int RunTransfer(const TransferCli& o, const Common& common) {
                                          style_clip.frames, style, to);
     mocap::FeatureClip fc;
     mocap::FeatureOptions fo;
-    const mocap::FeatureMatrix content_frames =
-        Eigen::Map<const mocap::FeatureMatrix>(content.values.data(), content.frames, info.dims);
+    mocap::FeatureMatrix content_frames;  // a residual result's pin reference (below)
     if (mocap::HasSkeleton(info.layout)) {
       fc.layout = info.layout;
       fc.fps = info.fps;
@@ -206,8 +205,11 @@ int RunTransfer(const TransferCli& o, const Common& common) {
         fo.twist_reference = &content.canonical;
       // A residual result is the content clip plus a change: its pins take out the sliding the
       // change adds and keep the content's own (at strength 0 the clip comes back unmoved).
-      if (info.layout == mocap::Layout::Positions70 && to.residual)
+      if (info.layout == mocap::Layout::Positions70 && to.residual) {
+        content_frames = Eigen::Map<const mocap::FeatureMatrix>(content.values.data(),
+                                                                content.frames, info.dims);
         fo.pin_reference = &content_frames;
+      }
     }
     mocap::Motion written;
     // The result's skeleton (the canonical one unless written on a rig) and its metres per unit.

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "detail/angles.h"
 #include "detail/pose_cache.h"
 #include "mocap/canonical.h"
 #include "mocap/error.h"
@@ -802,10 +803,6 @@ Motion Retarget(const Skeleton& source, const Motion& motion, const RetargetOpti
   std::vector<Eigen::Vector3d> seen;
   if (report) seen.resize(static_cast<std::size_t>(motion.num_frames) * nt);
   std::vector<double> raw_sum(nt, 0.0), raw_worst(nt, 0.0);
-  auto angle_deg = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-    if (a.norm() <= 1e-12 || b.norm() <= 1e-12) return 0.0;
-    return RadToDeg(std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)));
-  };
   std::vector<Eigen::Vector3d> now;
   for (int f = 0; f < motion.num_frames; ++f) {
     const std::size_t row = sw.num_joints * static_cast<std::size_t>(f);
@@ -836,7 +833,7 @@ Motion Retarget(const Skeleton& source, const Motion& motion, const RetargetOpti
     for (int t = 1; t < nt; ++t) {
       const int p = tgt.parents[t];
       const Eigen::Vector3d b = v[t] - v[p];
-      const double raw = angle_deg(world[p] * tgt.offsets[t], b);
+      const double raw = detail::AngleDegrees(world[p] * tgt.offsets[t], b);
       raw_sum[t] += raw;
       raw_worst[t] = std::max(raw_worst[t], raw);
       seen[static_cast<std::size_t>(f) * nt + t] = world[p].conjugate() * b;
@@ -902,9 +899,9 @@ Motion Retarget(const Skeleton& source, const Motion& motion, const RetargetOpti
       double sum = 0;
       e.worst_deg = 0;
       if (mean_dir.norm() > 1e-12) {
-        e.rest_deg = angle_deg(mean_dir, tgt.offsets[t]);
+        e.rest_deg = detail::AngleDegrees(mean_dir, tgt.offsets[t]);
         for (std::size_t f = 0; f < nf; ++f) {
-          const double a = angle_deg(mean_dir, seen[f * nt + t]);
+          const double a = detail::AngleDegrees(mean_dir, seen[f * nt + t]);
           sum += a;
           if (a > e.worst_deg) {
             e.worst_deg = a;

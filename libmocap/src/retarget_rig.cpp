@@ -5,6 +5,7 @@
 #include <utility>
 #include <vector>
 
+#include "detail/angles.h"
 #include "detail/feet_level.h"
 #include "detail/order_stats.h"
 #include "mocap/bvh.h"
@@ -14,7 +15,6 @@
 #include "mocap/ik.h"
 #include "mocap/ops.h"
 #include "mocap/retarget.h"
-#include "mocap/rotation.h"
 
 namespace mocap {
 
@@ -61,12 +61,6 @@ bool Above(const Skeleton& sk, int ancestor, int j) {
   return false;
 }
 
-// The angle between two directions, degrees.
-double TurnDegrees(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  if (a.norm() < 1e-12 || b.norm() < 1e-12) return 0.0;
-  return RadToDeg(std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)));
-}
-
 // One leg of frame f moved so that its ankle goes `drop` rig units down along `up` (up when
 // negative) by two-bone IK on thigh, knee and ankle, the ankle's world rotation kept; if the
 // thigh or the shin would turn by more than kLegTurnCapDegrees, the largest part of the move
@@ -78,8 +72,8 @@ void BendLeg(const Skeleton& sk, int thigh, int knee, int ankle, const Eigen::Ve
   const auto solve = [&](double part) {
     SolveTwoBone(pos[thigh], pos[knee], pos[ankle], pos[ankle] - up * (drop * part), &da, &db,
                  true);
-    return std::max(TurnDegrees(pos[knee] - pos[thigh], da * (pos[knee] - pos[thigh])),
-                    TurnDegrees(pos[ankle] - pos[knee], db * (pos[ankle] - pos[knee])));
+    return std::max(detail::AngleDegrees(pos[knee] - pos[thigh], da * (pos[knee] - pos[thigh])),
+                    detail::AngleDegrees(pos[ankle] - pos[knee], db * (pos[ankle] - pos[knee])));
   };
   if (solve(1.0) > kLegTurnCapDegrees) {
     double lo = 0.0, hi = 1.0;
@@ -139,6 +133,15 @@ void LevelFeet(const Motion& canonical, const Skeleton& sk, const Motion& own, c
 
   std::vector<Eigen::Vector3d> pos(nr);
   std::vector<Eigen::Quaterniond> rot(nr);
+  // How far foot `ft` of frame f (its world pose in pos) is off the canonical's clearance, in rig
+  // units along up: the lower of its ankle and toe above the rig's floor, less the canonical's
+  // above its floor.
+  const auto offset = [&](const Foot& ft, int f) {
+    double r = up.dot(pos[ft.ankle]);
+    if (ft.toe >= 0) r = std::min(r, up.dot(pos[ft.toe]));
+    const double c = std::min(cw.position(f, ft.c_ankle).y(), cw.position(f, ft.c_toe).y());
+    return (r - rig_floor) - (c - can_floor) / scale;
+  };
   std::vector<double> shift(nf, 0.0);
   std::vector<char> known(nf, 0);
   std::vector<std::vector<double>> off(feet.size(), std::vector<double>(nf, 0.0));
@@ -150,11 +153,7 @@ void LevelFeet(const Motion& canonical, const Skeleton& sk, const Motion& own, c
     if (cp >= 0) parent[f] = rot[cp];
     int n = 0;
     for (std::size_t k = 0; k < feet.size(); ++k) {
-      const Foot& ft = feet[k];
-      double r = up.dot(pos[ft.ankle]);
-      if (ft.toe >= 0) r = std::min(r, up.dot(pos[ft.toe]));
-      const double c = std::min(cw.position(f, ft.c_ankle).y(), cw.position(f, ft.c_toe).y());
-      off[k][f] = (r - rig_floor) - (c - can_floor) / scale;
+      off[k][f] = offset(feet[k], f);
       if (!planted[k][f]) continue;
       shift[f] += off[k][f];
       ++n;
@@ -215,11 +214,7 @@ void LevelFeet(const Motion& canonical, const Skeleton& sk, const Motion& own, c
       }
     for (std::size_t k = 0; k < feet.size(); ++k) {
       if (!planted[k][f]) continue;
-      const Foot& ft = feet[k];
-      double r = up.dot(pos[ft.ankle]);
-      if (ft.toe >= 0) r = std::min(r, up.dot(pos[ft.toe]));
-      const double c = std::min(cw.position(f, ft.c_ankle).y(), cw.position(f, ft.c_toe).y());
-      const double now = std::abs((r - rig_floor) - (c - can_floor) / scale);
+      const double now = std::abs(offset(feet[k], f));
       ++contacts;
       sum_before += std::abs(off[k][f]);
       sum_after += now;
