@@ -66,6 +66,15 @@ class BufferBuilder {
   tinygltf::Model* model_;
 };
 
+// Whether `count` vectors of N floats are all the first one, float for float.
+template <int N>
+bool Constant(const float* v, std::size_t count) {
+  for (std::size_t i = 1; i < count; ++i)
+    for (int c = 0; c < N; ++c)
+      if (v[i * N + c] != v[c]) return false;
+  return true;
+}
+
 // Per-component min and max of float vectors (as the floats themselves, so the declared
 // bounds equal the stored data exactly, which the validator checks).
 template <int N>
@@ -158,9 +167,24 @@ void AddAnimation(const Skeleton& skeleton, const GltfClip& clip, std::size_t cl
   const int input = bufs->Add(times.data(), nf * sizeof(float), TINYGLTF_COMPONENT_TYPE_FLOAT,
                               TINYGLTF_TYPE_SCALAR, nf, 0, {times.front()}, {times.back()});
 
-  auto add_channel = [&](int output, int node, const char* path) {
+  // A channel that holds one value on every frame gets two keys, at the first and the last
+  // frame's time, instead of one per frame: the same motion in any viewer, in a fraction of the
+  // bytes (Bandai-Namco's clips carry a constant position channel on every joint, 28% of each
+  // file). Its key times are one shared accessor, made when first needed. A root's channels
+  // keep a key a frame: they are the clip's clock, so that a reader of a clip that stands still
+  // still finds its frames and frame rate.
+  int input_ends = -1;
+  auto ends = [&] {
+    if (input_ends < 0) {
+      const float t[2] = {times.front(), times.back()};
+      input_ends = bufs->Add(t, sizeof t, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, 2, 0,
+                             {t[0]}, {t[1]});
+    }
+    return input_ends;
+  };
+  auto add_channel = [&](int output, int node, const char* path, bool constant = false) {
     tinygltf::AnimationSampler sampler;
-    sampler.input = input;
+    sampler.input = constant ? ends() : input;
     sampler.output = output;
     sampler.interpolation = interp;
     anim.samplers.push_back(std::move(sampler));
@@ -192,9 +216,16 @@ void AddAnimation(const Skeleton& skeleton, const GltfClip& clip, std::size_t cl
     }
     // End Sites carry no rotation channels; skip them when they stay at identity.
     if (!(skeleton.is_end_site[j] && constant_rest)) {
-      const int out = bufs->Add(rot.data(), rot.size() * sizeof(float),
-                                TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, nf, 0);
-      add_channel(out, j, "rotation");
+      if (!root && nf > 2 && Constant<4>(rot.data(), nf)) {
+        std::copy(rot.begin(), rot.begin() + 4, rot.begin() + 4);
+        add_channel(bufs->Add(rot.data(), 8 * sizeof(float), TINYGLTF_COMPONENT_TYPE_FLOAT,
+                              TINYGLTF_TYPE_VEC4, 2, 0),
+                    j, "rotation", true);
+      } else {
+        const int out = bufs->Add(rot.data(), rot.size() * sizeof(float),
+                                  TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, nf, 0);
+        add_channel(out, j, "rotation");
+      }
     }
     // Translations: a sampler only where they differ (as stored floats) from the node's rest.
     const Eigen::Vector3f rest = rest_local[j].cast<float>();
@@ -208,7 +239,12 @@ void AddAnimation(const Skeleton& skeleton, const GltfClip& clip, std::size_t cl
         if (o[k] != rest[k]) moves = true;
       }
     }
-    if (moves) {
+    if (moves && !root && nf > 2 && Constant<3>(tr.data(), nf)) {
+      std::copy(tr.begin(), tr.begin() + 3, tr.begin() + 3);
+      add_channel(bufs->Add(tr.data(), 6 * sizeof(float), TINYGLTF_COMPONENT_TYPE_FLOAT,
+                            TINYGLTF_TYPE_VEC3, 2, 0),
+                  j, "translation", true);
+    } else if (moves) {
       const int out = bufs->Add(tr.data(), tr.size() * sizeof(float), TINYGLTF_COMPONENT_TYPE_FLOAT,
                                 TINYGLTF_TYPE_VEC3, nf, 0);
       add_channel(out, j, "translation");

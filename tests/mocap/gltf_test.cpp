@@ -274,7 +274,17 @@ double CheckExport(const tinygltf::Model& model, const mocap::Skeleton& skel,
       EXPECT_EQ(in.minValues.size(), 1u);
       EXPECT_EQ(in.maxValues.size(), 1u);
       if (in.minValues.size() != 1 || in.maxValues.size() != 1) continue;
-      EXPECT_EQ(in.count, static_cast<std::size_t>(m.num_frames));
+      // One key a frame, or two at the clip's ends for a channel that holds one value.
+      if (in.count == 2 && m.num_frames > 2) {
+        int width = 0;
+        const std::vector<float> v = ReadFloats(model, s.output, &width);
+        EXPECT_EQ(v.size(), static_cast<std::size_t>(2 * width));
+        if (v.size() == static_cast<std::size_t>(2 * width)) {
+          for (int k = 0; k < width; ++k) EXPECT_EQ(v[k], v[width + k]) << "two keys, one value";
+        }
+      } else {
+        EXPECT_EQ(in.count, static_cast<std::size_t>(m.num_frames));
+      }
       const std::vector<float> times = ReadFloats(model, s.input, nullptr);
       EXPECT_EQ(in.minValues[0], times.front());
       EXPECT_EQ(in.maxValues[0], times.back());
@@ -426,6 +436,52 @@ TEST(GltfExport, HandBuiltBodyMatchesFkLinear) {
   for (const auto& ch : model.animations[0].channels)
     if (ch.target_path == "translation") moved.push_back(ch.target_node);
   EXPECT_EQ(moved, (std::vector<int>{0, 1}));
+}
+
+// A channel that holds one value throughout (as Bandai-Namco's position channels do, off the
+// joint's offset) is two keys at the clip's ends, and the file plays the same motion: every
+// frame's world transforms equal forward kinematics, in linear and in step interpolation. A
+// root's channels keep a key a frame (the clip's clock).
+TEST(GltfExport, AConstantChannelIsTwoKeysAndPlaysTheSame) {
+  const auto s = Body();
+  const int frames = 30;
+  auto m = BodyMotion(s, frames, 6);
+  const Quaterniond tilt(Eigen::AngleAxisd(0.4, Vector3d(1, 2, 0).normalized()));
+  for (int f = 0; f < frames; ++f) {
+    m.translation(f, 4) = s.offsets[4] + Vector3d(0.5, 1.5, -2);  // LeftLeg: off its offset
+    m.rotation(f, 2) = tilt;                                      // Head: one tilt throughout
+    m.rotation(f, 10) = tilt;  // Prop, a root: it keeps a key a frame, the clip's clock
+  }
+  for (auto interp : {mocap::GltfInterpolation::kLinear, mocap::GltfInterpolation::kStep}) {
+    mocap::GltfOptions opt;
+    opt.units_to_metres = 0.01;
+    opt.interpolation = interp;
+    const std::vector<mocap::GltfClip> clips = {{"hold", m}};
+    const auto model = LoadGlb(mocap::ExportGltfString(s, clips, opt, true));
+    EXPECT_LT(CheckExport(model, s, clips, opt), kTol);
+    const auto& anim = model.animations.at(0);
+    auto keys = [&](int node, const std::string& path) {
+      for (const auto& ch : anim.channels)
+        if (ch.target_node == node && ch.target_path == path)
+          return static_cast<int>(model.accessors.at(anim.samplers.at(ch.sampler).input).count);
+      return 0;
+    };
+    EXPECT_EQ(keys(4, "translation"), 2) << "LeftLeg's constant translation";
+    EXPECT_EQ(keys(2, "rotation"), 2) << "Head's constant rotation";
+    EXPECT_EQ(keys(0, "translation"), frames) << "the moving root";
+    EXPECT_EQ(keys(10, "rotation"), frames) << "a root's constant rotation";
+    EXPECT_EQ(keys(1, "rotation"), frames) << "Spine turns";
+    EXPECT_EQ(keys(7, "translation"), 0) << "RightLeg stays at its offset: no channel";
+    // The two keys sit at the first and the last frame's times.
+    for (const auto& ch : anim.channels)
+      if (ch.target_node == 4 && ch.target_path == "translation") {
+        const auto& in = model.accessors.at(anim.samplers.at(ch.sampler).input);
+        ASSERT_EQ(in.minValues.size(), 1u);
+        EXPECT_DOUBLE_EQ(in.minValues[0], 0.0);
+        EXPECT_FLOAT_EQ(static_cast<float>(in.maxValues[0]),
+                        static_cast<float>((frames - 1) * m.frame_time));
+      }
+  }
 }
 
 TEST(GltfExport, StepInterpolationZUpAndSingleFrame) {

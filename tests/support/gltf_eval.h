@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <functional>
@@ -83,20 +84,41 @@ inline std::vector<Eigen::Affine3d> NodeWorld(const Glb& g, int anim, int key) {
   std::vector<Eigen::Affine3d> matrix_of(n, Eigen::Affine3d::Identity());
   if (anim >= 0) {
     const json& a = g.doc["animations"][anim];
+    // Key `key` is a key of the animation's longest input; a sampler with other key times (a
+    // constant channel's two) is read at that key's time, linearly between its own keys.
+    std::vector<float> clock;
+    for (const auto& smp : a["samplers"]) {
+      const auto t = Floats(g, smp["input"]);
+      if (t.size() > clock.size()) clock = t;
+    }
     for (const auto& ch : a["channels"]) {
       const json& smp = a["samplers"][ch["sampler"].get<int>()];
       const std::vector<float> out = Floats(g, smp["output"]);
+      const std::vector<float> times = Floats(g, smp["input"]);
       const int node = ch["target"]["node"];
       const std::string what = ch["target"]["path"];
       EXPECT_FALSE(nodes[node].contains("matrix")) << "glTF animates no matrix node: " << node;
-      if (what == "rotation")
-        trs[node].r =
-            Eigen::Quaterniond(out[key * 4 + 3], out[key * 4], out[key * 4 + 1], out[key * 4 + 2])
-                .normalized();
-      if (what == "scale")
-        trs[node].s = Eigen::Vector3d(out[key * 3], out[key * 3 + 1], out[key * 3 + 2]);
-      if (what == "translation")
-        trs[node].t = Eigen::Vector3d(out[key * 3], out[key * 3 + 1], out[key * 3 + 2]);
+      std::size_t k0 = static_cast<std::size_t>(key), k1 = k0;
+      double u = 0;
+      if (times.size() != clock.size()) {
+        const double t = clock.at(k0);
+        k0 = 0;
+        while (k0 + 1 < times.size() && times[k0 + 1] <= t) ++k0;
+        k1 = std::min(k0 + 1, times.size() - 1);
+        if (k1 != k0) u = (t - times[k0]) / (times[k1] - times[k0]);
+      }
+      auto vec3 = [&] {
+        return Eigen::Vector3d((1 - u) * out[k0 * 3] + u * out[k1 * 3],
+                               (1 - u) * out[k0 * 3 + 1] + u * out[k1 * 3 + 1],
+                               (1 - u) * out[k0 * 3 + 2] + u * out[k1 * 3 + 2]);
+      };
+      if (what == "rotation") {
+        const Eigen::Quaterniond q0(out[k0 * 4 + 3], out[k0 * 4], out[k0 * 4 + 1], out[k0 * 4 + 2]);
+        const Eigen::Quaterniond q1(out[k1 * 4 + 3], out[k1 * 4], out[k1 * 4 + 1], out[k1 * 4 + 2]);
+        trs[node].r = q0.normalized().slerp(u, q1.normalized());
+      }
+      if (what == "scale") trs[node].s = vec3();
+      if (what == "translation") trs[node].t = vec3();
     }
   }
   std::vector<Eigen::Affine3d> world(n);
