@@ -45,6 +45,30 @@ void ProgressBar::Update(int done, int total) {
 namespace {
 constexpr const char* kStem = "{stem}";
 
+// Where a path leads, as fs::weakly_canonical says, with each folder resolved once: a library's
+// thousands of files share a few folders, and resolving every file's path component by component
+// cost eight system calls a file. A file that is itself a link, a path that ends in . or .., or one
+// whose status cannot be read is resolved whole.
+class Locator {
+ public:
+  std::string Of(const std::string& path) {
+    std::error_code ec;
+    const fs::path p(path);
+    const fs::path name = p.filename();
+    const auto st = fs::symlink_status(p, ec);
+    if (ec || fs::is_symlink(st) || name.empty() || name == "." || name == "..")
+      return fs::weakly_canonical(p, ec).string();
+    const std::string parent = p.parent_path().string();
+    auto it = folders_.find(parent);
+    if (it == folders_.end())
+      it = folders_.emplace(parent, fs::weakly_canonical(parent.empty() ? "." : parent, ec)).first;
+    return (it->second / name).string();
+  }
+
+ private:
+  std::map<std::string, fs::path> folders_;
+};
+
 bool NamesFolder(const std::string& out) {
   if (out.empty() || out == "-") return false;
   if (out.back() == '/') return true;
@@ -84,14 +108,11 @@ std::vector<BatchJob> PlanBatch(const std::string& command, const std::vector<st
   if (jobs.empty()) throw mocap::UsageError(command + ": no input files");
   OutputFormat(command, jobs.front().out, formats);
   std::map<std::string, std::string> inputs_at;  // where each input is -> as given
-  for (const auto& in : inputs) {
-    std::error_code ec;
-    inputs_at.emplace(fs::weakly_canonical(in, ec).string(), in);
-  }
+  Locator where;
+  for (const auto& in : inputs) inputs_at.emplace(where.Of(in), in);
   for (const auto& j : jobs) {
-    std::error_code ec;
-    const auto it = inputs_at.find(fs::weakly_canonical(j.out, ec).string());
-    if (!ec && it != inputs_at.end())
+    const auto it = inputs_at.find(where.Of(j.out));
+    if (it != inputs_at.end())
       throw mocap::UsageError(command + ": " + j.out + " would overwrite the input " + it->second);
   }
   return jobs;
