@@ -137,6 +137,18 @@ TEST(BatchCli, RefusesPlansThatWouldLoseOrOverwriteFiles) {
                             &out),
             2);
   EXPECT_NE(out.find("would overwrite the input"), std::string::npos) << out;
+  // ... spelled another way, and through a link to its folder.
+  const std::string folder = fs::path(a).parent_path().string();
+  const std::string dotted = folder + "/./" + fs::path(folder).filename().string() + "/../";
+  fs::create_directory_symlink(folder, in.dir + "/link");
+  for (const std::string& to : {folder + "/sub/../", dotted, in.dir + "/link/"}) {
+    EXPECT_EQ(
+        mocap_test::Run(
+            m + " resample " + a + " " + in.clips[1] + " -o '" + to + "{stem}.bvh' --fps 10", &out),
+        2)
+        << to;
+    EXPECT_NE(out.find("would overwrite the input"), std::string::npos) << to << ": " << out;
+  }
   // Several inputs to one BVH file: a usage error that names the ways to write them.
   EXPECT_EQ(
       mocap_test::Run(m + " mirror " + a + " " + in.clips[1] + " -o " + in.dir + "/x.bvh", &out),
