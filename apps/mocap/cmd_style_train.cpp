@@ -372,6 +372,24 @@ const Registrar reg(kTrainCommand.order, [](CLI::App& app, Common& common) {
                       "paper; 1 in adain's transfer preset, which drops it with --w-cycle 0; "
                       "else 0 = off; needs content labels)")
           ->check(CLI::NonNegativeNumber));
+  model_field(&style::ModelOptions::cell_parts,
+              sub->add_option("--cell-parts", o->m.cell_parts,
+                              "with --w-cell: match the window's mean in this many equal "
+                              "stretches of its frames, each against the cells' mean over the "
+                              "same stretch, so that a style's offset follows the course of the "
+                              "motion (arms down at a raise's ends) instead of a constant shift "
+                              "(beyond the paper; default 1 = the whole window; with "
+                              "--cell-course it kept the activity less often, docs/RESULTS.md)")
+                  ->check(CLI::PositiveNumber));
+  model_field(&style::ModelOptions::cell_course,
+              sub->add_option("--cell-course", o->m.cell_course,
+                              "with --cell-parts > 1: each stretch's target comes from the "
+                              "cells' course, their frames' mean at each of this many equal "
+                              "shares of their clips' length, read at the phases of the "
+                              "window's own frames (a raise's end against the ends of real "
+                              "raises; needs the windows' provenance; beyond the paper; "
+                              "default 0 = off)")
+                  ->check(CLI::NonNegativeNumber));
   model_field(
       &style::ModelOptions::cycle_residual,
       sub->add_flag("--cycle-residual", o->m.cycle_residual,

@@ -68,6 +68,8 @@ std::string ToJson(const RunMeta& m) {
                 {"w_realism", o.w_realism},
                 {"w_ground", o.w_ground},
                 {"w_cell", o.w_cell},
+                {"cell_parts", o.cell_parts},
+                {"cell_course", o.cell_course},
                 {"cycle_residual", o.cycle_residual},
                 {"content_norm", o.content_norm},
                 {"film_content", o.film_content},
@@ -145,6 +147,8 @@ RunMeta RunMetaFromJson(const std::string& text, const std::string& source) {
     m.model.w_realism = o.value("w_realism", 0.0);
     m.model.w_ground = o.value("w_ground", 0.0);
     m.model.w_cell = o.value("w_cell", 0.0);
+    m.model.cell_parts = o.value("cell_parts", 1);
+    m.model.cell_course = o.value("cell_course", 0);
     m.model.cycle_residual = o.value("cycle_residual", false);
     m.model.content_norm = o.value("content_norm", std::string("instance"));
     m.model.film_content = o.value("film_content", false);

@@ -51,23 +51,42 @@ struct Shard {
 // between two cells of one activity. Empty until the trainer measures the training split.
 struct CellMoments {
   torch::Tensor mean, spread;  // cells x D
+  torch::Tensor parts;         // cells x P x D: the mean over each of P equal stretches (P > 1)
+  torch::Tensor course;        // cells x K x D: the mean of frames at each of K phases (K > 0)
   torch::Tensor count;         // cells (int64): the windows behind each row
   std::int64_t styles = 0;
   bool empty() const { return !mean.defined(); }
 };
 
 // The moments of the windows of `src` (normalized with `norm`) by cell; windows without both
-// labels are left out.
+// labels are left out. parts > 1: also the mean over each of `parts` equal stretches of a window
+// (frames [p T / parts, (p + 1) T / parts), rounded down).
+// phases (N x T int64, src's rows; optional): each frame's phase in 0..course-1 (FramePhases);
+// with it and course > 0, also the cells' course: the mean of each cell's frames at each phase
+// (a phase no frame of the cell has takes the cell's whole mean).
 CellMoments MomentsOfCells(const WindowSource& src, const Normalizer& norm, int contents,
-                           int styles);
+                           int styles, int parts = 1, const torch::Tensor& phases = {},
+                           int course = 0);
+
+// The phase of every frame of a split's windows (N x T int64): frame t of a window that starts
+// at frame s of a clip of L frames is in phase floor(K (s + t) / L), held frames past the clip's
+// end (--pad-short) in the last, K - 1. From the split's provenance and the manifest's clip
+// lengths; throws mocap::Error where either is missing or they disagree.
+torch::Tensor FramePhases(const std::string& dir, const std::string& split, std::int64_t count,
+                          int window, int course);
 
 // adain's cell term (w_cell, net_adain.cpp): how far the transfer z (B x T x D, normalized) moves
 // its source x's per-feature mean and standard deviation over the window from what separates the
 // cell (content, style) from the cell (content, to_style) in `m`. Squared, averaged over features
 // and over the rows whose labels are known and whose two cells have windows; 0 when none has.
+// With m.parts, the mean is matched stretch by stretch (squared misses averaged over the
+// stretches) in place of the whole window's; the spread stays the whole window's. With m.course
+// and `phases` (B x T int64, each frame's phase) too, a stretch's target is the mean over its
+// frames of the two cells' course at each frame's phase.
 torch::Tensor CellShift(const torch::Tensor& z, const torch::Tensor& x,
                         const torch::Tensor& content, const torch::Tensor& style,
-                        const torch::Tensor& to_style, const CellMoments& m);
+                        const torch::Tensor& to_style, const CellMoments& m,
+                        const torch::Tensor& phases = {});
 
 struct Net : torch::nn::Module {
   Net(const ModelOptions& o, const DataShape& s) : options(o), shape(s) {}
@@ -104,6 +123,10 @@ struct Net : torch::nn::Module {
   Normalizer features;
   // The training split's cells (adain's w_cell): set by the trainer before the first step.
   CellMoments cells;
+  // The phases of the frames of the batch being trained on (B x T int64, FramePhases), for the
+  // cells' course (cell_course): set by the trainer before each training step, undefined
+  // elsewhere (the stretches then take the cells' stretches, m.parts).
+  torch::Tensor batch_phases;
 };
 using NetPtr = std::shared_ptr<Net>;
 

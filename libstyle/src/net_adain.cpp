@@ -26,11 +26,15 @@
 // keeps its source's lowest foot on the floor (GroundContent below), by no model. With w_cell,
 // each residual transfer moves its source's per-feature mean and spread as real windows of its
 // activity differ between its style and its partner's (CellShift below, from the training
-// split's cells).
+// split's cells); with cell_parts > 1 the mean is matched stretch by stretch along the window.
+#include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "mocap/error.h"
+#include "mocap/npy.h"
+#include "mocap/windows.h"
 #include "nn.h"
 
 namespace style::nn {
@@ -356,7 +360,9 @@ struct AdainNet : Net {
       // source's activity move from the source's style to the partner's: the one supervision of
       // a transfer that the data hold, since every activity was recorded in every style.
       if (o.w_cell > 0)
-        l.Add("cell", CellShift(x + y - r, x, content, style, style.index_select(0, perm), cells),
+        l.Add("cell",
+              CellShift(x + y - r, x, content, style, style.index_select(0, perm), cells,
+                        batch_phases),
               o.w_cell);
     }
     return l;
@@ -426,10 +432,22 @@ std::pair<torch::Tensor, torch::Tensor> WindowMoments(const torch::Tensor& w) {
   const auto var = (w - mean.unsqueeze(1)).pow(2).mean(1);
   return {mean, torch::sqrt(var + 1e-8)};
 }
+
+// The mean over each of `parts` equal stretches of windows w (B x T x D), frames
+// [p T / parts, (p + 1) T / parts): B x parts x D.
+torch::Tensor PartMeans(const torch::Tensor& w, std::int64_t parts) {
+  const auto t = w.size(1);
+  std::vector<torch::Tensor> means;
+  for (std::int64_t p = 0; p < parts; ++p) {
+    const auto b = p * t / parts, e = std::max(b + 1, (p + 1) * t / parts);
+    means.push_back(w.slice(1, b, e).mean(1));
+  }
+  return torch::stack(means, 1);
+}
 }  // namespace
 
 CellMoments MomentsOfCells(const WindowSource& src, const Normalizer& norm, int contents,
-                           int styles) {
+                           int styles, int parts, const torch::Tensor& phases, int course) {
   const std::int64_t cells = static_cast<std::int64_t>(contents) * styles;
   const std::int64_t d = src.dims();
   CellMoments m;
@@ -437,7 +455,22 @@ CellMoments MomentsOfCells(const WindowSource& src, const Normalizer& norm, int 
   m.mean = torch::zeros({cells, d});
   m.spread = torch::zeros({cells, d});
   m.count = torch::zeros({cells}, torch::kLong);
-  if (cells == 0) return m;
+  const std::int64_t p = std::min<std::int64_t>(parts, src.window());
+  if (p > 1) m.parts = torch::zeros({cells, p, d});
+  const std::int64_t k = phases.defined() ? course : 0;
+  if (k > 0 &&
+      (phases.dim() != 2 || phases.size(0) != src.count() || phases.size(1) != src.window()))
+    throw mocap::Error("the cells' course: " + std::to_string(src.count()) + " x " +
+                       std::to_string(src.window()) + " frame phases wanted");
+  torch::Tensor course_count;
+  if (k > 0) {
+    m.course = torch::zeros({cells * k, d});
+    course_count = torch::zeros({cells * k});
+  }
+  if (cells == 0) {
+    if (k > 0) m.course = m.course.view({0, k, d});
+    return m;
+  }
   torch::NoGradGuard no_grad;
   const auto& ct = src.content();
   const auto& st = src.style();
@@ -455,7 +488,16 @@ CellMoments MomentsOfCells(const WindowSource& src, const Normalizer& norm, int 
     }
     if (rows.empty()) continue;
     const auto idx = torch::tensor(cell, torch::kLong);
-    const auto [mean, sd] = WindowMoments(x.index_select(0, torch::tensor(rows, torch::kLong)));
+    const auto labelled = x.index_select(0, torch::tensor(rows, torch::kLong));
+    const auto [mean, sd] = WindowMoments(labelled);
+    if (p > 1) m.parts.index_add_(0, idx, PartMeans(labelled, p));
+    if (k > 0) {
+      // Each frame to its cell's row of its phase.
+      const auto ph = phases.slice(0, b, e).index_select(0, torch::tensor(rows, torch::kLong));
+      const auto slot = (idx.unsqueeze(1) * k + ph.clamp(0, k - 1)).reshape({-1});
+      m.course.index_add_(0, slot, labelled.reshape({-1, d}));
+      course_count.index_add_(0, slot, torch::ones({slot.size(0)}));
+    }
     m.mean.index_add_(0, idx, mean);
     m.spread.index_add_(0, idx, sd);
     m.count.index_add_(0, idx, torch::ones({idx.size(0)}, torch::kLong));
@@ -463,12 +505,48 @@ CellMoments MomentsOfCells(const WindowSource& src, const Normalizer& norm, int 
   const auto n = m.count.clamp_min(1).to(torch::kFloat).unsqueeze(1);
   m.mean /= n;
   m.spread /= n;
+  if (p > 1) m.parts /= n.unsqueeze(2);
+  if (k > 0) {
+    // A phase that no frame of its cell reached takes the cell's whole mean.
+    const auto seen = (course_count > 0).unsqueeze(1);
+    const auto whole = m.mean.repeat_interleave(k, 0);
+    m.course = torch::where(seen, m.course / course_count.clamp_min(1).unsqueeze(1), whole)
+                   .view({cells, k, d});
+  }
   return m;
+}
+
+torch::Tensor FramePhases(const std::string& dir, const std::string& split, std::int64_t count,
+                          int window, int course) {
+  const std::string prov = dir + "/" + split + "/provenance.npy";
+  const auto p = mocap::ReadNpy(prov);
+  if (p.type != mocap::NpyType::Int32 || p.shape.size() != 2 || p.shape[1] != 2 ||
+      p.shape[0] != count)
+    throw mocap::Error(prov + ": want int32 " + std::to_string(count) + " x 2 (clip, start)");
+  const mocap::WindowsManifest manifest = mocap::ReadWindowsManifest(dir);
+  auto out = torch::empty({count, window}, torch::kLong);
+  auto* o = out.data_ptr<std::int64_t>();
+  for (std::int64_t i = 0; i < count; ++i) {
+    const int clip = p.i32()[2 * i], start = p.i32()[2 * i + 1];
+    const int frames = clip >= 0 && clip < static_cast<int>(manifest.clip_frames.size())
+                           ? manifest.clip_frames[static_cast<std::size_t>(clip)]
+                           : 0;
+    if (frames <= 0 || start < 0 || start >= frames)
+      throw mocap::Error(prov + ": window " + std::to_string(i) + " (clip " + std::to_string(clip) +
+                         ", frame " + std::to_string(start) + ") has no clip length in " +
+                         manifest.path);
+    for (int t = 0; t < window; ++t) {
+      const std::int64_t f = start + t;
+      o[i * window + t] = f >= frames ? course - 1 : f * course / frames;
+    }
+  }
+  return out;
 }
 
 torch::Tensor CellShift(const torch::Tensor& z, const torch::Tensor& x,
                         const torch::Tensor& content, const torch::Tensor& style,
-                        const torch::Tensor& to_style, const CellMoments& m) {
+                        const torch::Tensor& to_style, const CellMoments& m,
+                        const torch::Tensor& phases) {
   // No cells (windows without activity labels): nothing to ask.
   if (m.empty() || m.styles < 1 || m.count.size(0) == 0) return z.sum() * 0;
   const auto cells = m.count.size(0);
@@ -488,7 +566,25 @@ torch::Tensor CellShift(const torch::Tensor& z, const torch::Tensor& x,
   const auto [xm, xs] = WindowMoments(x);
   const auto want_m = m.mean.index_select(0, to) - m.mean.index_select(0, from);
   const auto want_s = m.spread.index_select(0, to) - m.spread.index_select(0, from);
-  const auto per_row = ((zm - xm - want_m).pow(2) + (zs - xs - want_s).pow(2)).mean(1);
+  // The mean over the whole window, or stretch by stretch along it (m.parts).
+  auto mean_miss = (zm - xm - want_m).pow(2);
+  if (m.parts.defined() && m.parts.size(1) > 1) {
+    const auto parts = m.parts.size(1);
+    auto want_p = m.parts.index_select(0, to) - m.parts.index_select(0, from);
+    if (m.course.defined() && phases.defined() && m.course.size(1) > 0) {
+      // Each frame's target from the two cells' course at its phase, then by stretch.
+      const auto k = m.course.size(1), d = m.course.size(2);
+      const auto flat = m.course.reshape({-1, d});
+      const auto ph = phases.clamp(0, k - 1);
+      auto at = [&](const torch::Tensor& cell) {
+        return flat.index_select(0, (cell.unsqueeze(1) * k + ph).reshape({-1}))
+            .view({z.size(0), z.size(1), d});
+      };
+      want_p = PartMeans(at(to) - at(from), parts);
+    }
+    mean_miss = (PartMeans(z, parts) - PartMeans(x, parts) - want_p).pow(2).mean(1);
+  }
+  const auto per_row = (mean_miss + (zs - xs - want_s).pow(2)).mean(1);
   return (per_row * valid.to(per_row.dtype())).sum() / n.to(per_row.dtype());
 }
 

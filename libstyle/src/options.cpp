@@ -50,6 +50,8 @@ void ModelOptions::Validate() const {
       w_cycle < 0 || w_content_adv < 0 || w_content_cls < 0 || w_content_judge < 0 ||
       w_content_kin < 0 || w_realism < 0 || w_ground < 0 || w_cell < 0)
     throw mocap::UsageError("loss weights must be >= 0");
+  if (cell_parts < 1) throw mocap::UsageError("--cell-parts must be >= 1");
+  if (cell_course < 0) throw mocap::UsageError("--cell-course must be >= 0");
   if (cycle_residual && !(w_cycle > 0))
     throw mocap::UsageError("--cycle-residual needs the cycle term (--w-cycle > 0)");
   for (const auto& term : CycleTerms()) {

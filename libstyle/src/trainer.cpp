@@ -374,7 +374,8 @@ struct Session {
   Codebook codebook;
   int init_copied = 0;
   std::vector<std::string> init_fresh;
-  std::string data_dir;  // the windows folder this invocation reads
+  std::string data_dir;        // the windows folder this invocation reads
+  torch::Tensor train_phases;  // the training frames' phases (cell_course), else undefined
 };
 
 // The default transfer for the weights of checkpoint file `weights` (`net` holds the same
@@ -403,6 +404,26 @@ TransferRecipe ChooseFor(const std::string& weights, nn::Net& net, const RunMeta
   return SelectTransfer(net, train, val, m.normalizer, seed, seconds);
 }
 
+// The cell term's table (w_cell) from the training split, with the cells' course where the run
+// asks for it (cell_course with cell_parts > 1): the frames' phases come from the windows'
+// provenance and the clips' lengths in the manifest, kept in the session for every step. A
+// windows folder without them (hand-made, or older) trains without the course, and says so.
+nn::CellMoments CellsOfTraining(Session& s) {
+  const RunMeta& m = s.meta;
+  const int course = m.model.cell_parts > 1 ? m.model.cell_course : 0;
+  if (course > 0) {
+    try {
+      s.train_phases =
+          nn::FramePhases(s.data_dir, "train", s.train.src.count(), s.train.src.window(), course);
+    } catch (const mocap::Error& e) {
+      std::fprintf(stderr, "mocap train: no course for the cell term (%s)\n", e.what());
+      s.train_phases = torch::Tensor();
+    }
+  }
+  return nn::MomentsOfCells(s.train.src, m.normalizer, m.shape.contents, m.shape.styles,
+                            m.model.cell_parts, s.train_phases, course);
+}
+
 TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const TrainHooks& hooks,
                  Group& group) {
   RunMeta& m = s.meta;
@@ -412,9 +433,7 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
   const bool writer = group.rank() == 0;  // rank 0 alone writes the run folder
   const std::string ckpt = (fs::path(run_dir) / "checkpoint.pt").string();
   const std::string best = (fs::path(run_dir) / "model.pt").string();
-  if (m.model.w_cell > 0 && s.model->cells.empty())
-    s.model->cells =
-        nn::MomentsOfCells(s.train.src, m.normalizer, m.shape.contents, m.shape.styles);
+  if (m.model.w_cell > 0 && s.model->cells.empty()) s.model->cells = CellsOfTraining(s);
   // The cells' clip lengths do not change with the weights: read from the manifest once (the
   // codebook keeps them from epoch to epoch; a resumed run has them already).
   if (writer) AddCellTimes(&s.codebook, *s.model, s.data_dir);
@@ -527,8 +546,10 @@ TrainResult Loop(Session& s, const std::string& run_dir, bool resumed, const Tra
         }
       }
       SetLearningRate(*s.optimizer, to.lr * to.LateFactor(elapsed(), m.global_step, last_step));
+      if (s.train_phases.defined()) s.model->batch_phases = s.train_phases.index_select(0, idx);
       auto l = s.model->ComputeLosses(x, s.train.style.index_select(0, idx),
                                       s.train.content.index_select(0, idx), &s.gen, true, sh.shard);
+      s.model->batch_phases = torch::Tensor();  // validation and the choice read no phases
       s.optimizer->zero_grad();
       if (group.active()) {
         (l.total * w).backward();

@@ -8,11 +8,14 @@
 #include <array>
 #include <cmath>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "checkpoint.h"
 #include "meta.h"
 #include "mocap/error.h"
+#include "mocap/io.h"
+#include "mocap/npy.h"
 #include "net.h"
 #include "support/sinusoid_windows.h"
 #include "support/test_support.h"
@@ -533,6 +536,212 @@ TEST(Adain, CellMomentsAreEachCellsAverageWindowMeanAndSpread) {
         EXPECT_NEAR(m.spread[cell][j].item<double>(), spread[j] / n, 1e-3);
       }
     }
+  EXPECT_FALSE(m.parts.defined()) << "one part: the whole window's mean only";
+}
+
+// The cell table's stretches against sums written out by hand: with three parts, each cell's mean
+// over frames [p T / 3, (p + 1) T / 3) of its windows, averaged over the cell's windows; the
+// whole window's mean and spread are those of the table without parts.
+TEST(Adain, CellMomentsInPartsAreEachStretchsAverageMean) {
+  const auto dir = mocap_test::MakeSinusoidWindows("adain-cell-parts", 14, 0, 0, 0.2);
+  const auto d = style::LoadWindows(dir);
+  const auto src = style::WindowSource::Open(d, "train", false);
+  const int styles = 3, contents = 2, T = d.window, D = d.dims, P = 3;
+  ASSERT_GE(T, P);
+  const auto whole = style::nn::MomentsOfCells(src, d.normalizer, contents, styles);
+  const auto m = style::nn::MomentsOfCells(src, d.normalizer, contents, styles, P);
+  ASSERT_TRUE(m.parts.defined());
+  ASSERT_EQ(m.parts.size(0), contents * styles);
+  ASSERT_EQ(m.parts.size(1), P);
+  ASSERT_EQ(m.parts.size(2), D);
+  EXPECT_TRUE(torch::allclose(m.mean, whole.mean));
+  EXPECT_TRUE(torch::allclose(m.spread, whole.spread));
+  for (int c = 0; c < contents; ++c)
+    for (int s = 0; s < styles; ++s) {
+      const int cell = c * styles + s;
+      for (int p = 0; p < P; ++p) {
+        const int b = p * T / P, e = (p + 1) * T / P;
+        for (int j = 0; j < D; ++j) {
+          double sum = 0;
+          int n = 0;
+          for (int i = 0; i < d.train.count; ++i) {
+            if (d.train.content[i] != c || d.train.style[i] != s) continue;
+            ++n;
+            double part = 0;
+            for (int t = b; t < e; ++t)
+              part += (d.train.windows[(static_cast<std::size_t>(i) * T + t) * D + j] -
+                       d.normalizer.a[j]) /
+                      d.normalizer.b[j];
+            sum += part / (e - b);
+          }
+          ASSERT_GT(n, 0);
+          EXPECT_NEAR(m.parts[cell][p][j].item<double>(), sum / n, 1e-4)
+              << "cell " << cell << " part " << p << " feature " << j;
+        }
+      }
+    }
+}
+
+// A windows folder of three clips (15, 6 and 40 frames) and six windows of 10 frames cut from
+// them at the starts given, the second clip's held past its end (--pad-short).
+std::string PhaseWindows(const std::string& name) {
+  const auto dir = mocap_test::MakeSinusoidWindows(name, 6, 0, 0, 0.2);
+  const std::vector<std::int32_t> prov = {0, 0, 0, 5, 1, 0, 2, 10, 2, 15, 2, 0};
+  mocap::WriteNpy(dir + "/train/provenance.npy", mocap::NpyType::Int32, {6, 2}, prov.data());
+  auto m = nlohmann::json::parse(mocap::ReadFileToString(dir + "/manifest.json"));
+  m["clips"] =
+      nlohmann::json::array({{{"file", "a.bvh"}, {"frames", 15}, {"split", "train"}},
+                             {{"file", "b.bvh"}, {"frames", 6}, {"split", "train"}, {"padded", 4}},
+                             {{"file", "c.bvh"}, {"frames", 40}, {"split", "train"}}});
+  mocap::WriteFileAtomic(dir + "/manifest.json", m.dump());
+  return dir;
+}
+
+// Each frame's phase is its share of its clip's length, in K equal shares, worked out by hand:
+// frame f of a clip of L frames is in floor(4 f / L); a held frame past the end is in the last.
+TEST(Adain, FramePhasesAreEachFramesShareOfItsClip) {
+  const auto dir = PhaseWindows("adain-phases");
+  const auto p = style::nn::FramePhases(dir, "train", 6, 10, 4);
+  ASSERT_EQ(p.size(0), 6);
+  ASSERT_EQ(p.size(1), 10);
+  const std::vector<std::vector<std::int64_t>> want = {
+      {0, 0, 0, 0, 1, 1, 1, 1, 2, 2},  // clip a (15), frames 0-9
+      {1, 1, 1, 2, 2, 2, 2, 3, 3, 3},  // clip a, frames 5-14
+      {0, 0, 1, 2, 2, 3, 3, 3, 3, 3},  // clip b (6), frames 0-5, then 4 held
+      {1, 1, 1, 1, 1, 1, 1, 1, 1, 1},  // clip c (40), frames 10-19
+      {1, 1, 1, 1, 1, 2, 2, 2, 2, 2},  // clip c, frames 15-24
+      {0, 0, 0, 0, 0, 0, 0, 0, 0, 0}};
+  for (int i = 0; i < 6; ++i)
+    for (int t = 0; t < 10; ++t)
+      EXPECT_EQ(p[i][t].item<std::int64_t>(), want[i][t]) << i << "," << t;
+  // A window the manifest cannot place is refused, naming the provenance file.
+  EXPECT_THROW(style::nn::FramePhases(dir, "train", 5, 10, 4), mocap::Error);
+  const std::vector<std::int32_t> beyond = {0, 0, 0, 5, 1, 0, 2, 10, 2, 15, 3, 0};
+  mocap::WriteNpy(dir + "/train/provenance.npy", mocap::NpyType::Int32, {6, 2}, beyond.data());
+  try {
+    style::nn::FramePhases(dir, "train", 6, 10, 4);
+    ADD_FAILURE() << "a window of a clip the manifest does not list";
+  } catch (const mocap::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("provenance.npy"), std::string::npos) << e.what();
+  }
+}
+
+// The cells' course against sums written out by hand: each cell's normalized frames averaged by
+// phase; a phase none of a cell's frames reached takes the cell's whole mean.
+TEST(Adain, CellCourseIsEachCellsMeanFrameByPhase) {
+  const auto dir = PhaseWindows("adain-course");
+  const auto d = style::LoadWindows(dir);
+  const auto src = style::WindowSource::Open(d, "train", false);
+  const int styles = 3, contents = 2, T = d.window, D = d.dims, K = 4;
+  const auto phases = style::nn::FramePhases(dir, "train", d.train.count, T, K);
+  const auto m = style::nn::MomentsOfCells(src, d.normalizer, contents, styles, 2, phases, K);
+  ASSERT_TRUE(m.course.defined());
+  ASSERT_EQ(m.course.size(0), contents * styles);
+  ASSERT_EQ(m.course.size(1), K);
+  ASSERT_EQ(m.course.size(2), D);
+  int checked = 0, filled = 0;
+  for (int cell = 0; cell < contents * styles; ++cell)
+    for (int k = 0; k < K; ++k)
+      for (int j = 0; j < D; ++j) {
+        double sum = 0;
+        int n = 0;
+        for (int i = 0; i < d.train.count; ++i) {
+          if (d.train.content[i] * styles + d.train.style[i] != cell) continue;
+          for (int t = 0; t < T; ++t) {
+            if (phases[i][t].item<std::int64_t>() != k) continue;
+            sum += (d.train.windows[(static_cast<std::size_t>(i) * T + t) * D + j] -
+                    d.normalizer.a[j]) /
+                   d.normalizer.b[j];
+            ++n;
+          }
+        }
+        const double want = n > 0 ? sum / n : m.mean[cell][j].item<double>();
+        EXPECT_NEAR(m.course[cell][k][j].item<double>(), want, 1e-4)
+            << "cell " << cell << " phase " << k << " feature " << j;
+        ++checked;
+        if (n == 0 && m.count[cell].item<std::int64_t>() > 0) ++filled;
+      }
+  EXPECT_EQ(checked, contents * styles * K * D);
+  EXPECT_GT(filled, 0) << "the case should hold a phase some cell never reaches";
+}
+
+// The cell term with the course, on a table written by hand: the stretches' targets follow the
+// phases of the window's own frames, so one offset is right at a raise's top and wrong at its end.
+TEST(Adain, CellTermWithTheCourseReadsTheWindowsOwnPhases) {
+  const int T = 8, styles = 2;
+  style::nn::CellMoments m;
+  m.styles = styles;
+  m.mean = torch::tensor({0.0f, 1.0f}).view({2, 1});
+  m.spread = torch::tensor({1.0f, 1.0f}).view({2, 1});
+  m.count = torch::tensor({3, 3}, torch::kLong);
+  m.parts = torch::tensor({0.0f, 0.0f, 1.0f, 1.0f}).view({2, 2, 1});
+  // The course in two phases: style 1 is 2 higher at phase 0 (the top) and level at phase 1
+  // (the end).
+  m.course = torch::tensor({0.0f, 0.0f, 2.0f, 0.0f}).view({2, 2, 1});
+  auto x = torch::zeros({1, T, 1});
+  for (int t = 0; t < T; ++t) x[0][t][0] = (t % 2 == 0) ? -1.0f : 1.0f;
+  auto term = [&](const torch::Tensor& z, const torch::Tensor& phases) {
+    return style::nn::CellShift(z, x, torch::tensor({0}, torch::kLong),
+                                torch::tensor({0}, torch::kLong), torch::tensor({1}, torch::kLong),
+                                m, phases)
+        .item<double>();
+  };
+  auto phases_of = [&](std::vector<std::int64_t> v) {
+    return torch::tensor(v, torch::kLong).view({1, T});
+  };
+  const auto top = phases_of({0, 0, 0, 0, 0, 0, 0, 0});
+  const auto top_then_end = phases_of({0, 0, 0, 0, 1, 1, 1, 1});
+  const auto lift = x + 2.0;  // +2 throughout: spread unchanged
+  auto course = x.clone();
+  course.slice(1, 0, T / 2).add_(2.0);  // +2 over the first half only
+  // A window wholly at the top: +2 on both halves is what the course asks.
+  EXPECT_NEAR(term(lift, top), 0, 1e-6);
+  // Top then end: +2 then 0. The lift misses the second half by 2: (0 + 4) / 2.
+  EXPECT_NEAR(term(lift, top_then_end), 2.0, 1e-5);
+  // The course-following offset meets the means; its spread grows from 1 to sqrt(2), which the
+  // table (the same spread in both cells) does not ask: (sqrt(2) - 1)^2.
+  EXPECT_NEAR(term(course, top_then_end), std::pow(std::sqrt(2.0) - 1.0, 2), 1e-5);
+  // Without phases the stretches take the cells' stretches (+1, +1): the lift misses both by 1.
+  EXPECT_NEAR(term(lift, torch::Tensor()), 1.0, 1e-5);
+}
+
+// The cell term in parts on a table written by hand: a constant offset that meets the whole
+// window's mean but not its course costs what its stretches miss; the offset that follows the
+// course costs nothing. Without parts both meet the mean.
+TEST(Adain, CellTermInPartsAsksForTheCourseNotAConstantOffset) {
+  const int T = 8, styles = 2;
+  style::nn::CellMoments m;
+  m.styles = styles;
+  // One activity in two styles: style 1's windows are 0 higher over their first half and 2
+  // higher over their second half (1 higher on the whole), and spread sqrt(2) - 1 wider.
+  m.mean = torch::tensor({0.0f, 1.0f}).view({2, 1});
+  m.spread = torch::tensor({1.0f, static_cast<float>(std::sqrt(2.0))}).view({2, 1});
+  m.count = torch::tensor({3, 3}, torch::kLong);
+  // A source alternating -1, 1: mean 0, spread 1.
+  auto x = torch::zeros({1, T, 1});
+  for (int t = 0; t < T; ++t) x[0][t][0] = (t % 2 == 0) ? -1.0f : 1.0f;
+  auto term = [&](const style::nn::CellMoments& table, const torch::Tensor& z) {
+    return style::nn::CellShift(z, x, torch::tensor({0}, torch::kLong),
+                                torch::tensor({0}, torch::kLong), torch::tensor({1}, torch::kLong),
+                                table)
+        .item<double>();
+  };
+  // The course: +0 over frames 0-3, +2 over 4-7. Its values -1 1 -1 1 1 3 1 3 have mean 1 and
+  // spread sqrt(2), what the table asks.
+  auto course = x.clone();
+  course.slice(1, T / 2, T).add_(2.0);
+  // The constant offset: +1 everywhere, mean 1, spread 1 (short of sqrt(2) by sqrt(2) - 1).
+  const auto offset = x + 1.0;
+  const double spread_miss = std::pow(std::sqrt(2.0) - 1.0, 2);
+  EXPECT_NEAR(term(m, course), 0, 1e-6) << "without parts";
+  EXPECT_NEAR(term(m, offset), spread_miss, 1e-5) << "without parts";
+  auto parts = m;
+  parts.parts = torch::tensor({0.0f, 0.0f, 0.0f, 2.0f}).view({2, 2, 1});
+  EXPECT_NEAR(term(parts, course), 0, 1e-6);
+  // Each half misses by 1: (1 + 1) / 2, and the spread as before.
+  EXPECT_NEAR(term(parts, offset), 1.0 + spread_miss, 1e-5);
+  // The source unchanged misses the halves by 0 and 2: (0 + 4) / 2, and the spread by sqrt(2) - 1.
+  EXPECT_NEAR(term(parts, x), 2.0 + spread_miss, 1e-5);
 }
 
 // The cell term on a table written by hand: a transfer must move its source's window mean and
@@ -613,6 +822,13 @@ TEST(Adain, CellTermIsAdainsAndRoundTripsInTheRunsMetadata) {
   EXPECT_THROW(negative.Validate(), mocap::UsageError);
   auto meta = Meta(o, Shape(), mocap::Layout::Positions70);
   EXPECT_DOUBLE_EQ(style::RunMetaFromJson(style::ToJson(meta), "test").model.w_cell, 0.4);
+  EXPECT_EQ(style::RunMetaFromJson(style::ToJson(meta), "test").model.cell_parts, 1);
+  o.cell_parts = 4;
+  meta = Meta(o, Shape(), mocap::Layout::Positions70);
+  EXPECT_EQ(style::RunMetaFromJson(style::ToJson(meta), "test").model.cell_parts, 4);
+  auto none = o;
+  none.cell_parts = 0;
+  EXPECT_THROW(none.Validate(), mocap::UsageError);
 }
 
 }  // namespace

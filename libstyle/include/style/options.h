@@ -97,6 +97,22 @@ struct ModelOptions {
   // feminine moves as real raises move from elderly to feminine, not as waves or walks do).
   // Squared, in normalized units, averaged over features and rows. Needs content labels.
   double w_cell = 0.0;
+  // The cell term's course (beyond the paper): with parts > 1 the window's mean is matched part
+  // by part (`cell_parts` equal stretches of its frames, each against the cells' mean over the
+  // same stretch) instead of over the whole window. A mean matched over the whole window is met
+  // by a constant offset: a raise made youthful lifted its arms at the clip's ends as well as in
+  // its middle, where real youthful raises start with the arms down. 1 = the whole
+  // window only (the default and the preset's: with cell_course 8 the one command kept the
+  // activity less often by both judge families; docs/RESULTS.md, "The course of a window").
+  int cell_parts = 1;
+  // With cell_parts > 1 (beyond the paper; 0 = off): each stretch's target is taken from the
+  // cells' course, the mean of every (activity, style) cell's training frames at each of
+  // `cell_course` equal shares of their clip's length (its phase: a raise's start, its held
+  // top, its end), read at the phases of the window's own frames. Windows are cut from clips at
+  // every offset, so a stretch of a window is at no fixed phase: the cells' mean over a window's
+  // first quarter mixes a raise's start with its top. The course puts a raise's end against the
+  // ends of the cells' raises.
+  int cell_course = 0;
   // Model2, with w_cycle > 0 (beyond the paper): the cycle transfers residually, y = x +
   // d(c, s_partner) - d(c, s_own) (ResidualTransfer, model.h), so that training improves the
   // transfer that `transfer --residual` and `eval --residual` use. Default off.
