@@ -379,7 +379,8 @@ const Registrar reg(kTrainCommand.order, [](CLI::App& app, Common& common) {
                               "same stretch, so that a style's offset follows the course of the "
                               "motion (arms down at a raise's ends) instead of a constant shift "
                               "(beyond the paper; default 1 = the whole window; with "
-                              "--cell-course it kept the activity less often, docs/RESULTS.md)")
+                              "--cell-course no better than another training seed, "
+                              "docs/RESULTS.md)")
                   ->check(CLI::PositiveNumber));
   model_field(&style::ModelOptions::cell_course,
               sub->add_option("--cell-course", o->m.cell_course,

@@ -112,8 +112,8 @@ TEST(Presets, TransferIsTheRecipeAndRefusesWhatItCannotDo) {
   // docs/models.md's recipe: the cycle with the cell and ground terms, mean-only content norm.
   EXPECT_DOUBLE_EQ(a.w_cycle, 1);
   EXPECT_DOUBLE_EQ(a.w_cell, 1);
-  // The cell term over the whole window: in stretches against the cells' course it kept the
-  // activity less often by both judge families (docs/RESULTS.md, "The course of a window").
+  // The cell term over the whole window: in stretches against the cells' course it did no
+  // better than the spread between training seeds (docs/RESULTS.md, "The course of a window").
   EXPECT_EQ(a.cell_parts, 1);
   EXPECT_EQ(a.cell_course, 0);
   EXPECT_DOUBLE_EQ(a.w_ground, 1);

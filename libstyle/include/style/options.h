@@ -102,8 +102,8 @@ struct ModelOptions {
   // same stretch) instead of over the whole window. A mean matched over the whole window is met
   // by a constant offset: a raise made youthful lifted its arms at the clip's ends as well as in
   // its middle, where real youthful raises start with the arms down. 1 = the whole
-  // window only (the default and the preset's: with cell_course 8 the one command kept the
-  // activity less often by both judge families; docs/RESULTS.md, "The course of a window").
+  // window only (the default and the preset's: with cell_course 8 the one command did no better
+  // than the spread between training seeds; docs/RESULTS.md, "The course of a window").
   int cell_parts = 1;
   // With cell_parts > 1 (beyond the paper; 0 = off): each stretch's target is taken from the
   // cells' course, the mean of every (activity, style) cell's training frames at each of
