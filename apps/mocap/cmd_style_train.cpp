@@ -406,6 +406,15 @@ const Registrar reg(kTrainCommand.order, [](CLI::App& app, Common& common) {
                             "summary of the content code, so that a style's posture can differ "
                             "by activity (a feminine raise is not a feminine wave; on in adain's "
                             "transfer preset, --no-film-content turns it off)"));
+  model_field(
+      &style::ModelOptions::film_time,
+      sub->add_flag(
+          "--film-time", o->m.film_time,
+          "adain: part of the decoder's scale and shift varies along the "
+          "window, from the content code every 4 frames beside the style code, "
+          "so that a style can hold the arms differently while a motion swings "
+          "and while it rests (starts as the plain FiLM; off: it did no better than another "
+          "training seed, docs/RESULTS.md)"));
   train_field(&style::TrainOptions::lr_late,
               sub->add_option("--lr-late", o->t.lr_late,
                               "learning-rate factor late in training (1 = none; transfer preset "

@@ -73,6 +73,7 @@ std::string ToJson(const RunMeta& m) {
                 {"cycle_residual", o.cycle_residual},
                 {"content_norm", o.content_norm},
                 {"film_content", o.film_content},
+                {"film_time", o.film_time},
                 {"target", o.target}};
   const auto& t = m.train;
   j["train"] = {{"epochs", t.epochs},
@@ -152,6 +153,7 @@ RunMeta RunMetaFromJson(const std::string& text, const std::string& source) {
     m.model.cycle_residual = o.value("cycle_residual", false);
     m.model.content_norm = o.value("content_norm", std::string("instance"));
     m.model.film_content = o.value("film_content", false);
+    m.model.film_time = o.value("film_time", false);
     m.model.target = o.at("target").get<std::string>();
     const auto& t = j.at("train");
     m.train.epochs = t.at("epochs").get<int>();

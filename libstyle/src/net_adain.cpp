@@ -27,6 +27,8 @@
 // each residual transfer moves its source's per-feature mean and spread as real windows of its
 // activity differ between its style and its partner's (CellShift below, from the training
 // split's cells); with cell_parts > 1 the mean is matched stretch by stretch along the window.
+// With film_time, part of the decoder's scale and shift varies along the window with the content
+// code (a convolution over the code beside the style code, SPADE-like), added to the FiLM.
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -209,6 +211,15 @@ struct AdainNet : Net {
     d_out = register_module("d_out", Conv(h, d, 5));
     film = register_module("film", Linear(o.style_code + (o.film_content ? o.code : 0), 6 * h));
     if (o.film_content) summary = register_module("summary", Conv(o.code, o.code, 3));
+    if (o.film_time) {
+      // The part of the scale and shift that varies along the window: zero at the start, so that
+      // training begins from the window-constant FiLM and moves away from it only as it pays.
+      along0 = register_module("along0", Conv(o.code + o.style_code, h, 3));
+      along1 = register_module("along1", Conv(h, 6 * h, 3));
+      torch::NoGradGuard no_grad;
+      along1->weight.zero_();
+      along1->bias.zero_();
+    }
     c_style = register_module("c_style", Mlp(o.style_code, o.style_hidden, s.styles));
     d_style = register_module("d_style", TemporalHead(o.code, h, s.styles));
     if (o.w_content_cls > 0 && s.contents > 0)
@@ -254,14 +265,29 @@ struct AdainNet : Net {
     const auto condition =
         summary ? torch::cat({style, Act(summary->forward(Temporal(code))).mean(2)}, 1) : style;
     const auto p = film->forward(condition).chunk(6, 1);
-    auto mod = [&](const torch::Tensor& h, int i) {
-      return Act(InstanceNorm(h) * (1 + p[2 * i].unsqueeze(2)) + p[2 * i + 1].unsqueeze(2));
-    };
     auto up = [](const torch::Tensor& h, std::int64_t t) {
+      if (h.size(2) == t) return h;
       return F::interpolate(h, F::InterpolateFuncOptions()
                                    .size(std::vector<std::int64_t>{t})
                                    .mode(torch::kLinear)
                                    .align_corners(false));
+    };
+    // With film_time, a scale and shift every 4 frames as well, from the content code at that
+    // time beside the style code (SPADE-like), stretched to each stage's length: a style can
+    // then hold the arms one way while a wave swings and another while it rests.
+    std::vector<torch::Tensor> q;
+    if (along0) {
+      const auto c = Temporal(code);
+      const auto s = style.unsqueeze(2).expand({c.size(0), style.size(1), c.size(2)});
+      q = along1->forward(Act(along0->forward(torch::cat({c, s}, 1)))).chunk(6, 1);
+    }
+    auto mod = [&](const torch::Tensor& h, int i) {
+      auto gamma = p[2 * i].unsqueeze(2), beta = p[2 * i + 1].unsqueeze(2);
+      if (!q.empty()) {
+        gamma = gamma + up(q[2 * i], h.size(2));
+        beta = beta + up(q[2 * i + 1], h.size(2));
+      }
+      return Act(InstanceNorm(h) * (1 + gamma) + beta);
     };
     auto h = mod(d0->forward(Temporal(code)), 0);
     h = mod(d1->forward(up(h, t1)), 1);
@@ -375,6 +401,7 @@ struct AdainNet : Net {
   torch::nn::Conv1d d0{nullptr}, d1{nullptr}, d2{nullptr}, d_out{nullptr};  // decoder
   Linear film{nullptr};  // style code (and content summary) -> scale and shift of the decoder
   torch::nn::Conv1d summary{nullptr};  // film_content: the content code's summary for FiLM
+  torch::nn::Conv1d along0{nullptr}, along1{nullptr};  // film_time: FiLM along the window
   Mlp c_style{nullptr}, d_content{nullptr};
   TemporalHead d_style{nullptr}, c_content{nullptr};
   FeatureJudge j_content{nullptr};  // w_content_judge > 0: the activity read from the motion

@@ -70,6 +70,8 @@ void ModelOptions::Validate() const {
                             "')");
   if (film_content && kind != ModelKind::kAdain)
     throw mocap::UsageError("--film-content is adain's (got --model " + ToString(kind) + ")");
+  if (film_time && kind != ModelKind::kAdain)
+    throw mocap::UsageError("--film-time is adain's (got --model " + ToString(kind) + ")");
 }
 
 void TrainOptions::Validate() const {

@@ -880,3 +880,87 @@ TEST(Adain, FilmContentConditionsTheStylesScaleAndShiftOnTheContent) {
   EXPECT_TRUE(
       torch::equal(net->Decode(a.code, a.style, 12), ck.model->Decode(b.code, b.style, 12)));
 }
+
+// --film-time: a part of the decoder's scale and shift varies along the window, from the content
+// code beside the style code. It starts at zero, so a new net decodes exactly as the same weights
+// without it do, at any window length; the reconstruction trains it, and once trained the decode
+// is no longer the plain FiLM's. The choice survives the metadata and the checkpoint with
+// identical outputs, and it is adain's alone.
+TEST(Adain, FilmTimeStartsAsThePlainFilmAndLearnsAScaleAlongTheWindow) {
+  auto o = Tiny();
+  o.film_time = true;
+  EXPECT_NO_THROW(o.Validate());
+  auto model2 = o;
+  model2.kind = ModelKind::kModel2;
+  EXPECT_THROW(model2.Validate(), mocap::UsageError);
+  for (int window : {12, 13}) {
+    SCOPED_TRACE(window);
+    torch::manual_seed(23);
+    auto net = style::nn::MakeNet(o, Shape(window));
+    auto plain = style::nn::MakeNet(Tiny(), Shape(window));
+    std::map<std::string, torch::Tensor> params;
+    for (const auto& p : net->named_parameters()) params[p.key()] = p.value();
+    ASSERT_TRUE(params.count("along0.weight") && params.count("along1.weight"));
+    {
+      torch::NoGradGuard g;
+      for (auto& p : plain->named_parameters()) {
+        ASSERT_TRUE(params.count(p.key())) << p.key();
+        p.value().copy_(params.at(p.key()));
+      }
+    }
+    torch::Tensor x, s, c;
+    Batch(&x, &s, &c, window);
+    net->eval();
+    plain->eval();
+    {
+      torch::NoGradGuard g;
+      const auto a = net->Encode(x, false, nullptr);
+      const auto swapped = a.style.flip(0);
+      EXPECT_TRUE(torch::equal(net->Decode(a.code, swapped, window),
+                               plain->Decode(a.code, swapped, window)))
+          << "at zero, the part along the window changes nothing";
+    }
+    net->train();
+    auto gen = at::make_generator<at::CPUGeneratorImpl>(4);
+    const auto l = style::nn::ComputeLosses(net, x, s, c, &gen, true);
+    Term(l, "rec").backward();
+    EXPECT_TRUE(GotGradient(*net, "along1")) << "the reconstruction trains it";
+    {
+      torch::NoGradGuard g;
+      for (auto& p : net->named_parameters())
+        if (p.key().rfind("along1", 0) == 0) p.value().sub_(p.value().grad() * 10);
+      net->eval();
+      const auto a = net->Encode(x, false, nullptr);
+      const auto moved = net->Decode(a.code, a.style, window);
+      EXPECT_EQ(moved.sizes(), x.sizes());
+      EXPECT_GT((moved - plain->Decode(a.code, a.style, window)).abs().max().item<double>(), 1e-4);
+    }
+  }
+
+  torch::manual_seed(29);
+  auto net = style::nn::MakeNet(o, Shape());
+  {
+    torch::NoGradGuard g;
+    for (auto& p : net->named_parameters())
+      if (p.key().rfind("along1", 0) == 0) p.value().normal_(0, 0.1);
+  }
+  auto meta = Meta(o, Shape(), mocap::Layout::Custom);
+  EXPECT_TRUE(style::RunMetaFromJson(style::ToJson(meta), "test").model.film_time);
+  meta.model.film_time = false;
+  EXPECT_FALSE(style::RunMetaFromJson(style::ToJson(meta), "test").model.film_time);
+  meta.model.film_time = true;
+  auto gen = at::make_generator<at::CPUGeneratorImpl>(4);
+  auto opt = style::MakeOptimizer(*net, 1e-3);
+  const auto path = mocap_test::TempDir("adain_film_time") + "/c.pt";
+  style::SaveCheckpoint(path, meta, *net, opt.get(), &gen, {});
+  auto ck = style::LoadCheckpoint(path, true);
+  EXPECT_TRUE(ck.meta.model.film_time);
+  net->eval();
+  ck.model->eval();
+  torch::NoGradGuard g;
+  torch::Tensor x, s, c;
+  Batch(&x, &s, &c);
+  const auto a = net->Encode(x, false, nullptr), b = ck.model->Encode(x, false, nullptr);
+  EXPECT_TRUE(
+      torch::equal(net->Decode(a.code, a.style, 12), ck.model->Decode(b.code, b.style, 12)));
+}

@@ -119,6 +119,9 @@ TEST(Presets, TransferIsTheRecipeAndRefusesWhatItCannotDo) {
   EXPECT_DOUBLE_EQ(a.w_ground, 1);
   EXPECT_EQ(a.content_norm, "mean");
   EXPECT_TRUE(a.film_content);
+  // The scale and shift along the window did no better than the spread between training seeds
+  // (docs/RESULTS.md, "A scale and shift along the window").
+  EXPECT_FALSE(a.film_time);
   a.Validate();
 }
 

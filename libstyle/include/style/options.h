@@ -128,6 +128,13 @@ struct ModelOptions {
   // code alone. With the style alone, every activity of a style is given one posture: a raise
   // made feminine takes the posture of feminine waves, which outnumber its raises. Default off.
   bool film_content = false;
+  // adain (beyond the paper): a part of the decoder's scale and shift that varies along the
+  // window, from a convolution over the content code (every 4 frames) beside the style code,
+  // added to the window-constant FiLM. With FiLM alone, each instance-normalized stage is
+  // shifted by one amount the whole window long, so a style that lifts the arms of a wave lifts
+  // them while it rests too. Starts at zero (the plain FiLM). Off by default and in the
+  // preset: one training seed with it did no better than the spread between seeds without it.
+  bool film_time = false;
   std::string target = "style";  // classifier only: "style" or "content"
   void Validate() const;         // throws mocap::UsageError
 };
