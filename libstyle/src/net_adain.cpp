@@ -262,8 +262,9 @@ struct AdainNet : Net {
     // With film_content, the scale and shift also see what the content does: a summary of its
     // code (a convolution, then the mean over time), so that one style can stand differently in
     // a raise and in a wave.
+    const auto c = Temporal(code);
     const auto condition =
-        summary ? torch::cat({style, Act(summary->forward(Temporal(code))).mean(2)}, 1) : style;
+        summary ? torch::cat({style, Act(summary->forward(c)).mean(2)}, 1) : style;
     const auto p = film->forward(condition).chunk(6, 1);
     auto up = [](const torch::Tensor& h, std::int64_t t) {
       if (h.size(2) == t) return h;
@@ -277,7 +278,6 @@ struct AdainNet : Net {
     // then hold the arms one way while a wave swings and another while it rests.
     std::vector<torch::Tensor> q;
     if (along0) {
-      const auto c = Temporal(code);
       const auto s = style.unsqueeze(2).expand({c.size(0), style.size(1), c.size(2)});
       q = along1->forward(Act(along0->forward(torch::cat({c, s}, 1)))).chunk(6, 1);
     }
@@ -289,7 +289,7 @@ struct AdainNet : Net {
       }
       return Act(InstanceNorm(h) * (1 + gamma) + beta);
     };
-    auto h = mod(d0->forward(Temporal(code)), 0);
+    auto h = mod(d0->forward(c), 0);
     h = mod(d1->forward(up(h, t1)), 1);
     h = mod(d2->forward(up(h, steps)), 2);
     return d_out->forward(h).transpose(1, 2);

@@ -104,6 +104,32 @@ bool GotGradient(torch::nn::Module& net, const std::string& prefix) {
   return got;
 }
 
+// The model option `flag` of net's options (set) survives the run's metadata, set and unset,
+// and the checkpoint, whose model then decodes the windows x exactly as net does.
+void ExpectFlagSurvivesMetaAndCheckpoint(const style::ModelOptions& o,
+                                         bool style::ModelOptions::*flag, style::nn::NetPtr net,
+                                         const torch::Tensor& x, const std::string& dir) {
+  ASSERT_TRUE(o.*flag);
+  auto meta = Meta(o, Shape(), mocap::Layout::Custom);
+  EXPECT_TRUE(style::RunMetaFromJson(style::ToJson(meta), "test").model.*flag);
+  meta.model.*flag = false;
+  EXPECT_FALSE(style::RunMetaFromJson(style::ToJson(meta), "test").model.*flag);
+  meta.model.*flag = true;
+  auto gen = at::make_generator<at::CPUGeneratorImpl>(4);
+  auto opt = style::MakeOptimizer(*net, 1e-3);
+  const auto path = mocap_test::TempDir(dir) + "/c.pt";
+  style::SaveCheckpoint(path, meta, *net, opt.get(), &gen, {});
+  auto ck = style::LoadCheckpoint(path, true);
+  EXPECT_TRUE(ck.meta.model.*flag);
+  net->eval();
+  ck.model->eval();
+  torch::NoGradGuard g;
+  const auto steps = x.size(1);
+  const auto a = net->Encode(x, false, nullptr), b = ck.model->Encode(x, false, nullptr);
+  EXPECT_TRUE(
+      torch::equal(net->Decode(a.code, a.style, steps), ck.model->Decode(b.code, b.style, steps)));
+}
+
 TEST(Adain, ATemporalCodeEveryFourFramesAndAStyleVector) {
   for (int window : {12, 13, 60}) {
     SCOPED_TRACE(window);
@@ -863,22 +889,7 @@ TEST(Adain, FilmContentConditionsTheStylesScaleAndShiftOnTheContent) {
   Term(l, "rec").backward();
   EXPECT_TRUE(GotGradient(*net, "summary")) << "the reconstruction trains the summary";
 
-  auto meta = Meta(o, Shape(), mocap::Layout::Custom);
-  EXPECT_TRUE(style::RunMetaFromJson(style::ToJson(meta), "test").model.film_content);
-  meta.model.film_content = false;
-  EXPECT_FALSE(style::RunMetaFromJson(style::ToJson(meta), "test").model.film_content);
-  meta.model.film_content = true;
-  auto opt = style::MakeOptimizer(*net, 1e-3);
-  const auto path = mocap_test::TempDir("adain_film") + "/c.pt";
-  style::SaveCheckpoint(path, meta, *net, opt.get(), &gen, {});
-  auto ck = style::LoadCheckpoint(path, true);
-  EXPECT_TRUE(ck.meta.model.film_content);
-  net->eval();
-  ck.model->eval();
-  torch::NoGradGuard g;
-  const auto a = net->Encode(x, false, nullptr), b = ck.model->Encode(x, false, nullptr);
-  EXPECT_TRUE(
-      torch::equal(net->Decode(a.code, a.style, 12), ck.model->Decode(b.code, b.style, 12)));
+  ExpectFlagSurvivesMetaAndCheckpoint(o, &style::ModelOptions::film_content, net, x, "adain_film");
 }
 
 // --film-time: a part of the decoder's scale and shift varies along the window, from the content
@@ -944,23 +955,8 @@ TEST(Adain, FilmTimeStartsAsThePlainFilmAndLearnsAScaleAlongTheWindow) {
     for (auto& p : net->named_parameters())
       if (p.key().rfind("along1", 0) == 0) p.value().normal_(0, 0.1);
   }
-  auto meta = Meta(o, Shape(), mocap::Layout::Custom);
-  EXPECT_TRUE(style::RunMetaFromJson(style::ToJson(meta), "test").model.film_time);
-  meta.model.film_time = false;
-  EXPECT_FALSE(style::RunMetaFromJson(style::ToJson(meta), "test").model.film_time);
-  meta.model.film_time = true;
-  auto gen = at::make_generator<at::CPUGeneratorImpl>(4);
-  auto opt = style::MakeOptimizer(*net, 1e-3);
-  const auto path = mocap_test::TempDir("adain_film_time") + "/c.pt";
-  style::SaveCheckpoint(path, meta, *net, opt.get(), &gen, {});
-  auto ck = style::LoadCheckpoint(path, true);
-  EXPECT_TRUE(ck.meta.model.film_time);
-  net->eval();
-  ck.model->eval();
-  torch::NoGradGuard g;
   torch::Tensor x, s, c;
   Batch(&x, &s, &c);
-  const auto a = net->Encode(x, false, nullptr), b = ck.model->Encode(x, false, nullptr);
-  EXPECT_TRUE(
-      torch::equal(net->Decode(a.code, a.style, 12), ck.model->Decode(b.code, b.style, 12)));
+  ExpectFlagSurvivesMetaAndCheckpoint(o, &style::ModelOptions::film_time, net, x,
+                                      "adain_film_time");
 }
