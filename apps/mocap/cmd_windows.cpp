@@ -31,6 +31,7 @@ struct WindowsCli {
   std::string pattern;
   bool no_json_labels = false;
   bool pad_short = false;
+  bool end_window = false;
   std::string split_from;
 };
 
@@ -86,6 +87,7 @@ int RunWindows(const WindowsCli& o, const Common& common) {
   opts.windows.stride = o.stride;
   opts.windows.fps = o.fps;
   opts.windows.pad_short = o.pad_short;
+  opts.windows.end_window = o.end_window;
   opts.split.seed = o.seed;
   opts.split_from = o.split_from;
   ParseSplitFractions(o.split, &opts.split);
@@ -140,10 +142,11 @@ int RunWindows(const WindowsCli& o, const Common& common) {
   std::vector<std::array<int, 3>> by_content(static_cast<std::size_t>(nc + 1), {0, 0, 0});
   std::vector<std::array<int, 3>> by_style(static_cast<std::size_t>(ns + 1), {0, 0, 0});
   std::array<int, 3> clips_per_split{0, 0, 0};
-  int padded = 0;
+  int padded = 0, ended = 0;  // ended: clips given a window ending on their last frame
   for (const auto& c : ds.clips) {
     if (!c.skipped.empty()) continue;
     padded += c.padded > 0;
+    ended += c.starts.size() > 1 && c.starts.back() % o.stride != 0;
     const int s = static_cast<int>(c.split);
     const int n = static_cast<int>(c.starts.size());
     clips_per_split[static_cast<std::size_t>(s)]++;
@@ -160,6 +163,7 @@ int RunWindows(const WindowsCli& o, const Common& common) {
     j["clips"] = ds.UsedClips();
     j["unlabelled"] = unlabelled;
     j["padded"] = padded;
+    j["end_windows"] = ended;
     j["windows"] = {{"train", ds.Count(Split::Train)},
                     {"val", ds.Count(Split::Val)},
                     {"test", ds.Count(Split::Test)}};
@@ -203,6 +207,7 @@ int RunWindows(const WindowsCli& o, const Common& common) {
     os << "clips: " << ds.UsedClips() << " used of " << ds.clips.size() << " files";
     if (unlabelled) os << " (" << unlabelled << " without labels)";
     if (padded) os << "; " << padded << " short clip" << (padded == 1 ? "" : "s") << " padded";
+    if (o.end_window) os << "; " << ended << " given a window ending on their last frame";
     os << "\nwindows (" << o.window << " frames, stride " << o.stride << ", "
        << (ds.fps > 0 ? std::to_string(static_cast<int>(ds.fps + 0.5)) + " fps" : "mixed fps")
        << ", " << o.layout << "): train " << ds.Count(Split::Train) << " (" << clips_per_split[0]
@@ -274,6 +279,10 @@ const Registrar reg(40, [](CLI::App& app, Common& common) {
                 "a clip shorter than a window but at least half as long gives one window, its "
                 "last frame held (as transfer and classify read a short clip); the manifest "
                 "gives each such clip's held frames as \"padded\"");
+  sub->add_flag("--end-window", o->end_window,
+                "one more window ending on each clip's last frame where the stride stops short "
+                "of it, so that no frame is left out (up to stride - 1 a clip otherwise): the "
+                "clips' ends are trained and judged as `mocap transfer` meets them");
   sub->add_option("--split-from", o->split_from,
                   "keep the split of this earlier windows folder: its clips stay in their "
                   "split, the clips it does not name are split among themselves");

@@ -515,12 +515,13 @@ PYBIND11_MODULE(mocap, m) {
       py::arg("pin_feet") = true, "feature frames back to a BVH on the layout's skeleton");
   m.def(
       "windows",
-      [](const F32& frames, int window, int stride, bool pad_short) {
+      [](const F32& frames, int window, int stride, bool pad_short, bool end_window) {
         if (frames.ndim() != 2) throw mocap::UsageError("windows: frames must be frames x dims");
         mocap::WindowOptions wo;
         wo.length = window;
         wo.stride = stride;
         wo.pad_short = pad_short;
+        wo.end_window = end_window;
         const int n = static_cast<int>(frames.shape(0));
         const std::vector<int> starts = mocap::WindowStarts(n, wo);
         const py::ssize_t d = frames.shape(1);
@@ -534,11 +535,12 @@ PYBIND11_MODULE(mocap, m) {
         return out;
       },
       py::arg("frames"), py::arg("window") = 60, py::arg("stride") = 10,
-      py::arg("pad_short") = false,
+      py::arg("pad_short") = false, py::arg("end_window") = false,
       "cut frames x dims into windows x window x dims, a window every stride frames (as `mocap "
       "windows` cuts a clip; the last frames that do not fill a window are left out). "
       "pad_short: a clip shorter than a window but at least half as long gives one window, its "
-      "last frame held (as `mocap windows --pad-short`)");
+      "last frame held (as `mocap windows --pad-short`). end_window: one more window ending on "
+      "the last frame where the stride stops short of it (as `mocap windows --end-window`)");
   m.def(
       "export_gltf",
       [](const std::vector<Doc>& clips, const std::string& path, double units, bool mesh,

@@ -69,6 +69,8 @@ std::vector<int> WindowStarts(int frames, const WindowOptions& options) {
   options.Validate();
   std::vector<int> starts;
   for (int s = 0; s + options.length <= frames; s += options.stride) starts.push_back(s);
+  if (options.end_window && !starts.empty() && starts.back() + options.length < frames)
+    starts.push_back(frames - options.length);
   if (starts.empty() && options.pad_short && frames > 0 && 2 * frames >= options.length)
     starts.push_back(0);
   return starts;
@@ -438,6 +440,7 @@ void WriteWindows(const Dataset& ds, const std::string& out_dir) {
   m["window"] = T;
   m["stride"] = ds.windows.stride;
   m["pad_short"] = ds.windows.pad_short;
+  m["end_window"] = ds.windows.end_window;
   m["dims"] = D;
   m["root_extra_dims"] = extra;
   m["labels"] = {{"content", ds.content_names}, {"style", ds.style_names}};

@@ -388,6 +388,19 @@ TEST(WindowsSplit, WindowStarts) {
   EXPECT_TRUE(mocap::WindowStarts(29, w).empty());
   EXPECT_TRUE(mocap::WindowStarts(0, w).empty());
   EXPECT_EQ(mocap::WindowStarts(100, w), (std::vector<int>{0, 10, 20, 30, 40}));
+  // end_window: frames 100..104 of a 105-frame clip are in no window of the stride; one more
+  // window, frames 45..104, ends on the last. A clip the stride ends on exactly gets none.
+  w.pad_short = false;
+  EXPECT_EQ(mocap::WindowStarts(105, w), (std::vector<int>{0, 10, 20, 30, 40}));
+  w.end_window = true;
+  EXPECT_EQ(mocap::WindowStarts(105, w), (std::vector<int>{0, 10, 20, 30, 40, 45}));
+  EXPECT_EQ(mocap::WindowStarts(109, w), (std::vector<int>{0, 10, 20, 30, 40, 49}));
+  EXPECT_EQ(mocap::WindowStarts(100, w), (std::vector<int>{0, 10, 20, 30, 40}));
+  EXPECT_EQ(mocap::WindowStarts(61, w), (std::vector<int>{0, 1}));
+  EXPECT_EQ(mocap::WindowStarts(60, w), (std::vector<int>{0}));
+  EXPECT_TRUE(mocap::WindowStarts(59, w).empty());
+  w.pad_short = true;  // a padded clip is one window, held to the end already
+  EXPECT_EQ(mocap::WindowStarts(45, w), (std::vector<int>{0}));
 }
 
 TEST(WindowsStats, StandardAndMinMaxByHand) {
@@ -627,6 +640,54 @@ TEST_F(WindowsDataset, PadShortHoldsTheLastFrameAndTheManifestSaysSo) {
       EXPECT_NE(k.skipped.find("shorter than a window of 41"), std::string::npos) << k.skipped;
       EXPECT_NE(k.skipped.find("--pad-short pads from half a window"), std::string::npos);
     }
+}
+
+TEST_F(WindowsDataset, EndWindowCoversEachClipsLastFramesAndTheManifestSaysSo) {
+  // The fixture's clips are 75 frames: windows of 30 every 10 frames stop at frame 69.
+  const mocap::Dataset plain = mocap::BuildDataset({*dir_}, Options(2));
+  mocap::DatasetOptions o = Options(2);
+  o.windows.end_window = true;
+  const mocap::Dataset ds = mocap::BuildDataset({*dir_}, o);
+  ASSERT_EQ(ds.UsedClips(), plain.UsedClips());
+  ASSERT_EQ(ds.clips.size(), plain.clips.size());
+  int checked = 0;
+  for (std::size_t i = 0; i < ds.clips.size(); ++i) {
+    const mocap::DatasetClip& c = ds.clips[i];
+    if (!c.skipped.empty()) continue;
+    SCOPED_TRACE(c.file);
+    ASSERT_EQ(c.frames, 75);
+    EXPECT_EQ(plain.clips[i].starts, (std::vector<int>{0, 10, 20, 30, 40}));
+    EXPECT_EQ(c.starts, (std::vector<int>{0, 10, 20, 30, 40, 45}));
+    EXPECT_EQ(c.split, plain.clips[i].split);  // the split is by clip, not by window
+    ++checked;
+  }
+  EXPECT_EQ(checked, 21);
+
+  const std::string out = mocap_test::TempDir("windows-end");
+  mocap::WriteWindows(ds, out);
+  const auto manifest = nlohmann::json::parse(ReadAll(out + "/manifest.json"));
+  EXPECT_EQ(manifest["end_window"], true);
+  EXPECT_EQ(manifest["stride"], 10);
+  for (const auto& e : manifest["clips"]) EXPECT_EQ(e["windows"], 6) << e["file"];
+  // The window that ends the clip holds its last 30 frames as the clip's features have them.
+  int ends = 0;
+  for (Split s : mocap::kSplits) {
+    const mocap::WindowSet w = mocap::LoadWindows(out, s);
+    for (int k = 0; k < w.count; ++k) {
+      if (w.provenance[k * 2 + 1] != 45) continue;
+      const mocap::DatasetClip* c = nullptr;
+      int index = 0;
+      for (const auto& dc : ds.clips)
+        if (dc.skipped.empty() && index++ == w.provenance[k * 2]) c = &dc;
+      ASSERT_NE(c, nullptr);
+      EXPECT_EQ(c->split, s);
+      EXPECT_TRUE(std::equal(w.window(k), w.window(k) + 30 * 70, c->features.begin() + 45 * 70));
+      ++ends;
+    }
+  }
+  EXPECT_EQ(ends, 21);
+  // Statistics come from the training windows, the end ones too: frames 70..74 count now.
+  EXPECT_NE(ds.stats.a, plain.stats.a);
 }
 
 TEST_F(WindowsDataset, SplitFromKeepsAnEarlierFoldersSplit) {

@@ -146,6 +146,26 @@ class Pipeline(Tmp):
         self.assertEqual(f.shape[1], 70)
         np.testing.assert_array_equal(mocap.windows(f, 60, 10), cli)
 
+    def test_a_window_ending_the_clip_equals_the_windows_command(self):
+        src = bandai("dataset-2_walk_normal_002.bvh")
+        os.mkdir(self.path("one"))
+        shutil.copy(src, self.path("one"))
+        summary = json.loads(run("windows", self.path("one"), "-o", self.path("w"), "--window",
+                                 "60", "--stride", "10", "--fps", "30", "--split", "100/0/0",
+                                 "--end-window", "--json"))
+        self.assertEqual(summary["end_windows"], 1)
+        cli = np.load(self.path("w/train/windows.npy"))
+        f = mocap.features(mocap.read_bvh(src), "positions70", 30)
+        plain = mocap.windows(f, 60, 10)
+        self.assertNotEqual((f.shape[0] - 60) % 10, 0)  # the stride stops short of the end
+        mine = mocap.windows(f, 60, 10, end_window=True)
+        self.assertEqual(mine.shape[0], plain.shape[0] + 1)
+        np.testing.assert_array_equal(mine[:-1], plain)
+        np.testing.assert_array_equal(mine[-1], f[-60:])
+        np.testing.assert_array_equal(mine, cli)
+        with open(self.path("w/manifest.json")) as fh:
+            self.assertTrue(json.load(fh)["end_window"])
+
     def test_a_short_clip_padded_equals_the_windows_command(self):
         src = bandai("dataset-2_raise-up-left-hand_active_001.bvh")  # 40-odd frames at 30 fps
         os.mkdir(self.path("one"))

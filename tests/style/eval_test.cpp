@@ -539,6 +539,43 @@ TEST(Eval, RebuiltClipsDropTheFramesPaddingHeld) {
   EXPECT_EQ(clips[0].frames + clips[1].frames, 65);
 }
 
+// A stride that stops short of a clip's end leaves its last frames out of every window, and so
+// out of the clip rebuilt from them; `--end-window` puts them back: the clips judged are whole.
+TEST(Eval, RebuiltClipsAreWholeWithAWindowEndingEachClip) {
+  const std::string dir = mocap_test::TempDir("eval-end-window");
+  const mocap::Skeleton sk = mocap::Mocap21Skeleton();
+  mocap::SynthOptions so;
+  so.frames = 52;  // windows of 30 every 15 frames: 0 and 15 reach frame 44
+  for (const char* content : {"walk", "wave"})
+    mocap::WriteBvhFile(
+        mocap::FromSkeletonMotion(sk, mocap::SynthesizeClip(content, "sad", 1, so).motion),
+        dir + "/synth_" + content + "_sad_001.bvh");
+  mocap::DatasetOptions o;
+  o.windows.length = 30;
+  o.windows.stride = 15;
+  o.windows.fps = 30;
+  o.split.train = 1.0;
+  o.split.val = 0.0;
+  for (bool end : {false, true}) {
+    SCOPED_TRACE(end ? "end window" : "stride only");
+    o.windows.end_window = end;
+    const mocap::Dataset ds = mocap::BuildDataset({dir}, o);
+    ASSERT_EQ(ds.UsedClips(), 2);
+    const std::string out = dir + (end ? "/end" : "/plain");
+    mocap::WriteWindows(ds, out);
+    const auto clips = style::RebuildClips(style::LoadWindows(out), "train");
+    ASSERT_EQ(clips.size(), 2u);
+    for (const auto& c : clips) {
+      const mocap::DatasetClip& own = ds.clips[static_cast<std::size_t>(c.index)];
+      ASSERT_EQ(own.frames, 52);
+      EXPECT_EQ(c.frames, end ? 52 : 45);
+      ASSERT_EQ(c.values.size(), static_cast<std::size_t>(c.frames) * 70);
+      for (std::size_t k = 0; k < c.values.size(); ++k)
+        ASSERT_NEAR(c.values[k], own.features[k], 1e-6) << k;
+    }
+  }
+}
+
 }  // namespace
 
 // Whole-clip rows judge a result as a reader of the written file meets it: WrittenClip decodes,

@@ -81,11 +81,15 @@ struct WindowOptions {
   // held to the window's length: the way `mocap transfer` and `classify` read a short clip.
   // Default off (such clips are skipped).
   bool pad_short = false;
+  // One more window ending on the clip's last frame where the stride stops short of it (up to
+  // stride - 1 frames would otherwise be in no window): the clip's end is trained and judged,
+  // and every clip rebuilt from its windows is the whole clip. Default off (the authors' cut).
+  bool end_window = false;
   void Validate() const;  // throws UsageError
 };
 
 // Start frames of the windows of a clip of `frames` frames (empty when shorter than length,
-// {0} for a short clip that pad_short pads).
+// {0} for a short clip that pad_short pads; ending with frames - length under end_window).
 std::vector<int> WindowStarts(int frames, const WindowOptions& options);
 
 enum class Split : int { Train = 0, Val = 1, Test = 2, None = -1 };
