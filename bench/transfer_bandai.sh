@@ -24,6 +24,11 @@ scripts/unpack-data.sh
 mkdir -p "$OUT/runs"
 "$MOCAP" windows "$DATA" -o "$OUT/windows" --layout positions70 --fps 30 --window 60 \
   --stride 10 --seed 1 -q
+# The folder the whole-clip rows judge: the same clips and split, plus a window on each clip's
+# last frames, so that they judge whole clips as `mocap transfer` writes them (docs/RESULTS.md,
+# "A window on each clip's last frames").
+"$MOCAP" windows "$DATA" -o "$OUT/windows-whole" --layout positions70 --fps 30 --window 60 \
+  --stride 10 --seed 1 --end-window --split-from "$OUT/windows" -q
 W=$OUT/windows R=$OUT/runs
 echo "transfer_bandai: classifiers, $CLF_BUDGET min each, side by side ($(date +%T))" >&2
 for t in style content; do
@@ -43,7 +48,7 @@ done
 wait
 for seed in $SEEDS; do
   echo "transfer_bandai: eval, seed $seed ($(date +%T))" >&2
-  "$MOCAP" eval "$R/adain" "$R/model2" --data "$W" --style-classifier "$R/clf-style" \
+  "$MOCAP" eval "$R/adain" "$R/model2" --data "$OUT/windows-whole" --style-classifier "$R/clf-style" \
     --content-classifier "$R/clf-content" --run-transfer --clip-pairs "$PAIRS" --seed "$seed" \
     --threads 2 -q -o "$OUT/eval-seed$seed"
 done
