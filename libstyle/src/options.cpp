@@ -54,12 +54,14 @@ void ModelOptions::Validate() const {
   if (cell_course < 0) throw mocap::UsageError("--cell-course must be >= 0");
   if (cycle_residual && !(w_cycle > 0))
     throw mocap::UsageError("--cycle-residual needs the cycle term (--w-cycle > 0)");
+  const auto adain_only = [&](const std::string& flag) {
+    if (kind != ModelKind::kAdain)
+      throw mocap::UsageError(flag + " is adain's (got --model " + ToString(kind) + ")");
+  };
   for (const auto& term : CycleTerms()) {
     const std::string flag = term.flag;
     const double weight = this->*term.weight;
-    if (weight > 0 && kind != ModelKind::kAdain)
-      throw mocap::UsageError(std::string(flag) + " is adain's (got --model " + ToString(kind) +
-                              ")");
+    if (weight > 0) adain_only(flag);
     if (weight > 0 && !(w_cycle > 0))
       throw mocap::UsageError(std::string(flag) +
                               " needs the cycle term (--w-cycle > 0), or pass " + flag +
@@ -68,10 +70,8 @@ void ModelOptions::Validate() const {
   if (content_norm != "instance" && content_norm != "mean" && content_norm != "none")
     throw mocap::UsageError("--content-norm must be instance, mean or none (got '" + content_norm +
                             "')");
-  if (film_content && kind != ModelKind::kAdain)
-    throw mocap::UsageError("--film-content is adain's (got --model " + ToString(kind) + ")");
-  if (film_time && kind != ModelKind::kAdain)
-    throw mocap::UsageError("--film-time is adain's (got --model " + ToString(kind) + ")");
+  if (film_content) adain_only("--film-content");
+  if (film_time) adain_only("--film-time");
 }
 
 void TrainOptions::Validate() const {

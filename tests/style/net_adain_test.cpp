@@ -104,6 +104,17 @@ bool GotGradient(torch::nn::Module& net, const std::string& prefix) {
   return got;
 }
 
+// Tiny() with the model option `flag` set: adain takes it, any other model refuses it.
+style::ModelOptions TinyWithAdainFlag(bool style::ModelOptions::*flag) {
+  auto o = Tiny();
+  o.*flag = true;
+  EXPECT_NO_THROW(o.Validate());
+  auto model2 = o;
+  model2.kind = style::ModelKind::kModel2;
+  EXPECT_THROW(model2.Validate(), mocap::UsageError);
+  return o;
+}
+
 // The model option `flag` of net's options (set) survives the run's metadata, set and unset,
 // and the checkpoint, whose model then decodes the windows x exactly as net does.
 void ExpectFlagSurvivesMetaAndCheckpoint(const style::ModelOptions& o,
@@ -864,12 +875,7 @@ TEST(Adain, CellTermIsAdainsAndRoundTripsInTheRunsMetadata) {
 // and the checkpoint with identical outputs, and it is adain's alone.
 TEST(Adain, FilmContentConditionsTheStylesScaleAndShiftOnTheContent) {
   torch::manual_seed(17);
-  auto o = Tiny();
-  o.film_content = true;
-  EXPECT_NO_THROW(o.Validate());
-  auto model2 = o;
-  model2.kind = ModelKind::kModel2;
-  EXPECT_THROW(model2.Validate(), mocap::UsageError);
+  const auto o = TinyWithAdainFlag(&style::ModelOptions::film_content);
   auto net = style::nn::MakeNet(o, Shape());
   std::map<std::string, torch::Tensor> params;
   for (const auto& p : net->named_parameters()) params[p.key()] = p.value();
@@ -898,12 +904,7 @@ TEST(Adain, FilmContentConditionsTheStylesScaleAndShiftOnTheContent) {
 // is no longer the plain FiLM's. The choice survives the metadata and the checkpoint with
 // identical outputs, and it is adain's alone.
 TEST(Adain, FilmTimeStartsAsThePlainFilmAndLearnsAScaleAlongTheWindow) {
-  auto o = Tiny();
-  o.film_time = true;
-  EXPECT_NO_THROW(o.Validate());
-  auto model2 = o;
-  model2.kind = ModelKind::kModel2;
-  EXPECT_THROW(model2.Validate(), mocap::UsageError);
+  const auto o = TinyWithAdainFlag(&style::ModelOptions::film_time);
   for (int window : {12, 13}) {
     SCOPED_TRACE(window);
     torch::manual_seed(23);
